@@ -9,5 +9,6 @@ pub mod frame;
 pub mod genome;
 pub mod mesh;
 pub mod population;
+pub mod rig;
 pub mod rng;
 pub mod timeline;
