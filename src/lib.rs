@@ -5,10 +5,12 @@
 //! [`rig`]) → eye and head rotation ([`pose`]) → offscreen wgpu render ([`render`]) → encode
 //! ([`encode`]). [`batch`] composes the stages over population files; [`iga`] evolves them.
 
+pub mod dffd;
 pub mod frame;
 pub mod genome;
 pub mod mesh;
 pub mod population;
+pub mod pose;
 pub mod rig;
 pub mod rng;
 pub mod timeline;
