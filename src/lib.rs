@@ -1,11 +1,12 @@
 //! facevo: evolve and render 3D facial expression animations.
 //!
 //! The pipeline follows the paper (SPEC.md): decode a 134-gene chromosome ([`genome`]) →
-//! per-part frame timelines ([`timeline`]) → two-level DFFD per frame ([`dffd`], driven by a
-//! [`rig`]) → eye and head rotation ([`pose`]) → offscreen wgpu render ([`render`]) → encode
-//! ([`encode`]). [`batch`] composes the stages over population files; [`iga`] evolves them.
+//! per-part frame timelines ([`timeline`]) → two-level DFFD per frame (`dffd`, driven by a
+//! [`rig`]) → eye and head rotation (`pose`) → offscreen wgpu render (`render`) → encode
+//! (`encode`). `batch` composes the stages over population files; `iga` evolves them.
 
 pub mod frame;
+pub mod fsutil;
 pub mod genome;
 pub mod mesh;
 pub mod population;

@@ -3,6 +3,10 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod inspect;
+mod output;
+mod random;
+
 #[derive(Parser)]
 #[command(
     name = "facevo",
@@ -15,8 +19,16 @@ pub struct Cli {
 }
 
 #[derive(Subcommand)]
-pub enum Command {}
+pub enum Command {
+    /// Write a random population (generation 1 of SPEC §7).
+    Random(random::RandomArgs),
+    /// Show decoded genes and frame counts of a population file.
+    Inspect(inspect::InspectArgs),
+}
 
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
-    match cli.command {}
+    match cli.command {
+        Command::Random(a) => random::run(a),
+        Command::Inspect(a) => inspect::run(a),
+    }
 }

@@ -1,0 +1,35 @@
+//! `facevo random`: a random population (SPEC §7 generation 1).
+
+use super::output::Output;
+use facevo::genome::Chromosome;
+use facevo::population::{write_text, Individual};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  facevo random -n 10 --seed 7 -o pop.tsv\n  facevo random -n 3 --seed 1 | facevo inspect -"
+)]
+pub struct RandomArgs {
+    /// Number of individuals.
+    #[arg(short = 'n', long, default_value_t = 10)]
+    pub count: usize,
+    /// Seed of the generator; the same seed always gives the same population.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output file (default: standard output).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+}
+
+pub fn run(args: RandomArgs) -> anyhow::Result<ExitCode> {
+    let mut rng = facevo::rng::seeded(args.seed);
+    let inds: Vec<Individual> = (1..=args.count)
+        .map(|i| Individual::new(format!("ind-{i:03}"), Chromosome::random(&mut rng)))
+        .collect();
+    let header = format!("facevo random -n {} --seed {}", args.count, args.seed);
+    let mut out = Output::create(args.output.as_deref())?;
+    write_text(&mut out, &inds, &header)?;
+    out.commit()?;
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,416 @@
+//! Parsing and validating population files (text and JSON Lines).
+
+use super::{validate_id, Individual, PopulationError, Problem, MAX_PROBLEMS};
+use crate::genome::{layout, Chromosome, GENE_COUNT};
+use std::collections::HashMap;
+
+/// Collects problems, keeping the first [`MAX_PROBLEMS`] and counting the rest.
+#[derive(Default)]
+struct Problems {
+    list: Vec<Problem>,
+    more: usize,
+}
+
+impl Problems {
+    fn push(&mut self, line: usize, column: Option<usize>, message: String) {
+        if self.list.len() < MAX_PROBLEMS {
+            self.list.push(Problem {
+                line,
+                column,
+                message,
+            });
+        } else {
+            self.more += 1;
+        }
+    }
+}
+
+/// A field of a text line and the 1-based character column where it starts.
+struct Field<'a> {
+    text: &'a str,
+    column: usize,
+}
+
+/// Parses a whole population file. `source` names it in messages. Text or JSON Lines is chosen
+/// by the first non-comment character (`{` → JSON Lines).
+pub fn parse(text: &str, source: &str) -> Result<Vec<Individual>, PopulationError> {
+    let mut problems = Problems::default();
+    let lines: Vec<(usize, &str)> = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, strip_comment(l).trim()))
+        .filter(|(_, l)| !l.is_empty())
+        .collect();
+    let json = lines.first().is_some_and(|(_, l)| l.starts_with('{'));
+    let mut inds = Vec::with_capacity(lines.len());
+    for &(n, line) in &lines {
+        let parsed = if json {
+            parse_json_line(n, line, &mut problems)
+        } else {
+            parse_text_line(n, line, &mut problems)
+        };
+        inds.extend(parsed);
+    }
+    if lines.is_empty() {
+        problems.push(
+            0,
+            None,
+            "no individuals (the file is empty or all comments)".into(),
+        );
+    }
+    check_unique_ids(&inds, &mut problems);
+    if problems.list.is_empty() {
+        Ok(inds)
+    } else {
+        Err(PopulationError::Invalid {
+            file: source.to_string(),
+            problems: problems.list,
+            more: problems.more,
+        })
+    }
+}
+
+fn strip_comment(line: &str) -> &str {
+    line.split_once('#').map_or(line, |(before, _)| before)
+}
+
+/// Splits at runs of spaces/tabs and at commas (with optional surrounding blanks); an empty
+/// field between two commas is kept so it can be reported.
+fn fields(line: &str) -> Vec<Field<'_>> {
+    let mut out = Vec::new();
+    let mut start: Option<usize> = None;
+    let mut pending_comma = false;
+    let chars: Vec<(usize, char)> = line.char_indices().collect();
+    let col_of = |byte: usize| line[..byte].chars().count() + 1;
+    for &(i, c) in &chars {
+        let sep = c == ',' || c == ' ' || c == '\t';
+        match (sep, start) {
+            (false, None) => {
+                start = Some(i);
+                pending_comma = false;
+            }
+            (true, Some(s)) => {
+                out.push(Field {
+                    text: &line[s..i],
+                    column: col_of(s),
+                });
+                start = None;
+                pending_comma = c == ',';
+            }
+            (true, None) if c == ',' => {
+                if pending_comma || out.is_empty() {
+                    out.push(Field {
+                        text: "",
+                        column: col_of(i),
+                    });
+                }
+                pending_comma = true;
+            }
+            _ => {}
+        }
+    }
+    if let Some(s) = start {
+        out.push(Field {
+            text: &line[s..],
+            column: col_of(s),
+        });
+    }
+    out
+}
+
+fn parse_text_line(n: usize, line: &str, problems: &mut Problems) -> Option<Individual> {
+    let f = fields(line);
+    let (id, genes) = match f.len() {
+        GENE_COUNT => (format!("ind-{n:03}"), &f[..]),
+        c if c == GENE_COUNT + 1 => {
+            if let Err(e) = validate_id(f[0].text) {
+                problems.push(n, Some(f[0].column), e);
+            }
+            (f[0].text.to_string(), &f[1..])
+        }
+        c => {
+            problems.push(
+                n,
+                None,
+                format!(
+                    "expected {GENE_COUNT} gene values, optionally preceded by an id, found {c} fields"
+                ),
+            );
+            return None;
+        }
+    };
+    let mut values = [0.0; GENE_COUNT];
+    let mut ok = true;
+    for (i, field) in genes.iter().enumerate() {
+        let info = &layout()[i];
+        match field.text.parse::<f64>() {
+            Ok(v) => values[i] = v,
+            Err(_) => {
+                ok = false;
+                problems.push(
+                    n,
+                    Some(field.column),
+                    format!(
+                        "gene {} ({}) = {:?} is not a number: expected {}",
+                        info.number,
+                        info.name,
+                        field.text,
+                        info.expected()
+                    ),
+                );
+            }
+        }
+    }
+    let columns: Vec<usize> = genes.iter().map(|f| f.column).collect();
+    finish(n, id, values, &columns, ok, problems)
+}
+
+fn parse_json_line(n: usize, line: &str, problems: &mut Problems) -> Option<Individual> {
+    let value: serde_json::Value = match serde_json::from_str(line) {
+        Ok(v) => v,
+        Err(e) => {
+            problems.push(n, Some(e.column()), format!("invalid JSON: {e}"));
+            return None;
+        }
+    };
+    let serde_json::Value::Object(mut obj) = value else {
+        problems.push(
+            n,
+            None,
+            "expected a JSON object {\"id\": …, \"genes\": […]}".into(),
+        );
+        return None;
+    };
+    let id = match obj.remove("id") {
+        None => format!("ind-{n:03}"),
+        Some(serde_json::Value::String(s)) => {
+            if let Err(e) = validate_id(&s) {
+                problems.push(n, None, format!("field \"id\": {e}"));
+            }
+            s
+        }
+        Some(other) => {
+            problems.push(
+                n,
+                None,
+                format!("field \"id\" = {other}: expected a string"),
+            );
+            return None;
+        }
+    };
+    let Some(serde_json::Value::Array(genes)) = obj.remove("genes") else {
+        problems.push(
+            n,
+            None,
+            "field \"genes\": expected an array of 134 numbers".into(),
+        );
+        return None;
+    };
+    if genes.len() != GENE_COUNT {
+        problems.push(
+            n,
+            None,
+            format!(
+                "field \"genes\": expected {GENE_COUNT} numbers, found {}",
+                genes.len()
+            ),
+        );
+        return None;
+    }
+    let mut values = [0.0; GENE_COUNT];
+    let mut ok = true;
+    for (i, g) in genes.iter().enumerate() {
+        match g.as_f64() {
+            Some(v) => values[i] = v,
+            None => {
+                ok = false;
+                let info = &layout()[i];
+                problems.push(
+                    n,
+                    None,
+                    format!(
+                        "gene {} ({}) = {g} is not a number: expected {}",
+                        info.number,
+                        info.name,
+                        info.expected()
+                    ),
+                );
+            }
+        }
+    }
+    let mut ind = finish(n, id, values, &[], ok, problems)?;
+    ind.extra = obj;
+    Some(ind)
+}
+
+/// Range-checks the genes (reporting each bad one) and builds the individual.
+fn finish(
+    n: usize,
+    id: String,
+    values: [f64; GENE_COUNT],
+    columns: &[usize],
+    parsed_all: bool,
+    problems: &mut Problems,
+) -> Option<Individual> {
+    let errors = Chromosome::check(&values);
+    for e in &errors {
+        problems.push(n, columns.get(e.number - 1).copied(), e.to_string());
+    }
+    if !parsed_all || !errors.is_empty() {
+        return None;
+    }
+    let chromosome = Chromosome::new(values).ok()?;
+    Some(Individual {
+        id,
+        chromosome,
+        line: n,
+        extra: Default::default(),
+    })
+}
+
+fn check_unique_ids(inds: &[Individual], problems: &mut Problems) {
+    let mut first: HashMap<&str, usize> = HashMap::new();
+    for ind in inds {
+        if let Some(&l) = first.get(ind.id.as_str()) {
+            problems.push(
+                ind.line,
+                None,
+                format!("duplicate id {:?} (first used on line {l})", ind.id),
+            );
+        } else {
+            first.insert(&ind.id, ind.line);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn line_of(values: &[String]) -> String {
+        values.join("\t")
+    }
+
+    fn zeros() -> Vec<String> {
+        vec!["0".to_string(); GENE_COUNT]
+    }
+
+    fn problems_of(text: &str) -> Vec<Problem> {
+        match parse(text, "pop.tsv") {
+            Err(PopulationError::Invalid { problems, .. }) => problems,
+            other => panic!("expected invalid, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn separators_and_comments_and_auto_ids() {
+        let g = zeros();
+        let text = format!(
+            "# header\n\n{}\nabc,{}  # trailing comment\n",
+            g.join(" , "),
+            g.join(",")
+        );
+        let inds = parse(&text, "t").unwrap();
+        assert_eq!(inds[0].id, "ind-003");
+        assert_eq!(inds[1].id, "abc");
+        assert_eq!(inds[1].line, 4);
+    }
+
+    #[test]
+    fn wrong_field_count_names_the_line() {
+        let p = problems_of(&line_of(&zeros()[..133]));
+        assert_eq!(p.len(), 1);
+        assert!(p[0].to_string().starts_with("line 1: "), "{}", p[0]);
+        assert!(p[0].message.contains("found 133 fields"), "{}", p[0]);
+    }
+
+    #[test]
+    fn non_number_names_line_column_and_gene() {
+        let mut g = zeros();
+        g[4] = "abc".into();
+        let p = problems_of(&format!("# c\n{}", line_of(&g)));
+        let s = p[0].to_string();
+        assert!(s.starts_with("line 2, column 9:"), "{s}");
+        assert!(
+            s.contains("gene 5 (expr1.brow_l.x3)") && s.contains("\"abc\""),
+            "{s}"
+        );
+    }
+
+    #[test]
+    fn nan_and_infinity_are_rejected() {
+        let mut g = zeros();
+        g[0] = "NaN".into();
+        g[1] = "inf".into();
+        let p = problems_of(&line_of(&g));
+        assert_eq!(p.len(), 2);
+        assert!(p[0].message.contains("gene 1") && p[0].message.contains("NaN"));
+        assert!(p[1].message.contains("gene 2") && p[1].message.contains("inf"));
+    }
+
+    #[test]
+    fn out_of_range_names_gene_value_and_range() {
+        let mut g = zeros();
+        g[27] = "0.75".into();
+        let p = problems_of(&line_of(&g));
+        assert!(
+            p[0].message
+                .contains("gene 28 (expr1.mouth.y10) = 0.75: expected [-1, 0.5]"),
+            "{}",
+            p[0]
+        );
+    }
+
+    #[test]
+    fn half_a_flag_is_rejected() {
+        let mut g = zeros();
+        g[12] = "0.5".into();
+        let p = problems_of(&line_of(&g));
+        assert!(p[0]
+            .message
+            .contains("gene 13 (expr1.brows.symmetric) = 0.5"));
+        assert!(p[0].message.contains("0 or 1"));
+    }
+
+    #[test]
+    fn bad_and_duplicate_ids() {
+        let g = zeros();
+        let text = format!("../x\t{0}\nok\t{0}\nok\t{0}\n", line_of(&g));
+        let p = problems_of(&text);
+        assert_eq!(p.len(), 2, "{p:?}");
+        assert!(p[0]
+            .to_string()
+            .starts_with("line 1, column 1: bad id \"../x\""));
+        assert!(p[1]
+            .to_string()
+            .starts_with("line 3: duplicate id \"ok\" (first used on line 2)"));
+    }
+
+    #[test]
+    fn empty_file_is_an_error() {
+        let p = problems_of("# only a comment\n\n");
+        assert!(p[0].message.contains("no individuals"));
+    }
+
+    #[test]
+    fn every_problem_of_a_file_is_reported() {
+        let mut g = zeros();
+        g[0] = "2".into();
+        let text = (0..60).map(|_| line_of(&g)).collect::<Vec<_>>().join("\n");
+        match parse(&text, "big") {
+            Err(PopulationError::Invalid { problems, more, .. }) => {
+                assert_eq!((problems.len(), more), (MAX_PROBLEMS, 10));
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn json_lines_errors() {
+        let p = problems_of("{\"id\": \"a\", \"genes\": [1, 2]}\n{\"genes\": \"x\"}\n{oops\n");
+        assert_eq!(p.len(), 3, "{p:?}");
+        assert!(p[0].message.contains("expected 134 numbers, found 2"));
+        assert!(p[1].to_string().starts_with("line 2:"));
+        assert!(p[2].message.contains("invalid JSON"));
+    }
+}
