@@ -141,13 +141,13 @@ impl TargetExpression {
 
     /// Signed (pitch, yaw, roll) gene values, 0 on any axis whose flag is off.
     pub fn effective_head(&self) -> [f64; 3] {
-        let mut out = [0.0; 3];
-        for a in 0..3 {
+        std::array::from_fn(|a| {
             if self.head.on[a] {
-                out[a] = self.head.amplitude[a];
+                self.head.amplitude[a]
+            } else {
+                0.0
             }
-        }
-        out
+        })
     }
 }
 
