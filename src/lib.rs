@@ -5,6 +5,7 @@
 //! [`rig`]) → eye and head rotation (`pose`) → offscreen wgpu render (`render`) → encode
 //! (`encode`). `batch` composes the stages over population files; `iga` evolves them.
 
+pub mod batch;
 pub mod frame;
 pub mod fsutil;
 pub mod genome;

@@ -1,0 +1,251 @@
+//! `DIR/manifest.json`: the contract for programs that consume facevo's output.
+//!
+//! Stable schema (version 1, documented in the README). It holds no timestamps or timings, so
+//! the same batch always writes the same manifest, and shard manifests merge into exactly the
+//! unsharded one.
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Schema version written as `facevo_manifest`.
+pub const MANIFEST_VERSION: u32 = 1;
+
+/// Settings that shape the pixels; all of them enter each individual's hash.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RenderSettingsRecord {
+    pub width: u32,
+    pub height: u32,
+    pub frame_cap: u32,
+    pub easing: String,
+    pub fps: u32,
+    pub msaa: u32,
+    /// `#rrggbb` or `#rrggbbaa`, sRGB.
+    pub background: String,
+    pub formats: Vec<String>,
+    /// `default` for the embedded head, else the rig file as given.
+    pub rig: String,
+    /// SHA-256 of the rig file and its mesh.
+    pub rig_hash: String,
+    /// The Vulkan adapter that rendered (output differs between adapters).
+    pub adapter: String,
+}
+
+/// One output file of an individual.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct OutputRecord {
+    /// `gif`, `png` or `exr`.
+    pub format: String,
+    /// Relative to the output directory: a file (`ID.gif`) or, for frame sequences, a folder
+    /// (`ID/`) holding `frame_0000.png` ….
+    pub path: String,
+    pub frames: u32,
+    pub width: u32,
+    pub height: u32,
+    pub fps: u32,
+    /// Total bytes written (all files of a sequence).
+    pub bytes: u64,
+}
+
+/// One individual's entry.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Entry {
+    pub id: String,
+    /// Output name without extension (`ID` or `STEM/ID`); unique in a manifest.
+    pub name: String,
+    pub source: String,
+    pub line: usize,
+    /// SHA-256 over chromosome, settings and rig: equal hash ⇒ identical outputs.
+    pub hash: String,
+    pub frames: u32,
+    pub outputs: Vec<OutputRecord>,
+}
+
+/// The whole manifest.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    pub facevo_manifest: u32,
+    pub settings: RenderSettingsRecord,
+    /// Sorted by `name`.
+    pub individuals: Vec<Entry>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ManifestError {
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("{path}: not a facevo manifest: {source}")]
+    Parse {
+        path: String,
+        source: serde_json::Error,
+    },
+    #[error("{path}: manifest version {found}, this facevo reads version {MANIFEST_VERSION}")]
+    Version { path: String, found: u32 },
+    #[error("{a} and {b} were rendered with different settings; cannot merge")]
+    Mismatch { a: String, b: String },
+}
+
+impl Manifest {
+    /// An empty manifest for these settings.
+    pub fn new(settings: RenderSettingsRecord) -> Self {
+        Manifest {
+            facevo_manifest: MANIFEST_VERSION,
+            settings,
+            individuals: Vec::new(),
+        }
+    }
+
+    /// Reads a manifest; `Ok(None)` when the file does not exist.
+    pub fn read(path: &Path) -> Result<Option<Self>, ManifestError> {
+        let p = path.display().to_string();
+        let text = match std::fs::read_to_string(path) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(source) => return Err(ManifestError::Io { path: p, source }),
+        };
+        let m: Manifest = serde_json::from_str(&text).map_err(|source| ManifestError::Parse {
+            path: p.clone(),
+            source,
+        })?;
+        if m.facevo_manifest != MANIFEST_VERSION {
+            return Err(ManifestError::Version {
+                path: p,
+                found: m.facevo_manifest,
+            });
+        }
+        Ok(Some(m))
+    }
+
+    /// Pretty JSON with a final newline.
+    pub fn to_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self).expect("manifest serialises");
+        s.push('\n');
+        s
+    }
+
+    /// Writes atomically.
+    pub fn write(&self, path: &Path) -> Result<(), ManifestError> {
+        crate::fsutil::write_atomic(path, self.to_json().as_bytes()).map_err(|source| {
+            ManifestError::Io {
+                path: path.display().to_string(),
+                source,
+            }
+        })
+    }
+
+    /// Inserts or replaces entries (by name) and keeps them sorted.
+    pub fn upsert(&mut self, entries: impl IntoIterator<Item = Entry>) {
+        let mut by_name: BTreeMap<String, Entry> = std::mem::take(&mut self.individuals)
+            .into_iter()
+            .map(|e| (e.name.clone(), e))
+            .collect();
+        for e in entries {
+            by_name.insert(e.name.clone(), e);
+        }
+        self.individuals = by_name.into_values().collect();
+    }
+
+    /// The entry for output `name`.
+    pub fn get(&self, name: &str) -> Option<&Entry> {
+        self.individuals
+            .binary_search_by(|e| e.name.as_str().cmp(name))
+            .ok()
+            .map(|i| &self.individuals[i])
+    }
+
+    /// Merges manifests of shards of one batch (same settings) into one.
+    pub fn merge(parts: &[(String, Manifest)]) -> Result<Option<Manifest>, ManifestError> {
+        let Some((first_name, first)) = parts.first() else {
+            return Ok(None);
+        };
+        let mut out = Manifest::new(first.settings.clone());
+        for (name, m) in parts {
+            if m.settings != first.settings {
+                return Err(ManifestError::Mismatch {
+                    a: first_name.clone(),
+                    b: name.clone(),
+                });
+            }
+            out.upsert(m.individuals.iter().cloned());
+        }
+        Ok(Some(out))
+    }
+}
+
+/// File name of the manifest a run writes: `manifest.json`, or per shard
+/// `manifest.shard-I-of-N.json` (merge them with `facevo manifest merge DIR`).
+pub fn manifest_file_name(shard: Option<crate::batch::Shard>) -> String {
+    match shard {
+        None => "manifest.json".to_string(),
+        Some(s) => format!("manifest.shard-{}-of-{}.json", s.index, s.count),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    pub(crate) fn settings() -> RenderSettingsRecord {
+        RenderSettingsRecord {
+            width: 64,
+            height: 64,
+            frame_cap: 10,
+            easing: "smoothstep".into(),
+            fps: 20,
+            msaa: 4,
+            background: "#ffffff".into(),
+            formats: vec!["gif".into()],
+            rig: "default".into(),
+            rig_hash: "abc".into(),
+            adapter: "llvmpipe".into(),
+        }
+    }
+
+    fn entry(name: &str) -> Entry {
+        Entry {
+            id: name.into(),
+            name: name.into(),
+            source: "p.tsv".into(),
+            line: 1,
+            hash: "h".into(),
+            frames: 3,
+            outputs: vec![],
+        }
+    }
+
+    #[test]
+    fn merged_shards_equal_the_whole() {
+        let mut whole = Manifest::new(settings());
+        whole.upsert(["b", "a", "c"].map(entry));
+        let mut s1 = Manifest::new(settings());
+        s1.upsert(["c", "a"].map(entry));
+        let mut s2 = Manifest::new(settings());
+        s2.upsert([entry("b")]);
+        let merged = Manifest::merge(&[("1".into(), s1), ("2".into(), s2)])
+            .unwrap()
+            .unwrap();
+        assert_eq!(merged.to_json(), whole.to_json());
+        assert_eq!(merged.get("b").unwrap().name, "b");
+        assert!(merged.get("z").is_none());
+    }
+
+    #[test]
+    fn merging_different_settings_is_refused() {
+        let a = Manifest::new(settings());
+        let mut other = settings();
+        other.width = 128;
+        let b = Manifest::new(other);
+        assert!(Manifest::merge(&[("a".into(), a), ("b".into(), b)]).is_err());
+    }
+
+    #[test]
+    fn round_trips_through_json() {
+        let mut m = Manifest::new(settings());
+        m.upsert([entry("x")]);
+        let back: Manifest = serde_json::from_str(&m.to_json()).unwrap();
+        assert_eq!(back, m);
+    }
+}
