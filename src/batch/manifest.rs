@@ -185,7 +185,7 @@ pub fn manifest_file_name(shard: Option<crate::batch::Shard>) -> String {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     pub(crate) fn settings() -> RenderSettingsRecord {

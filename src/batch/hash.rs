@@ -1,0 +1,61 @@
+//! Content hashes that decide whether an output is up to date (resume) — equal hash ⇒ the
+//! same bytes would be written.
+
+use super::RenderSettingsRecord;
+use crate::genome::Chromosome;
+use sha2::{Digest, Sha256};
+
+/// Bumped when a change to facevo would change output bytes for the same inputs.
+pub const OUTPUT_REVISION: u32 = 1;
+
+/// SHA-256 (hex) of one individual's render: chromosome, settings (including the rig hash and
+/// adapter) and facevo's output revision.
+pub fn render_hash(chromosome: &Chromosome, settings: &RenderSettingsRecord) -> String {
+    let mut h = Sha256::new();
+    h.update(b"facevo-render\0");
+    h.update(OUTPUT_REVISION.to_le_bytes());
+    for g in chromosome.genes() {
+        h.update(g.to_le_bytes());
+    }
+    h.update(serde_json::to_vec(settings).expect("settings serialise"));
+    hex(&h.finalize())
+}
+
+/// SHA-256 (hex) of a sequence of byte strings (e.g. a rig file and its OBJ), length-prefixed
+/// so that moving bytes between parts changes the hash.
+pub fn bytes_hash<'a>(parts: impl IntoIterator<Item = &'a [u8]>) -> String {
+    let mut h = Sha256::new();
+    for p in parts {
+        h.update((p.len() as u64).to_le_bytes());
+        h.update(p);
+    }
+    hex(&h.finalize())
+}
+
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn any_input_change_changes_the_hash() {
+        let s = super::super::manifest::tests::settings();
+        let c = Chromosome::neutral();
+        let base = render_hash(&c, &s);
+        assert_eq!(base.len(), 64);
+        assert_eq!(base, render_hash(&c, &s));
+        let mut c2 = c.clone();
+        c2.set(1, 0.5).unwrap();
+        assert_ne!(base, render_hash(&c2, &s));
+        let mut s2 = s.clone();
+        s2.fps = 25;
+        assert_ne!(base, render_hash(&c, &s2));
+        assert_ne!(
+            bytes_hash([&b"ab"[..], b"c"]),
+            bytes_hash([&b"a"[..], b"bc"])
+        );
+    }
+}
