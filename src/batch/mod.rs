@@ -4,6 +4,7 @@
 mod hash;
 mod manifest;
 mod plan;
+mod sheet;
 
 pub use hash::{bytes_hash, render_hash, OUTPUT_REVISION};
 pub use manifest::{
@@ -11,3 +12,4 @@ pub use manifest::{
     MANIFEST_VERSION,
 };
 pub use plan::{find_inputs, plan, Job, PlanError, Shard, POPULATION_EXTENSIONS};
+pub use sheet::{contact_sheet, LABEL_HEIGHT};
