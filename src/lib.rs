@@ -2,11 +2,13 @@
 //!
 //! The pipeline follows the paper (SPEC.md): decode a 134-gene chromosome ([`genome`]) →
 //! per-part frame timelines ([`timeline`]) → two-level DFFD per frame ([`dffd`], driven by a
-//! [`rig`]) → eye and head rotation ([`pose`]) → offscreen wgpu render ([`render`]) → encode
-//! ([`encode`]). [`batch`] composes the stages over population files; [`iga`] evolves them.
+//! [`rig`]) → eye and head rotation ([`pose`]) → offscreen wgpu render (`render`) → encode
+//! (`encode`). `batch` composes the stages over population files; `iga` evolves them.
 
+pub mod batch;
 pub mod dffd;
 pub mod frame;
+pub mod fsutil;
 pub mod genome;
 pub mod mesh;
 pub mod population;
