@@ -5,8 +5,56 @@
 //! triangles outside every group go under `o ungrouped`. Numbers are written with Rust's
 //! shortest round-trip formatting, so reading the file back gives the same `f32`s.
 
+use super::animation::Animation;
 use crate::mesh::Mesh;
 use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+
+/// Why frames could not be exported.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    #[error("frame {frame} does not exist: the animation has frames 0..={last}")]
+    FrameOutOfRange { frame: u32, last: u32 },
+    #[error("cannot write {}: {source}", path.display())]
+    Io { path: PathBuf, source: io::Error },
+}
+
+/// File name of one exported frame: `{id}_{frame:04}.obj`.
+pub fn frame_file_name(id: &str, frame: u32) -> String {
+    format!("{id}_{frame:04}.obj")
+}
+
+/// Writes every frame of `anim` (or only `frame`) into `dir` as [`frame_file_name`] files, each
+/// atomically; returns the paths in frame order. `dir` must exist.
+pub fn export_frames(
+    anim: &Animation<'_>,
+    id: &str,
+    frame: Option<u32>,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, ExportError> {
+    let last = anim.frame_count() - 1;
+    let frames = match frame {
+        Some(f) if f > last => return Err(ExportError::FrameOutOfRange { frame: f, last }),
+        Some(f) => f..=f,
+        None => 0..=last,
+    };
+    let mut mesh = Mesh::default();
+    let mut text = Vec::new();
+    let mut written = Vec::new();
+    for f in frames {
+        anim.pose_into(f, &mut mesh);
+        text.clear();
+        let comment = [format!("facevo: individual {id}, frame {f} of 0..={last}")];
+        write_obj(&mesh, &comment, &mut text).expect("writing to memory");
+        let path = dir.join(frame_file_name(id, f));
+        crate::fsutil::write_atomic(&path, &text).map_err(|source| ExportError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        written.push(path);
+    }
+    Ok(written)
+}
 
 /// Writes `mesh` as OBJ text. `comment` lines (e.g. the individual and frame) go first, each
 /// prefixed with `# `.
