@@ -1,0 +1,125 @@
+//! Per-frame posing cost (issue 4 target: < 0.5 ms per frame on one core for a ~20k-triangle
+//! head). Prints a table and, last, one JSON line.
+//!
+//! Run: `cargo bench --bench pose` (release), or on a busy machine
+//! `CARGO_PROFILE_DEV_OPT_LEVEL=3 cargo bench --profile dev --bench pose`, which rebuilds only
+//! facevo.
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use facevo::genome::Chromosome;
+use facevo::mesh::compute_normals;
+use facevo::pose::{PoseTargets, Poser};
+use facevo::rig::Rig;
+use std::time::{Duration, Instant};
+
+/// Median of `rounds` timings of `iters` calls each, per call.
+fn time(rounds: usize, iters: usize, mut f: impl FnMut()) -> Duration {
+    f();
+    let mut samples: Vec<Duration> = (0..rounds)
+        .map(|_| {
+            let t = Instant::now();
+            for _ in 0..iters {
+                f();
+            }
+            t.elapsed() / iters as u32
+        })
+        .collect();
+    samples.sort();
+    samples[rounds / 2]
+}
+
+fn us(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e6
+}
+
+struct Row {
+    rig: String,
+    vertices: usize,
+    triangles: usize,
+    moving: usize,
+    p2: usize,
+    build_ms: f64,
+    dffd_us: f64,
+    normals_us: f64,
+    frame_us: f64,
+}
+
+fn measure(name: &str, rig: &Rig) -> Row {
+    let t = Instant::now();
+    let poser = Poser::new(rig).expect("rig poses");
+    let build_ms = t.elapsed().as_secs_f64() * 1e3;
+    // A busy frame: every part moving, head rotating on all axes.
+    let mut c = Chromosome::random(&mut facevo::rng::seeded(1));
+    for n in [32, 33, 34] {
+        c.set(n, 1.0).unwrap();
+    }
+    let targets = PoseTargets::of_expression(&c.decode().expressions[0]);
+    let keys = poser.key_point_displacements(&targets);
+    let mut positions = rig.mesh.positions.clone();
+    let dffd = time(21, 50, || {
+        positions.copy_from_slice(&rig.mesh.positions);
+        poser.dffd().apply(&keys, &mut positions);
+    });
+    let mut normals = Vec::new();
+    let normals_t = time(21, 50, || {
+        compute_normals(&rig.mesh.positions, &rig.mesh.indices, &mut normals)
+    });
+    let mut mesh = poser.rest_mesh().clone();
+    let frame = time(21, 50, || poser.pose_into(&targets, &mut mesh));
+    Row {
+        rig: name.into(),
+        vertices: rig.mesh.positions.len(),
+        triangles: rig.mesh.triangle_count(),
+        moving: poser.dffd().moving_vertices().len(),
+        p2: rig.controls.len() + rig.key_points.len(),
+        build_ms,
+        dffd_us: us(dffd),
+        normals_us: us(normals_t),
+        frame_us: us(frame),
+    }
+}
+
+fn main() {
+    let rows = vec![
+        measure("synthetic 1.85 mm grid", &common::synthetic(1.85).rig),
+        measure("synthetic 1.3 mm grid", &common::synthetic(1.3).rig),
+    ];
+    println!(
+        "{:<24} {:>8} {:>9} {:>8} {:>5} {:>10} {:>9} {:>11} {:>10}",
+        "rig",
+        "vertices",
+        "triangles",
+        "moving",
+        "P²",
+        "build ms",
+        "dffd µs",
+        "normals µs",
+        "frame µs"
+    );
+    for r in &rows {
+        println!(
+            "{:<24} {:>8} {:>9} {:>8} {:>5} {:>10.1} {:>9.1} {:>11.1} {:>10.1}",
+            r.rig,
+            r.vertices,
+            r.triangles,
+            r.moving,
+            r.p2,
+            r.build_ms,
+            r.dffd_us,
+            r.normals_us,
+            r.frame_us
+        );
+    }
+    let json: Vec<String> = rows
+        .iter()
+        .map(|r| {
+            format!(
+                "{{\"rig\":\"{}\",\"vertices\":{},\"triangles\":{},\"moving\":{},\"p2\":{},\"build_ms\":{:.2},\"dffd_us\":{:.2},\"normals_us\":{:.2},\"frame_us\":{:.2}}}",
+                r.rig, r.vertices, r.triangles, r.moving, r.p2, r.build_ms, r.dffd_us, r.normals_us, r.frame_us
+            )
+        })
+        .collect();
+    println!("{{\"bench\":\"pose\",\"rows\":[{}]}}", json.join(","));
+}
