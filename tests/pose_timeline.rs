@@ -69,8 +69,8 @@ fn key_points_reach_gene_times_limit_when_their_part_reaches_its_target() {
                 let st = states[part.index()];
                 let shown = match (st.from, st.to, st.t) {
                     (a, b, _) if a == b => a,
-                    (_, b, t) if t == 1.0 => b,
-                    (a, _, t) if t == 0.0 => a,
+                    (_, b, 1.0) => b,
+                    (a, _, 0.0) => a,
                     _ => continue,
                 };
                 let k = match shown {
