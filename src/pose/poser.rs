@@ -254,3 +254,14 @@ impl Poser {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    /// Batch rendering shares one poser between worker threads.
+    #[test]
+    fn poser_is_send_and_sync() {
+        fn check<T: Send + Sync>() {}
+        check::<super::Poser>();
+        check::<super::super::Animation<'_>>();
+    }
+}
