@@ -8,6 +8,7 @@
 pub mod frame;
 pub mod fsutil;
 pub mod genome;
+pub mod iga;
 pub mod mesh;
 pub mod population;
 pub mod rig;

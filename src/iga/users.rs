@@ -1,0 +1,196 @@
+//! Simulated users (eq 11, 12) and fitness (eq 10).
+//!
+//! A simulated user is one preferred chromosome U_j: it collects an individual whose similarity
+//! to U_j passes thc and saves one that passes thv, both thresholds rising with the population's
+//! simI (people do not keep two near-copies). Any population file can serve as users
+//! ([`SimulatedUsers::from_individuals`], e.g. a person's saved library); the default 100 come
+//! from designed archetypes ([`super::archetypes`]).
+
+use super::similarity::{raw_similarity, sigmoid_stretch, SimilarityWeights};
+use crate::genome::{Chromosome, GENE_COUNT};
+use crate::population::Individual;
+
+/// The collect and save thresholds of one generation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Thresholds {
+    /// thc: collect when sim > thc.
+    pub collect: f64,
+    /// thv: save when sim > thv.
+    pub save: f64,
+}
+
+/// Eq 12: thc = 0.45 + (simI − 0.45)³, thv = 0.55 + (simI − 0.45)² when simI > 0.45, else
+/// 0.45 and 0.55. thv > thc for every simI ≤ 1, so saving implies collecting.
+pub fn thresholds(sim_i: f64) -> Thresholds {
+    let x = (sim_i - 0.45).max(0.0);
+    Thresholds {
+        collect: 0.45 + x * x * x,
+        save: 0.55 + x * x,
+    }
+}
+
+/// How many users collected and saved one individual (c(U, I) and v(U, I) of eq 11).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct Votes {
+    pub collects: u32,
+    pub saves: u32,
+}
+
+/// Eq 10: F(I) = c(U, I) + 2·v(U, I).
+pub fn fitness(votes: Votes) -> f64 {
+    f64::from(votes.collects) + 2.0 * f64::from(votes.saves)
+}
+
+/// Eq 11: from each user's sim(U_j, I), the number of users with sim > thc (collect) and with
+/// sim > thv (save).
+pub fn count_votes(similarities: &[f64], th: Thresholds) -> Votes {
+    let mut v = Votes::default();
+    for &s in similarities {
+        v.collects += u32::from(s > th.collect);
+        v.saves += u32::from(s > th.save);
+    }
+    v
+}
+
+/// A set of simulated users could not be made.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum UsersError {
+    #[error("no users: a users file needs at least one individual")]
+    Empty,
+}
+
+/// The preferred chromosomes of M simulated users.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimulatedUsers {
+    ids: Vec<String>,
+    /// Kept as plain arrays, contiguous, for the similarity hot loop.
+    preferences: Vec<[f64; GENE_COUNT]>,
+}
+
+impl SimulatedUsers {
+    /// Users whose preferences are these individuals (any population file; issue 8 passes a
+    /// person's saved library here).
+    pub fn from_individuals(individuals: &[Individual]) -> Result<Self, UsersError> {
+        if individuals.is_empty() {
+            return Err(UsersError::Empty);
+        }
+        Ok(SimulatedUsers {
+            ids: individuals.iter().map(|i| i.id.clone()).collect(),
+            preferences: individuals.iter().map(|i| *i.chromosome.genes()).collect(),
+        })
+    }
+
+    /// M, the number of users.
+    pub fn len(&self) -> usize {
+        self.preferences.len()
+    }
+
+    /// Never true: construction refuses an empty set.
+    pub fn is_empty(&self) -> bool {
+        self.preferences.is_empty()
+    }
+
+    /// The users' ids, in order.
+    pub fn ids(&self) -> &[String] {
+        &self.ids
+    }
+
+    /// sim(U_j, I) of eq 4 for every user j, written into `out` (cleared first) so a caller
+    /// can reuse one buffer.
+    pub fn similarities_into(
+        &self,
+        individual: &Chromosome,
+        w: &SimilarityWeights,
+        out: &mut Vec<f64>,
+    ) {
+        out.clear();
+        out.extend(
+            self.preferences
+                .iter()
+                .map(|u| sigmoid_stretch(raw_similarity(u, individual.genes(), w))),
+        );
+    }
+
+    /// sim(U_j, I) for every user j.
+    pub fn similarities(&self, individual: &Chromosome, w: &SimilarityWeights) -> Vec<f64> {
+        let mut out = Vec::with_capacity(self.len());
+        self.similarities_into(individual, w, &mut out);
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() < 1e-12
+    }
+
+    #[test]
+    fn thresholds_by_hand() {
+        assert_eq!(
+            thresholds(0.30),
+            Thresholds {
+                collect: 0.45,
+                save: 0.55
+            }
+        );
+        assert_eq!(
+            thresholds(0.45),
+            Thresholds {
+                collect: 0.45,
+                save: 0.55
+            }
+        );
+        // simI = 0.65 → x = 0.2: thc = 0.45 + 0.008, thv = 0.55 + 0.04.
+        let t = thresholds(0.65);
+        assert!(close(t.collect, 0.458));
+        assert!(close(t.save, 0.59));
+        // Saving implies collecting over the whole range.
+        for i in 0..=100 {
+            let t = thresholds(f64::from(i) / 100.0);
+            assert!(t.save > t.collect);
+        }
+    }
+
+    #[test]
+    fn votes_and_fitness_by_hand() {
+        let th = Thresholds {
+            collect: 0.45,
+            save: 0.55,
+        };
+        // 0.45 is not above thc; 0.55 collects but does not save.
+        let v = count_votes(&[0.2, 0.45, 0.46, 0.55, 0.56, 0.9], th);
+        assert_eq!(
+            v,
+            Votes {
+                collects: 4,
+                saves: 2
+            }
+        );
+        assert_eq!(fitness(v), 8.0);
+        assert_eq!(fitness(Votes::default()), 0.0);
+    }
+
+    #[test]
+    fn a_user_identical_to_the_individual_saves_it() {
+        let c = Chromosome::random(&mut crate::rng::seeded(5));
+        let users = SimulatedUsers::from_individuals(&[Individual::new("u1", c.clone())]).unwrap();
+        let w = SimilarityWeights::paper();
+        let sims = users.similarities(&c, &w);
+        assert_eq!(sims.len(), 1);
+        let v = count_votes(&sims, thresholds(0.9));
+        assert_eq!(
+            v,
+            Votes {
+                collects: 1,
+                saves: 1
+            }
+        );
+        assert_eq!(
+            SimulatedUsers::from_individuals(&[]),
+            Err(UsersError::Empty)
+        );
+    }
+}
