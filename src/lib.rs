@@ -9,6 +9,7 @@ pub mod batch;
 pub mod frame;
 pub mod fsutil;
 pub mod genome;
+pub mod iga;
 pub mod mesh;
 pub mod population;
 pub mod rig;
