@@ -14,4 +14,5 @@ pub mod mesh;
 pub mod population;
 pub mod rig;
 pub mod rng;
+pub mod session;
 pub mod timeline;

@@ -1,0 +1,479 @@
+//! Evolution with real people (issue 8, SPEC §7 "with real users"): a session directory that
+//! people rate generation by generation, and that a UI can drive through its files.
+//!
+//! Layout (all JSON/TSV, documented in the README):
+//! ```text
+//! DIR/session.json                        fixed settings (SessionSettings)
+//! DIR/generations/gen-NNN/population.tsv  the generation (written once, atomically)
+//! DIR/generations/gen-NNN/lineage.json    where each individual came from
+//! DIR/generations/gen-NNN/ratings/U.json  one file per user (Rating)
+//! DIR/generations/gen-NNN/render/         GIFs, manifest.json, sheet.gif
+//! DIR/users/U.tsv                         U's library: every save, all generations
+//! ```
+//! The current generation is the highest one with a population file. Writing that file is
+//! the commit point of `next`, so a crash leaves either the old or the new generation, never
+//! half of one; the next generation's random stream is `substream(seed, generation)`, so a
+//! repeated step gives the same population.
+
+mod ratings;
+mod settings;
+
+pub use ratings::{fitness, parse_csv, Rating};
+pub use settings::{OperatorSettings, SessionRender, SessionSettings, SESSION_VERSION};
+
+use crate::genome::Chromosome;
+use crate::iga::diversity::DiversityTracker;
+use crate::iga::evolution::{next_generation_carrying_best, population_state};
+use crate::iga::operators::fittest;
+use crate::iga::similarity::{population_similarity, SimilarityWeights};
+use crate::population::{self, validate_id, Individual, PopulationError};
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+/// Problems with a session or a request to it; each names the file, user or id involved.
+#[derive(Debug, thiserror::Error)]
+pub enum SessionError {
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("{path}: {message}")]
+    Settings { path: String, message: String },
+    #[error("{0}: already exists and is not empty; choose a new session directory")]
+    Exists(String),
+    #[error("{0}: not a facevo session (no session.json)")]
+    NotASession(String),
+    #[error("user name: {0}")]
+    BadUser(String),
+    #[error("{0}")]
+    BadIds(String),
+    #[error(transparent)]
+    Population(#[from] PopulationError),
+    #[error("generation {0} has no ratings yet: rate it first (`facevo session rate`), or pass --allow-unrated to evolve with equal fitness")]
+    Unrated(usize),
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SessionError + '_ {
+    move |source| SessionError::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}
+
+/// An open session directory.
+#[derive(Clone, Debug)]
+pub struct Session {
+    dir: PathBuf,
+    settings: SessionSettings,
+}
+
+/// Where a generation's individuals came from (`lineage.json`).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Lineage {
+    pub id: String,
+    /// `random` (generation 1), `child` (crossover + mutation) or `carried` (elitism).
+    pub origin: String,
+    /// For carried individuals, the id they had in the previous generation.
+    pub from: Option<String>,
+}
+
+/// What `session status` reports about one generation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GenerationStatus {
+    pub generation: usize,
+    pub sim_i: f64,
+    /// (user, collects, saves) per user who rated.
+    pub ratings: Vec<(String, usize, usize)>,
+}
+
+impl Session {
+    /// Creates the session: `session.json` and a random generation 1 (SPEC §7) drawn from
+    /// `substream(seed, 0)`.
+    pub fn create(dir: &Path, settings: SessionSettings) -> Result<Self, SessionError> {
+        settings
+            .validate()
+            .map_err(|message| SessionError::Settings {
+                path: "session settings".into(),
+                message,
+            })?;
+        if dir.exists()
+            && std::fs::read_dir(dir)
+                .map_err(io_err(dir))?
+                .next()
+                .is_some()
+        {
+            return Err(SessionError::Exists(dir.display().to_string()));
+        }
+        std::fs::create_dir_all(dir.join("users")).map_err(io_err(dir))?;
+        let path = dir.join("session.json");
+        let json = serde_json::to_string_pretty(&settings).expect("settings serialise") + "\n";
+        crate::fsutil::write_atomic(&path, json.as_bytes()).map_err(io_err(&path))?;
+        let session = Session {
+            dir: dir.to_path_buf(),
+            settings,
+        };
+        let mut rng = crate::rng::substream(session.settings.seed, 0);
+        let chromosomes: Vec<Chromosome> = (0..session.settings.population_size)
+            .map(|_| Chromosome::random(&mut rng))
+            .collect();
+        let lineage = vec![None; chromosomes.len()];
+        session.write_generation(1, &chromosomes, &lineage)?;
+        Ok(session)
+    }
+
+    /// Opens an existing session, validating its settings.
+    pub fn open(dir: &Path) -> Result<Self, SessionError> {
+        let path = dir.join("session.json");
+        let text = std::fs::read_to_string(&path).map_err(|e| match e.kind() {
+            std::io::ErrorKind::NotFound => SessionError::NotASession(dir.display().to_string()),
+            _ => SessionError::Io {
+                path: path.display().to_string(),
+                source: e,
+            },
+        })?;
+        let bad = |message: String| SessionError::Settings {
+            path: path.display().to_string(),
+            message,
+        };
+        let settings: SessionSettings =
+            serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
+        settings.validate().map_err(bad)?;
+        Ok(Session {
+            dir: dir.to_path_buf(),
+            settings,
+        })
+    }
+
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    pub fn settings(&self) -> &SessionSettings {
+        &self.settings
+    }
+
+    /// `DIR/generations/gen-NNN`.
+    pub fn generation_dir(&self, g: usize) -> PathBuf {
+        self.dir.join("generations").join(format!("gen-{g:03}"))
+    }
+
+    /// The population file of generation `g`.
+    pub fn population_path(&self, g: usize) -> PathBuf {
+        self.generation_dir(g).join("population.tsv")
+    }
+
+    /// Where generation `g` is rendered (GIFs, manifest, sheet).
+    pub fn render_dir(&self, g: usize) -> PathBuf {
+        self.generation_dir(g).join("render")
+    }
+
+    /// The current generation: the highest with a population file (at least 1).
+    pub fn generation(&self) -> usize {
+        let mut g = 1;
+        while self.population_path(g + 1).exists() {
+            g += 1;
+        }
+        g
+    }
+
+    /// The individuals of generation `g`.
+    pub fn population(&self, g: usize) -> Result<Vec<Individual>, SessionError> {
+        Ok(population::read_file(&self.population_path(g))?)
+    }
+
+    /// Every user's rating of generation `g`, sorted by user.
+    pub fn ratings(&self, g: usize) -> Result<Vec<Rating>, SessionError> {
+        let dir = self.generation_dir(g).join("ratings");
+        let mut out = Vec::new();
+        let entries = match std::fs::read_dir(&dir) {
+            Ok(e) => e,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(out),
+            Err(e) => return Err(io_err(&dir)(e)),
+        };
+        for entry in entries {
+            let path = entry.map_err(io_err(&dir))?.path();
+            if path.extension().is_none_or(|e| e != "json") {
+                continue;
+            }
+            let text = std::fs::read_to_string(&path).map_err(io_err(&path))?;
+            let r: Rating = serde_json::from_str(&text).map_err(|e| SessionError::Settings {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            })?;
+            out.push(r);
+        }
+        out.sort_by(|a, b| a.user.cmp(&b.user));
+        Ok(out)
+    }
+
+    /// Records `user`'s choices for the current generation, replacing earlier ones, and
+    /// refreshes the user's library. Unknown ids, ids of another generation and bad user
+    /// names are rejected before anything is written.
+    pub fn rate(
+        &self,
+        user: &str,
+        collect: &[String],
+        save: &[String],
+    ) -> Result<Rating, SessionError> {
+        let _lock = self.lock(false)?;
+        validate_id(user).map_err(SessionError::BadUser)?;
+        let g = self.generation();
+        let ids: Vec<String> = self.population(g)?.into_iter().map(|i| i.id).collect();
+        let problems: Vec<String> = collect
+            .iter()
+            .chain(save)
+            .filter(|id| !ids.contains(id))
+            .map(|id| match generation_of_id(id) {
+                Some(other) if other != g => {
+                    format!("{id:?} belongs to generation {other}; the current generation is {g}")
+                }
+                _ => format!(
+                    "{id:?} is not in generation {g} (its ids: {})",
+                    ids.join(", ")
+                ),
+            })
+            .collect();
+        if !problems.is_empty() {
+            return Err(SessionError::BadIds(problems.join("\n")));
+        }
+        let rating = Rating::new(user, g, collect, save);
+        let path = self
+            .generation_dir(g)
+            .join("ratings")
+            .join(format!("{user}.json"));
+        std::fs::create_dir_all(path.parent().unwrap()).map_err(io_err(&path))?;
+        let json = serde_json::to_string_pretty(&rating).expect("rating serialises") + "\n";
+        crate::fsutil::write_atomic(&path, json.as_bytes()).map_err(io_err(&path))?;
+        self.write_library(user)?;
+        Ok(rating)
+    }
+
+    /// Imports a `user,id,action` CSV for the current generation: all lines are checked first,
+    /// then each user's choices replace theirs.
+    pub fn import_ratings(&self, csv: &Path) -> Result<Vec<Rating>, SessionError> {
+        let text = std::fs::read_to_string(csv).map_err(io_err(csv))?;
+        let users = parse_csv(&text, &csv.display().to_string()).map_err(SessionError::BadIds)?;
+        for (user, c, s) in &users {
+            validate_id(user).map_err(SessionError::BadUser)?;
+            self.check_ids(c.iter().chain(s))?;
+        }
+        users
+            .iter()
+            .map(|(user, c, s)| self.rate(user, c, s))
+            .collect()
+    }
+
+    fn check_ids<'a>(&self, ids: impl Iterator<Item = &'a String>) -> Result<(), SessionError> {
+        let g = self.generation();
+        let known: Vec<String> = self.population(g)?.into_iter().map(|i| i.id).collect();
+        let unknown: Vec<&String> = ids.filter(|id| !known.contains(id)).collect();
+        if unknown.is_empty() {
+            Ok(())
+        } else {
+            Err(SessionError::BadIds(format!(
+                "not in generation {g}: {}",
+                unknown
+                    .iter()
+                    .map(|s| format!("{s:?}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )))
+        }
+    }
+
+    /// Evolves the current generation into the next (SPEC §7, real users): F = c + 2v from all
+    /// ratings (eq 10), simI/div from the whole fitness history (eq 5–7), N − 2 children by the
+    /// session's operator plus the two fittest carried unchanged. Returns the new generation.
+    pub fn next(&self, allow_unrated: bool) -> Result<usize, SessionError> {
+        let _lock = self.lock(true)?;
+        let g = self.generation();
+        let weights = SimilarityWeights::paper();
+        let mut history = DiversityTracker::new();
+        let mut last = None;
+        for t in 1..=g {
+            let pop = self.population(t)?;
+            let ratings = self.ratings(t)?;
+            if t == g && ratings.is_empty() && !allow_unrated {
+                return Err(SessionError::Unrated(g));
+            }
+            let ids: Vec<String> = pop.iter().map(|i| i.id.clone()).collect();
+            let fit = fitness(&ids, &ratings);
+            let chromosomes: Vec<Chromosome> = pop.into_iter().map(|i| i.chromosome).collect();
+            let state = population_state(&chromosomes, &fit, &weights, &mut history);
+            last = Some((ids, chromosomes, fit, state));
+        }
+        let (ids, parents, fit, state) = last.expect("generation 1 exists");
+        let mut rng = crate::rng::substream(self.settings.seed, g as u64);
+        let next = next_generation_carrying_best(
+            &parents,
+            &fit,
+            state,
+            &self.settings.breeding(),
+            &mut rng,
+        );
+        let carried: Vec<Option<String>> = (0..next.len() - 2)
+            .map(|_| None)
+            .chain(fittest(&fit, 2).into_iter().map(|i| Some(ids[i].clone())))
+            .collect();
+        self.write_generation(g + 1, &next, &carried)?;
+        Ok(g + 1)
+    }
+
+    fn write_generation(
+        &self,
+        g: usize,
+        chromosomes: &[Chromosome],
+        carried_from: &[Option<String>],
+    ) -> Result<(), SessionError> {
+        let dir = self.generation_dir(g);
+        std::fs::create_dir_all(&dir).map_err(io_err(&dir))?;
+        let width = chromosomes.len().to_string().len().max(2);
+        let inds: Vec<Individual> = chromosomes
+            .iter()
+            .enumerate()
+            .map(|(i, c)| Individual::new(format!("g{g:03}-{:0width$}", i + 1), c.clone()))
+            .collect();
+        let lineage: Vec<Lineage> = inds
+            .iter()
+            .zip(carried_from)
+            .map(|(ind, from)| Lineage {
+                id: ind.id.clone(),
+                origin: match (g, from) {
+                    (1, _) => "random",
+                    (_, Some(_)) => "carried",
+                    _ => "child",
+                }
+                .into(),
+                from: from.clone(),
+            })
+            .collect();
+        let lpath = dir.join("lineage.json");
+        let ljson = serde_json::to_string_pretty(&lineage).expect("lineage serialises") + "\n";
+        crate::fsutil::write_atomic(&lpath, ljson.as_bytes()).map_err(io_err(&lpath))?;
+        // The population file last: it is the commit point of the generation.
+        let mut text = Vec::new();
+        let header = format!(
+            "facevo session generation {g} (seed {})",
+            self.settings.seed
+        );
+        population::write_text(&mut text, &inds, &header).expect("write to memory");
+        let ppath = self.population_path(g);
+        crate::fsutil::write_atomic(&ppath, &text).map_err(io_err(&ppath))
+    }
+
+    /// Generation `g`'s lineage records.
+    pub fn lineage(&self, g: usize) -> Result<Vec<Lineage>, SessionError> {
+        let path = self.generation_dir(g).join("lineage.json");
+        let text = std::fs::read_to_string(&path).map_err(io_err(&path))?;
+        serde_json::from_str(&text).map_err(|e| SessionError::Settings {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })
+    }
+
+    /// Per generation: simI and who rated what.
+    pub fn status(&self) -> Result<Vec<GenerationStatus>, SessionError> {
+        let weights = SimilarityWeights::paper();
+        (1..=self.generation())
+            .map(|g| {
+                let chromosomes: Vec<Chromosome> = self
+                    .population(g)?
+                    .into_iter()
+                    .map(|i| i.chromosome)
+                    .collect();
+                Ok(GenerationStatus {
+                    generation: g,
+                    sim_i: population_similarity(&chromosomes, &weights),
+                    ratings: self
+                        .ratings(g)?
+                        .into_iter()
+                        .map(|r| (r.user, r.collect.len(), r.save.len()))
+                        .collect(),
+                })
+            })
+            .collect()
+    }
+
+    /// `DIR/users/USER.tsv`.
+    pub fn library_path(&self, user: &str) -> PathBuf {
+        self.dir.join("users").join(format!("{user}.tsv"))
+    }
+
+    /// Rewrites `user`'s library from all their ratings: every saved individual of every
+    /// generation, with its session id (`gNNN-…` names the generation it came from).
+    fn write_library(&self, user: &str) -> Result<(), SessionError> {
+        let mut saved = Vec::new();
+        for g in 1..=self.generation() {
+            let Some(r) = self.ratings(g)?.into_iter().find(|r| r.user == user) else {
+                continue;
+            };
+            let pop = self.population(g)?;
+            saved.extend(pop.into_iter().filter(|i| r.save.contains(&i.id)));
+        }
+        let mut text = Vec::new();
+        let header = format!(
+            "library of {user}: every animation saved in session {}\nids gNNN-II name the generation NNN it came from",
+            self.dir.display()
+        );
+        population::write_text(&mut text, &saved, &header).expect("write to memory");
+        let path = self.library_path(user);
+        crate::fsutil::write_atomic(&path, &text).map_err(io_err(&path))
+    }
+
+    /// Every saved individual in every user's library, as simulated users (SPEC §7 decision:
+    /// real users' libraries can replace the designed archetypes). Ids become `USER.ID`.
+    pub fn library_users(&self) -> Result<Vec<Individual>, SessionError> {
+        let dir = self.dir.join("users");
+        let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+            .map_err(io_err(&dir))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|e| e == "tsv"))
+            .collect();
+        files.sort();
+        let mut out = Vec::new();
+        for f in files {
+            let user = f
+                .file_stem()
+                .unwrap_or_default()
+                .to_string_lossy()
+                .into_owned();
+            let lib = match population::read_file(&f) {
+                Ok(lib) => lib,
+                // An empty library (a user who saved nothing) has no individuals.
+                Err(PopulationError::Invalid { problems, .. })
+                    if problems.iter().all(|p| p.line == 0) =>
+                {
+                    continue
+                }
+                Err(e) => return Err(e.into()),
+            };
+            out.extend(
+                lib.into_iter()
+                    .map(|i| Individual::new(format!("{user}.{}", i.id), i.chromosome)),
+            );
+        }
+        Ok(out)
+    }
+
+    /// An advisory lock on `DIR/.lock`: shared for `rate` (users rate at once), exclusive for
+    /// `next` (no rating may land while a generation is being bred).
+    fn lock(&self, exclusive: bool) -> Result<File, SessionError> {
+        let path = self.dir.join(".lock");
+        let f = File::options()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&path)
+            .map_err(io_err(&path))?;
+        if exclusive { f.lock() } else { f.lock_shared() }.map_err(io_err(&path))?;
+        Ok(f)
+    }
+}
+
+/// The generation named by a session id `gNNN-…`.
+fn generation_of_id(id: &str) -> Option<usize> {
+    id.strip_prefix('g')?.split('-').next()?.parse().ok()
+}
+#[cfg(test)]
+mod tests;

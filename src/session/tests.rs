@@ -1,0 +1,187 @@
+//! Session state machine tests (no rendering: the CLI test renders on lavapipe).
+
+use super::*;
+
+fn settings(seed: u64) -> SessionSettings {
+    SessionSettings {
+        facevo_session: SESSION_VERSION,
+        seed,
+        population_size: 6,
+        mutation_rate: 0.2,
+        crossover_rate: 1.0,
+        operator: OperatorSettings {
+            kind: "exclusion".into(),
+            s: 2.0,
+            k: 0.4,
+            f: "cos".into(),
+        },
+        render: SessionRender {
+            width: 64,
+            height: 64,
+            frame_cap: 4,
+            fps: 20,
+            rig: None,
+        },
+    }
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("facevo-session-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn ids(v: &[&str]) -> Vec<String> {
+    v.iter().map(|s| s.to_string()).collect()
+}
+
+#[test]
+fn new_rate_next_carries_the_two_fittest_and_fills_libraries() {
+    let dir = tmp("flow");
+    let s = Session::create(&dir, settings(5)).unwrap();
+    assert_eq!(s.generation(), 1);
+    let pop1 = s.population(1).unwrap();
+    assert_eq!(pop1.len(), 6);
+    assert_eq!(pop1[0].id, "g001-01");
+    // Fitness: 03 → 2 + 2·2 = 6 (both save), 05 → 1 + 0 = 1 … 01 → 2 (two collects).
+    s.rate("ann", &ids(&["g001-01", "g001-05"]), &ids(&["g001-03"]))
+        .unwrap();
+    s.rate("bob", &ids(&["g001-01"]), &ids(&["g001-03"]))
+        .unwrap();
+    assert_eq!(s.next(false).unwrap(), 2);
+    let pop2 = s.population(2).unwrap();
+    assert_eq!(pop2.len(), 6);
+    assert_eq!(pop2[4].chromosome, pop1[2].chromosome);
+    assert_eq!(pop2[5].chromosome, pop1[0].chromosome);
+    let lineage = s.lineage(2).unwrap();
+    assert_eq!(lineage[4].from.as_deref(), Some("g001-03"));
+    assert_eq!(lineage[0].origin, "child");
+    // Children differ from every parent (crossover + mutation).
+    for child in &pop2[..4] {
+        assert!(pop1.iter().all(|p| p.chromosome != child.chromosome));
+    }
+    let lib = population::read_file(&s.library_path("ann")).unwrap();
+    assert_eq!(lib.len(), 1);
+    assert_eq!(lib[0].id, "g001-03");
+    assert_eq!(s.library_users().unwrap().len(), 2);
+    let status = s.status().unwrap();
+    assert_eq!(status.len(), 2);
+    assert_eq!(
+        status[0].ratings,
+        vec![("ann".into(), 3, 1), ("bob".into(), 2, 1)]
+    );
+}
+
+#[test]
+fn bad_input_changes_nothing() {
+    let dir = tmp("bad");
+    let s = Session::create(&dir, settings(1)).unwrap();
+    let before = std::fs::read_dir(s.generation_dir(1)).unwrap().count();
+    assert!(matches!(
+        s.rate("../evil", &ids(&["g001-01"]), &[]),
+        Err(SessionError::BadUser(_))
+    ));
+    let e = s
+        .rate("ann", &ids(&["g001-01", "g001-99"]), &[])
+        .unwrap_err();
+    assert!(
+        e.to_string().contains("\"g001-99\" is not in generation 1"),
+        "{e}"
+    );
+    let e = s.rate("ann", &ids(&["g002-01"]), &[]).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("belongs to generation 2; the current generation is 1"),
+        "{e}"
+    );
+    assert_eq!(
+        std::fs::read_dir(s.generation_dir(1)).unwrap().count(),
+        before
+    );
+    assert!(s.ratings(1).unwrap().is_empty());
+    assert!(matches!(s.next(false), Err(SessionError::Unrated(1))));
+    assert_eq!(s.generation(), 1);
+    assert!(matches!(
+        Session::create(&dir, settings(1)),
+        Err(SessionError::Exists(_))
+    ));
+    let csv = dir.join("r.csv");
+    std::fs::write(&csv, "ann,g001-01,collect\nbob,g001-77,save\n").unwrap();
+    assert!(s.import_ratings(&csv).is_err());
+    assert!(
+        s.ratings(1).unwrap().is_empty(),
+        "a bad CSV imports nothing"
+    );
+}
+
+#[test]
+fn rating_again_replaces_and_next_twice_evolves_once_per_generation() {
+    let dir = tmp("twice");
+    let s = Session::create(&dir, settings(9)).unwrap();
+    s.rate("ann", &ids(&["g001-01"]), &ids(&["g001-02"]))
+        .unwrap();
+    s.rate("ann", &ids(&["g001-04"]), &[]).unwrap();
+    let r = s.ratings(1).unwrap();
+    assert_eq!(r.len(), 1);
+    assert_eq!(r[0].collect, ids(&["g001-04"]));
+    let lib = std::fs::read_to_string(s.library_path("ann")).unwrap();
+    assert!(
+        !lib.contains("g001-02"),
+        "a replaced save leaves the library"
+    );
+    assert_eq!(s.next(false).unwrap(), 2);
+    // Generation 2 has no ratings: a second `next` refuses instead of evolving again.
+    assert!(matches!(s.next(false), Err(SessionError::Unrated(2))));
+    assert_eq!(s.generation(), 2);
+}
+
+#[test]
+fn the_same_seed_and_ratings_give_the_same_next_generation() {
+    let (a, b) = (tmp("det-a"), tmp("det-b"));
+    let pops: Vec<_> = [a, b]
+        .iter()
+        .map(|d| {
+            let s = Session::create(d, settings(3)).unwrap();
+            s.rate("ann", &ids(&["g001-02"]), &ids(&["g001-06"]))
+                .unwrap();
+            s.next(false).unwrap();
+            std::fs::read(s.population_path(2)).unwrap()
+        })
+        .collect();
+    assert_eq!(pops[0], pops[1]);
+}
+
+#[test]
+fn concurrent_raters_both_survive() {
+    let dir = tmp("concurrent");
+    let s = Session::create(&dir, settings(2)).unwrap();
+    let handles: Vec<_> = (0..8)
+        .map(|k| {
+            let s = s.clone();
+            std::thread::spawn(move || {
+                let id = format!("g001-0{}", k % 6 + 1);
+                s.rate(&format!("user{k}"), &[id], &[]).unwrap();
+            })
+        })
+        .collect();
+    for h in handles {
+        h.join().unwrap();
+    }
+    assert_eq!(s.ratings(1).unwrap().len(), 8);
+}
+
+#[test]
+fn an_interrupted_next_recovers() {
+    // A crash after the population file but before rendering leaves a valid generation 2;
+    // one before the population file leaves generation 1 as it was.
+    let dir = tmp("crash");
+    let s = Session::create(&dir, settings(4)).unwrap();
+    s.rate("ann", &ids(&["g001-01"]), &[]).unwrap();
+    std::fs::create_dir_all(s.generation_dir(2)).unwrap();
+    std::fs::write(s.generation_dir(2).join("lineage.json"), "[]").unwrap();
+    assert_eq!(Session::open(&dir).unwrap().generation(), 1);
+    assert_eq!(s.next(false).unwrap(), 2);
+    let reopened = Session::open(&dir).unwrap();
+    assert_eq!(reopened.generation(), 2);
+    assert_eq!(reopened.population(2).unwrap().len(), 6);
+}
