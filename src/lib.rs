@@ -5,11 +5,13 @@
 //! [`rig`]) → eye and head rotation (`pose`) → offscreen wgpu render (`render`) → encode
 //! (`encode`). `batch` composes the stages over population files; `iga` evolves them.
 
+pub mod encode;
 pub mod frame;
 pub mod fsutil;
 pub mod genome;
 pub mod mesh;
 pub mod population;
+pub mod render;
 pub mod rig;
 pub mod rng;
 pub mod timeline;

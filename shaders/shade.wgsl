@@ -1,0 +1,89 @@
+// Lit mesh pass: key/fill/rim lights with wrapped diffuse for skin and gloss-driven specular.
+// Everything here is linear light; the Rgba8UnormSrgb target does the sRGB encoding.
+
+struct Light {
+    // Unit direction from the surface toward the light, world space (w unused).
+    dir: vec4<f32>,
+    // Linear RGB radiance scale (w: diffuse wrap, 0 = Lambert, 0.5 = very soft).
+    color: vec4<f32>,
+};
+
+struct Globals {
+    view_proj: mat4x4<f32>,
+    view: mat4x4<f32>,
+    camera_pos: vec4<f32>,
+    key: Light,
+    fill: Light,
+    rim: Light,
+    sky: vec4<f32>,
+    ground: vec4<f32>,
+};
+
+@group(0) @binding(0) var<uniform> globals: Globals;
+
+struct VertexIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    // rgb: linear albedo, a: gloss 0 (matte skin) … 1 (wet eyes, lips).
+    @location(2) albedo_gloss: vec4<f32>,
+};
+
+struct VertexOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) albedo_gloss: vec4<f32>,
+};
+
+@vertex
+fn vs_main(v: VertexIn) -> VertexOut {
+    var out: VertexOut;
+    out.clip = globals.view_proj * vec4<f32>(v.position, 1.0);
+    out.world = v.position;
+    out.normal = v.normal;
+    out.albedo_gloss = v.albedo_gloss;
+    return out;
+}
+
+fn wrapped_diffuse(n: vec3<f32>, l: vec3<f32>, wrap: f32) -> f32 {
+    return max((dot(n, l) + wrap) / (1.0 + wrap), 0.0);
+}
+
+// Energy-normalised Blinn-Phong with Schlick Fresnel: broad and faint on matte skin, tight and
+// bright on glossy eyes and lips.
+fn specular(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, gloss: f32) -> f32 {
+    let h = normalize(l + v);
+    let exponent = mix(12.0, 400.0, gloss * gloss);
+    let norm = (exponent + 8.0) / (8.0 * 3.14159265);
+    let f0 = mix(0.02, 0.06, gloss);
+    let fresnel = f0 + (1.0 - f0) * pow(1.0 - max(dot(h, v), 0.0), 5.0);
+    let strength = mix(0.15, 1.0, gloss);
+    return strength * fresnel * norm * pow(max(dot(n, h), 0.0), exponent) * max(dot(n, l), 0.0);
+}
+
+fn light_contribution(light: Light, n: vec3<f32>, v: vec3<f32>, albedo: vec3<f32>, gloss: f32) -> vec3<f32> {
+    let l = light.dir.xyz;
+    let diffuse = albedo * wrapped_diffuse(n, l, light.color.w);
+    return light.color.rgb * (diffuse + vec3<f32>(specular(n, l, v, gloss)));
+}
+
+@fragment
+fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    var n = normalize(in.normal);
+    // Open meshes (mouth cavity, single-sided test shapes) are lit from whichever side shows.
+    if (!front) {
+        n = -n;
+    }
+    let v = normalize(globals.camera_pos.xyz - in.world);
+    let albedo = in.albedo_gloss.rgb;
+    let gloss = clamp(in.albedo_gloss.a, 0.0, 1.0);
+
+    let hemisphere = mix(globals.ground.rgb, globals.sky.rgb, n.y * 0.5 + 0.5);
+    var color = albedo * hemisphere;
+    color += light_contribution(globals.key, n, v, albedo, gloss);
+    color += light_contribution(globals.fill, n, v, albedo, gloss);
+    // The rim light sits behind the head: keep only its grazing part so it outlines the silhouette.
+    let grazing = pow(1.0 - max(dot(n, v), 0.0), 2.0);
+    color += grazing * light_contribution(globals.rim, n, v, albedo, gloss);
+    return vec4<f32>(color, 1.0);
+}

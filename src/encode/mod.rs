@@ -1,0 +1,61 @@
+//! Encoders from rendered [`Frame`]s to files (issue 5): animated GIF, PNG sequences and EXR.
+//!
+//! Encoders know frames, never meshes. Each writes into any [`std::io::Write`] (or returns
+//! bytes), so the batch stage can write a temporary file and rename it into place.
+
+mod exr;
+mod gif;
+mod palette;
+mod png;
+
+pub use self::exr::{encode_exr, exr_bytes};
+pub use self::gif::{encode_gif, gif_bytes, GifOptions};
+pub use self::png::{encode_png, png_bytes, png_sequence_name};
+
+use crate::frame::Frame;
+
+/// Errors of the encoders.
+#[derive(Debug, thiserror::Error)]
+pub enum EncodeError {
+    #[error("cannot encode {format}: {problem}")]
+    Input {
+        format: &'static str,
+        problem: String,
+    },
+    #[error("GIF encoding failed: {0}")]
+    Gif(#[from] ::gif::EncodingError),
+    #[error("PNG encoding failed: {0}")]
+    Png(#[from] image::ImageError),
+    #[error("EXR encoding failed: {0}")]
+    Exr(#[from] ::exr::error::Error),
+    #[error("write failed: {0}")]
+    Io(#[from] std::io::Error),
+}
+
+/// Checks that `frame`'s buffers match its size.
+fn check_frame(format: &'static str, index: usize, frame: &Frame) -> Result<(), EncodeError> {
+    let pixels = frame.width as usize * frame.height as usize;
+    let problem = if pixels == 0 {
+        Some(format!("frame {index} is {}x{}", frame.width, frame.height))
+    } else if frame.rgba.len() != 4 * pixels {
+        Some(format!(
+            "frame {index} has {} RGBA bytes, expected {} for {}x{}",
+            frame.rgba.len(),
+            4 * pixels,
+            frame.width,
+            frame.height
+        ))
+    } else {
+        match &frame.depth {
+            Some(d) if d.len() != pixels => Some(format!(
+                "frame {index} has {} depth values, expected {pixels}",
+                d.len()
+            )),
+            _ => None,
+        }
+    };
+    match problem {
+        Some(problem) => Err(EncodeError::Input { format, problem }),
+        None => Ok(()),
+    }
+}

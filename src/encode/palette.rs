@@ -1,0 +1,148 @@
+//! One palette for a whole animation, so a colour never changes index between frames (no
+//! palette flicker, and unchanged pixels stay byte-equal for the delta step).
+
+use crate::frame::Frame;
+use color_quant::NeuQuant;
+use std::collections::{HashMap, HashSet};
+
+/// Colours a GIF palette may hold besides the transparent entry.
+pub const MAX_COLORS: usize = 255;
+/// NeuQuant sampling factor: 1 learns from every pixel, 30 from one in 30; 10 is its authors'
+/// balance of speed and quality.
+const NEUQUANT_SAMPLING: i32 = 10;
+
+/// An animation's palette and the index of every colour that occurs in its frames.
+pub struct Palette {
+    /// RGB triples, at most [`MAX_COLORS`].
+    pub rgb: Vec<[u8; 3]>,
+    index: HashMap<[u8; 3], u8>,
+}
+
+impl Palette {
+    /// Exact when the frames hold at most 255 distinct colours (sorted, so the palette is the same
+    /// for the same colours), else NeuQuant trained on every frame: static regions weigh by how
+    /// long they are on screen. Alpha is ignored.
+    pub fn of_frames(frames: &[Frame]) -> Palette {
+        let mut distinct: Vec<[u8; 3]> = Vec::new();
+        let mut seen: HashSet<[u8; 3]> = HashSet::new();
+        for f in frames {
+            for p in f.rgba.chunks_exact(4) {
+                let c = [p[0], p[1], p[2]];
+                if seen.insert(c) {
+                    distinct.push(c);
+                    if distinct.len() > MAX_COLORS {
+                        return Self::quantized(frames, seen);
+                    }
+                }
+            }
+        }
+        distinct.sort_unstable();
+        let index = distinct
+            .iter()
+            .enumerate()
+            .map(|(i, &c)| (c, i as u8))
+            .collect();
+        Palette {
+            rgb: distinct,
+            index,
+        }
+    }
+
+    fn quantized(frames: &[Frame], mut seen: HashSet<[u8; 3]>) -> Palette {
+        let mut training = Vec::with_capacity(frames.iter().map(|f| f.rgba.len()).sum());
+        for f in frames {
+            for p in f.rgba.chunks_exact(4) {
+                training.extend_from_slice(&[p[0], p[1], p[2], 255]);
+            }
+        }
+        let nq = NeuQuant::new(NEUQUANT_SAMPLING, MAX_COLORS, &training);
+        let rgb = nq
+            .color_map_rgb()
+            .chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect();
+        // Finish collecting the colours, then map each once.
+        for f in frames {
+            for p in f.rgba.chunks_exact(4) {
+                seen.insert([p[0], p[1], p[2]]);
+            }
+        }
+        let index = seen
+            .into_iter()
+            .map(|c| (c, nq.index_of(&[c[0], c[1], c[2], 255]) as u8))
+            .collect();
+        Palette { rgb, index }
+    }
+
+    /// Index of every pixel of `frame` (whose colours were part of [`Palette::of_frames`]).
+    pub fn indices(&self, frame: &Frame) -> Vec<u8> {
+        frame
+            .rgba
+            .chunks_exact(4)
+            .map(|p| self.index[&[p[0], p[1], p[2]]])
+            .collect()
+    }
+
+    /// The palette as the flat RGB bytes GIF wants, with `extra` black entries appended.
+    pub fn flat(&self, extra: usize) -> Vec<u8> {
+        let mut out: Vec<u8> = self.rgb.iter().flatten().copied().collect();
+        out.resize(out.len() + 3 * extra, 0);
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame(pixels: &[[u8; 3]]) -> Frame {
+        Frame {
+            width: pixels.len() as u32,
+            height: 1,
+            rgba: pixels
+                .iter()
+                .flat_map(|p| [p[0], p[1], p[2], 255])
+                .collect(),
+            depth: None,
+        }
+    }
+
+    #[test]
+    fn few_colours_are_kept_exactly_and_in_sorted_order() {
+        let frames = [
+            frame(&[[9, 9, 9], [1, 2, 3]]),
+            frame(&[[1, 2, 3], [200, 0, 0]]),
+        ];
+        let p = Palette::of_frames(&frames);
+        assert_eq!(p.rgb, vec![[1, 2, 3], [9, 9, 9], [200, 0, 0]]);
+        assert_eq!(p.indices(&frames[0]), vec![1, 0]);
+        assert_eq!(p.indices(&frames[1]), vec![0, 2]);
+    }
+
+    #[test]
+    fn many_colours_are_quantized_to_255_and_stay_close() {
+        // 4096 colours, each on 16 pixels (NeuQuant samples one pixel in 10).
+        let pixels: Vec<[u8; 3]> = (0..65536u32)
+            .map(|i| [(i % 64 * 4) as u8, (i / 64 % 64 * 4) as u8, 128])
+            .collect();
+        let frames = [frame(&pixels)];
+        let p = Palette::of_frames(&frames);
+        assert!(p.rgb.len() <= MAX_COLORS);
+        let idx = p.indices(&frames[0]);
+        let errors: Vec<i32> = pixels
+            .iter()
+            .zip(&idx)
+            .map(|(c, &i)| {
+                let q = p.rgb[i as usize];
+                (0..3)
+                    .map(|k| (c[k] as i32 - q[k] as i32).abs())
+                    .max()
+                    .unwrap()
+            })
+            .collect();
+        let worst = *errors.iter().max().unwrap();
+        let mean = errors.iter().sum::<i32>() as f64 / errors.len() as f64;
+        // An ideal 255-colour grid over this 64×64-step gradient errs by about 4 on average.
+        assert!(mean < 8.0 && worst < 64, "mean {mean} worst {worst}");
+    }
+}

@@ -1,0 +1,252 @@
+//! Golden-image harness shared by the GPU integration tests.
+//!
+//! A golden is `golden/<area>/<case>.png`. A case renders a [`Scene`], checks the image is not
+//! blank or uniform, and compares it with its golden by mean FLIP (nv-flip, a perceptual
+//! metric); the threshold is stated at the call site. On failure the actual image, the FLIP
+//! error map and an expected | error | actual sheet go to `target/golden-diff/<area>/`, named
+//! with the adapter, and the message prints their paths.
+//!
+//! Bless: `FACEVO_BLESS=all` (or `1`), or a comma list of case names (`banded-sphere` or
+//! `render/banded-sphere`), writes the goldens and then *fails* the case, so a blessing run can
+//! never pass by accident. A missing golden is an error.
+//!
+//! No Vulkan adapter: under `CI=true` the case fails (install `mesa-vulkan-drivers`); elsewhere it
+//! prints a loud skip notice and returns.
+
+#![allow(dead_code)] // each test binary uses its own subset
+
+pub mod scenes;
+
+use facevo::encode::png_bytes;
+use facevo::frame::Frame;
+use facevo::mesh::Mesh;
+use facevo::render::{Camera, RenderError, RenderSettings, Renderer};
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+
+/// What a golden case renders.
+pub struct Scene {
+    pub mesh: Mesh,
+    pub camera: Camera,
+    pub settings: RenderSettings,
+}
+
+/// Declares one `#[test]` per golden case of an area. The case name is the test name with `_`
+/// written as `-`. Adding a case is one line:
+///
+/// ```ignore
+/// golden_cases! { "render";
+///     banded_sphere => scenes::banded_sphere_scene(), max_mean_flip 0.01;
+/// }
+/// ```
+#[macro_export]
+macro_rules! golden_cases {
+    ($area:literal; $($case:ident => $scene:expr, max_mean_flip $threshold:expr;)*) => {
+        $(
+            #[test]
+            fn $case() {
+                $crate::common::run_case($area, stringify!($case), || $scene, $threshold);
+            }
+        )*
+    };
+}
+
+/// A renderer, or `None` (after a loud notice) when there is no Vulkan adapter outside CI.
+pub fn renderer(settings: RenderSettings) -> Option<Renderer> {
+    match Renderer::new(settings) {
+        Ok(r) => Some(r),
+        Err(e @ RenderError::NoAdapter { .. }) => {
+            if std::env::var("CI").is_ok_and(|v| v == "true") {
+                panic!(
+                    "CI=true and no Vulkan adapter: install mesa-vulkan-drivers (lavapipe) and \
+                     check with `vulkaninfo --summary`: {e}"
+                );
+            }
+            eprintln!(
+                "\n!!!!!!!! SKIPPED GPU TEST: no Vulkan adapter. Install mesa-vulkan-drivers \
+                 (lavapipe) to run it. {e}\n"
+            );
+            None
+        }
+        Err(e) => panic!("renderer set-up failed: {e}"),
+    }
+}
+
+/// Renders `scene` and compares it with `golden/<area>/<case>.png`.
+pub fn run_case(area: &str, case: &str, scene: impl FnOnce() -> Scene, max_mean_flip: f32) {
+    let scene = scene();
+    let Some(mut r) = renderer(scene.settings) else {
+        return;
+    };
+    let frame = r
+        .render_mesh(&scene.mesh, &scene.camera)
+        .unwrap_or_else(|e| panic!("{area}/{case}: render failed: {e}"));
+    compare(
+        area,
+        &case.replace('_', "-"),
+        &frame,
+        &r.adapter_description(),
+    )
+    .assert_mean_flip_below(max_mean_flip);
+}
+
+/// The outcome of a golden comparison; call [`Comparison::assert_mean_flip_below`].
+#[must_use = "a comparison checks nothing until assert_mean_flip_below is called"]
+pub struct Comparison {
+    name: String,
+    diff_dir: PathBuf,
+    adapter_slug: String,
+    expected: Vec<u8>,
+    actual: Vec<u8>,
+    width: u32,
+    height: u32,
+    error_rgb: Vec<u8>,
+    pub mean_flip: f32,
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn rgb(frame: &Frame) -> Vec<u8> {
+    frame
+        .rgba
+        .chunks_exact(4)
+        .flat_map(|p| [p[0], p[1], p[2]])
+        .collect()
+}
+
+/// Whether `FACEVO_BLESS` asks to (re)write this case.
+fn bless_requested(area: &str, case: &str) -> bool {
+    let Ok(v) = std::env::var("FACEVO_BLESS") else {
+        return false;
+    };
+    let names: HashSet<String> = v.split(',').map(|s| s.trim().replace('_', "-")).collect();
+    ["all", "1", case, &format!("{area}/{case}")]
+        .iter()
+        .any(|n| names.contains(*n))
+}
+
+/// Fails unless the frame has some structure: at least 8 distinct colours, and at least 2 % of
+/// its pixels differ from the top-left (background) pixel.
+pub fn assert_not_blank(name: &str, frame: &Frame) {
+    let px: Vec<[u8; 4]> = frame
+        .rgba
+        .chunks_exact(4)
+        .map(|p| [p[0], p[1], p[2], p[3]])
+        .collect();
+    let distinct: HashSet<[u8; 4]> = px.iter().copied().collect();
+    let covered = px.iter().filter(|&&p| p != px[0]).count() as f64 / px.len() as f64;
+    assert!(
+        distinct.len() >= 8 && covered >= 0.02,
+        "{name}: image is blank or uniform ({} colours, {:.1} % differ from the background)",
+        distinct.len(),
+        covered * 100.0
+    );
+}
+
+fn write(path: &Path, frame: &Frame) {
+    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+    std::fs::write(path, png_bytes(frame).unwrap())
+        .unwrap_or_else(|e| panic!("cannot write {}: {e}", path.display()));
+}
+
+/// Checks `frame` against `golden/<area>/<case>.png`; blesses it when asked.
+pub fn compare(area: &str, case: &str, frame: &Frame, adapter: &str) -> Comparison {
+    let name = format!("{area}/{case}");
+    assert_not_blank(&name, frame);
+    let golden = root().join("golden").join(area).join(format!("{case}.png"));
+    if bless_requested(area, case) {
+        write(&golden, frame);
+        panic!(
+            "{name}: blessed {} on {adapter}; FACEVO_BLESS fails the run on purpose, rerun \
+             without it to check",
+            golden.display()
+        );
+    }
+    let expected = image::open(&golden).unwrap_or_else(|e| {
+        panic!(
+            "{name}: missing or unreadable golden {} ({e}); create it with FACEVO_BLESS={case}",
+            golden.display()
+        )
+    });
+    let expected = expected.to_rgb8();
+    assert_eq!(
+        expected.dimensions(),
+        (frame.width, frame.height),
+        "{name}: golden size differs from the render"
+    );
+    let (expected, actual) = (expected.into_raw(), rgb(frame));
+    let error = nv_flip::flip(
+        nv_flip::FlipImageRgb8::with_data(frame.width, frame.height, &expected),
+        nv_flip::FlipImageRgb8::with_data(frame.width, frame.height, &actual),
+        nv_flip::DEFAULT_PIXELS_PER_DEGREE,
+    );
+    let mean_flip = nv_flip::FlipPool::from_image(&error).mean();
+    let error_rgb = error.apply_color_lut(&nv_flip::magma_lut()).to_vec();
+    let adapter_slug: String = adapter
+        .to_lowercase()
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
+        .collect::<String>()
+        .split('-')
+        .filter(|s| !s.is_empty())
+        .take(6)
+        .collect::<Vec<_>>()
+        .join("-");
+    Comparison {
+        diff_dir: root().join("target").join("golden-diff").join(area),
+        name,
+        adapter_slug,
+        expected,
+        actual,
+        width: frame.width,
+        height: frame.height,
+        error_rgb,
+        mean_flip,
+    }
+}
+
+impl Comparison {
+    /// Passes when the mean FLIP error is below `threshold`; otherwise writes the diff images
+    /// and fails naming them.
+    pub fn assert_mean_flip_below(self, threshold: f32) {
+        let case = self.name.rsplit('/').next().unwrap().to_string();
+        let stem = self.diff_dir.join(format!("{case}.{}", self.adapter_slug));
+        let paths = ["actual", "flip", "sheet"].map(|k| stem.with_extension(format!("{k}.png")));
+        if self.mean_flip < threshold {
+            for p in &paths {
+                let _ = std::fs::remove_file(p);
+            }
+            return;
+        }
+        let to_frame = |rgb: &[u8], width: u32| Frame {
+            width,
+            height: self.height,
+            rgba: rgb
+                .chunks_exact(3)
+                .flat_map(|p| [p[0], p[1], p[2], 255])
+                .collect(),
+            depth: None,
+        };
+        let w = self.width as usize;
+        let mut sheet = Vec::with_capacity(w * 9 * self.height as usize);
+        for y in 0..self.height as usize {
+            for img in [&self.expected, &self.error_rgb, &self.actual] {
+                sheet.extend_from_slice(&img[3 * y * w..3 * (y + 1) * w]);
+            }
+        }
+        write(&paths[0], &to_frame(&self.actual, self.width));
+        write(&paths[1], &to_frame(&self.error_rgb, self.width));
+        write(&paths[2], &to_frame(&sheet, 3 * self.width));
+        panic!(
+            "{}: mean FLIP {:.5} ≥ {threshold}\n  actual: {}\n  FLIP error map: {}\n  \
+             expected | error | actual: {}\n  if the change is intended: FACEVO_BLESS={case}",
+            self.name,
+            self.mean_flip,
+            paths[0].display(),
+            paths[1].display(),
+            paths[2].display()
+        );
+    }
+}
