@@ -83,7 +83,7 @@ mod tests {
                 .channel_data
                 .list
                 .iter()
-                .find(|c| c.name == name)
+                .find(|c| c.name == *name)
                 .unwrap_or_else(|| panic!("channel {name}"))
         };
         let r = find("R").sample_data.value_by_flat_index(0).to_f32();

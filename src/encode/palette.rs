@@ -3,6 +3,7 @@
 
 use crate::frame::Frame;
 use color_quant::NeuQuant;
+use std::cell::RefCell;
 use std::collections::{HashMap, HashSet};
 
 /// Colours a GIF palette may hold besides the transparent entry.
@@ -15,7 +16,10 @@ const NEUQUANT_SAMPLING: i32 = 10;
 pub struct Palette {
     /// RGB triples, at most [`MAX_COLORS`].
     pub rgb: Vec<[u8; 3]>,
-    index: HashMap<[u8; 3], u8>,
+    /// Index of each colour seen so far (all of them for an exact palette).
+    index: RefCell<HashMap<[u8; 3], u8>>,
+    /// Maps a colour not yet in `index`; None for an exact palette.
+    quantizer: Option<NeuQuant>,
 }
 
 impl Palette {
@@ -31,7 +35,7 @@ impl Palette {
                 if seen.insert(c) {
                     distinct.push(c);
                     if distinct.len() > MAX_COLORS {
-                        return Self::quantized(frames, seen);
+                        return Self::quantized(frames);
                     }
                 }
             }
@@ -44,11 +48,12 @@ impl Palette {
             .collect();
         Palette {
             rgb: distinct,
-            index,
+            index: RefCell::new(index),
+            quantizer: None,
         }
     }
 
-    fn quantized(frames: &[Frame], mut seen: HashSet<[u8; 3]>) -> Palette {
+    fn quantized(frames: &[Frame]) -> Palette {
         let mut training = Vec::with_capacity(frames.iter().map(|f| f.rgba.len()).sum());
         for f in frames {
             for p in f.rgba.chunks_exact(4) {
@@ -61,25 +66,27 @@ impl Palette {
             .chunks_exact(3)
             .map(|c| [c[0], c[1], c[2]])
             .collect();
-        // Finish collecting the colours, then map each once.
-        for f in frames {
-            for p in f.rgba.chunks_exact(4) {
-                seen.insert([p[0], p[1], p[2]]);
-            }
+        Palette {
+            rgb,
+            index: RefCell::new(HashMap::new()),
+            quantizer: Some(nq),
         }
-        let index = seen
-            .into_iter()
-            .map(|c| (c, nq.index_of(&[c[0], c[1], c[2], 255]) as u8))
-            .collect();
-        Palette { rgb, index }
     }
 
-    /// Index of every pixel of `frame` (whose colours were part of [`Palette::of_frames`]).
+    /// Index of every pixel of `frame` (one of the frames the palette was built from).
     pub fn indices(&self, frame: &Frame) -> Vec<u8> {
+        let mut index = self.index.borrow_mut();
         frame
             .rgba
             .chunks_exact(4)
-            .map(|p| self.index[&[p[0], p[1], p[2]]])
+            .map(|p| {
+                let c = [p[0], p[1], p[2]];
+                *index.entry(c).or_insert_with(|| match &self.quantizer {
+                    Some(nq) => nq.index_of(&[c[0], c[1], c[2], 255]) as u8,
+                    // Only for frames the palette was not built from: nearest entry.
+                    None => nearest(&self.rgb, c),
+                })
+            })
             .collect()
     }
 
@@ -89,6 +96,16 @@ impl Palette {
         out.resize(out.len() + 3 * extra, 0);
         out
     }
+}
+
+/// Index of the entry of `rgb` closest to `c` (squared RGB distance).
+fn nearest(rgb: &[[u8; 3]], c: [u8; 3]) -> u8 {
+    let d = |p: &[u8; 3]| {
+        (0..3)
+            .map(|k| (p[k] as i32 - c[k] as i32).pow(2))
+            .sum::<i32>()
+    };
+    (0..rgb.len()).min_by_key(|&i| d(&rgb[i])).unwrap_or(0) as u8
 }
 
 #[cfg(test)]

@@ -1,0 +1,144 @@
+//! Render and GIF costs on the configured adapter (default lavapipe): ms/frame at 256×256 for a
+//! ~20k-triangle mesh with and without MSAA and for several frames per submission, the gain from
+//! overlapping CPU posing with the GPU, and GIF bytes per frame.
+//!
+//! `cargo bench --bench render` (add `--profile dev` to skip a release build of every
+//! dependency). Prints a table, then one JSON line.
+
+#[path = "../tests/common/scenes.rs"]
+mod scenes;
+
+use facevo::encode::{gif_bytes, GifOptions};
+use facevo::frame::Frame;
+use facevo::mesh::{compute_normals, Mesh};
+use facevo::render::{Camera, PosedFrame, RenderSettings, Renderer};
+use glam::{Quat, Vec3};
+use std::time::Instant;
+
+const FRAMES: usize = 48;
+
+/// A nod of `mesh` for frame `k`, like a head pitch: a rigid rotation (cheap posing) that moves
+/// every band of the sphere, so most pixels change.
+fn turn(mesh: &Mesh, k: usize) -> PosedFrame {
+    let q = Quat::from_rotation_x(k as f32 * 0.01);
+    PosedFrame {
+        positions: mesh.positions.iter().map(|&p| q * p).collect(),
+        normals: mesh.normals.iter().map(|&n| q * n).collect(),
+    }
+}
+
+/// A local deformation for frame `k` — a bump that grows and moves on the front, like a mouth
+/// or brow — with normals recomputed, as the real poser does.
+fn bump(mesh: &Mesh, k: usize) -> PosedFrame {
+    let t = k as f32 / FRAMES as f32;
+    let centre = Vec3::new(0.3 * (t * 6.0).sin(), -0.2 + 0.3 * t, 1.0).normalize();
+    let positions: Vec<Vec3> = mesh
+        .positions
+        .iter()
+        .map(|&p| {
+            let d = p.distance(centre);
+            p * (1.0 + 0.15 * (t * 3.0).sin().abs() * (-d * d / 0.03).exp())
+        })
+        .collect();
+    let mut normals = Vec::new();
+    compute_normals(&positions, &mesh.indices, &mut normals);
+    PosedFrame { positions, normals }
+}
+
+fn renderer(msaa: u32, frames_per_batch: u32) -> Renderer {
+    Renderer::new(RenderSettings {
+        msaa,
+        frames_per_batch,
+        ..Default::default()
+    })
+    .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Milliseconds per frame rendering pre-posed frames (posing excluded).
+fn ms_per_frame(r: &mut Renderer, mesh: &Mesh, camera: &Camera, posed: &[PosedFrame]) -> f64 {
+    // Warm-up: pipeline compilation in llvmpipe happens on first use.
+    r.render_mesh(mesh, camera).unwrap();
+    let start = Instant::now();
+    let n = r
+        .render_sequence(mesh, camera, posed.iter().cloned())
+        .unwrap()
+        .map(|f| f.unwrap())
+        .count();
+    start.elapsed().as_secs_f64() * 1e3 / n as f64
+}
+
+fn render_all(
+    r: &mut Renderer,
+    mesh: &Mesh,
+    camera: &Camera,
+    pose: fn(&Mesh, usize) -> PosedFrame,
+) -> Vec<Frame> {
+    r.render_sequence(mesh, camera, (0..FRAMES).map(|k| pose(mesh, k)))
+        .unwrap()
+        .collect::<Result<_, _>>()
+        .unwrap()
+}
+
+fn main() {
+    let mesh = scenes::twenty_k_triangles();
+    let camera = Camera::look_at(Vec3::new(0.0, 0.0, 3.4), Vec3::ZERO, 40.0);
+    let posed: Vec<PosedFrame> = (0..FRAMES).map(|k| turn(&mesh, k)).collect();
+    let mut r = renderer(4, 8);
+    println!(
+        "render bench: {} triangles, 256x256, {FRAMES} frames, {}",
+        mesh.triangle_count(),
+        r.adapter_description()
+    );
+    let mut json = Vec::new();
+
+    println!("{:<34} {:>10}", "case", "ms/frame");
+    for (msaa, batch) in [(4, 1), (4, 4), (4, 8), (4, 16), (1, 1), (1, 8)] {
+        let mut r = renderer(msaa, batch);
+        let ms = ms_per_frame(&mut r, &mesh, &camera, &posed);
+        let name = format!("msaa{msaa}_batch{batch}");
+        println!("{:<34} {:>10.2}", name, ms);
+        json.push(format!("\"{name}_ms\":{ms:.3}"));
+    }
+
+    // Overlap: posing inside the stream's iterator runs while the GPU renders the previous
+    // batch, versus posing a frame and waiting for its render, one at a time.
+    let start = Instant::now();
+    let pose_only: usize = (0..FRAMES).map(|k| bump(&mesh, k).positions.len()).sum();
+    let pose_ms = start.elapsed().as_secs_f64() * 1e3 / FRAMES as f64;
+    assert!(pose_only > 0);
+    let start = Instant::now();
+    for k in 0..FRAMES {
+        let p = bump(&mesh, k);
+        let single = r.render_sequence(&mesh, &camera, [p]).unwrap().next();
+        single.unwrap().unwrap();
+    }
+    let serial_ms = start.elapsed().as_secs_f64() * 1e3 / FRAMES as f64;
+    let start = Instant::now();
+    let bumped = render_all(&mut r, &mesh, &camera, bump);
+    let pipelined_ms = start.elapsed().as_secs_f64() * 1e3 / FRAMES as f64;
+    println!("{:<34} {:>10.2}", "posing alone (bump + normals)", pose_ms);
+    println!("{:<34} {:>10.2}", "pose+render serial, batch 1", serial_ms);
+    println!(
+        "{:<34} {:>10.2}",
+        "pose+render pipelined, batch 8", pipelined_ms
+    );
+    json.push(format!("\"pose_ms\":{pose_ms:.3}"));
+    json.push(format!("\"serial_ms\":{serial_ms:.3}"));
+    json.push(format!("\"pipelined_ms\":{pipelined_ms:.3}"));
+
+    println!(
+        "{:<34} {:>10} {:>10}",
+        "GIF (fps 20)", "bytes/frame", "encode ms"
+    );
+    let turned = render_all(&mut r, &mesh, &camera, turn);
+    for (name, frames) in [("local bump", &bumped), ("whole-mesh nod", &turned)] {
+        let start = Instant::now();
+        let gif = gif_bytes(frames, &GifOptions::default()).unwrap();
+        let ms = start.elapsed().as_secs_f64() * 1e3;
+        let per_frame = gif.len() / frames.len();
+        println!("{:<34} {:>10} {:>10.1}", name, per_frame, ms);
+        let key = name.replace([' ', '-'], "_");
+        json.push(format!("\"gif_{key}_bytes_per_frame\":{per_frame}"));
+    }
+    println!("{{{}}}", json.join(","));
+}
