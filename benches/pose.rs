@@ -5,8 +5,8 @@
 //! `CARGO_PROFILE_DEV_OPT_LEVEL=3 cargo bench --profile dev --bench pose`, which rebuilds only
 //! facevo.
 
-#[path = "../tests/common/mod.rs"]
-mod common;
+#[path = "../tests/synthetic_rig/mod.rs"]
+mod synthetic_rig;
 
 use facevo::genome::Chromosome;
 use facevo::mesh::compute_normals;
@@ -83,8 +83,8 @@ fn measure(name: &str, rig: &Rig) -> Row {
 
 fn main() {
     let rows = vec![
-        measure("synthetic 1.85 mm grid", &common::synthetic(1.85).rig),
-        measure("synthetic 1.3 mm grid", &common::synthetic(1.3).rig),
+        measure("synthetic 1.85 mm grid", &synthetic_rig::synthetic(1.85).rig),
+        measure("synthetic 1.3 mm grid", &synthetic_rig::synthetic(1.3).rig),
     ];
     println!(
         "{:<24} {:>8} {:>9} {:>8} {:>5} {:>10} {:>9} {:>11} {:>10}",

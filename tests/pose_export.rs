@@ -1,8 +1,8 @@
 //! OBJ export round trip through `tobj` (issue 4: output must open in mesh tools).
 
-mod common;
+mod synthetic_rig;
 
-use common::synthetic;
+use synthetic_rig::synthetic;
 use facevo::genome::Chromosome;
 use facevo::pose::{export_frames, ExportError, Poser};
 use facevo::timeline::Easing;

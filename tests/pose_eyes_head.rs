@@ -1,8 +1,8 @@
 //! Eyes, lids and head (SPEC §5) on the synthetic rig (issue 4).
 
-mod common;
+mod synthetic_rig;
 
-use common::{covered_in_front, group_triangles, synthetic};
+use synthetic_rig::{covered_in_front, group_triangles, synthetic};
 use facevo::genome::{Chromosome, EyeTarget};
 use facevo::pose::{PoseTargets, Poser};
 use glam::Vec3;
@@ -49,7 +49,7 @@ fn gaze_rotates_each_eyeball_rigidly_about_its_centre() {
         for &v in &verts {
             let r = (posed.positions[v] - c).length();
             assert!(
-                (r - common::EYE_RADIUS).abs() < 1e-4,
+                (r - synthetic_rig::EYE_RADIUS).abs() < 1e-4,
                 "eye {e} vertex {v} at radius {r}"
             );
         }

@@ -1,8 +1,8 @@
 //! Posing over a whole animation: timeline states → targets → meshes (issue 4).
 
-mod common;
+mod synthetic_rig;
 
-use common::synthetic;
+use synthetic_rig::synthetic;
 use facevo::genome::{Chromosome, Part, EXPRESSION_GENES, PROCESS_OFFSET};
 use facevo::pose::{key_points_of, Poser};
 use facevo::timeline::{Easing, Expr};
