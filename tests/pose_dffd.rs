@@ -2,11 +2,11 @@
 
 mod synthetic_rig;
 
-use synthetic_rig::{synthetic, Synthetic, KEY_XY};
 use facevo::dffd::{ControlLabel, DffdError, SibsonError};
 use facevo::genome::{Chromosome, Part};
 use facevo::pose::{PoseError, PoseTargets, Poser};
 use glam::Vec3;
+use synthetic_rig::{synthetic, Synthetic, KEY_XY};
 
 fn rig() -> Synthetic {
     synthetic(5.0)
@@ -292,6 +292,10 @@ fn bad_rigs_are_errors_not_panics() {
         Poser::new(&r),
         Err(PoseError::MissingEyeGroup { eye: 0, .. })
     ));
+
+    let mut r = base.clone();
+    r.mesh.indices[7] = r.mesh.positions.len() as u32;
+    assert!(matches!(Poser::new(&r), Err(PoseError::BadIndex { position: 7, .. })));
 
     let mut r = base;
     r.mask[3] = f32::NAN;

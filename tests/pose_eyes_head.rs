@@ -2,10 +2,11 @@
 
 mod synthetic_rig;
 
-use synthetic_rig::{covered_in_front, group_triangles, synthetic};
 use facevo::genome::{Chromosome, EyeTarget};
+use facevo::mesh::compute_normals;
 use facevo::pose::{PoseTargets, Poser};
 use glam::Vec3;
+use synthetic_rig::{covered_in_front, group_triangles, synthetic};
 
 fn max_distance_change(rest: &[Vec3], posed: &[Vec3], vertices: &[usize]) -> f32 {
     let mut worst = 0.0f32;
@@ -163,27 +164,38 @@ fn head_rotation_is_rigid_and_moves_everything() {
     assert_eq!(poser.pose(&off).positions, a);
 }
 
+/// Normals are recomputed where the skin deforms and turned where parts move rigidly; either
+/// way they must equal area-weighted normals recomputed from the posed triangles.
 #[test]
-fn posed_normals_are_unit_and_follow_rotation() {
+fn posed_normals_equal_normals_recomputed_from_the_posed_mesh() {
     let s = synthetic(5.0);
     let poser = Poser::new(&s.rig).unwrap();
-    let mut t = PoseTargets::neutral();
-    t.head = [0.0, 1.0, 0.0];
-    let posed = poser.pose(&t);
-    let q = facevo::pose::head_rotation(&s.rig.head, t.head);
-    let mut used = vec![false; posed.positions.len()];
-    for &i in &posed.indices {
+    let mut used = vec![false; s.rig.mesh.positions.len()];
+    for &i in &s.rig.mesh.indices {
         used[i as usize] = true;
     }
-    for (v, (n, n0)) in posed.normals.iter().zip(&s.rig.mesh.normals).enumerate() {
-        if !used[v] {
-            continue; // vertices in the eye openings belong to no triangle: +Z by convention
+    let rest = poser.pose(&PoseTargets::neutral());
+    let mut expected = Vec::new();
+    compute_normals(&rest.positions, &rest.indices, &mut expected);
+    assert_eq!(
+        rest.normals, expected,
+        "rest normals must be exactly compute_normals"
+    );
+    assert!(poser.recomputed_normals() < s.rig.mesh.positions.len());
+    for seed in 0..6 {
+        let mut c = Chromosome::random(&mut facevo::rng::seeded(50 + seed));
+        c.set(33, 1.0).unwrap(); // yaw on, so the rigid parts really turn
+        let t = PoseTargets::of_expression(&c.decode().expressions[0]);
+        let posed = poser.pose(&t);
+        compute_normals(&posed.positions, &posed.indices, &mut expected);
+        for (v, (n, e)) in posed.normals.iter().zip(&expected).enumerate() {
+            if !used[v] {
+                continue; // vertices in the eye openings belong to no triangle
+            }
+            assert!(
+                (*n - *e).length() < 1e-3,
+                "seed {seed}, vertex {v}: {n} vs {e}"
+            );
         }
-        assert!((n.length() - 1.0).abs() < 1e-4);
-        assert!(
-            (*n - q * *n0).length() < 1e-3,
-            "normal {v}: {n} vs {}",
-            q * *n0
-        );
     }
 }

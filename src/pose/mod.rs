@@ -6,6 +6,7 @@
 //! normals. [`obj`] writes posed meshes for other tools.
 
 mod animation;
+mod normals;
 pub mod obj;
 mod poser;
 mod rotation;

@@ -1,11 +1,12 @@
 //! The per-frame pose stage (SPEC §5): DFFD of the skin → lid rotation → eyeball gaze → head
 //! rotation → normals.
 
+use super::normals::NormalPlan;
 use super::rotation::{gaze_rotation, head_rotation, lid_rotation_deg};
 use super::targets::PoseTargets;
 use crate::dffd::{DffdError, DffdSetup, TwoLevelDffd};
 use crate::genome::KEY_POINTS;
-use crate::mesh::{compute_normals, Mesh};
+use crate::mesh::Mesh;
 use crate::rig::Rig;
 use glam::{Quat, Vec3};
 use std::ops::Range;
@@ -36,6 +37,16 @@ pub enum PoseError {
         vertex: usize,
         value: f32,
     },
+    #[error(
+        "rig: mesh index {position} is vertex {index}, but the mesh has {count} vertices \
+         (and {len} indices; expected a multiple of 3)"
+    )]
+    BadIndex {
+        position: usize,
+        index: u32,
+        count: usize,
+        len: usize,
+    },
     #[error("rig: {field} = {value}: expected a finite number")]
     NotFinite { field: String, value: f32 },
 }
@@ -54,6 +65,7 @@ pub struct Poser {
     rig: Rig,
     dffd: TwoLevelDffd,
     eyes: [EyePart; 2],
+    normals: NormalPlan,
 }
 
 fn finite(field: impl Fn() -> String, value: f32) -> Result<(), PoseError> {
@@ -72,6 +84,17 @@ impl Poser {
     /// (SPEC §5): their vertices are left out of the DFFD and the lids whatever the mask says.
     pub fn new(rig: &Rig) -> Result<Self, PoseError> {
         let count = rig.mesh.positions.len();
+        let indices = &rig.mesh.indices;
+        let bad = indices.iter().position(|&i| i as usize >= count);
+        if bad.is_some() || indices.len() % 3 != 0 {
+            let position = bad.unwrap_or(indices.len());
+            return Err(PoseError::BadIndex {
+                position,
+                index: indices.get(position).copied().unwrap_or(0),
+                count,
+                len: indices.len(),
+            });
+        }
         let mut eye_ranges = Vec::with_capacity(2);
         for (e, eye) in rig.eyes.iter().enumerate() {
             let group = rig
@@ -158,14 +181,27 @@ impl Poser {
             vertices: eye_ranges[e].clone(),
             lid: std::mem::take(&mut lids[e]),
         });
-        let mut rest = rig.clone();
-        if rest.mesh.normals.len() != count {
-            rest.mesh.recompute_normals();
+        let mut class = vec![0u8; count];
+        let mut deforming = vec![false; count];
+        for (e, r) in eye_ranges.iter().enumerate() {
+            class[r.clone()].fill(e as u8 + 1);
         }
+        for &v in dffd.moving_vertices() {
+            deforming[v as usize] = true;
+        }
+        for eye in &eyes {
+            for &(v, _) in &eye.lid {
+                deforming[v as usize] = true;
+            }
+        }
+        let normals = NormalPlan::new(&rig.mesh.positions, indices, &class, &deforming);
+        let mut rest = rig.clone();
+        rest.mesh.normals = normals.rest().to_vec();
         Ok(Poser {
             rig: rest,
             dffd,
             eyes,
+            normals,
         })
     }
 
@@ -175,6 +211,7 @@ impl Poser {
     }
 
     /// The rest mesh: start from a clone of it and pass it to [`Self::pose_into`] every frame.
+    /// Its normals are recomputed from the rest positions (area-weighted, as every posed frame's).
     pub fn rest_mesh(&self) -> &Mesh {
         &self.rig.mesh
     }
@@ -208,12 +245,19 @@ impl Poser {
         if mesh.positions.len() != rest.positions.len() || mesh.indices != rest.indices {
             *mesh = rest.clone();
         }
-        self.pose_positions(targets, &mut mesh.positions);
-        compute_normals(&mesh.positions, &mesh.indices, &mut mesh.normals);
+        let rotations = self.pose_positions(targets, &mut mesh.positions);
+        self.normals
+            .apply(&mesh.positions, rotations, &mut mesh.normals);
     }
 
-    /// Posed positions only (no normals), written into `positions`.
-    pub fn pose_positions(&self, targets: &PoseTargets, positions: &mut Vec<Vec3>) {
+    /// Vertices whose normals each frame recomputes; the others turn with their rigid part.
+    pub fn recomputed_normals(&self) -> usize {
+        self.normals.recomputed()
+    }
+
+    /// Posed positions only (no normals), written into `positions`. Returns the rigid motions
+    /// of skin, left eyeball and right eyeball (head, and head ∘ gaze), for the normals.
+    pub fn pose_positions(&self, targets: &PoseTargets, positions: &mut Vec<Vec3>) -> [Quat; 3] {
         positions.clear();
         positions.extend_from_slice(&self.rig.mesh.positions);
 
@@ -223,6 +267,7 @@ impl Poser {
             self.dffd.apply(&keys, positions);
         }
 
+        let mut gazes = [Quat::IDENTITY; 2];
         for (e, eye) in self.eyes.iter().enumerate() {
             let rig_eye = &self.rig.eyes[e];
             let target = &targets.eyes[e];
@@ -236,6 +281,7 @@ impl Poser {
             }
             // 3. Eyeball: rigid gaze rotation about its centre.
             let gaze = gaze_rotation(rig_eye, target);
+            gazes[e] = gaze;
             if gaze != Quat::IDENTITY {
                 for p in &mut positions[eye.vertices.clone()] {
                     *p = eye.center + gaze * (*p - eye.center);
@@ -252,6 +298,7 @@ impl Poser {
                 *p = pivot + m * (*p - pivot);
             }
         }
+        [head, head * gazes[0], head * gazes[1]]
     }
 }
 
