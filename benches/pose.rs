@@ -83,7 +83,10 @@ fn measure(name: &str, rig: &Rig) -> Row {
 
 fn main() {
     let rows = vec![
-        measure("synthetic 1.85 mm grid", &synthetic_rig::synthetic(1.85).rig),
+        measure(
+            "synthetic 1.85 mm grid",
+            &synthetic_rig::synthetic(1.85).rig,
+        ),
         measure("synthetic 1.3 mm grid", &synthetic_rig::synthetic(1.3).rig),
     ];
     println!(

@@ -2,11 +2,11 @@
 
 mod synthetic_rig;
 
-use synthetic_rig::synthetic;
 use facevo::genome::Chromosome;
 use facevo::pose::{export_frames, ExportError, Poser};
 use facevo::timeline::Easing;
 use glam::Vec3;
+use synthetic_rig::synthetic;
 
 #[test]
 fn exported_frames_read_back_with_the_rig_vertex_order_and_groups() {

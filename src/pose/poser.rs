@@ -86,7 +86,7 @@ impl Poser {
         let count = rig.mesh.positions.len();
         let indices = &rig.mesh.indices;
         let bad = indices.iter().position(|&i| i as usize >= count);
-        if bad.is_some() || indices.len() % 3 != 0 {
+        if bad.is_some() || !indices.len().is_multiple_of(3) {
             let position = bad.unwrap_or(indices.len());
             return Err(PoseError::BadIndex {
                 position,
