@@ -14,8 +14,9 @@ use facevo::pose::{PoseTargets, Poser};
 use facevo::rig::Rig;
 use std::time::{Duration, Instant};
 
-/// Median of `rounds` timings of `iters` calls each, per call.
-fn time(rounds: usize, iters: usize, mut f: impl FnMut()) -> Duration {
+/// (best, median) of `rounds` timings of `iters` calls each, per call. The best round is the
+/// cost with the least interference from other processes on a shared machine.
+fn time(rounds: usize, iters: usize, mut f: impl FnMut()) -> (Duration, Duration) {
     f();
     let mut samples: Vec<Duration> = (0..rounds)
         .map(|_| {
@@ -27,7 +28,7 @@ fn time(rounds: usize, iters: usize, mut f: impl FnMut()) -> Duration {
         })
         .collect();
     samples.sort();
-    samples[rounds / 2]
+    (samples[0], samples[rounds / 2])
 }
 
 fn us(d: Duration) -> f64 {
@@ -41,9 +42,11 @@ struct Row {
     moving: usize,
     p2: usize,
     build_ms: f64,
+    recomputed: usize,
     dffd_us: f64,
-    normals_us: f64,
+    full_normals_us: f64,
     frame_us: f64,
+    frame_median_us: f64,
 }
 
 fn measure(name: &str, rig: &Rig) -> Row {
@@ -75,53 +78,63 @@ fn measure(name: &str, rig: &Rig) -> Row {
         moving: poser.dffd().moving_vertices().len(),
         p2: rig.controls.len() + rig.key_points.len(),
         build_ms,
-        dffd_us: us(dffd),
-        normals_us: us(normals_t),
-        frame_us: us(frame),
+        recomputed: poser.recomputed_normals(),
+        dffd_us: us(dffd.0),
+        full_normals_us: us(normals_t.0),
+        frame_us: us(frame.0),
+        frame_median_us: us(frame.1),
     }
 }
 
 fn main() {
-    let rows = vec![
+    let rows = [
         measure(
             "synthetic 1.85 mm grid",
             &synthetic_rig::synthetic(1.85).rig,
         ),
         measure("synthetic 1.3 mm grid", &synthetic_rig::synthetic(1.3).rig),
     ];
-    println!(
-        "{:<24} {:>8} {:>9} {:>8} {:>5} {:>10} {:>9} {:>11} {:>10}",
+    let header = [
         "rig",
         "vertices",
         "triangles",
         "moving",
         "P²",
+        "recomputed",
         "build ms",
         "dffd µs",
-        "normals µs",
-        "frame µs"
-    );
+        "all-nrm µs",
+        "frame µs",
+        "median µs",
+    ];
+    println!("{}", header.join(" | "));
     for r in &rows {
         println!(
-            "{:<24} {:>8} {:>9} {:>8} {:>5} {:>10.1} {:>9.1} {:>11.1} {:>10.1}",
+            "{} | {} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1}",
             r.rig,
             r.vertices,
             r.triangles,
             r.moving,
             r.p2,
+            r.recomputed,
             r.build_ms,
             r.dffd_us,
-            r.normals_us,
-            r.frame_us
+            r.full_normals_us,
+            r.frame_us,
+            r.frame_median_us
         );
     }
     let json: Vec<String> = rows
         .iter()
         .map(|r| {
-            format!(
-                "{{\"rig\":\"{}\",\"vertices\":{},\"triangles\":{},\"moving\":{},\"p2\":{},\"build_ms\":{:.2},\"dffd_us\":{:.2},\"normals_us\":{:.2},\"frame_us\":{:.2}}}",
-                r.rig, r.vertices, r.triangles, r.moving, r.p2, r.build_ms, r.dffd_us, r.normals_us, r.frame_us
-            )
+            serde_json::json!({
+                "rig": r.rig, "vertices": r.vertices, "triangles": r.triangles,
+                "moving": r.moving, "p2": r.p2, "recomputed_normals": r.recomputed,
+                "build_ms": r.build_ms, "dffd_us": r.dffd_us,
+                "full_normals_us": r.full_normals_us, "frame_us": r.frame_us,
+                "frame_median_us": r.frame_median_us,
+            })
+            .to_string()
         })
         .collect();
     println!("{{\"bench\":\"pose\",\"rows\":[{}]}}", json.join(","));

@@ -295,7 +295,10 @@ fn bad_rigs_are_errors_not_panics() {
 
     let mut r = base.clone();
     r.mesh.indices[7] = r.mesh.positions.len() as u32;
-    assert!(matches!(Poser::new(&r), Err(PoseError::BadIndex { position: 7, .. })));
+    assert!(matches!(
+        Poser::new(&r),
+        Err(PoseError::BadIndex { position: 7, .. })
+    ));
 
     let mut r = base;
     r.mask[3] = f32::NAN;
