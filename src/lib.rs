@@ -1,12 +1,13 @@
 //! facevo: evolve and render 3D facial expression animations.
 //!
 //! The pipeline follows the paper (SPEC.md): decode a 134-gene chromosome ([`genome`]) →
-//! per-part frame timelines ([`timeline`]) → two-level DFFD per frame (`dffd`, driven by a
-//! [`rig`]) → eye and head rotation (`pose`) → offscreen wgpu render ([`render`]) → encode
+//! per-part frame timelines ([`timeline`]) → two-level DFFD per frame ([`dffd`], driven by a
+//! [`rig`]) → eye and head rotation ([`pose`]) → offscreen wgpu render ([`render`]) → encode
 //! ([`encode`]). [`batch`] composes the stages over population files; [`iga`] evolves them and
 //! [`session`] lets people drive the evolution.
 
 pub mod batch;
+pub mod dffd;
 pub mod encode;
 pub mod frame;
 pub mod fsutil;
@@ -14,6 +15,7 @@ pub mod genome;
 pub mod iga;
 pub mod mesh;
 pub mod population;
+pub mod pose;
 pub mod render;
 pub mod rig;
 pub mod rng;

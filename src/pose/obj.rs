@@ -1,0 +1,125 @@
+//! Wavefront OBJ output of posed meshes, so Blender and other tools can use facevo's animation.
+//!
+//! Vertex order is the rig's: all `v`/`vn` lines come first in mesh order, so vertex `i` of
+//! every frame is OBJ vertex `i + 1`. Each mesh group becomes an `o` object holding its faces;
+//! triangles outside every group go under `o ungrouped`. Numbers are written with Rust's
+//! shortest round-trip formatting, so reading the file back gives the same `f32`s.
+
+use super::animation::Animation;
+use crate::mesh::Mesh;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+
+/// Why frames could not be exported.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    #[error("frame {frame} does not exist: the animation has frames 0..={last}")]
+    FrameOutOfRange { frame: u32, last: u32 },
+    #[error("cannot write {}: {source}", path.display())]
+    Io { path: PathBuf, source: io::Error },
+}
+
+/// File name of one exported frame: `{id}_{frame:04}.obj`.
+pub fn frame_file_name(id: &str, frame: u32) -> String {
+    format!("{id}_{frame:04}.obj")
+}
+
+/// Writes every frame of `anim` (or only `frame`) into `dir` as [`frame_file_name`] files, each
+/// atomically; returns the paths in frame order. `dir` must exist.
+pub fn export_frames(
+    anim: &Animation<'_>,
+    id: &str,
+    frame: Option<u32>,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, ExportError> {
+    let last = anim.frame_count() - 1;
+    let frames = match frame {
+        Some(f) if f > last => return Err(ExportError::FrameOutOfRange { frame: f, last }),
+        Some(f) => f..=f,
+        None => 0..=last,
+    };
+    let mut mesh = Mesh::default();
+    let mut text = Vec::new();
+    let mut written = Vec::new();
+    for f in frames {
+        anim.pose_into(f, &mut mesh);
+        text.clear();
+        let comment = [format!("facevo: individual {id}, frame {f} of 0..={last}")];
+        write_obj(&mesh, &comment, &mut text).expect("writing to memory");
+        let path = dir.join(frame_file_name(id, f));
+        crate::fsutil::write_atomic(&path, &text).map_err(|source| ExportError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+/// Writes `mesh` as OBJ text. `comment` lines (e.g. the individual and frame) go first, each
+/// prefixed with `# `.
+pub fn write_obj(mesh: &Mesh, comment: &[String], out: &mut impl Write) -> io::Result<()> {
+    for line in comment {
+        writeln!(out, "# {line}")?;
+    }
+    for p in &mesh.positions {
+        writeln!(out, "v {} {} {}", p.x, p.y, p.z)?;
+    }
+    let with_normals = mesh.normals.len() == mesh.positions.len();
+    if with_normals {
+        for n in &mesh.normals {
+            writeln!(out, "vn {} {} {}", n.x, n.y, n.z)?;
+        }
+    }
+    let face = |out: &mut dyn Write, t: usize| -> io::Result<()> {
+        let [a, b, c] = [0, 1, 2].map(|k| mesh.indices[3 * t + k] + 1);
+        if with_normals {
+            writeln!(out, "f {a}//{a} {b}//{b} {c}//{c}")
+        } else {
+            writeln!(out, "f {a} {b} {c}")
+        }
+    };
+    let mut grouped = vec![false; mesh.triangle_count()];
+    for g in &mesh.groups {
+        writeln!(out, "o {}", g.name)?;
+        for t in g.triangles.start as usize..(g.triangles.end as usize).min(grouped.len()) {
+            grouped[t] = true;
+            face(out, t)?;
+        }
+    }
+    if grouped.iter().any(|&g| !g) {
+        writeln!(out, "o ungrouped")?;
+        for (t, _) in grouped.iter().enumerate().filter(|(_, &g)| !g) {
+            face(out, t)?;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::Group;
+    use glam::Vec3;
+
+    #[test]
+    fn groups_become_objects_and_indices_are_one_based() {
+        let mut m = Mesh {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::new(0.1, 0.2, 0.3)],
+            indices: vec![0, 1, 2, 1, 3, 2],
+            groups: vec![Group {
+                name: "skin".into(),
+                vertices: 0..3,
+                triangles: 0..1,
+            }],
+            ..Default::default()
+        };
+        m.recompute_normals();
+        let mut text = Vec::new();
+        write_obj(&m, &["frame 0".into()], &mut text).unwrap();
+        let text = String::from_utf8(text).unwrap();
+        assert!(text.starts_with("# frame 0\nv 0 0 0\n"), "{text}");
+        assert!(text.contains("v 0.1 0.2 0.3\n"));
+        assert!(text.contains("o skin\nf 1//1 2//2 3//3\no ungrouped\nf 2//2 4//4 3//3\n"));
+    }
+}
