@@ -5,7 +5,7 @@
 //! `CARGO_PROFILE_DEV_OPT_LEVEL=3 cargo bench --profile dev --bench pose`, which rebuilds only
 //! facevo.
 
-#[path = "../tests/synthetic_rig/mod.rs"]
+#[path = "../tests/common/synthetic_rig.rs"]
 mod synthetic_rig;
 
 use facevo::genome::Chromosome;

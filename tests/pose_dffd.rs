@@ -1,12 +1,12 @@
 //! Deformation invariants of the two-level DFFD on the synthetic rig (issue 4).
 
-mod synthetic_rig;
+mod common;
 
 use facevo::dffd::{ControlLabel, DffdError, SibsonError};
 use facevo::genome::{Chromosome, Part};
 use facevo::pose::{PoseError, PoseTargets, Poser};
 use glam::Vec3;
-use synthetic_rig::{synthetic, Synthetic, KEY_XY};
+use common::{synthetic, Synthetic, KEY_XY};
 
 fn rig() -> Synthetic {
     synthetic(5.0)
@@ -216,7 +216,7 @@ fn displacement_is_continuous_over_mesh_edges() {
 fn symmetric_flags_mirror_the_right_side() {
     let s = rig();
     let poser = Poser::new(&s.rig).unwrap();
-    let mirror = synthetic_rig::mirror_map(&s.rig.mesh.positions);
+    let mirror = common::mirror_map(&s.rig.mesh.positions);
     assert!(mirror.iter().filter(|m| m.is_some()).count() > s.grid.len());
     for seed in 40..45 {
         let mut c = Chromosome::random(&mut facevo::rng::seeded(seed));

@@ -1,12 +1,12 @@
 //! OBJ export round trip through `tobj` (issue 4: output must open in mesh tools).
 
-mod synthetic_rig;
+mod common;
 
 use facevo::genome::Chromosome;
 use facevo::pose::{export_frames, ExportError, Poser};
 use facevo::timeline::Easing;
 use glam::Vec3;
-use synthetic_rig::synthetic;
+use common::synthetic;
 
 #[test]
 fn exported_frames_read_back_with_the_rig_vertex_order_and_groups() {

@@ -1,12 +1,12 @@
 //! Eyes, lids and head (SPEC §5) on the synthetic rig (issue 4).
 
-mod synthetic_rig;
+mod common;
 
 use facevo::genome::{Chromosome, EyeTarget};
 use facevo::mesh::compute_normals;
 use facevo::pose::{PoseTargets, Poser};
 use glam::Vec3;
-use synthetic_rig::{covered_in_front, group_triangles, synthetic};
+use common::{covered_in_front, group_triangles, synthetic};
 
 fn max_distance_change(rest: &[Vec3], posed: &[Vec3], vertices: &[usize]) -> f32 {
     let mut worst = 0.0f32;
@@ -50,7 +50,7 @@ fn gaze_rotates_each_eyeball_rigidly_about_its_centre() {
         for &v in &verts {
             let r = (posed.positions[v] - c).length();
             assert!(
-                (r - synthetic_rig::EYE_RADIUS).abs() < 1e-4,
+                (r - common::EYE_RADIUS).abs() < 1e-4,
                 "eye {e} vertex {v} at radius {r}"
             );
         }

@@ -1,12 +1,12 @@
 //! Posing over a whole animation: timeline states → targets → meshes (issue 4).
 
-mod synthetic_rig;
+mod common;
 
 use facevo::genome::{Chromosome, Part, EXPRESSION_GENES, PROCESS_OFFSET};
 use facevo::pose::{key_points_of, Poser};
 use facevo::timeline::{Easing, Expr};
 use glam::Vec3;
-use synthetic_rig::synthetic;
+use common::synthetic;
 
 fn random(seed: u64) -> Chromosome {
     Chromosome::random(&mut facevo::rng::seeded(seed))

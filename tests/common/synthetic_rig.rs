@@ -2,6 +2,7 @@
 //! key points, a lattice of level-2 controls, a ring of anchors, two UV-sphere eyeballs behind
 //! round openings, and spherical upper/lower lid strips around each eye. Mirror-symmetric
 //! about x = 0. Millimetres, face looking down +z.
+#![allow(dead_code)]
 
 use facevo::genome::KEY_POINTS;
 use facevo::mesh::{Group, Mesh};
