@@ -7,6 +7,7 @@
 
 pub mod frame;
 pub mod genome;
+pub mod head;
 pub mod mesh;
 pub mod population;
 pub mod rig;

@@ -1,0 +1,114 @@
+//! The default head: a generated, rigged human head that facevo ships (issue 3).
+//!
+//! The paper deforms FaceGen's proprietary standard head; facevo generates its own so that it is
+//! ours, reproducible and changeable. [`build`] models the skin as a signed-distance function
+//! ([`model`]), meshes and decimates it ([`mesher`]), paints it ([`paint`]), adds eyeballs and a
+//! mouth cavity ([`parts`]) and rigs it ([`rigging`]); [`obj`] writes the committed
+//! `assets/head.obj` and `assets/head.rig.json`. Everything is deterministic: the same code gives
+//! the same bytes, which a test checks against the committed files.
+
+pub mod mesher;
+pub mod model;
+pub mod paint;
+pub mod parts;
+pub mod sdf;
+
+use glam::Vec3;
+use mesher::TriMesh;
+
+/// Grid spacing of the skin's isosurface in millimetres (a pixel at 256×256 is about 1 mm).
+pub const GRID_MM: f32 = 1.0;
+/// Triangle budget of the decimated skin.
+pub const SKIN_TRIANGLES: usize = 24_000;
+
+/// One named part of the generated head, with sRGB vertex colours.
+pub struct Part {
+    pub name: &'static str,
+    pub mesh: TriMesh,
+    pub colors: Vec<[f32; 3]>,
+}
+
+/// The generated parts in file order: `skin`, `eye_l`, `eye_r`, `mouth_cavity`.
+pub fn build_parts() -> Vec<Part> {
+    let skin = build_skin();
+    let colors = skin.positions.iter().map(|&p| paint::skin_color(p)).collect();
+    let mut parts = vec![Part {
+        name: "skin",
+        mesh: skin,
+        colors,
+    }];
+    let right = model::EYE_CENTER * Vec3::new(-1.0, 1.0, 1.0);
+    for (name, centre) in [("eye_l", model::EYE_CENTER), ("eye_r", right)] {
+        let eye = parts::eyeball(centre);
+        parts.push(Part {
+            name,
+            mesh: eye.mesh,
+            colors: eye.colors,
+        });
+    }
+    let cavity = parts::mouth_cavity();
+    parts.push(Part {
+        name: "mouth_cavity",
+        mesh: cavity.mesh,
+        colors: cavity.colors,
+    });
+    parts
+}
+
+/// The skin: isosurface, cleaned, projected and decimated, denser where colour or shape change.
+fn build_skin() -> TriMesh {
+    let sdf = |p: Vec3| model::skin(p);
+    let raw = mesher::mesh_sdf(&sdf, model::BOUNDS_MIN, model::BOUNDS_MAX, GRID_MM);
+    let mut skin = mesher::largest_component(&raw);
+    mesher::project_to_surface(&mut skin, &sdf, 3, 0.4 * GRID_MM);
+    // Attributes steer the decimator: colour edges (brows, lips, lash lines) and a detail weight
+    // on the moving regions keep their vertices.
+    let mut attributes = Vec::with_capacity(skin.positions.len() * 4);
+    for &p in &skin.positions {
+        let c = paint::skin_color(p);
+        attributes.extend([c[0], c[1], c[2], detail_weight(p)]);
+    }
+    let skin = mesher::decimate(&skin, &attributes, &[1.0, 1.0, 1.0, 1.0], SKIN_TRIANGLES);
+    mesher::largest_component(&skin)
+}
+
+/// 1 around brows, lids and lips (which deform), 0 elsewhere.
+fn detail_weight(p: Vec3) -> f32 {
+    let q = Vec3::new(p.x.abs(), p.y, p.z);
+    if q.z < 50.0 {
+        return 0.0;
+    }
+    let eye = (q - model::EYE_CENTER).length() < 24.0;
+    let mouth = q.x < 32.0 && (q.y - model::MOUTH_SLIT_Y).abs() < 14.0;
+    let brow = q.x < 56.0 && q.y > 12.0 && q.y < 34.0;
+    if eye || mouth || brow {
+        1.0
+    } else {
+        0.0
+    }
+}
+
+/// The parts as one [`Mesh`](crate::mesh::Mesh) with linear colours, smooth normals and a
+/// group per part (what loading the written OBJ gives, before rounding to the file's digits).
+pub fn to_mesh(parts: &[Part]) -> crate::mesh::Mesh {
+    let mut mesh = crate::mesh::Mesh::default();
+    for part in parts {
+        let base = mesh.positions.len() as u32;
+        let first_triangle = mesh.triangle_count() as u32;
+        mesh.positions.extend(&part.mesh.positions);
+        mesh.colors.extend(
+            part.colors
+                .iter()
+                .map(|c| c.map(paint::srgb_to_linear)),
+        );
+        mesh.indices.extend(part.mesh.indices.iter().map(|i| i + base));
+        mesh.groups.push(crate::mesh::Group {
+            name: part.name.to_string(),
+            vertices: base..mesh.positions.len() as u32,
+            triangles: first_triangle..mesh.triangle_count() as u32,
+        });
+    }
+    mesh.gloss = vec![0.0; mesh.positions.len()];
+    mesh.recompute_normals();
+    mesh
+}

@@ -1,0 +1,330 @@
+//! The default head's shape as one signed-distance function, in millimetres.
+//!
+//! Proportions follow FACE-FACTS.md: eyes at half the head height, facial thirds, 63 mm between
+//! the pupils, eyes 10–15 mm behind the brow ridge, the nose tip 25 mm in front of the eye
+//! corners, cheekbones the widest point in front of the ears. The head is mirror-symmetric, so
+//! every feature is modelled on the face's left (+x) and evaluated at |x|.
+//!
+//! Two features are carved so the deformer can move them: the lid openings (the upper lid is a
+//! shell concentric with the eyeball, so rotating it about the eye centre slides it over the
+//! eye, SPEC §5) and the mouth slit (upper and lower lip are separate sheets joined only at the
+//! corners, so moving the lower lip apart opens the mouth).
+
+use super::sdf::{
+    capsule, ellipsoid, ellipsoid_rotated, smin, smoothstep, sphere, ssub, tapered_capsule,
+};
+use glam::{Vec2, Vec3};
+
+/// Left eye centre (the right eye mirrors it); the eyeball rotates about this point.
+pub const EYE_CENTER: Vec3 = Vec3::new(31.5, 0.0, 64.0);
+/// Eyeball radius (24 mm diameter).
+pub const EYE_RADIUS: f32 = 12.0;
+/// Radius of the socket cavity the eyeball sits in: the inside of the lids.
+pub const LID_INNER_RADIUS: f32 = 12.6;
+/// Outer radius of the lid shell.
+pub const LID_OUTER_RADIUS: f32 = 15.2;
+/// Eye opening: inner (medial) and outer corner offsets from the eye centre along x.
+pub const EYE_INNER_CORNER: f32 = -14.0;
+pub const EYE_OUTER_CORNER: f32 = 13.5;
+/// Height of the upper and lower lid margin above / below the eye centre at their extremes.
+pub const UPPER_LID_HEIGHT: f32 = 4.6;
+pub const LOWER_LID_DEPTH: f32 = 5.2;
+
+/// Mouth slit: half-width of the mouth (corner x), slit centre height, half gap.
+pub const MOUTH_HALF_WIDTH: f32 = 24.0;
+pub const MOUTH_SLIT_Y: f32 = -62.5;
+pub const MOUTH_SLIT_HALF_GAP: f32 = 1.1;
+/// Back of the slit: it cuts through the lips into the mouth cavity behind.
+pub const MOUTH_SLIT_BACK_Z: f32 = 63.0;
+/// Mouth cavity inside the lips (an ellipsoid carved from the head).
+pub const MOUTH_CAVITY_CENTER: Vec3 = Vec3::new(0.0, -64.0, 63.0);
+pub const MOUTH_CAVITY_RADII: Vec3 = Vec3::new(21.0, 11.0, 14.0);
+
+/// Neck cut plane (the mesh is closed by a flat cap here, hidden below the frame).
+pub const NECK_BOTTOM_Y: f32 = -175.0;
+
+/// Bounds of the modelled volume (the mesher samples a little beyond them).
+pub const BOUNDS_MIN: Vec3 = Vec3::new(-92.0, -178.0, -112.0);
+pub const BOUNDS_MAX: Vec3 = Vec3::new(92.0, 124.0, 108.0);
+
+/// Centre line of the mouth slit at horizontal offset `x` (it sags toward the corners).
+pub fn mouth_slit_y(x: f32) -> f32 {
+    let t = (x / MOUTH_HALF_WIDTH).clamp(-1.0, 1.0);
+    MOUTH_SLIT_Y - 1.4 * t * t
+}
+
+/// Height of the upper lid margin above the eye centre at lateral offset `u` (u > 0 lateral),
+/// or `None` outside the opening. The peak sits slightly medial, as in real lids.
+pub fn upper_lid_y(u: f32) -> Option<f32> {
+    lid_curve(u, -2.0, UPPER_LID_HEIGHT, 0.65).map(|h| h + canthal_tilt(u))
+}
+
+/// Depth of the lower lid margin (negative y) at lateral offset `u`, or `None` outside.
+pub fn lower_lid_y(u: f32) -> Option<f32> {
+    lid_curve(u, 2.5, LOWER_LID_DEPTH, 0.8).map(|h| canthal_tilt(u) - h)
+}
+
+/// The outer corner sits about 2 mm above the inner one.
+fn canthal_tilt(u: f32) -> f32 {
+    0.07 * (u - EYE_INNER_CORNER) - 1.0
+}
+
+fn lid_curve(u: f32, peak_u: f32, height: f32, power: f32) -> Option<f32> {
+    if u <= EYE_INNER_CORNER || u >= EYE_OUTER_CORNER {
+        return None;
+    }
+    let t = if u < peak_u {
+        (u - peak_u) / (peak_u - EYE_INNER_CORNER)
+    } else {
+        (u - peak_u) / (EYE_OUTER_CORNER - peak_u)
+    };
+    Some(height * (1.0 - t * t).powf(power))
+}
+
+/// Signed distance (2D, in the eye's frontal plane) to the lid opening; negative inside.
+fn lid_opening_2d(u: f32, y: f32) -> f32 {
+    let out = |u: f32| u.min(EYE_OUTER_CORNER) - u.max(EYE_INNER_CORNER);
+    match (upper_lid_y(u), lower_lid_y(u)) {
+        (Some(top), Some(bottom)) => {
+            // Divide by the slope so the value stays a distance bound near the corners.
+            let slope = |f: fn(f32) -> Option<f32>| {
+                let a = f(u - 0.25).unwrap_or(0.0);
+                let b = f(u + 0.25).unwrap_or(0.0);
+                ((b - a) / 0.5).abs()
+            };
+            let d_top = (y - top) / (1.0 + slope(upper_lid_y).powi(2)).sqrt();
+            let d_bottom = (bottom - y) / (1.0 + slope(lower_lid_y).powi(2)).sqrt();
+            d_top.max(d_bottom)
+        }
+        _ => -out(u) + (y - canthal_tilt(u)).abs(),
+    }
+}
+
+/// The whole skin surface: head, face, ears and neck, with lids and mouth carved.
+pub fn skin(p: Vec3) -> f32 {
+    let q = Vec3::new(p.x.abs(), p.y, p.z);
+    let mut d = cranium(q);
+    d = smin(d, lower_face(q), 14.0);
+    d = smin(d, cheekbones(q), 10.0);
+    d = smin(d, jaw(q), 9.0);
+    d = smin(d, neck(q), 10.0);
+    d = smin(d, brow_ridge(q), 10.0);
+    d = ssub(d, temple(q), 14.0);
+    d = ssub(d, eye_socket(q), 6.0);
+    d = smin(d, nose(q), 5.0);
+    d = smin(d, muzzle(q), 8.0);
+    d = smin(d, chin(q), 8.0);
+    d = smin(d, lips(q), 2.5);
+    d = smin(d, lid_shell(q), 2.0);
+    d = smin(d, ear(q), 3.0);
+    // Carvings that must stay sharp.
+    d = ssub(d, nostrils(q), 1.5);
+    d = d.max(-sphere(q, EYE_CENTER, LID_INNER_RADIUS));
+    d = d.max(-lid_opening(q));
+    d = d.max(-mouth_slit(q));
+    d = d.max(-ellipsoid(q, MOUTH_CAVITY_CENTER, MOUTH_CAVITY_RADII));
+    d.max(NECK_BOTTOM_Y - p.y)
+}
+
+fn cranium(q: Vec3) -> f32 {
+    let main = ellipsoid(q, Vec3::new(0.0, 30.0, -10.0), Vec3::new(69.0, 88.0, 97.0));
+    let parietal = ellipsoid(q, Vec3::new(0.0, 38.0, -28.0), Vec3::new(74.0, 80.0, 80.0));
+    smin(main, parietal, 20.0)
+}
+
+fn temple(q: Vec3) -> f32 {
+    ellipsoid(q, Vec3::new(80.0, 18.0, 46.0), Vec3::new(14.0, 26.0, 26.0))
+}
+
+fn lower_face(q: Vec3) -> f32 {
+    let midface = ellipsoid(q, Vec3::new(0.0, -28.0, 40.0), Vec3::new(52.0, 42.0, 44.0));
+    let fill = ellipsoid(q, Vec3::new(0.0, -62.0, 18.0), Vec3::new(54.0, 46.0, 50.0));
+    smin(midface, fill, 16.0)
+}
+
+fn cheekbones(q: Vec3) -> f32 {
+    ellipsoid_rotated(
+        q,
+        Vec3::new(47.0, -10.0, 52.0),
+        Vec3::new(21.0, 12.0, 20.0),
+        0.15,
+        0.55,
+    )
+}
+
+fn jaw(q: Vec3) -> f32 {
+    let gonion = Vec3::new(51.0, -80.0, 6.0);
+    let ramus = capsule(q, Vec3::new(57.0, -28.0, -6.0), gonion, 9.0);
+    let body = tapered_capsule(q, gonion, Vec3::new(18.0, -104.0, 66.0), 9.0, 10.0);
+    smin(ramus, body, 6.0)
+}
+
+fn chin(q: Vec3) -> f32 {
+    ellipsoid(q, Vec3::new(0.0, -98.0, 75.0), Vec3::new(21.0, 14.0, 13.0))
+}
+
+fn neck(q: Vec3) -> f32 {
+    let shaft = tapered_capsule(
+        q,
+        Vec3::new(0.0, -200.0, -22.0),
+        Vec3::new(0.0, -70.0, -12.0),
+        56.0,
+        50.0,
+    );
+    // The throat: a slight forward fullness below the chin.
+    let throat = capsule(
+        q,
+        Vec3::new(0.0, -180.0, 12.0),
+        Vec3::new(0.0, -120.0, 16.0),
+        24.0,
+    );
+    smin(shaft, throat, 12.0)
+}
+
+fn brow_ridge(q: Vec3) -> f32 {
+    let a = Vec3::new(0.0, 14.0, 85.0);
+    let b = Vec3::new(20.0, 18.5, 83.0);
+    let c = Vec3::new(40.0, 16.0, 73.0);
+    let e = Vec3::new(53.0, 6.0, 58.0);
+    let d = capsule(q, a, b, 7.5).min(capsule(q, b, c, 7.0));
+    smin(d, capsule(q, c, e, 6.0), 4.0)
+}
+
+fn eye_socket(q: Vec3) -> f32 {
+    ellipsoid_rotated(
+        q,
+        EYE_CENTER + Vec3::new(0.0, 1.0, 12.0),
+        Vec3::new(19.0, 13.0, 11.0),
+        0.0,
+        0.25,
+    )
+}
+
+/// The lids: a shell concentric with the eyeball, visible in front of it.
+fn lid_shell(q: Vec3) -> f32 {
+    let shell = sphere(q, EYE_CENTER, LID_OUTER_RADIUS);
+    // Keep the shell to the front of the eye so it only forms lids.
+    shell.max(EYE_CENTER.z - 2.0 - q.z)
+}
+
+fn lid_opening(q: Vec3) -> f32 {
+    let local = q - EYE_CENTER;
+    let d2 = lid_opening_2d(local.x, local.y) - 0.4;
+    d2.max(3.0 - local.z)
+}
+
+fn nose(q: Vec3) -> f32 {
+    // Narrow the bridge side to side by sampling it in x-stretched space.
+    let narrow = Vec3::new(q.x * 1.35, q.y, q.z);
+    let bridge = tapered_capsule(
+        narrow,
+        Vec3::new(0.0, 10.0, 81.0),
+        Vec3::new(0.0, -30.0, 98.0),
+        5.5,
+        7.0,
+    ) / 1.35;
+    let tip = ellipsoid(q, Vec3::new(0.0, -33.0, 96.0), Vec3::new(8.5, 8.0, 8.0));
+    let ala = ellipsoid_rotated(
+        q,
+        Vec3::new(12.5, -39.0, 85.0),
+        Vec3::new(6.5, 6.0, 8.5),
+        0.0,
+        0.5,
+    );
+    let columella = capsule(
+        q,
+        Vec3::new(0.0, -40.0, 94.0),
+        Vec3::new(0.0, -44.5, 86.0),
+        3.6,
+    );
+    let d = smin(bridge, tip, 6.0);
+    let d = smin(d, ala, 3.0);
+    smin(d, columella, 3.0)
+}
+
+fn nostrils(q: Vec3) -> f32 {
+    ellipsoid_rotated(
+        q,
+        Vec3::new(6.8, -44.0, 89.0),
+        Vec3::new(3.0, 2.2, 5.0),
+        -0.5,
+        0.3,
+    )
+}
+
+fn muzzle(q: Vec3) -> f32 {
+    ellipsoid(q, Vec3::new(0.0, -62.0, 66.0), Vec3::new(33.0, 25.0, 23.0))
+}
+
+/// Lips with a cupid's bow, a philtrum and a fuller lower lip.
+fn lips(q: Vec3) -> f32 {
+    let upper = polyline(
+        q,
+        &[
+            Vec3::new(0.0, -58.6, 92.0),
+            Vec3::new(3.5, -57.8, 91.4),
+            Vec3::new(12.0, -59.4, 88.0),
+            Vec3::new(20.0, -61.8, 82.0),
+            Vec3::new(MOUTH_HALF_WIDTH, -63.5, 76.0),
+        ],
+        &[4.0, 4.0, 3.6, 3.0, 2.0],
+    );
+    let lower = polyline(
+        q,
+        &[
+            Vec3::new(0.0, -67.5, 89.5),
+            Vec3::new(10.0, -67.0, 87.5),
+            Vec3::new(18.0, -65.5, 82.5),
+            Vec3::new(MOUTH_HALF_WIDTH - 1.0, -64.0, 76.0),
+        ],
+        &[5.2, 4.8, 3.8, 2.2],
+    );
+    let philtrum = capsule(
+        q,
+        Vec3::new(3.6, -56.0, 90.5),
+        Vec3::new(2.6, -46.0, 88.0),
+        1.4,
+    );
+    smin(smin(upper, lower, 1.5), philtrum, 2.5)
+}
+
+fn mouth_slit(q: Vec3) -> f32 {
+    let band = (q.y - mouth_slit_y(q.x)).abs() - MOUTH_SLIT_HALF_GAP;
+    // Round the slit's ends so the lips join smoothly at the corners.
+    let end = Vec2::new(q.x - (MOUTH_HALF_WIDTH - MOUTH_SLIT_HALF_GAP), band.max(0.0));
+    let ends = if q.x > MOUTH_HALF_WIDTH - MOUTH_SLIT_HALF_GAP {
+        end.length() - MOUTH_SLIT_HALF_GAP
+    } else {
+        band
+    };
+    ends.max(MOUTH_SLIT_BACK_Z - q.z)
+}
+
+fn ear(q: Vec3) -> f32 {
+    let c = Vec3::new(76.0, -10.0, -4.0);
+    let shell = ellipsoid_rotated(q, c, Vec3::new(4.5, 31.0, 17.0), -0.25, -0.35);
+    let lobe_base = smin(
+        shell,
+        ellipsoid(q, Vec3::new(71.0, -8.0, -2.0), Vec3::new(6.0, 18.0, 10.0)),
+        4.0,
+    );
+    let concha = ellipsoid_rotated(
+        q,
+        c + Vec3::new(3.5, -2.0, 1.0),
+        Vec3::new(3.0, 15.0, 9.0),
+        -0.25,
+        -0.35,
+    );
+    // The ear only exists beside the head: fade it out toward the midline.
+    let side = smoothstep(60.0, 66.0, q.x);
+    ssub(lobe_base, concha, 1.5) + (1.0 - side) * 10.0
+}
+
+/// Union of capsules along a polyline with per-point radii.
+fn polyline(q: Vec3, points: &[Vec3], radii: &[f32]) -> f32 {
+    points
+        .windows(2)
+        .zip(radii.windows(2))
+        .map(|(p, r)| tapered_capsule(q, p[0], p[1], r[0], r[1]))
+        .fold(f32::INFINITY, f32::min)
+}
