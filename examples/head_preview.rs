@@ -19,14 +19,18 @@ fn main() -> anyhow::Result<()> {
         .find(|a| !a.starts_with("--"))
         .cloned()
         .unwrap_or_else(|| "target/head-preview.png".into());
-    let t0 = std::time::Instant::now();
-    let mut mesh = facevo::head::to_mesh(&facevo::head::build_parts());
-    mesh.gloss.iter_mut().for_each(|g| *g = 0.2);
-    eprintln!("built in {:?}: {} tris", t0.elapsed(), mesh.triangle_count());
-    for g in &mesh.groups { eprintln!("{} {:?}", g.name, g.triangles); }
-    struct R { mesh: Mesh }
-    let rig = R { mesh: mesh.clone() };
-    let posed = mesh;
+    let rig = if args.iter().any(|a| a == "--generate") {
+        let assets = facevo::head::build();
+        Rig::from_sources(
+            &assets.rig_json,
+            assets.obj.as_bytes(),
+            "head.rig.json",
+            "head.obj",
+        )?
+    } else {
+        Rig::default_head()
+    };
+    let posed = crude_pose(&rig);
     let views = [
         render(&rig.mesh, 0.0, 0.0, SIZE),
         render(&rig.mesh, 35f32.to_radians(), 0.0, SIZE),
@@ -42,18 +46,35 @@ fn main() -> anyhow::Result<()> {
         let (ox, oy) = ((slot % 3) * SIZE, (slot / 3) * SIZE);
         for y in 0..SIZE {
             for x in 0..SIZE {
-                sheet.put_pixel((ox + x) as u32, (oy + y) as u32, image::Rgb(v[y * SIZE + x]));
+                sheet.put_pixel(
+                    (ox + x) as u32,
+                    (oy + y) as u32,
+                    image::Rgb(v[y * SIZE + x]),
+                );
             }
         }
     }
     sheet.save(&out)?;
+    if let Ok(zoom) = std::env::var("ZOOM") {
+        // Close-up for inspection: ZOOM=x,y,z,distance (posed if POSED is set).
+        let mesh = if std::env::var("POSED").is_ok() {
+            &posed
+        } else {
+            &rig.mesh
+        };
+        let big = render_at(mesh, 0.0, 0.0, 512, parse_zoom(&zoom)?);
+        let mut img = image::RgbImage::new(512, 512);
+        for (i, px) in big.iter().enumerate() {
+            img.put_pixel((i % 512) as u32, (i / 512) as u32, image::Rgb(*px));
+        }
+        img.save("target/head-zoom.png")?;
+    }
     println!("wrote {out}");
     Ok(())
 }
 
 /// Brows raised, left lid closed, mouth opened: moves by the rig's own data, crudely (a
 /// Gaussian falloff around each key point times the mask instead of the DFFD).
-#[allow(dead_code)]
 fn crude_pose(rig: &Rig) -> Mesh {
     let mut mesh = rig.mesh.clone();
     let kp = &rig.key_points;
@@ -91,12 +112,23 @@ fn crude_pose(rig: &Rig) -> Mesh {
 
 type Image = Vec<[u8; 3]>;
 
-/// Renders `mesh` turned by `yaw` (about y) and `pitch`, perspective camera down −z.
+fn parse_zoom(v: &str) -> anyhow::Result<(Vec3, f32)> {
+    let f: Vec<f32> = v.split(',').map(str::parse).collect::<Result<_, _>>()?;
+    anyhow::ensure!(f.len() == 4, "ZOOM=x,y,z,distance");
+    Ok((Vec3::new(f[0], f[1], f[2]), f[3]))
+}
+
+/// Renders `mesh` turned by `yaw` (about y) and `pitch`, framed like the rig's camera hint.
 fn render(mesh: &Mesh, yaw: f32, pitch: f32, size: usize) -> Image {
+    render_at(mesh, yaw, pitch, size, (Vec3::new(0.0, -8.0, 0.0), 620.0))
+}
+
+/// Renders with a perspective camera (30° vertical field) looking down −z at `view.0` from
+/// `view.1` away.
+fn render_at(mesh: &Mesh, yaw: f32, pitch: f32, size: usize, view: (Vec3, f32)) -> Image {
     let s = size * SUPERSAMPLE;
     let rot = Mat3::from_rotation_x(pitch) * Mat3::from_rotation_y(yaw);
-    let target = Vec3::new(0.0, -8.0, 0.0);
-    let distance = 620.0;
+    let (target, distance) = view;
     let focal = (s as f32 * 0.5) / (15f32.to_radians()).tan();
     let project = |p: Vec3| {
         let v = rot * (p - target);
@@ -161,7 +193,9 @@ fn render(mesh: &Mesh, yaw: f32, pitch: f32, size: usize) -> Image {
                 }
             }
             let c = sum / (SUPERSAMPLE * SUPERSAMPLE) as f32;
-            out[y * size + x] = c.to_array().map(|v| (linear_to_srgb(v) * 255.0).round() as u8);
+            out[y * size + x] = c
+                .to_array()
+                .map(|v| (linear_to_srgb(v) * 255.0).round() as u8);
         }
     }
     out

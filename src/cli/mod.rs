@@ -3,9 +3,11 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+mod asset;
 mod inspect;
 mod output;
 mod random;
+mod rig;
 
 #[derive(Parser)]
 #[command(
@@ -24,11 +26,17 @@ pub enum Command {
     Random(random::RandomArgs),
     /// Show decoded genes and frame counts of a population file.
     Inspect(inspect::InspectArgs),
+    /// Generate built-in assets (the default head).
+    Asset(asset::AssetArgs),
+    /// Check a head rig or write a template for a new mesh.
+    Rig(rig::RigArgs),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Random(a) => random::run(a),
         Command::Inspect(a) => inspect::run(a),
+        Command::Asset(a) => asset::run(a),
+        Command::Rig(a) => rig::run(a),
     }
 }

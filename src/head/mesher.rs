@@ -18,11 +18,13 @@ pub struct TriMesh {
     pub indices: Vec<u32>,
 }
 
-const BLOCK: u32 = 8;
+const BLOCK: u32 = 4;
 
 /// Samples `sdf` on a grid of spacing `h` over `[lo, hi]` and extracts its zero set.
 pub fn mesh_sdf(sdf: &(dyn Fn(Vec3) -> f32 + Sync), lo: Vec3, hi: Vec3, h: f32) -> TriMesh {
-    let lo = lo - Vec3::splat(2.0 * h);
+    // An odd offset keeps round-numbered primitives from passing exactly through samples,
+    // where surface nets would meet zero values and can pinch the surface.
+    let lo = lo - Vec3::splat(2.0 * h) + Vec3::new(0.313, 0.271, 0.187) * h;
     let cells = ((hi - lo) / h).ceil().as_uvec3() + glam::UVec3::splat(2);
     // Round up to whole blocks.
     let dims = (cells + glam::UVec3::splat(BLOCK - 1)) / BLOCK * BLOCK;
@@ -39,7 +41,7 @@ pub fn mesh_sdf(sdf: &(dyn Fn(Vec3) -> f32 + Sync), lo: Vec3, hi: Vec3, h: f32) 
             let origin = glam::UVec3::new(bx, by, bz) * BLOCK;
             let centre = lo + (origin.as_vec3() + Vec3::splat((BLOCK as f32 - 1.0) * 0.5)) * h;
             let dc = sdf(centre);
-            if dc.abs() > 1.6 * half_diagonal + 3.0 * h {
+            if dc.abs() > 1.25 * half_diagonal + 1.5 * h {
                 return (id, vec![dc]);
             }
             let mut values = Vec::with_capacity((BLOCK * BLOCK * BLOCK) as usize);
@@ -65,14 +67,24 @@ pub fn mesh_sdf(sdf: &(dyn Fn(Vec3) -> f32 + Sync), lo: Vec3, hi: Vec3, h: f32) 
             for y in 0..BLOCK {
                 for x in 0..BLOCK {
                     let i = shape.linearize([origin[0] + x, origin[1] + y, origin[2] + z]);
-                    grid[i as usize] = if values.len() == 1 { values[0] } else { values[k] };
+                    grid[i as usize] = if values.len() == 1 {
+                        values[0]
+                    } else {
+                        values[k]
+                    };
                     k += 1;
                 }
             }
         }
     }
     let mut buffer = SurfaceNetsBuffer::default();
-    surface_nets(&grid, &shape, [0; 3], [dims.x - 1, dims.y - 1, dims.z - 1], &mut buffer);
+    surface_nets(
+        &grid,
+        &shape,
+        [0; 3],
+        [dims.x - 1, dims.y - 1, dims.z - 1],
+        &mut buffer,
+    );
     let positions = buffer
         .positions
         .iter()
@@ -93,7 +105,11 @@ fn orient_outward(mesh: &mut TriMesh, sdf: &(dyn Fn(Vec3) -> f32 + Sync), h: f32
         let [a, b, c] = [0, 1, 2].map(|k| mesh.positions[t[k] as usize]);
         let n = (b - a).cross(c - a);
         let m = (a + b + c) / 3.0;
-        agree += if n.dot(gradient(sdf, m, 0.5 * h)) > 0.0 { 1 } else { -1 };
+        agree += if n.dot(gradient(sdf, m, 0.5 * h)) > 0.0 {
+            1
+        } else {
+            -1
+        };
     }
     if agree < 0 {
         for t in mesh.indices.chunks_exact_mut(3) {
@@ -121,7 +137,12 @@ pub fn project_to_surface(
     mesh.positions.par_iter_mut().for_each(|p| {
         for _ in 0..steps {
             let d = sdf(*p);
-            let g = gradient(sdf, *p, 0.05);
+            let e = 0.05;
+            let g = Vec3::new(
+                sdf(*p + Vec3::X * e) - d,
+                sdf(*p + Vec3::Y * e) - d,
+                sdf(*p + Vec3::Z * e) - d,
+            ) / e;
             let g2 = g.length_squared();
             if g2 < 1e-8 {
                 break;
@@ -157,7 +178,9 @@ pub fn largest_component(mesh: &TriMesh) -> TriMesh {
         let r = find(&mut parent, t[0]);
         count[r as usize] += 1;
     }
-    let best = (0..n).max_by_key(|&i| (count[i], std::cmp::Reverse(i))).unwrap_or(0) as u32;
+    let best = (0..n)
+        .max_by_key(|&i| (count[i], std::cmp::Reverse(i)))
+        .unwrap_or(0) as u32;
     let indices: Vec<u32> = mesh
         .indices
         .chunks_exact(3)
@@ -165,6 +188,41 @@ pub fn largest_component(mesh: &TriMesh) -> TriMesh {
         .flatten()
         .copied()
         .collect();
+    compact(&mesh.positions, &indices)
+}
+
+/// Removes the few triangles around edges shared by more than two triangles (surface nets can
+/// pinch thin sheets such as lid margins), leaving at most a pin-hole, so the result is an
+/// edge-manifold surface as rigs require.
+pub fn drop_non_manifold(mesh: &TriMesh) -> TriMesh {
+    let mut indices = mesh.indices.clone();
+    for _ in 0..4 {
+        let mut count: std::collections::HashMap<(u32, u32), u32> = Default::default();
+        let mut directed: std::collections::HashMap<(u32, u32), u32> = Default::default();
+        for t in indices.chunks_exact(3) {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                *count.entry((a.min(b), a.max(b))).or_default() += 1;
+                *directed.entry((a, b)).or_default() += 1;
+            }
+        }
+        let bad = |t: &[u32]| {
+            (0..3).any(|k| {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                count[&(a.min(b), a.max(b))] > 2 || directed[&(a, b)] > 1
+            })
+        };
+        let before = indices.len();
+        indices = indices
+            .chunks_exact(3)
+            .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2] && !bad(t))
+            .flatten()
+            .copied()
+            .collect();
+        if indices.len() == before {
+            break;
+        }
+    }
     compact(&mesh.positions, &indices)
 }
 

@@ -9,8 +9,10 @@
 
 pub mod mesher;
 pub mod model;
+pub mod obj;
 pub mod paint;
 pub mod parts;
+pub mod rigging;
 pub mod sdf;
 
 use glam::Vec3;
@@ -20,6 +22,28 @@ use mesher::TriMesh;
 pub const GRID_MM: f32 = 1.0;
 /// Triangle budget of the decimated skin.
 pub const SKIN_TRIANGLES: usize = 24_000;
+
+/// File names of the default head's assets.
+pub const OBJ_NAME: &str = "head.obj";
+pub const RIG_NAME: &str = "head.rig.json";
+
+/// The generated asset files' contents.
+pub struct HeadAssets {
+    /// `head.obj`.
+    pub obj: String,
+    /// `head.rig.json`, naming `head.obj` beside it.
+    pub rig_json: String,
+}
+
+/// Generates the default head's OBJ and rig (what `facevo asset build-head` writes).
+pub fn build() -> HeadAssets {
+    let parts = build_parts();
+    let rig = rigging::rig_file(&parts, OBJ_NAME);
+    HeadAssets {
+        obj: obj::write_obj(&parts),
+        rig_json: crate::rig::file::to_json(&rig),
+    }
+}
 
 /// One named part of the generated head, with sRGB vertex colours.
 pub struct Part {
@@ -31,7 +55,11 @@ pub struct Part {
 /// The generated parts in file order: `skin`, `eye_l`, `eye_r`, `mouth_cavity`.
 pub fn build_parts() -> Vec<Part> {
     let skin = build_skin();
-    let colors = skin.positions.iter().map(|&p| paint::skin_color(p)).collect();
+    let colors = skin
+        .positions
+        .iter()
+        .map(|&p| paint::skin_color(p))
+        .collect();
     let mut parts = vec![Part {
         name: "skin",
         mesh: skin,
@@ -47,11 +75,21 @@ pub fn build_parts() -> Vec<Part> {
         });
     }
     let cavity = parts::mouth_cavity();
+
     parts.push(Part {
         name: "mouth_cavity",
         mesh: cavity.mesh,
         colors: cavity.colors,
     });
+    for part in &parts {
+        // The OBJ's `v` order must be the order faces first use vertices (tobj's numbering).
+        debug_assert_eq!(
+            mesher::compact(&part.mesh.positions, &part.mesh.indices).positions,
+            part.mesh.positions,
+            "{}: vertices must be in first-use order",
+            part.name
+        );
+    }
     parts
 }
 
@@ -59,8 +97,8 @@ pub fn build_parts() -> Vec<Part> {
 fn build_skin() -> TriMesh {
     let sdf = |p: Vec3| model::skin(p);
     let raw = mesher::mesh_sdf(&sdf, model::BOUNDS_MIN, model::BOUNDS_MAX, GRID_MM);
-    let mut skin = mesher::largest_component(&raw);
-    mesher::project_to_surface(&mut skin, &sdf, 3, 0.4 * GRID_MM);
+    let mut skin = mesher::largest_component(&mesher::drop_non_manifold(&raw));
+    mesher::project_to_surface(&mut skin, &sdf, 1, 0.4 * GRID_MM);
     // Attributes steer the decimator: colour edges (brows, lips, lash lines) and a detail weight
     // on the moving regions keep their vertices.
     let mut attributes = Vec::with_capacity(skin.positions.len() * 4);
@@ -69,7 +107,9 @@ fn build_skin() -> TriMesh {
         attributes.extend([c[0], c[1], c[2], detail_weight(p)]);
     }
     let skin = mesher::decimate(&skin, &attributes, &[1.0, 1.0, 1.0, 1.0], SKIN_TRIANGLES);
-    mesher::largest_component(&skin)
+    let mut skin = mesher::largest_component(&mesher::drop_non_manifold(&skin));
+    mesher::project_to_surface(&mut skin, &sdf, 3, 0.4 * GRID_MM);
+    skin
 }
 
 /// 1 around brows, lids and lips (which deform), 0 elsewhere.
@@ -96,12 +136,10 @@ pub fn to_mesh(parts: &[Part]) -> crate::mesh::Mesh {
         let base = mesh.positions.len() as u32;
         let first_triangle = mesh.triangle_count() as u32;
         mesh.positions.extend(&part.mesh.positions);
-        mesh.colors.extend(
-            part.colors
-                .iter()
-                .map(|c| c.map(paint::srgb_to_linear)),
-        );
-        mesh.indices.extend(part.mesh.indices.iter().map(|i| i + base));
+        mesh.colors
+            .extend(part.colors.iter().map(|c| c.map(paint::srgb_to_linear)));
+        mesh.indices
+            .extend(part.mesh.indices.iter().map(|i| i + base));
         mesh.groups.push(crate::mesh::Group {
             name: part.name.to_string(),
             vertices: base..mesh.positions.len() as u32,

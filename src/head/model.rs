@@ -11,7 +11,7 @@
 //! corners, so moving the lower lip apart opens the mouth).
 
 use super::sdf::{
-    capsule, ellipsoid, ellipsoid_rotated, smin, smoothstep, sphere, ssub, tapered_capsule,
+    capsule, ellipsoid, ellipsoid_rotated, smax, smin, smoothstep, sphere, ssub, tapered_capsule,
 };
 use glam::{Vec2, Vec3};
 
@@ -20,14 +20,14 @@ pub const EYE_CENTER: Vec3 = Vec3::new(31.5, 0.0, 64.0);
 /// Eyeball radius (24 mm diameter).
 pub const EYE_RADIUS: f32 = 12.0;
 /// Radius of the socket cavity the eyeball sits in: the inside of the lids.
-pub const LID_INNER_RADIUS: f32 = 12.6;
+pub const LID_INNER_RADIUS: f32 = 12.5;
 /// Outer radius of the lid shell.
-pub const LID_OUTER_RADIUS: f32 = 15.2;
+pub const LID_OUTER_RADIUS: f32 = 14.9;
 /// Eye opening: inner (medial) and outer corner offsets from the eye centre along x.
 pub const EYE_INNER_CORNER: f32 = -14.0;
 pub const EYE_OUTER_CORNER: f32 = 13.5;
 /// Height of the upper and lower lid margin above / below the eye centre at their extremes.
-pub const UPPER_LID_HEIGHT: f32 = 4.6;
+pub const UPPER_LID_HEIGHT: f32 = 4.0;
 pub const LOWER_LID_DEPTH: f32 = 5.2;
 
 /// Mouth slit: half-width of the mouth (corner x), slit centre height, half gap.
@@ -41,7 +41,7 @@ pub const MOUTH_CAVITY_CENTER: Vec3 = Vec3::new(0.0, -64.0, 63.0);
 pub const MOUTH_CAVITY_RADII: Vec3 = Vec3::new(21.0, 11.0, 14.0);
 
 /// Neck cut plane (the mesh is closed by a flat cap here, hidden below the frame).
-pub const NECK_BOTTOM_Y: f32 = -175.0;
+pub const NECK_BOTTOM_Y: f32 = -174.6;
 
 /// Bounds of the modelled volume (the mesher samples a little beyond them).
 pub const BOUNDS_MIN: Vec3 = Vec3::new(-92.0, -178.0, -112.0);
@@ -65,7 +65,7 @@ pub fn lower_lid_y(u: f32) -> Option<f32> {
 }
 
 /// The outer corner sits about 2 mm above the inner one.
-fn canthal_tilt(u: f32) -> f32 {
+pub fn canthal_tilt(u: f32) -> f32 {
     0.07 * (u - EYE_INNER_CORNER) - 1.0
 }
 
@@ -94,7 +94,8 @@ fn lid_opening_2d(u: f32, y: f32) -> f32 {
             };
             let d_top = (y - top) / (1.0 + slope(upper_lid_y).powi(2)).sqrt();
             let d_bottom = (bottom - y) / (1.0 + slope(lower_lid_y).powi(2)).sqrt();
-            d_top.max(d_bottom)
+            // Rounded ends: the lids meet at blunt corners, not in a knife-thin slot.
+            smax(d_top, d_bottom, 1.6)
         }
         _ => -out(u) + (y - canthal_tilt(u)).abs(),
     }
@@ -105,25 +106,62 @@ pub fn skin(p: Vec3) -> f32 {
     let q = Vec3::new(p.x.abs(), p.y, p.z);
     let mut d = cranium(q);
     d = smin(d, lower_face(q), 14.0);
-    d = smin(d, cheekbones(q), 10.0);
-    d = smin(d, jaw(q), 9.0);
+    d = smin(d, cheekbones(q), 14.0);
+    d = smin(d, jaw(q), 14.0);
     d = smin(d, neck(q), 10.0);
+    // Small features are skipped where a bounding sphere shows they cannot change the value;
+    // that keeps meshing fast enough for a debug-build test.
+    let face = Vec3::new(0.0, -20.0, 70.0);
+    if beyond(q, face, 130.0, d, 16.0) {
+        return smax(d, NECK_BOTTOM_Y - p.y, 4.0);
+    }
     d = smin(d, brow_ridge(q), 10.0);
     d = ssub(d, temple(q), 14.0);
-    d = ssub(d, eye_socket(q), 6.0);
-    d = smin(d, nose(q), 5.0);
-    d = smin(d, muzzle(q), 8.0);
-    d = smin(d, chin(q), 8.0);
-    d = smin(d, lips(q), 2.5);
-    d = smin(d, lid_shell(q), 2.0);
-    d = smin(d, ear(q), 3.0);
+    let eye = near(q, EYE_CENTER, 40.0, d);
+    if eye {
+        d = ssub(d, eye_socket(q), 6.0);
+    }
+    let nose_zone = near(q, Vec3::new(0.0, -18.0, 88.0), 44.0, d);
+    if nose_zone {
+        d = smin(d, nose(q), 7.0);
+    }
+    let mouth = near(q, Vec3::new(0.0, -66.0, 72.0), 52.0, d);
+    if mouth {
+        d = smin(d, muzzle(q), 8.0);
+        d = smin(d, chin(q), 12.0);
+        d = smin(d, lips(q), 2.5);
+    }
+    if eye {
+        d = smin(d, lid_shell(q), 2.0);
+    }
+    if near(q, Vec3::new(74.0, -10.0, -4.0), 42.0, d) {
+        d = smin(d, ear(q), 3.0);
+    }
     // Carvings that must stay sharp.
-    d = ssub(d, nostrils(q), 1.5);
-    d = d.max(-sphere(q, EYE_CENTER, LID_INNER_RADIUS));
-    d = d.max(-lid_opening(q));
-    d = d.max(-mouth_slit(q));
-    d = d.max(-ellipsoid(q, MOUTH_CAVITY_CENTER, MOUTH_CAVITY_RADII));
-    d.max(NECK_BOTTOM_Y - p.y)
+    if nose_zone {
+        d = ssub(d, nostrils(q), 1.5);
+    }
+    if eye {
+        d = d.max(-sphere(q, EYE_CENTER, LID_INNER_RADIUS));
+        d = d.max(-lid_opening(q));
+    }
+    if mouth {
+        d = d.max(-mouth_slit(q));
+        d = d.max(-ellipsoid(q, MOUTH_CAVITY_CENTER, MOUTH_CAVITY_RADII));
+    }
+    smax(d, NECK_BOTTOM_Y - p.y, 4.0)
+}
+
+/// Whether a feature bounded by the sphere (`c`, `r`) can matter at `q`, where the distance
+/// so far is `d` and the feature blends over at most 16 mm.
+fn near(q: Vec3, c: Vec3, r: f32, d: f32) -> bool {
+    !beyond(q, c, r, d, 16.0)
+}
+
+fn beyond(q: Vec3, c: Vec3, r: f32, d: f32, blend: f32) -> bool {
+    let outside = (q - c).length() - r;
+    // Neither adds (outside > d + blend) nor carves (outside > blend - d) anything here.
+    outside > (d + blend).max(blend - d)
 }
 
 fn cranium(q: Vec3) -> f32 {
@@ -137,39 +175,46 @@ fn temple(q: Vec3) -> f32 {
 }
 
 fn lower_face(q: Vec3) -> f32 {
-    let midface = ellipsoid(q, Vec3::new(0.0, -28.0, 40.0), Vec3::new(52.0, 42.0, 44.0));
-    let fill = ellipsoid(q, Vec3::new(0.0, -62.0, 18.0), Vec3::new(54.0, 46.0, 50.0));
-    smin(midface, fill, 16.0)
+    let midface = ellipsoid(q, Vec3::new(0.0, -26.0, 38.0), Vec3::new(54.0, 42.0, 46.0));
+    // The mandible narrows toward the chin: an ellipsoid sampled in x-stretched space.
+    let taper = 1.0 - 0.5 * smoothstep(-60.0, -110.0, q.y);
+    let squeezed = Vec3::new(q.x / taper, q.y, q.z);
+    let mandible = ellipsoid(
+        squeezed,
+        Vec3::new(0.0, -70.0, 26.0),
+        Vec3::new(53.0, 38.0, 53.0),
+    ) * taper;
+    smin(midface, mandible, 18.0)
 }
 
 fn cheekbones(q: Vec3) -> f32 {
     ellipsoid_rotated(
         q,
-        Vec3::new(47.0, -10.0, 52.0),
-        Vec3::new(21.0, 12.0, 20.0),
+        Vec3::new(46.0, -8.0, 50.0),
+        Vec3::new(22.0, 11.0, 20.0),
         0.15,
         0.55,
     )
 }
 
 fn jaw(q: Vec3) -> f32 {
-    let gonion = Vec3::new(51.0, -80.0, 6.0);
-    let ramus = capsule(q, Vec3::new(57.0, -28.0, -6.0), gonion, 9.0);
-    let body = tapered_capsule(q, gonion, Vec3::new(18.0, -104.0, 66.0), 9.0, 10.0);
-    smin(ramus, body, 6.0)
+    let gonion = Vec3::new(50.0, -80.0, 6.0);
+    let ramus = capsule(q, Vec3::new(57.0, -30.0, -4.0), gonion, 8.0);
+    let body = tapered_capsule(q, gonion, Vec3::new(40.0, -92.0, 30.0), 6.0, 5.0);
+    smin(ramus, body, 10.0)
 }
 
 fn chin(q: Vec3) -> f32 {
-    ellipsoid(q, Vec3::new(0.0, -98.0, 75.0), Vec3::new(21.0, 14.0, 13.0))
+    ellipsoid(q, Vec3::new(0.0, -95.0, 75.0), Vec3::new(17.0, 12.0, 11.0))
 }
 
 fn neck(q: Vec3) -> f32 {
     let shaft = tapered_capsule(
         q,
-        Vec3::new(0.0, -200.0, -22.0),
-        Vec3::new(0.0, -70.0, -12.0),
-        56.0,
-        50.0,
+        Vec3::new(0.0, -200.0, -24.0),
+        Vec3::new(0.0, -70.0, -14.0),
+        60.0,
+        52.0,
     );
     // The throat: a slight forward fullness below the chin.
     let throat = capsule(
@@ -226,8 +271,8 @@ fn nose(q: Vec3) -> f32 {
     let tip = ellipsoid(q, Vec3::new(0.0, -33.0, 96.0), Vec3::new(8.5, 8.0, 8.0));
     let ala = ellipsoid_rotated(
         q,
-        Vec3::new(12.5, -39.0, 85.0),
-        Vec3::new(6.5, 6.0, 8.5),
+        Vec3::new(11.5, -39.0, 86.0),
+        Vec3::new(5.5, 5.5, 8.0),
         0.0,
         0.5,
     );
@@ -238,7 +283,7 @@ fn nose(q: Vec3) -> f32 {
         3.6,
     );
     let d = smin(bridge, tip, 6.0);
-    let d = smin(d, ala, 3.0);
+    let d = smin(d, ala, 5.0);
     smin(d, columella, 3.0)
 }
 
@@ -291,7 +336,10 @@ fn lips(q: Vec3) -> f32 {
 fn mouth_slit(q: Vec3) -> f32 {
     let band = (q.y - mouth_slit_y(q.x)).abs() - MOUTH_SLIT_HALF_GAP;
     // Round the slit's ends so the lips join smoothly at the corners.
-    let end = Vec2::new(q.x - (MOUTH_HALF_WIDTH - MOUTH_SLIT_HALF_GAP), band.max(0.0));
+    let end = Vec2::new(
+        q.x - (MOUTH_HALF_WIDTH - MOUTH_SLIT_HALF_GAP),
+        band.max(0.0),
+    );
     let ends = if q.x > MOUTH_HALF_WIDTH - MOUTH_SLIT_HALF_GAP {
         end.length() - MOUTH_SLIT_HALF_GAP
     } else {

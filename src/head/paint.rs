@@ -33,10 +33,24 @@ pub fn skin_color(p: Vec3) -> [f32; 3] {
     let q = Vec3::new(p.x.abs(), p.y, p.z);
     let mut c = SKIN;
     // Warmer cheeks, nose tip and ears: shading alone looks like plastic.
-    let cheek = 1.0 - smoothstep(8.0, 26.0, (Vec2::new(q.x, q.y) - Vec2::new(40.0, -30.0)).length());
-    let nose = 1.0 - smoothstep(4.0, 14.0, (Vec2::new(q.x, q.y) - Vec2::new(0.0, -34.0)).length());
+    let cheek = 1.0
+        - smoothstep(
+            8.0,
+            26.0,
+            (Vec2::new(q.x, q.y) - Vec2::new(40.0, -30.0)).length(),
+        );
+    let nose = 1.0
+        - smoothstep(
+            4.0,
+            14.0,
+            (Vec2::new(q.x, q.y) - Vec2::new(0.0, -34.0)).length(),
+        );
     let ear = smoothstep(66.0, 74.0, q.x) * smoothstep(30.0, 0.0, q.z.abs());
-    c = mix(c, SKIN_WARM, (0.55 * cheek + 0.45 * nose + 0.5 * ear).min(0.7));
+    c = mix(
+        c,
+        SKIN_WARM,
+        (0.55 * cheek + 0.45 * nose + 0.5 * ear).min(0.7),
+    );
     c = mix(c, HAIR, hair(q));
     c = mix(c, BROW, brow(q));
     c = mix(c, LIP, lip(q));
@@ -72,14 +86,15 @@ fn brow(q: Vec3) -> f32 {
 /// Short hair over the scalp, as an azimuth-dependent hairline around the vertical axis.
 fn hair(q: Vec3) -> f32 {
     let azimuth = q.x.atan2(q.z + 10.0); // 0 front, π back
-    // (azimuth, hairline height) from the forehead round to the nape.
-    const LINE: [(f32, f32); 8] = [
+                                         // (azimuth, hairline height) from the forehead round to the nape.
+    const LINE: [(f32, f32); 9] = [
         (0.0, 78.0),
         (0.35, 75.0),
-        (0.62, 64.0),
-        (0.85, 36.0),
-        (1.05, 22.0),
-        (1.55, 26.0),
+        (0.62, 66.0),
+        (0.80, 56.0),
+        (1.0, 40.0),
+        (1.2, 24.0),
+        (1.55, 24.0),
         (2.1, -20.0),
         (std::f32::consts::PI, -48.0),
     ];
@@ -91,7 +106,8 @@ fn hair(q: Vec3) -> f32 {
         }
     }
     // Sideburn in front of the ear.
-    let sideburn = smoothstep(1.0, 0.0, (azimuth - 1.12).abs() / 0.08) * smoothstep(-12.0, -4.0, q.y);
+    let sideburn =
+        smoothstep(1.0, 0.6, (azimuth - 1.22).abs() / 0.07) * smoothstep(-8.0, -2.0, q.y);
     let scalp = smoothstep(line - 2.0, line + 3.0, q.y);
     scalp.max(sideburn) * 0.95
 }
@@ -109,7 +125,8 @@ fn lip(q: Vec3) -> f32 {
     let top = (5.4 + bow) * (1.0 - t * t).sqrt().max(0.25);
     let bottom = 8.5 * (1.0 - t.powf(1.6)).sqrt().max(0.2);
     let inside = (top - y).min(y + bottom);
-    smoothstep(-0.5, 0.7, inside) * (1.0 - smoothstep(MOUTH_HALF_WIDTH - 1.0, MOUTH_HALF_WIDTH + 2.0, x))
+    smoothstep(-0.5, 0.7, inside)
+        * (1.0 - smoothstep(MOUTH_HALF_WIDTH - 1.0, MOUTH_HALF_WIDTH + 2.0, x))
 }
 
 /// Dark interior: the slit walls and the mouth cavity behind the lips.
@@ -118,7 +135,11 @@ fn mouth_inside(q: Vec3) -> f32 {
         return 0.0;
     }
     let in_slit = (q.y - mouth_slit_y(q.x)).abs() < MOUTH_SLIT_HALF_GAP + 0.6;
-    let depth = smoothstep(MOUTH_CAVITY_CENTER.z + 20.0, MOUTH_CAVITY_CENTER.z + 12.0, q.z);
+    let depth = smoothstep(
+        MOUTH_CAVITY_CENTER.z + 20.0,
+        MOUTH_CAVITY_CENTER.z + 12.0,
+        q.z,
+    );
     if in_slit || (q - MOUTH_CAVITY_CENTER).length() < 24.0 {
         depth.max(if in_slit { 0.35 } else { 0.0 })
     } else {
@@ -142,11 +163,11 @@ fn lash(q: Vec3) -> f32 {
     let front = smoothstep(LID_OUTER_RADIUS - 1.6, LID_OUTER_RADIUS - 0.4, r);
     let upper = upper_lid_y(local.x).map_or(0.0, |y| {
         let d = local.y - y;
-        1.0 - smoothstep(0.4, 1.6, d)
+        smoothstep(-0.3, 0.2, d) * (1.0 - smoothstep(0.7, 1.9, d))
     });
     let lower = lower_lid_y(local.x).map_or(0.0, |y| {
         let d = y - local.y;
-        0.5 * (1.0 - smoothstep(0.2, 0.9, d))
+        0.3 * smoothstep(-0.3, 0.1, d) * (1.0 - smoothstep(0.3, 0.9, d))
     });
     let corner = 1.0 - smoothstep(10.0, 13.0, local.x.abs());
     front * upper.max(lower) * (0.35 + 0.65 * corner)

@@ -63,7 +63,13 @@ pub fn eyeball(center: Vec3) -> PaintedMesh {
             colors.push(color);
         }
     }
-    let ring_start = |i: usize| if i == 0 { 0 } else { 1 + (i as u32 - 1) * EYE_SEGMENTS };
+    let ring_start = |i: usize| {
+        if i == 0 {
+            0
+        } else {
+            1 + (i as u32 - 1) * EYE_SEGMENTS
+        }
+    };
     let mut indices = Vec::new();
     let n = EYE_SEGMENTS;
     for s in 0..n {

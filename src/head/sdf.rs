@@ -99,7 +99,11 @@ mod tests {
     #[test]
     fn primitives_are_zero_on_their_surface() {
         assert!(sphere(Vec3::new(2.0, 0.0, 0.0), Vec3::ZERO, 2.0).abs() < 1e-6);
-        let e = ellipsoid(Vec3::new(0.0, 3.0, 0.0), Vec3::ZERO, Vec3::new(1.0, 3.0, 2.0));
+        let e = ellipsoid(
+            Vec3::new(0.0, 3.0, 0.0),
+            Vec3::ZERO,
+            Vec3::new(1.0, 3.0, 2.0),
+        );
         assert!(e.abs() < 1e-5);
         let c = capsule(Vec3::new(0.5, 1.0, 0.0), Vec3::ZERO, Vec3::X, 1.0);
         assert!(c.abs() < 1e-6);

@@ -4,6 +4,15 @@
 //! `*.rig.json` file format, its loader and validator, and the embedded default head live in
 //! this module's submodules; the poser only reads a `Rig`.
 
+pub mod check;
+pub mod error;
+pub mod file;
+pub mod obj;
+pub mod template;
+pub mod validate;
+
+pub use error::{Problem, RigError};
+
 use crate::genome::KEY_POINTS;
 use crate::mesh::Mesh;
 use glam::Vec3;
@@ -80,4 +89,79 @@ pub struct Rig {
     pub eyes: [EyeRig; 2],
     pub head: HeadRig,
     pub camera: CameraHint,
+}
+
+/// The embedded default head (written by `facevo asset build-head`; see `src/head`).
+pub const DEFAULT_RIG_JSON: &str = include_str!("../../assets/head.rig.json");
+pub const DEFAULT_OBJ: &[u8] = include_bytes!("../../assets/head.obj");
+
+impl Rig {
+    /// Loads a `*.rig.json` and the OBJ it names (relative to the rig file's folder), and
+    /// validates both; every problem found is reported with its file, field and value.
+    pub fn load(path: &std::path::Path) -> Result<Rig, RigError> {
+        let read = |p: &std::path::Path| {
+            std::fs::read(p).map_err(|source| RigError::Io {
+                path: p.to_path_buf(),
+                source,
+            })
+        };
+        let json = read(path)?;
+        let json = String::from_utf8_lossy(&json);
+        let rig_name = path.display().to_string();
+        let file = parse_file(&json, &rig_name)?;
+        let obj_path = path
+            .parent()
+            .unwrap_or(std::path::Path::new(""))
+            .join(&file.mesh.obj);
+        let obj = read(&obj_path)?;
+        from_file(&file, &obj, &rig_name, &obj_path.display().to_string())
+    }
+
+    /// Builds a rig from in-memory rig JSON and OBJ bytes; the names label error messages.
+    pub fn from_sources(
+        rig_json: &str,
+        obj: &[u8],
+        rig_name: &str,
+        obj_name: &str,
+    ) -> Result<Rig, RigError> {
+        let file = parse_file(rig_json, rig_name)?;
+        from_file(&file, obj, rig_name, obj_name)
+    }
+
+    /// The default head, parsed from the assets embedded in the binary (no files needed).
+    /// Parsed once per process; later calls clone it.
+    pub fn default_head() -> Rig {
+        static HEAD: std::sync::OnceLock<Rig> = std::sync::OnceLock::new();
+        HEAD.get_or_init(|| {
+            Rig::from_sources(DEFAULT_RIG_JSON, DEFAULT_OBJ, "head.rig.json", "head.obj")
+                .unwrap_or_else(|e| {
+                    panic!("the embedded default head is invalid (a test guards this): {e}")
+                })
+        })
+        .clone()
+    }
+}
+
+/// Parses rig JSON, mapping serde's error (which names missing or unknown fields) to a
+/// [`RigError::Json`] with line and column.
+pub fn parse_file(json: &str, rig_name: &str) -> Result<file::RigFile, RigError> {
+    serde_json::from_str(json).map_err(|e| RigError::Json {
+        file: rig_name.to_string(),
+        line: e.line(),
+        column: e.column(),
+        message: e.to_string(),
+    })
+}
+
+fn from_file(
+    file: &file::RigFile,
+    obj: &[u8],
+    rig_name: &str,
+    obj_name: &str,
+) -> Result<Rig, RigError> {
+    let mesh = obj::parse_obj(obj).map_err(|message| RigError::Obj {
+        file: obj_name.to_string(),
+        message,
+    })?;
+    validate::build_rig(file, mesh, rig_name, obj_name)
 }

@@ -1,0 +1,100 @@
+//! `facevo rig check` and `facevo rig template`: inspect a rig, or start one for a new mesh.
+
+use anyhow::Context;
+use clap::{Args, Subcommand};
+use facevo::rig::Rig;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Args)]
+#[command(long_about = "Inspect or create head rigs (*.rig.json).\n\n\
+Examples:\n  facevo rig check default -o check.svg\n  facevo rig check my.rig.json -o check.svg\n  \
+facevo rig template my_head.obj -o my.rig.json\n\n\
+`check` validates the rig, prints a summary and draws its frontal projection (mask, P², \
+anchors, numbered key points). `template` writes a starting rig from a bounding-box guess, \
+for you to correct and check.")]
+pub struct RigArgs {
+    #[command(subcommand)]
+    pub command: RigCommand,
+}
+
+#[derive(Subcommand)]
+pub enum RigCommand {
+    /// Validate a rig, print a summary, draw its frontal projection.
+    Check {
+        /// The rig file, or `default` for the embedded default head.
+        rig: String,
+        /// Drawing to write (.svg).
+        #[arg(short, long)]
+        out: Option<PathBuf>,
+    },
+    /// Write a starting rig for an OBJ head.
+    Template {
+        /// The mesh (groups as `o`/`g`; eyeballs named eye_l / eye_r).
+        mesh: PathBuf,
+        /// Rig file to write (default: MESH with extension .rig.json).
+        #[arg(short, long)]
+        out: Option<PathBuf>,
+    },
+}
+
+pub fn run(args: RigArgs) -> anyhow::Result<ExitCode> {
+    match args.command {
+        RigCommand::Check { rig, out } => check(&rig, out.as_deref()),
+        RigCommand::Template { mesh, out } => template(&mesh, out),
+    }
+}
+
+fn check(rig: &str, out: Option<&Path>) -> anyhow::Result<ExitCode> {
+    let loaded = if rig == "default" {
+        Rig::default_head()
+    } else {
+        Rig::load(Path::new(rig))?
+    };
+    print!("{}", facevo::rig::check::summary(&loaded));
+    if let Some(out) = out {
+        match out.extension().and_then(|e| e.to_str()) {
+            Some("svg") => {}
+            _ => anyhow::bail!(
+                "{}: only .svg drawings are supported so far (the rendered overlay comes with the renderer)",
+                out.display()
+            ),
+        }
+        std::fs::write(out, facevo::rig::check::svg(&loaded))
+            .with_context(|| format!("cannot write {}", out.display()))?;
+        println!("wrote {}", out.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn template(mesh_path: &Path, out: Option<PathBuf>) -> anyhow::Result<ExitCode> {
+    let bytes =
+        std::fs::read(mesh_path).with_context(|| format!("cannot read {}", mesh_path.display()))?;
+    let mesh = facevo::rig::obj::parse_obj(&bytes)
+        .map_err(|e| anyhow::anyhow!("{}: not a readable OBJ: {e}", mesh_path.display()))?;
+    let out = out.unwrap_or_else(|| mesh_path.with_extension("rig.json"));
+    // The rig names its OBJ relative to its own folder.
+    let same_dir = out.parent().map(Path::new).unwrap_or(Path::new(""))
+        == mesh_path.parent().unwrap_or(Path::new(""));
+    let obj_ref = if same_dir {
+        mesh_path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    } else {
+        std::fs::canonicalize(mesh_path)
+            .unwrap_or_else(|_| mesh_path.to_path_buf())
+            .display()
+            .to_string()
+    };
+    let file = facevo::rig::template::template(&mesh, &obj_ref)
+        .ok_or_else(|| anyhow::anyhow!("{}: the mesh has no vertices", mesh_path.display()))?;
+    std::fs::write(&out, facevo::rig::file::to_json(&file))
+        .with_context(|| format!("cannot write {}", out.display()))?;
+    println!(
+        "wrote {} (a guess: check it with `facevo rig check {} -o check.svg`)",
+        out.display(),
+        out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,213 @@
+//! `facevo rig check`: a printed summary of a rig and an SVG of its frontal projection (the
+//! (x, y) plane the Sibson coordinates live in, SPEC §4) with the mask, P², anchors, their hull
+//! and the numbered key points, so a user can see a rig is right before rendering with it.
+
+use super::validate::convex_hull;
+use super::Rig;
+use glam::{Vec2, Vec3};
+use std::fmt::Write;
+
+/// Human-readable summary: counts, bounds, triangles per group, key points, eyes, head.
+pub fn summary(rig: &Rig) -> String {
+    let m = &rig.mesh;
+    let mut s = String::new();
+    let (lo, hi) = m.bounds().unwrap_or((Vec3::ZERO, Vec3::ZERO));
+    writeln!(
+        s,
+        "mesh: {} vertices, {} triangles",
+        m.positions.len(),
+        m.triangle_count()
+    )
+    .unwrap();
+    writeln!(
+        s,
+        "bounds: min {} max {} (size {})",
+        fmt3(lo),
+        fmt3(hi),
+        fmt3(hi - lo)
+    )
+    .unwrap();
+    for g in &m.groups {
+        writeln!(
+            s,
+            "  group {:<14} {:>6} vertices {:>6} triangles",
+            g.name,
+            g.vertices.len(),
+            g.triangles.len()
+        )
+        .unwrap();
+    }
+    writeln!(s, "key points:").unwrap();
+    for (k, kp) in rig.key_points.iter().enumerate() {
+        writeln!(
+            s,
+            "  {:>2} {:<15} at {}  limits ±{}",
+            k + 1,
+            kp.name,
+            fmt3(kp.position),
+            fmt3(kp.limits)
+        )
+        .unwrap();
+    }
+    let masked = rig.mask.iter().filter(|&&v| v > 0.0).count();
+    let full = rig.mask.iter().filter(|&&v| v >= 1.0).count();
+    writeln!(
+        s,
+        "controls P²: {} (+ 10 key points), anchors: {}",
+        rig.controls.len(),
+        rig.anchors.len()
+    )
+    .unwrap();
+    writeln!(s, "mask: {masked} vertices > 0, {full} at 1").unwrap();
+    for eye in &rig.eyes {
+        let lid = eye.lid_weights.iter().filter(|&&w| w > 0.0).count();
+        writeln!(
+            s,
+            "eye {}: centre {} radius {} gaze up {}° down {}° side {}°, lid angles {:?}°, {} lid vertices",
+            eye.group,
+            fmt3(eye.center),
+            eye.radius,
+            eye.gaze.up_deg,
+            eye.gaze.down_deg,
+            eye.gaze.horizontal_deg,
+            eye.lid_angles_deg,
+            lid
+        )
+        .unwrap();
+    }
+    writeln!(
+        s,
+        "head pivot {} limits (pitch, yaw, roll) {:?}°",
+        fmt3(rig.head.pivot),
+        rig.head.limits_deg
+    )
+    .unwrap();
+    writeln!(
+        s,
+        "camera target {} distance {} fov {}°",
+        fmt3(rig.camera.target),
+        rig.camera.distance,
+        rig.camera.fov_y_deg
+    )
+    .unwrap();
+    s
+}
+
+fn fmt3(v: Vec3) -> String {
+    format!("({:.1}, {:.1}, {:.1})", v.x, v.y, v.z)
+}
+
+/// SVG of the frontal projection: vertices coloured by mask (grey 0 → red 1), lid-weighted
+/// vertices blue, the control hull, anchors (squares), P² (green) and key points (numbered).
+pub fn svg(rig: &Rig) -> String {
+    const SIZE: f32 = 900.0;
+    const MARGIN: f32 = 40.0;
+    let mut points: Vec<Vec2> = rig.mesh.positions.iter().map(|p| p.truncate()).collect();
+    points.extend(rig.anchors.iter().map(|p| p.truncate()));
+    let lo = points.iter().fold(Vec2::MAX, |a, &p| a.min(p));
+    let hi = points.iter().fold(Vec2::MIN, |a, &p| a.max(p));
+    let scale = (SIZE - 2.0 * MARGIN) / (hi - lo).max_element().max(1e-6);
+    let to_px = |p: Vec3| {
+        Vec2::new(
+            MARGIN + (p.x - lo.x) * scale,
+            SIZE - MARGIN - (p.y - lo.y) * scale,
+        )
+    };
+    let mut s = String::new();
+    writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{SIZE}" height="{SIZE}" viewBox="0 0 {SIZE} {SIZE}">"#
+    )
+    .unwrap();
+    writeln!(s, r##"<rect width="100%" height="100%" fill="#1b1b1b"/>"##).unwrap();
+    // Vertices: masked ones last so they draw on top.
+    let mut order: Vec<usize> = (0..rig.mesh.positions.len()).collect();
+    order.sort_by(|&a, &b| rig.mask[a].total_cmp(&rig.mask[b]).then(a.cmp(&b)));
+    for i in order {
+        let p = to_px(rig.mesh.positions[i]);
+        let m = rig.mask[i];
+        let lid = rig.eyes[0].lid_weights[i].max(rig.eyes[1].lid_weights[i]);
+        let (r, g, b) = if lid > 0.0 {
+            (60, 120, (160.0 + 95.0 * lid) as u8)
+        } else {
+            let g = 90.0 * (1.0 - m);
+            ((90.0 + 165.0 * m) as u8, g as u8, g as u8)
+        };
+        writeln!(
+            s,
+            r#"<circle cx="{:.1}" cy="{:.1}" r="0.9" fill="rgb({r},{g},{b})"/>"#,
+            p.x, p.y
+        )
+        .unwrap();
+    }
+    let mut sites: Vec<Vec2> = rig
+        .key_points
+        .iter()
+        .map(|k| k.position.truncate())
+        .collect();
+    sites.extend(rig.controls.iter().map(|p| p.truncate()));
+    sites.extend(rig.anchors.iter().map(|p| p.truncate()));
+    let hull: Vec<String> = convex_hull(&sites)
+        .iter()
+        .map(|p| {
+            let q = to_px(p.extend(0.0));
+            format!("{:.1},{:.1}", q.x, q.y)
+        })
+        .collect();
+    writeln!(
+        s,
+        r##"<polygon points="{}" fill="none" stroke="#4aa3ff" stroke-width="1.5" stroke-dasharray="6 4"/>"##,
+        hull.join(" ")
+    )
+    .unwrap();
+    for a in &rig.anchors {
+        let p = to_px(*a);
+        writeln!(
+            s,
+            r##"<rect x="{:.1}" y="{:.1}" width="8" height="8" fill="#4aa3ff"/>"##,
+            p.x - 4.0,
+            p.y - 4.0
+        )
+        .unwrap();
+    }
+    for c in &rig.controls {
+        let p = to_px(*c);
+        writeln!(
+            s,
+            r##"<circle cx="{:.1}" cy="{:.1}" r="3.5" fill="#3ddc84"/>"##,
+            p.x, p.y
+        )
+        .unwrap();
+    }
+    for eye in &rig.eyes {
+        let p = to_px(eye.center);
+        writeln!(
+            s,
+            r##"<circle cx="{:.1}" cy="{:.1}" r="{:.1}" fill="none" stroke="#ffffff" stroke-width="1"/>"##,
+            p.x,
+            p.y,
+            eye.radius * scale
+        )
+        .unwrap();
+    }
+    for (k, kp) in rig.key_points.iter().enumerate() {
+        let p = to_px(kp.position);
+        writeln!(
+            s,
+            r##"<circle cx="{:.1}" cy="{:.1}" r="5" fill="#ffd400" stroke="#000" stroke-width="1"/><text x="{:.1}" y="{:.1}" font-family="sans-serif" font-size="15" font-weight="bold" fill="#ffd400" stroke="#000" stroke-width="0.6">{}</text>"##,
+            p.x,
+            p.y,
+            p.x + 6.0,
+            p.y - 6.0,
+            k + 1
+        )
+        .unwrap();
+    }
+    writeln!(
+        s,
+        r##"<text x="12" y="22" font-family="sans-serif" font-size="14" fill="#dddddd">frontal (x, y): mask grey→red, lids blue, P² green, anchors and hull blue, key points 1–10 yellow</text>"##
+    )
+    .unwrap();
+    s.push_str("</svg>\n");
+    s
+}

@@ -1,0 +1,85 @@
+//! Rig loading errors: every problem names the file, the field (with index), the value found
+//! and what was expected, so a user can fix a hand-written rig without guessing.
+
+use std::fmt;
+use std::path::PathBuf;
+
+/// One thing wrong with a rig or its mesh.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Problem {
+    /// File the problem is in (`head.rig.json`, `head.obj`).
+    pub file: String,
+    /// Field path with indices, e.g. `mask[12]`, `key_points[3].vertex`, `edge (4, 9)`.
+    pub field: String,
+    pub value: String,
+    pub expected: String,
+}
+
+impl Problem {
+    pub fn new(
+        file: &str,
+        field: impl Into<String>,
+        value: impl Into<String>,
+        expected: impl Into<String>,
+    ) -> Self {
+        Problem {
+            file: file.to_string(),
+            field: field.into(),
+            value: value.into(),
+            expected: expected.into(),
+        }
+    }
+}
+
+impl fmt::Display for Problem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{}: {} = {}: expected {}",
+            self.file, self.field, self.value, self.expected
+        )
+    }
+}
+
+/// Why a rig could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum RigError {
+    #[error("{}: cannot read: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    /// Malformed JSON, a missing or unknown field, or a value of the wrong type (serde's
+    /// message names the field).
+    #[error("{file}:{line}:{column}: {message}")]
+    Json {
+        file: String,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    #[error("{file}: not a readable OBJ: {message}")]
+    Obj { file: String, message: String },
+    /// The files parse but describe an unusable rig.
+    #[error("{}", list(problems))]
+    Invalid { problems: Vec<Problem> },
+}
+
+/// At most this many problems are listed; the rest are counted.
+const SHOWN: usize = 12;
+
+fn list(problems: &[Problem]) -> String {
+    let mut out = format!(
+        "invalid rig ({} problem{}):",
+        problems.len(),
+        if problems.len() == 1 { "" } else { "s" }
+    );
+    for p in problems.iter().take(SHOWN) {
+        out.push_str("\n  ");
+        out.push_str(&p.to_string());
+    }
+    if problems.len() > SHOWN {
+        out.push_str(&format!("\n  … and {} more", problems.len() - SHOWN));
+    }
+    out
+}

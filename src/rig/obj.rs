@@ -1,0 +1,172 @@
+//! OBJ → [`Mesh`] via `tobj`, from memory, with the mesh checks a rig needs.
+//!
+//! Each OBJ object or group (`o`/`g`) becomes one [`Group`]; vertices are numbered group by
+//! group in the order the group's faces first use them (tobj's order), which is the numbering
+//! rig files refer to. `facevo asset build-head` writes OBJs where this equals the `v` order.
+//! Vertex colours (`v x y z r g b`) are read as sRGB and stored linear.
+
+use super::error::Problem;
+use crate::mesh::{Group, Mesh};
+use glam::Vec3;
+use std::collections::HashMap;
+
+/// Colour of vertices in OBJs without vertex colours (sRGB mid grey-beige).
+const DEFAULT_SRGB: [f32; 3] = [0.8, 0.7, 0.62];
+
+/// Parses OBJ text into a mesh with smooth normals (gloss left empty for the rig to fill).
+/// `Err` carries tobj's message.
+pub fn parse_obj(bytes: &[u8]) -> Result<Mesh, String> {
+    let options = tobj::LoadOptions {
+        single_index: true,
+        triangulate: true,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    let mut reader = std::io::BufReader::new(bytes);
+    let (models, _materials) = tobj::load_obj_buf(&mut reader, &options, |_| {
+        Ok((Vec::new(), Default::default()))
+    })
+    .map_err(|e| e.to_string())?;
+    let mut mesh = Mesh::default();
+    for model in models {
+        let m = &model.mesh;
+        let base = mesh.positions.len() as u32;
+        let first_triangle = mesh.triangle_count() as u32;
+        let count = m.positions.len() / 3;
+        for v in 0..count {
+            mesh.positions.push(Vec3::new(
+                m.positions[3 * v],
+                m.positions[3 * v + 1],
+                m.positions[3 * v + 2],
+            ));
+            let srgb = if m.vertex_color.len() == m.positions.len() {
+                [0, 1, 2].map(|k| m.vertex_color[3 * v + k])
+            } else {
+                DEFAULT_SRGB
+            };
+            mesh.colors.push(srgb.map(srgb_to_linear));
+        }
+        mesh.indices.extend(m.indices.iter().map(|i| i + base));
+        mesh.groups.push(Group {
+            name: model.name.clone(),
+            vertices: base..mesh.positions.len() as u32,
+            triangles: first_triangle..mesh.triangle_count() as u32,
+        });
+    }
+    mesh.recompute_normals();
+    Ok(mesh)
+}
+
+/// sRGB (0–1) to linear light, per channel.
+pub fn srgb_to_linear(c: f32) -> f32 {
+    let c = c.clamp(0.0, 1.0);
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// Problems that make a mesh unusable for deformation: no triangles, non-finite positions,
+/// degenerate (repeated-vertex) triangles, edges shared by more than two triangles or twice in
+/// the same direction (non-manifold or inconsistently wound). Open boundaries are allowed: a
+/// user's head often ends at an open neck.
+pub fn mesh_problems(mesh: &Mesh, file: &str) -> Vec<Problem> {
+    let mut problems = Vec::new();
+    if mesh.triangle_count() == 0 {
+        problems.push(Problem::new(
+            file,
+            "triangles",
+            "0",
+            "at least one triangle (faces `f`)",
+        ));
+        return problems;
+    }
+    for (i, p) in mesh.positions.iter().enumerate() {
+        if !p.is_finite() {
+            problems.push(Problem::new(
+                file,
+                format!("vertex[{i}]"),
+                format!("{p}"),
+                "finite coordinates (no NaN or infinity)",
+            ));
+        }
+    }
+    let mut directed: HashMap<(u32, u32), u32> = HashMap::new();
+    let mut undirected: HashMap<(u32, u32), u32> = HashMap::new();
+    for (t, tri) in mesh.indices.chunks_exact(3).enumerate() {
+        if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
+            problems.push(Problem::new(
+                file,
+                format!("triangle[{t}]"),
+                format!("{tri:?}"),
+                "three different vertices",
+            ));
+            continue;
+        }
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            *directed.entry((a, b)).or_default() += 1;
+            *undirected.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    let mut bad: Vec<((u32, u32), String, &str)> = Vec::new();
+    for (&edge, &n) in &undirected {
+        if n > 2 {
+            bad.push((
+                edge,
+                format!("shared by {n} triangles"),
+                "at most 2 (a manifold surface)",
+            ));
+        }
+    }
+    for (&(a, b), &n) in &directed {
+        if n > 1 && undirected[&(a.min(b), a.max(b))] <= 2 {
+            bad.push((
+                (a.min(b), a.max(b)),
+                format!("used {n} times in the same direction {a}→{b}"),
+                "neighbouring triangles wound consistently",
+            ));
+        }
+    }
+    bad.sort();
+    for ((a, b), value, expected) in bad {
+        problems.push(Problem::new(
+            file,
+            format!("edge ({a}, {b})"),
+            value,
+            expected,
+        ));
+    }
+    problems
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn objects_become_groups_with_linear_colours() {
+        let obj = "o a\nv 0 0 0 1 1 1\nv 1 0 0 1 1 1\nv 0 1 0 1 1 1\nf 1 2 3\n\
+                   o b\nv 0 0 1 0 0 0\nv 1 0 1 0 0 0\nv 0 1 1 0 0 0\nf 4 5 6\n";
+        let mesh = parse_obj(obj.as_bytes()).unwrap();
+        assert_eq!(mesh.groups.len(), 2);
+        assert_eq!(mesh.groups[1].name, "b");
+        assert_eq!(mesh.groups[1].vertices, 3..6);
+        assert_eq!(mesh.groups[1].triangles, 1..2);
+        assert_eq!(mesh.colors[0], [1.0, 1.0, 1.0]);
+        assert_eq!(mesh.colors[3], [0.0, 0.0, 0.0]);
+        assert!(mesh_problems(&mesh, "x.obj").is_empty());
+    }
+
+    #[test]
+    fn three_triangles_on_one_edge_are_non_manifold() {
+        let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n";
+        let mesh = parse_obj(obj.as_bytes()).unwrap();
+        let problems = mesh_problems(&mesh, "x.obj");
+        assert!(
+            problems.iter().any(|p| p.field == "edge (0, 1)"),
+            "{problems:?}"
+        );
+    }
+}

@@ -1,0 +1,412 @@
+//! Checks a parsed rig file against its mesh and builds the plain [`Rig`] (SPEC §4–5).
+//!
+//! Every check adds a [`Problem`] instead of stopping, so one load reports everything wrong.
+
+use super::error::{Problem, RigError};
+use super::file::{PointRef, RigFile, FORMAT, KEY_POINT_NAMES};
+use super::obj::mesh_problems;
+use super::{CameraHint, EyeRig, GazeLimits, HeadRig, KeyPoint, Rig};
+use crate::mesh::Mesh;
+use glam::{Vec2, Vec3};
+
+/// Validates `file` (named `rig_name`) against `mesh` (from `obj_name`) and builds the rig.
+pub fn build_rig(
+    file: &RigFile,
+    mut mesh: Mesh,
+    rig_name: &str,
+    obj_name: &str,
+) -> Result<Rig, RigError> {
+    let mut c = Checker {
+        rig: rig_name,
+        problems: mesh_problems(&mesh, obj_name),
+    };
+    let n = mesh.positions.len();
+    if file.format != FORMAT {
+        c.bad(
+            "format",
+            format!("{:?}", file.format),
+            format!("{FORMAT:?}"),
+        );
+    }
+    for (i, name) in file.mesh.groups.iter().enumerate() {
+        if mesh.group(name).is_none() {
+            c.bad(
+                format!("mesh.groups[{i}]"),
+                format!("{name:?}"),
+                format!("a group (`o`/`g`) of {obj_name}; it has {}", names(&mesh)),
+            );
+        }
+    }
+    // Key points.
+    if file.key_points.len() != KEY_POINT_NAMES.len() {
+        c.bad(
+            "key_points",
+            format!("{} entries", file.key_points.len()),
+            "exactly 10 (paper Fig. 1 order)",
+        );
+    }
+    let mut key_points = Vec::new();
+    for (k, kp) in file
+        .key_points
+        .iter()
+        .enumerate()
+        .take(KEY_POINT_NAMES.len())
+    {
+        let field = format!("key_points[{k}]");
+        if kp.name != KEY_POINT_NAMES[k] {
+            c.bad(
+                format!("{field}.name"),
+                format!("{:?}", kp.name),
+                format!("{:?}", KEY_POINT_NAMES[k]),
+            );
+        }
+        let reference = PointRef {
+            vertex: kp.vertex,
+            position: kp.position,
+        };
+        let position = c.point(&field, &reference, &mesh);
+        let limits = c.vec3(&format!("{field}.limits"), kp.limits, 0.0, f64::MAX);
+        key_points.push(KeyPoint {
+            name: kp.name.clone(),
+            position,
+            limits,
+        });
+    }
+    let controls: Vec<Vec3> = (file.controls.iter().enumerate())
+        .map(|(i, p)| c.point(&format!("controls[{i}]"), p, &mesh))
+        .collect();
+    let anchors: Vec<Vec3> = (file.anchors.iter().enumerate())
+        .map(|(i, p)| c.point(&format!("anchors[{i}]"), p, &mesh))
+        .collect();
+    if anchors.len() < 3 {
+        c.bad(
+            "anchors",
+            format!("{} entries", anchors.len()),
+            "at least 3 points enclosing the face",
+        );
+    }
+    let mask = c.per_vertex("mask", &file.mask, n);
+    // Eyes.
+    if file.eyes.len() != 2 {
+        c.bad(
+            "eyes",
+            format!("{} entries", file.eyes.len()),
+            "2 (left, right)",
+        );
+    }
+    let mut eyes = Vec::new();
+    for (e, eye) in file.eyes.iter().enumerate().take(2) {
+        let field = format!("eyes[{e}]");
+        if mesh.group(&eye.group).is_none() {
+            c.bad(
+                format!("{field}.group"),
+                format!("{:?}", eye.group),
+                format!("a group of {obj_name}; it has {}", names(&mesh)),
+            );
+        }
+        let center = c.vec3(&format!("{field}.center"), eye.center, f64::MIN, f64::MAX);
+        let radius = c.number(&format!("{field}.radius"), eye.radius, 1e-9, f64::MAX);
+        let g = &eye.gaze_deg;
+        let gaze = GazeLimits {
+            up_deg: c.number(&format!("{field}.gaze_deg.up"), g.up, 0.0, 90.0),
+            down_deg: c.number(&format!("{field}.gaze_deg.down"), g.down, 0.0, 90.0),
+            horizontal_deg: c.number(
+                &format!("{field}.gaze_deg.horizontal"),
+                g.horizontal,
+                0.0,
+                90.0,
+            ),
+        };
+        let angles = eye.lid_angles_deg.map(|a| a as f32);
+        for (k, &a) in eye.lid_angles_deg.iter().enumerate() {
+            c.number(&format!("{field}.lid_angles_deg[{k}]"), a, -90.0, 90.0);
+        }
+        if !(eye.lid_angles_deg[0] <= eye.lid_angles_deg[1]
+            && eye.lid_angles_deg[1] <= eye.lid_angles_deg[2])
+        {
+            c.bad(
+                format!("{field}.lid_angles_deg"),
+                format!("{:?}", eye.lid_angles_deg),
+                "non-decreasing angles for closure −1, 0, +1",
+            );
+        }
+        let lid_weights = c.per_vertex(&format!("{field}.lid_weights"), &eye.lid_weights, n);
+        eyes.push(EyeRig {
+            group: eye.group.clone(),
+            center,
+            radius,
+            gaze,
+            lid_angles_deg: angles,
+            lid_weights,
+        });
+    }
+    let head = HeadRig {
+        pivot: c.vec3("head.pivot", file.head.pivot, f64::MIN, f64::MAX),
+        limits_deg: c
+            .vec3("head.limits_deg", file.head.limits_deg, 0.0, 180.0)
+            .to_array(),
+    };
+    let camera = CameraHint {
+        target: c.vec3("camera.target", file.camera.target, f64::MIN, f64::MAX),
+        distance: c.number("camera.distance", file.camera.distance, 1e-9, f64::MAX),
+        fov_y_deg: c.number("camera.fov_y_deg", file.camera.fov_y_deg, 1.0, 170.0),
+    };
+    // Gloss.
+    let default_gloss = c.number("gloss.default", file.gloss.default, 0.0, 1.0);
+    mesh.gloss = vec![default_gloss; n];
+    for (name, &g) in &file.gloss.groups {
+        let g = c.number(&format!("gloss.groups.{name}"), g, 0.0, 1.0);
+        match mesh.group(name) {
+            Some(group) => {
+                let range = group.vertices.start as usize..group.vertices.end as usize;
+                mesh.gloss[range].iter_mut().for_each(|v| *v = g);
+            }
+            None => c.bad(
+                format!("gloss.groups.{name}"),
+                format!("{name:?}"),
+                format!("a group of {obj_name}; it has {}", names(&mesh)),
+            ),
+        }
+    }
+    if c.problems.is_empty() {
+        let mut p2: Vec<(String, Vec3)> = key_points
+            .iter()
+            .enumerate()
+            .map(|(k, kp)| (format!("key_points[{k}]"), kp.position))
+            .collect();
+        p2.extend((controls.iter().enumerate()).map(|(i, &p)| (format!("controls[{i}]"), p)));
+        p2.extend((anchors.iter().enumerate()).map(|(i, &p)| (format!("anchors[{i}]"), p)));
+        c.distinct(&p2);
+        c.mask_inside_hull(&p2, &mesh, &mask);
+    }
+    if !c.problems.is_empty() {
+        return Err(RigError::Invalid {
+            problems: c.problems,
+        });
+    }
+    let key_points = key_points
+        .try_into()
+        .expect("exactly 10 key points were checked above");
+    let eyes = eyes.try_into().expect("exactly 2 eyes were checked above");
+    Ok(Rig {
+        mesh,
+        key_points,
+        controls,
+        anchors,
+        mask,
+        eyes,
+        head,
+        camera,
+    })
+}
+
+fn names(mesh: &Mesh) -> String {
+    let list: Vec<String> = mesh
+        .groups
+        .iter()
+        .map(|g| format!("{:?}", g.name))
+        .collect();
+    if list.is_empty() {
+        "none".into()
+    } else {
+        list.join(", ")
+    }
+}
+
+struct Checker<'a> {
+    rig: &'a str,
+    problems: Vec<Problem>,
+}
+
+impl Checker<'_> {
+    fn bad(
+        &mut self,
+        field: impl Into<String>,
+        value: impl Into<String>,
+        expected: impl Into<String>,
+    ) {
+        self.problems
+            .push(Problem::new(self.rig, field, value, expected));
+    }
+
+    fn number(&mut self, field: &str, v: f64, lo: f64, hi: f64) -> f32 {
+        if !v.is_finite() || v < lo || v > hi {
+            let range = match (lo == f64::MIN, hi == f64::MAX) {
+                (true, true) => "a finite number".to_string(),
+                (false, true) => format!("a finite number ≥ {lo}"),
+                _ => format!("a number in [{lo}, {hi}]"),
+            };
+            self.bad(field, format!("{v}"), range);
+        }
+        v as f32
+    }
+
+    fn vec3(&mut self, field: &str, v: [f64; 3], lo: f64, hi: f64) -> Vec3 {
+        let mut out = [0.0f32; 3];
+        for a in 0..3 {
+            out[a] = self.number(&format!("{field}[{a}]"), v[a], lo, hi);
+        }
+        Vec3::from_array(out)
+    }
+
+    /// A point given by vertex index or position (exactly one of them).
+    fn point(&mut self, field: &str, p: &PointRef, mesh: &Mesh) -> Vec3 {
+        match (p.vertex, p.position) {
+            (Some(v), None) => match mesh.positions.get(v as usize) {
+                Some(&pos) => pos,
+                None => {
+                    self.bad(
+                        format!("{field}.vertex"),
+                        v.to_string(),
+                        format!("a vertex index below {}", mesh.positions.len()),
+                    );
+                    Vec3::ZERO
+                }
+            },
+            (None, Some(pos)) => self.vec3(&format!("{field}.position"), pos, f64::MIN, f64::MAX),
+            (Some(_), Some(_)) => {
+                self.bad(field, "both vertex and position", "exactly one of them");
+                Vec3::ZERO
+            }
+            (None, None) => {
+                self.bad(field, "neither vertex nor position", "exactly one of them");
+                Vec3::ZERO
+            }
+        }
+    }
+
+    /// A per-vertex array: right length, every value finite in [0, 1].
+    fn per_vertex(&mut self, field: &str, values: &[f64], n: usize) -> Vec<f32> {
+        if values.len() != n {
+            self.bad(
+                field,
+                format!("{} values", values.len()),
+                format!("one per mesh vertex ({n})"),
+            );
+        }
+        let mut shown = 0;
+        for (i, &v) in values.iter().enumerate() {
+            if !(0.0..=1.0).contains(&v) && shown < 5 {
+                self.bad(
+                    format!("{field}[{i}]"),
+                    format!("{v}"),
+                    "a number in [0, 1]",
+                );
+                shown += 1;
+            }
+        }
+        let mut out: Vec<f32> = values.iter().map(|&v| v as f32).collect();
+        out.resize(n, 0.0);
+        out
+    }
+
+    /// Sibson coordinates need distinct sites: no two control points or anchors may coincide
+    /// in the frontal projection.
+    fn distinct(&mut self, points: &[(String, Vec3)]) {
+        const EPS: f32 = 1e-3;
+        for i in 0..points.len() {
+            for j in 0..i {
+                let d = (points[i].1.truncate() - points[j].1.truncate()).length();
+                if d < EPS {
+                    self.bad(
+                        &points[i].0,
+                        format!("{}", points[i].1),
+                        format!(
+                            "a point apart from {} in (x, y) (Sibson sites must differ)",
+                            points[j].0
+                        ),
+                    );
+                }
+            }
+        }
+    }
+
+    /// Every vertex with mask > 0 must lie inside the convex hull of P² ∪ anchors in (x, y),
+    /// where the Sibson coordinates are defined (SPEC §4).
+    fn mask_inside_hull(&mut self, points: &[(String, Vec3)], mesh: &Mesh, mask: &[f32]) {
+        let sites: Vec<Vec2> = points.iter().map(|(_, p)| p.truncate()).collect();
+        let hull = convex_hull(&sites);
+        let mut outside = (0..mesh.positions.len())
+            .filter(|&i| mask[i] > 0.0 && !inside_convex(&hull, mesh.positions[i].truncate()));
+        let first: Vec<usize> = outside.by_ref().take(5).collect();
+        let more = outside.count();
+        for &i in &first {
+            let p = mesh.positions[i];
+            self.bad(
+                format!("mask[{i}]"),
+                format!("{} at vertex ({}, {})", mask[i], p.x, p.y),
+                "0 outside the (x, y) convex hull of key points, controls and anchors",
+            );
+        }
+        if more > 0 {
+            self.bad(
+                "mask",
+                format!("{more} more vertices with mask > 0 outside the control hull"),
+                "anchors that enclose every masked vertex",
+            );
+        }
+    }
+}
+
+/// Convex hull (counter-clockwise, Andrew's monotone chain).
+pub fn convex_hull(points: &[Vec2]) -> Vec<Vec2> {
+    let mut p: Vec<Vec2> = points.to_vec();
+    p.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    p.dedup();
+    if p.len() < 3 {
+        return p;
+    }
+    let cross = |o: Vec2, a: Vec2, b: Vec2| (a - o).perp_dot(b - o);
+    let mut hull: Vec<Vec2> = Vec::with_capacity(2 * p.len());
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &Vec2>> = if pass == 0 {
+            Box::new(p.iter())
+        } else {
+            Box::new(p.iter().rev())
+        };
+        for &q in iter {
+            while hull.len() >= start + 2
+                && cross(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0.0
+            {
+                hull.pop();
+            }
+            hull.push(q);
+        }
+        hull.pop();
+    }
+    hull
+}
+
+/// Whether `q` lies inside (or on) the counter-clockwise convex polygon `hull`.
+pub fn inside_convex(hull: &[Vec2], q: Vec2) -> bool {
+    if hull.len() < 3 {
+        return false;
+    }
+    (0..hull.len()).all(|i| {
+        let (a, b) = (hull[i], hull[(i + 1) % hull.len()]);
+        let scale = (b - a).length().max(1.0);
+        (b - a).perp_dot(q - a) >= -1e-5 * scale * scale
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hull_of_a_square_with_an_inner_point() {
+        let pts = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(0.0, 1.0),
+            Vec2::new(0.5, 0.5),
+        ];
+        let hull = convex_hull(&pts);
+        assert_eq!(hull.len(), 4);
+        assert!(inside_convex(&hull, Vec2::new(0.2, 0.9)));
+        assert!(inside_convex(&hull, Vec2::new(1.0, 0.5)));
+        assert!(!inside_convex(&hull, Vec2::new(1.1, 0.5)));
+    }
+}
