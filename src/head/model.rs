@@ -128,7 +128,7 @@ pub fn skin(p: Vec3) -> f32 {
     let mouth = near(q, Vec3::new(0.0, -66.0, 72.0), 52.0, d);
     if mouth {
         d = smin(d, muzzle(q), 8.0);
-        d = smin(d, chin(q), 12.0);
+        d = smin(d, chin(q), 16.0);
         d = smin(d, lips(q), 2.5);
     }
     if eye {
@@ -198,14 +198,14 @@ fn cheekbones(q: Vec3) -> f32 {
 }
 
 fn jaw(q: Vec3) -> f32 {
-    let gonion = Vec3::new(50.0, -80.0, 6.0);
-    let ramus = capsule(q, Vec3::new(57.0, -30.0, -4.0), gonion, 8.0);
-    let body = tapered_capsule(q, gonion, Vec3::new(40.0, -92.0, 30.0), 6.0, 5.0);
-    smin(ramus, body, 10.0)
+    // The ramus rises from the jaw angle to below the ear; the mandible body is in
+    // `lower_face`.
+    let gonion = Vec3::new(49.0, -80.0, 8.0);
+    capsule(q, Vec3::new(56.0, -30.0, -4.0), gonion, 8.0)
 }
 
 fn chin(q: Vec3) -> f32 {
-    ellipsoid(q, Vec3::new(0.0, -95.0, 75.0), Vec3::new(17.0, 12.0, 11.0))
+    ellipsoid(q, Vec3::new(0.0, -96.0, 72.0), Vec3::new(18.0, 12.0, 12.0))
 }
 
 fn neck(q: Vec3) -> f32 {
