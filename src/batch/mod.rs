@@ -1,15 +1,21 @@
 //! Batch rendering of population files (issue 6): plan and validate everything first, render
 //! in a pipeline, write each output atomically, record a manifest, resume and shard.
 
+mod animation;
 mod hash;
 mod manifest;
+mod outputs;
 mod plan;
+mod run;
 mod sheet;
 
+pub use animation::{AnimationError, AnimationRenderer};
 pub use hash::{bytes_hash, render_hash, OUTPUT_REVISION};
 pub use manifest::{
     manifest_file_name, Entry, Manifest, ManifestError, OutputRecord, RenderSettingsRecord,
     MANIFEST_VERSION,
 };
+pub use outputs::{outputs_present, write_outputs, Formats};
 pub use plan::{find_inputs, plan, Job, PlanError, Shard, POPULATION_EXTENSIONS};
+pub use run::{run_batch, BatchConfig, BatchError, Outcome, Progress, Silent, Summary};
 pub use sheet::{contact_sheet, LABEL_HEIGHT};
