@@ -4,7 +4,7 @@
 //! per-part frame timelines ([`timeline`]) → two-level DFFD per frame ([`dffd`], driven by a
 //! [`rig`]) → eye and head rotation ([`pose`]) → offscreen wgpu render ([`render`]) → encode
 //! ([`encode`]). [`batch`] composes the stages over population files; [`iga`] evolves them and
-//! [`session`] lets people drive the evolution.
+//! [`session`] lets people drive the evolution. [`head`] generates the default head.
 
 pub mod batch;
 pub mod dffd;
@@ -12,6 +12,7 @@ pub mod encode;
 pub mod frame;
 pub mod fsutil;
 pub mod genome;
+pub mod head;
 pub mod iga;
 pub mod mesh;
 pub mod population;
