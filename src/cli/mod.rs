@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod asset;
+mod export;
 mod inspect;
 mod output;
 mod random;
@@ -30,6 +31,8 @@ pub enum Command {
     Asset(asset::AssetArgs),
     /// Check a head rig or write a template for a new mesh.
     Rig(rig::RigArgs),
+    /// Write an individual's posed mesh per frame as OBJ files.
+    Export(export::ExportArgs),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
@@ -38,5 +41,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Inspect(a) => inspect::run(a),
         Command::Asset(a) => asset::run(a),
         Command::Rig(a) => rig::run(a),
+        Command::Export(a) => export::run(a),
     }
 }
