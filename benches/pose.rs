@@ -88,6 +88,7 @@ fn measure(name: &str, rig: &Rig) -> Row {
 
 fn main() {
     let rows = [
+        measure("default head", &Rig::default_head()),
         measure(
             "synthetic 1.85 mm grid",
             &synthetic_rig::synthetic(1.85).rig,

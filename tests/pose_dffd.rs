@@ -2,11 +2,11 @@
 
 mod common;
 
+use common::{synthetic, Synthetic, KEY_XY};
 use facevo::dffd::{ControlLabel, DffdError, SibsonError};
 use facevo::genome::{Chromosome, Part};
 use facevo::pose::{PoseError, PoseTargets, Poser};
 use glam::Vec3;
-use common::{synthetic, Synthetic, KEY_XY};
 
 fn rig() -> Synthetic {
     synthetic(5.0)

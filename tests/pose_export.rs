@@ -2,11 +2,11 @@
 
 mod common;
 
+use common::synthetic;
 use facevo::genome::Chromosome;
 use facevo::pose::{export_frames, ExportError, Poser};
 use facevo::timeline::Easing;
 use glam::Vec3;
-use common::synthetic;
 
 #[test]
 fn exported_frames_read_back_with_the_rig_vertex_order_and_groups() {

@@ -15,8 +15,20 @@ fn export_writes_one_obj_per_frame_with_the_rig_groups() {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let pop = dir.join("pop.tsv");
-    let out = facevo(&["random", "-n", "2", "--seed", "4", "-o", pop.to_str().unwrap()]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = facevo(&[
+        "random",
+        "-n",
+        "2",
+        "--seed",
+        "4",
+        "-o",
+        pop.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let frames = dir.join("frames");
     let run = |extra: &[&str]| {
         let mut args = vec![
@@ -34,7 +46,11 @@ fn export_writes_one_obj_per_frame_with_the_rig_groups() {
     };
 
     let out = run(&["--frame", "1"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let file = frames.join("ind-002_0001.obj");
     let (models, _) = tobj::load_obj(&file, &tobj::LoadOptions::default()).unwrap();
     let rig = facevo::rig::Rig::default_head();

@@ -2,11 +2,11 @@
 
 mod common;
 
+use common::{covered_in_front, group_triangles, synthetic};
 use facevo::genome::{Chromosome, EyeTarget};
 use facevo::mesh::compute_normals;
 use facevo::pose::{PoseTargets, Poser};
 use glam::Vec3;
-use common::{covered_in_front, group_triangles, synthetic};
 
 fn max_distance_change(rest: &[Vec3], posed: &[Vec3], vertices: &[usize]) -> f32 {
     let mut worst = 0.0f32;

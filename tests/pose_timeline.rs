@@ -2,11 +2,11 @@
 
 mod common;
 
+use common::synthetic;
 use facevo::genome::{Chromosome, Part, EXPRESSION_GENES, PROCESS_OFFSET};
 use facevo::pose::{key_points_of, Poser};
 use facevo::timeline::{Easing, Expr};
 use glam::Vec3;
-use common::synthetic;
 
 fn random(seed: u64) -> Chromosome {
     Chromosome::random(&mut facevo::rng::seeded(seed))

@@ -15,13 +15,15 @@ pub enum EasingArg {
 }
 
 #[derive(clap::Args)]
-#[command(long_about = "Write the posed mesh of every frame of one individual (or one frame) \
+#[command(
+    long_about = "Write the posed mesh of every frame of one individual (or one frame) \
 as Wavefront OBJ files DIR/ID_NNNN.obj.\n\n\
 Vertex order and groups are those of the rig's mesh: vertex i is OBJ vertex i+1 in every file \
 and each group (skin, eye_l, eye_r, ...) is an `o` object, so the frames can drive shape keys \
 or a mesh cache in Blender.",
     after_help = "Examples:\n  facevo export pop.tsv --id ind-003 -o frames/\n  \
-facevo export pop.tsv --id ind-003 -o frames/ --frame 12 --rig my.rig.json")]
+facevo export pop.tsv --id ind-003 -o frames/ --frame 12 --rig my.rig.json"
+)]
 pub struct ExportArgs {
     /// Population file (`-` for standard input).
     pub file: PathBuf,
