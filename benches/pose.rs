@@ -14,21 +14,44 @@ use facevo::pose::{PoseTargets, Poser};
 use facevo::rig::Rig;
 use std::time::{Duration, Instant};
 
-/// (best, median) of `rounds` timings of `iters` calls each, per call. The best round is the
-/// cost with the least interference from other processes on a shared machine.
-fn time(rounds: usize, iters: usize, mut f: impl FnMut()) -> (Duration, Duration) {
+/// Nanoseconds this thread has spent on a CPU (Linux `schedstat`), if the kernel says.
+fn cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
+
+/// Per-call timings over `rounds` rounds of `iters` calls: best and median wall clock, and
+/// the median on-CPU time (wall time minus time spent descheduled, which on a shared machine
+/// is most of the noise; equal to wall where the kernel gives no schedstat).
+struct Timing {
+    best: Duration,
+    median: Duration,
+    cpu: Duration,
+}
+
+fn time(rounds: usize, iters: usize, mut f: impl FnMut()) -> Timing {
     f();
-    let mut samples: Vec<Duration> = (0..rounds)
-        .map(|_| {
-            let t = Instant::now();
-            for _ in 0..iters {
-                f();
-            }
-            t.elapsed() / iters as u32
-        })
-        .collect();
-    samples.sort();
-    (samples[0], samples[rounds / 2])
+    let mut wall = Vec::with_capacity(rounds);
+    let mut cpu = Vec::with_capacity(rounds);
+    for _ in 0..rounds {
+        let (t, c) = (Instant::now(), cpu_ns());
+        for _ in 0..iters {
+            f();
+        }
+        let w = t.elapsed() / iters as u32;
+        wall.push(w);
+        cpu.push(match (c, cpu_ns()) {
+            (Some(a), Some(b)) => Duration::from_nanos((b - a) / iters as u64),
+            _ => w,
+        });
+    }
+    wall.sort();
+    cpu.sort();
+    Timing {
+        best: wall[0],
+        median: wall[rounds / 2],
+        cpu: cpu[rounds / 2],
+    }
 }
 
 fn us(d: Duration) -> f64 {
@@ -47,6 +70,7 @@ struct Row {
     full_normals_us: f64,
     frame_us: f64,
     frame_median_us: f64,
+    frame_cpu_us: f64,
 }
 
 fn measure(name: &str, rig: &Rig) -> Row {
@@ -79,10 +103,11 @@ fn measure(name: &str, rig: &Rig) -> Row {
         p2: rig.controls.len() + rig.key_points.len(),
         build_ms,
         recomputed: poser.recomputed_normals(),
-        dffd_us: us(dffd.0),
-        full_normals_us: us(normals_t.0),
-        frame_us: us(frame.0),
-        frame_median_us: us(frame.1),
+        dffd_us: us(dffd.cpu),
+        full_normals_us: us(normals_t.cpu),
+        frame_us: us(frame.best),
+        frame_median_us: us(frame.median),
+        frame_cpu_us: us(frame.cpu),
     }
 }
 
@@ -105,13 +130,14 @@ fn main() {
         "build ms",
         "dffd µs",
         "all-nrm µs",
-        "frame µs",
+        "frame best µs",
         "median µs",
+        "on-CPU µs",
     ];
     println!("{}", header.join(" | "));
     for r in &rows {
         println!(
-            "{} | {} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1}",
+            "{} | {} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1}",
             r.rig,
             r.vertices,
             r.triangles,
@@ -122,7 +148,8 @@ fn main() {
             r.dffd_us,
             r.full_normals_us,
             r.frame_us,
-            r.frame_median_us
+            r.frame_median_us,
+            r.frame_cpu_us
         );
     }
     let json: Vec<String> = rows
@@ -133,7 +160,7 @@ fn main() {
                 "moving": r.moving, "p2": r.p2, "recomputed_normals": r.recomputed,
                 "build_ms": r.build_ms, "dffd_us": r.dffd_us,
                 "full_normals_us": r.full_normals_us, "frame_us": r.frame_us,
-                "frame_median_us": r.frame_median_us,
+                "frame_median_us": r.frame_median_us, "frame_cpu_us": r.frame_cpu_us,
             })
             .to_string()
         })
