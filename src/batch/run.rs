@@ -74,7 +74,10 @@ impl Summary {
 #[derive(Debug, thiserror::Error)]
 pub enum BatchError {
     #[error("{path}: {source}")]
-    Io { path: String, source: std::io::Error },
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
     #[error(transparent)]
     Manifest(#[from] super::ManifestError),
 }
@@ -202,7 +205,13 @@ pub fn run_batch(
             let frames = match studio.render(&job.chromosome, config.frame_cap, config.easing) {
                 Ok(f) => f,
                 Err(e @ (AnimationError::Pose(_) | AnimationError::Render(_))) => {
-                    record(job.name.clone(), Err(e.to_string()), &mut manifest, &mut summary, progress)?;
+                    record(
+                        job.name.clone(),
+                        Err(e.to_string()),
+                        &mut manifest,
+                        &mut summary,
+                        progress,
+                    )?;
                     continue;
                 }
             };
@@ -213,9 +222,10 @@ pub fn run_batch(
             let tx = tx.clone();
             in_flight += 1;
             scope.spawn(move |_| {
-                let result = write_outputs(out, &job.name, &frames, config.formats, config.fps, inject)
-                    .map(|outputs| entry_of(job, hash, frames.len() as u32, outputs))
-                    .map_err(|e| format!("writing {}: {e}", job.name));
+                let result =
+                    write_outputs(out, &job.name, &frames, config.formats, config.fps, inject)
+                        .map(|outputs| entry_of(job, hash, frames.len() as u32, outputs))
+                        .map_err(|e| format!("writing {}: {e}", job.name));
                 let _ = tx.send((job.name.clone(), result));
             });
             while let Ok((name, r)) = rx.try_recv() {

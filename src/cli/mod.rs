@@ -4,9 +4,12 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod asset;
+mod common;
 mod inspect;
 mod output;
+mod progress;
 mod random;
+mod render;
 mod rig;
 
 #[derive(Parser)]
@@ -26,6 +29,8 @@ pub enum Command {
     Random(random::RandomArgs),
     /// Show decoded genes and frame counts of a population file.
     Inspect(inspect::InspectArgs),
+    /// Render population files (or one chromosome) to GIF / PNG / EXR.
+    Render(render::RenderArgs),
     /// Generate built-in assets (the default head).
     Asset(asset::AssetArgs),
     /// Check a head rig or write a template for a new mesh.
@@ -36,6 +41,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Random(a) => random::run(a),
         Command::Inspect(a) => inspect::run(a),
+        Command::Render(a) => render::run(a),
         Command::Asset(a) => asset::run(a),
         Command::Rig(a) => rig::run(a),
     }

@@ -1,0 +1,175 @@
+//! Options shared by every command that renders (render, sheet, stream, session).
+
+use anyhow::Context;
+use facevo::batch::{bytes_hash, AnimationRenderer, RenderSettingsRecord};
+use facevo::render::{AdapterChoice, RenderSettings};
+use facevo::rig::Rig;
+use facevo::timeline::Easing;
+use std::path::PathBuf;
+
+/// How animations look and are timed.
+#[derive(clap::Args, Clone, Debug)]
+pub struct RenderOpts {
+    /// Image size: `W` (square) or `WxH`.
+    #[arg(long, default_value = "256", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Frames per process F (SPEC §3).
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub frame_cap: u32,
+    /// Frames per second of GIFs and streams.
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=50))]
+    pub fps: u32,
+    /// Easing of moves.
+    #[arg(long, default_value = "smoothstep", value_parser = parse_easing)]
+    pub easing: Easing,
+    /// MSAA samples: 1 (off) or 4.
+    #[arg(long, default_value_t = 4)]
+    pub msaa: u32,
+    /// Background colour, `#rrggbb` or `#rrggbbaa` (sRGB).
+    #[arg(long, default_value = "#e8eaee", value_parser = parse_colour)]
+    pub background: [u8; 4],
+    /// Vulkan adapter: `cpu` (lavapipe, reproducible; default), `gpu`, `auto`, or a name substring.
+    #[arg(long, default_value = "cpu")]
+    pub adapter: String,
+    /// Head rig (`*.rig.json`); default: the embedded head.
+    #[arg(long)]
+    pub rig: Option<PathBuf>,
+}
+
+pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("bad size {s:?}: expected W or WxH with 16..=4096, e.g. 256 or 320x240");
+    let (w, h) = match s.split_once(['x', 'X']) {
+        Some((w, h)) => (w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?),
+        None => {
+            let w = s.parse().map_err(|_| bad())?;
+            (w, w)
+        }
+    };
+    if !(16..=4096).contains(&w) || !(16..=4096).contains(&h) {
+        return Err(bad());
+    }
+    Ok((w, h))
+}
+
+pub fn parse_easing(s: &str) -> Result<Easing, String> {
+    match s {
+        "smoothstep" => Ok(Easing::Smoothstep),
+        "linear" => Ok(Easing::Linear),
+        _ => Err(format!("bad easing {s:?}: expected smoothstep or linear")),
+    }
+}
+
+pub fn parse_colour(s: &str) -> Result<[u8; 4], String> {
+    let bad = || format!("bad colour {s:?}: expected #rrggbb or #rrggbbaa");
+    let hex = s.strip_prefix('#').ok_or_else(bad)?;
+    if hex.len() != 6 && hex.len() != 8 {
+        return Err(bad());
+    }
+    let byte =
+        |i: usize| u8::from_str_radix(hex.get(i..i + 2).ok_or_else(bad)?, 16).map_err(|_| bad());
+    Ok([
+        byte(0)?,
+        byte(2)?,
+        byte(4)?,
+        if hex.len() == 8 { byte(6)? } else { 255 },
+    ])
+}
+
+pub fn colour_hex(c: [u8; 4]) -> String {
+    if c[3] == 255 {
+        format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
+    } else {
+        format!("#{:02x}{:02x}{:02x}{:02x}", c[0], c[1], c[2], c[3])
+    }
+}
+
+/// A loaded rig with the label and hash the manifest records.
+pub struct LoadedRig {
+    pub rig: Rig,
+    pub label: String,
+    pub hash: String,
+}
+
+impl RenderOpts {
+    /// The rig named by `--rig`, or the embedded default head.
+    pub fn load_rig(&self) -> anyhow::Result<LoadedRig> {
+        let (rig, label) = match &self.rig {
+            Some(p) => (Rig::load(p)?, p.display().to_string()),
+            None => (Rig::default_head(), "default".to_string()),
+        };
+        // The rig's whole content (mesh, limits, weights) decides the pixels.
+        let hash = bytes_hash([format!("{rig:?}").as_bytes()]);
+        Ok(LoadedRig { rig, label, hash })
+    }
+
+    /// Renderer settings (with depth when EXR is written).
+    pub fn render_settings(&self, depth: bool) -> anyhow::Result<RenderSettings> {
+        let adapter: AdapterChoice = self.adapter.parse().expect("infallible");
+        Ok(RenderSettings {
+            width: self.size.0,
+            height: self.size.1,
+            msaa: self.msaa,
+            background: self.background,
+            adapter,
+            depth,
+            ..RenderSettings::default()
+        })
+    }
+
+    /// Opens the renderer for `rig`.
+    pub fn studio(&self, rig: &LoadedRig, depth: bool) -> anyhow::Result<AnimationRenderer> {
+        AnimationRenderer::new(&rig.rig, self.render_settings(depth)?)
+            .with_context(|| format!("cannot set up rendering of rig {}", rig.label))
+    }
+
+    /// The settings as the manifest records them.
+    pub fn record(
+        &self,
+        rig: &LoadedRig,
+        formats: Vec<String>,
+        adapter: String,
+    ) -> RenderSettingsRecord {
+        RenderSettingsRecord {
+            width: self.size.0,
+            height: self.size.1,
+            frame_cap: self.frame_cap,
+            easing: match self.easing {
+                Easing::Smoothstep => "smoothstep",
+                Easing::Linear => "linear",
+            }
+            .into(),
+            fps: self.fps,
+            msaa: self.msaa,
+            background: colour_hex(self.background),
+            formats,
+            rig: rig.label.clone(),
+            rig_hash: rig.hash.clone(),
+            adapter,
+        }
+    }
+}
+
+/// Reads a population file, or the built-in demo population (the archetypes) for `demo`.
+pub fn demo_population() -> Vec<facevo::population::Individual> {
+    facevo::iga::archetypes::ArchetypeSet::builtin()
+        .archetypes
+        .into_iter()
+        .map(|a| facevo::population::Individual::new(a.name, a.chromosome))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn option_parsers() {
+        assert_eq!(parse_size("256"), Ok((256, 256)));
+        assert_eq!(parse_size("320x240"), Ok((320, 240)));
+        assert!(parse_size("8").is_err() && parse_size("axb").is_err());
+        assert_eq!(parse_colour("#ff8000"), Ok([255, 128, 0, 255]));
+        assert_eq!(parse_colour("#ff800080"), Ok([255, 128, 0, 128]));
+        assert!(parse_colour("ff8000").is_err() && parse_colour("#ff80").is_err());
+        assert_eq!(colour_hex([255, 128, 0, 255]), "#ff8000");
+    }
+}

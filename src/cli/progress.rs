@@ -1,0 +1,68 @@
+//! Batch progress on stderr: a bar on a terminal, plain log lines otherwise, nothing when quiet.
+
+use facevo::batch::{Outcome, Progress};
+use std::io::IsTerminal;
+
+pub enum BatchProgress {
+    Quiet,
+    Bar(indicatif::ProgressBar),
+    Lines { total: usize, done: usize },
+}
+
+impl BatchProgress {
+    pub fn new(quiet: bool) -> Self {
+        if quiet {
+            BatchProgress::Quiet
+        } else if std::io::stderr().is_terminal() {
+            BatchProgress::Bar(indicatif::ProgressBar::hidden())
+        } else {
+            BatchProgress::Lines { total: 0, done: 0 }
+        }
+    }
+
+    pub fn finish(&mut self) {
+        if let BatchProgress::Bar(b) = self {
+            b.finish_and_clear();
+        }
+    }
+}
+
+impl Progress for BatchProgress {
+    fn start(&mut self, total: usize) {
+        match self {
+            BatchProgress::Bar(b) => {
+                *b = indicatif::ProgressBar::new(total as u64).with_style(
+                    indicatif::ProgressStyle::with_template(
+                        "{elapsed_precise} [{bar:40}] {pos}/{len} {msg} (eta {eta})",
+                    )
+                    .expect("valid template")
+                    .progress_chars("=> "),
+                );
+            }
+            BatchProgress::Lines { total: t, .. } => *t = total,
+            BatchProgress::Quiet => {}
+        }
+    }
+
+    fn done(&mut self, name: &str, outcome: &Outcome) {
+        let what = match outcome {
+            Outcome::Rendered { frames } => format!("rendered ({frames} frames)"),
+            Outcome::Skipped => "up to date, skipped".to_string(),
+            Outcome::Failed(e) => format!("FAILED: {e}"),
+        };
+        match self {
+            BatchProgress::Bar(b) => {
+                b.set_message(name.to_string());
+                b.inc(1);
+                if let Outcome::Failed(_) = outcome {
+                    b.println(format!("{name}: {what}"));
+                }
+            }
+            BatchProgress::Lines { total, done } => {
+                *done += 1;
+                eprintln!("[{done}/{total}] {name}: {what}");
+            }
+            BatchProgress::Quiet => {}
+        }
+    }
+}

@@ -1,0 +1,172 @@
+//! `facevo render`: population files (or one chromosome) → GIF / PNG / EXR, in parallel,
+//! resumable and shardable, with a manifest.
+
+use super::common::{demo_population, RenderOpts};
+use super::progress::BatchProgress;
+use anyhow::{bail, Context};
+use facevo::batch::{plan, run_batch, BatchConfig, Formats, Job, Shard};
+use facevo::genome::{Chromosome, GENE_COUNT};
+use facevo::population::validate_id;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+#[command(after_help = "Examples:
+  facevo render --demo -o out                     # the built-in archetype expressions
+  facevo render pop.tsv -o out --format gif,png
+  facevo render runs/ -o out --jobs 2 --shard 3/8  # a directory of population files, shard 3 of 8
+  facevo render --genes \"0.5,0,…(134 values)\" --id mine -o out
+Outputs: out/ID.gif, out/ID/frame_0000.png|exr, out/manifest.json (see README).
+With several input files outputs go to out/STEM/ID.*. A rerun skips up-to-date outputs.")]
+pub struct RenderArgs {
+    /// Population files or directories of them (*.tsv, *.txt, *.csv, *.jsonl).
+    pub inputs: Vec<PathBuf>,
+    /// Output directory.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Render one chromosome given as 134 comma-separated genes.
+    #[arg(long, conflicts_with_all = ["inputs", "demo"])]
+    pub genes: Option<String>,
+    /// Id (output name) for --genes.
+    #[arg(long, default_value = "genes", requires = "genes")]
+    pub id: String,
+    /// Render the built-in demo population (one archetype expression each).
+    #[arg(long, conflicts_with = "inputs")]
+    pub demo: bool,
+    /// Output formats, comma-separated: gif, png, exr.
+    #[arg(long, default_value = "gif", value_parser = Formats::parse)]
+    pub format: Formats,
+    #[command(flatten)]
+    pub look: RenderOpts,
+    /// Encoder threads (default: all cores).
+    #[arg(short, long)]
+    pub jobs: Option<usize>,
+    /// Re-render outputs that are already up to date.
+    #[arg(long)]
+    pub force: bool,
+    /// Render only shard I of N (by id hash); shards never overlap and together make the whole.
+    #[arg(long, value_parser = Shard::parse)]
+    pub shard: Option<Shard>,
+    /// No progress output.
+    #[arg(short, long)]
+    pub quiet: bool,
+    /// Print the final summary as one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Make writing these ids fail (crash-safety testing).
+    #[arg(long, hide = true, value_delimiter = ',')]
+    pub inject_failure: Vec<String>,
+}
+
+fn genes_job(text: &str, id: &str) -> anyhow::Result<Job> {
+    validate_id(id).map_err(|e| anyhow::anyhow!("--id: {e}"))?;
+    let values: Vec<&str> = text
+        .split([',', ' ', '\t'])
+        .filter(|s| !s.is_empty())
+        .collect();
+    if values.len() != GENE_COUNT {
+        bail!(
+            "--genes: expected {GENE_COUNT} values, found {}",
+            values.len()
+        );
+    }
+    let mut genes = [0.0; GENE_COUNT];
+    for (i, v) in values.iter().enumerate() {
+        genes[i] = v
+            .parse()
+            .map_err(|_| anyhow::anyhow!("--genes: value {} ({v:?}) is not a number", i + 1))?;
+    }
+    let problems = Chromosome::check(&genes);
+    if !problems.is_empty() {
+        let list: Vec<String> = problems.iter().map(|p| p.to_string()).collect();
+        bail!("--genes: {}", list.join("; "));
+    }
+    Ok(Job {
+        source: PathBuf::from("--genes"),
+        line: 0,
+        id: id.to_string(),
+        name: id.to_string(),
+        chromosome: Chromosome::new(genes)?,
+    })
+}
+
+/// Validates every input, then renders.
+pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
+    let jobs = if let Some(g) = &args.genes {
+        vec![genes_job(g, &args.id)?]
+    } else if args.demo {
+        demo_population()
+            .into_iter()
+            .map(|ind| Job {
+                source: PathBuf::from("demo"),
+                line: 0,
+                name: ind.id.clone(),
+                id: ind.id,
+                chromosome: ind.chromosome,
+            })
+            .collect()
+    } else if args.inputs.is_empty() {
+        bail!("nothing to render: give population files, --demo or --genes (see --help)");
+    } else {
+        plan(&args.inputs)?
+    };
+    let rig = args.look.load_rig()?;
+    let mut studio = args.look.studio(&rig, args.format.exr)?;
+    let settings = args
+        .look
+        .record(&rig, args.format.names(), studio.adapter_description());
+    let config = BatchConfig {
+        out_dir: args.output.clone(),
+        formats: args.format,
+        frame_cap: args.look.frame_cap,
+        easing: args.look.easing,
+        fps: args.look.fps,
+        force: args.force,
+        shard: args.shard,
+        jobs: args
+            .jobs
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+        inject_failures: args.inject_failure.clone(),
+    };
+    let mut progress = BatchProgress::new(args.quiet);
+    let summary = run_batch(&jobs, &mut studio, &settings, &config, &mut progress)
+        .with_context(|| format!("rendering into {}", args.output.display()))?;
+    progress.finish();
+    let line = format!(
+        "{} rendered, {} skipped, {} failed; {} frames in {:.1} s ({:.1} frames/s); manifest {}",
+        summary.rendered,
+        summary.skipped,
+        summary.failed.len(),
+        summary.frames,
+        summary.seconds,
+        summary.frames_per_second(),
+        summary.manifest.display()
+    );
+    if !args.quiet {
+        eprintln!("{line}");
+    }
+    for (name, e) in &summary.failed {
+        eprintln!("facevo: {name}: {e}");
+    }
+    if args.json {
+        let failed: Vec<_> = summary
+            .failed
+            .iter()
+            .map(|(n, e)| serde_json::json!({"name": n, "error": e}))
+            .collect();
+        println!(
+            "{}",
+            serde_json::json!({
+                "rendered": summary.rendered, "skipped": summary.skipped, "failed": failed,
+                "frames": summary.frames, "seconds": summary.seconds,
+                "frames_per_second": summary.frames_per_second(),
+                "manifest": summary.manifest.display().to_string(),
+            })
+        );
+    }
+    Ok(if summary.failed.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
