@@ -6,6 +6,7 @@ use std::process::ExitCode;
 mod asset;
 mod common;
 mod inspect;
+mod manifest;
 mod output;
 mod progress;
 mod random;
@@ -31,6 +32,8 @@ pub enum Command {
     Inspect(inspect::InspectArgs),
     /// Render population files (or one chromosome) to GIF / PNG / EXR.
     Render(render::RenderArgs),
+    /// Merge the manifests of a sharded render.
+    Manifest(manifest::ManifestArgs),
     /// Generate built-in assets (the default head).
     Asset(asset::AssetArgs),
     /// Check a head rig or write a template for a new mesh.
@@ -42,6 +45,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Random(a) => random::run(a),
         Command::Inspect(a) => inspect::run(a),
         Command::Render(a) => render::run(a),
+        Command::Manifest(a) => manifest::run(a),
         Command::Asset(a) => asset::run(a),
         Command::Rig(a) => rig::run(a),
     }

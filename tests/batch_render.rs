@@ -1,0 +1,216 @@
+//! `facevo render` over population files (issue 6), end to end on lavapipe: manifest, atomic
+//! outputs under an injected failure, resume, shards, and input rejected before any output.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn facevo(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_facevo"))
+        .args(args)
+        .output()
+        .expect("run facevo")
+}
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("facevo-batch-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Fails under CI=true when there is no Vulkan adapter; outside CI it skips loudly.
+fn gpu_available(out: &Output) -> bool {
+    let err = String::from_utf8_lossy(&out.stderr);
+    if err.contains("no Vulkan adapter") {
+        if std::env::var("CI").is_ok_and(|v| v == "true") {
+            panic!("CI=true and no Vulkan adapter: install mesa-vulkan-drivers: {err}");
+        }
+        eprintln!("!!!!!!!! SKIPPED GPU TEST: no Vulkan adapter (install mesa-vulkan-drivers)");
+        return false;
+    }
+    true
+}
+
+const SMALL: [&str; 6] = ["--size", "48", "--frame-cap", "3", "--msaa", "1"];
+
+fn render(pop: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "render",
+        pop.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "-q",
+    ];
+    args.extend(SMALL);
+    args.extend(extra);
+    facevo(&args)
+}
+
+/// All files under `dir` (relative path → bytes), manifests and temporaries included.
+fn files(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    let mut out = std::collections::BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let rel = p.strip_prefix(dir).unwrap().display().to_string();
+                out.insert(rel, std::fs::read(&p).unwrap());
+            }
+        }
+    }
+    out
+}
+
+fn population(dir: &Path, n: &str) -> PathBuf {
+    let pop = dir.join("pop.tsv");
+    let out = facevo(&[
+        "random",
+        "-n",
+        n,
+        "--seed",
+        "11",
+        "-o",
+        pop.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    pop
+}
+
+#[test]
+fn render_ten_with_two_jobs_then_fail_resume_and_shard() {
+    let dir = tmpdir("main");
+    let pop = population(&dir, "10");
+    let out = dir.join("out");
+
+    // An injected failure: that individual fails, the batch goes on, nothing partial remains.
+    let r = render(&pop, &out, &["--jobs", "2", "--inject-failure", "ind-004"]);
+    if !gpu_available(&r) {
+        return;
+    }
+    assert!(
+        !r.status.success(),
+        "a failed individual gives a non-zero exit"
+    );
+    assert!(String::from_utf8_lossy(&r.stderr).contains("ind-004"));
+    let after_failure = files(&out);
+    assert!(!after_failure.contains_key("ind-004.gif"));
+    assert!(
+        after_failure.keys().all(|k| !k.contains(".tmp")),
+        "no temporary files left: {:?}",
+        after_failure.keys()
+    );
+    assert_eq!(
+        after_failure.keys().filter(|k| k.ends_with(".gif")).count(),
+        9
+    );
+
+    // Resume: only the missing one is rendered.
+    let r = render(&pop, &out, &["--jobs", "2", "--json"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let s: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    assert_eq!(
+        (s["rendered"].as_u64(), s["skipped"].as_u64()),
+        (Some(1), Some(9))
+    );
+
+    // The manifest: every individual, its source line, outputs with real sizes.
+    let m: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("manifest.json")).unwrap()).unwrap();
+    let inds = m["individuals"].as_array().unwrap();
+    assert_eq!(inds.len(), 10);
+    assert_eq!(m["settings"]["width"], 48);
+    for e in inds {
+        let o = &e["outputs"][0];
+        let path = out.join(o["path"].as_str().unwrap());
+        assert_eq!(
+            std::fs::metadata(&path).unwrap().len(),
+            o["bytes"].as_u64().unwrap()
+        );
+        assert_eq!(o["frames"], e["frames"]);
+        assert!(e["line"].as_u64().unwrap() >= 3);
+        assert_eq!(e["hash"].as_str().unwrap().len(), 64);
+    }
+
+    // A deleted output is the only one re-rendered, byte for byte the same.
+    let before = std::fs::read(out.join("ind-007.gif")).unwrap();
+    std::fs::remove_file(out.join("ind-007.gif")).unwrap();
+    let r = render(&pop, &out, &["--json"]);
+    let s: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    assert_eq!(
+        (s["rendered"].as_u64(), s["skipped"].as_u64()),
+        (Some(1), Some(9))
+    );
+    assert_eq!(std::fs::read(out.join("ind-007.gif")).unwrap(), before);
+
+    // Shards 1/2 + 2/2 into another folder equal the unsharded output, manifest included.
+    let sharded = dir.join("sharded");
+    for shard in ["1/2", "2/2"] {
+        let r = render(&pop, &sharded, &["--shard", shard]);
+        assert!(r.status.success());
+    }
+    let r = facevo(&["manifest", "merge", sharded.to_str().unwrap()]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let mut a = files(&out);
+    let mut b = files(&sharded);
+    b.retain(|k, _| !k.starts_with("manifest.shard-"));
+    assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
+    a.retain(|k, v| b[k] != *v);
+    assert!(a.is_empty(), "differ: {:?}", a.keys());
+}
+
+#[test]
+fn bad_input_is_rejected_before_any_output() {
+    let dir = tmpdir("bad");
+    let pop = population(&dir, "3");
+    let mut text = std::fs::read_to_string(&pop).unwrap();
+    let line = text.lines().last().unwrap().to_string();
+    text.push_str(&line.replacen("ind-003", "../x", 1));
+    text.push('\n');
+    text.push_str("ind-009\t0.5\t0.5\n");
+    let bad = dir.join("bad.tsv");
+    std::fs::write(&bad, text).unwrap();
+    let out = dir.join("out");
+    let r = render(&bad, &out, &[]);
+    assert!(!r.status.success());
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("bad id \"../x\""), "{err}");
+    assert!(err.contains("line 7: expected 134 gene values"), "{err}");
+    assert!(!out.exists(), "nothing written");
+    assert!(!dir.join("x").exists());
+}
+
+#[test]
+fn several_files_render_into_folders_and_png_exr_sequences() {
+    let dir = tmpdir("multi");
+    let runs = dir.join("runs");
+    std::fs::create_dir_all(&runs).unwrap();
+    for (name, seed) in [("gen-001", "1"), ("gen-002", "2")] {
+        let p = runs.join(format!("{name}.tsv"));
+        assert!(facevo(&[
+            "random",
+            "-n",
+            "2",
+            "--seed",
+            seed,
+            "-o",
+            p.to_str().unwrap()
+        ])
+        .status
+        .success());
+    }
+    let out = dir.join("out");
+    let r = render(&runs, &out, &["--format", "gif,png,exr"]);
+    if !gpu_available(&r) {
+        return;
+    }
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let f = files(&out);
+    assert!(f.contains_key("gen-001/ind-001.gif") && f.contains_key("gen-002/ind-002.gif"));
+    assert!(f.contains_key("gen-002/ind-001/frame_0000.png"));
+    assert!(f.contains_key("gen-002/ind-001/frame_0000.exr"));
+    let png = image::load_from_memory(&f["gen-001/ind-002/frame_0000.png"]).unwrap();
+    assert_eq!((png.width(), png.height()), (48, 48));
+}
