@@ -12,6 +12,8 @@ mod progress;
 mod random;
 mod render;
 mod rig;
+mod sheet;
+mod stream;
 
 #[derive(Parser)]
 #[command(
@@ -32,6 +34,10 @@ pub enum Command {
     Inspect(inspect::InspectArgs),
     /// Render population files (or one chromosome) to GIF / PNG / EXR.
     Render(render::RenderArgs),
+    /// Render a population into one animated contact sheet (GIF) labelled with ids.
+    Sheet(sheet::SheetArgs),
+    /// Write one individual's frames to stdout (raw RGBA or y4m) for other programs.
+    Stream(stream::StreamArgs),
     /// Merge the manifests of a sharded render.
     Manifest(manifest::ManifestArgs),
     /// Generate built-in assets (the default head).
@@ -45,6 +51,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Random(a) => random::run(a),
         Command::Inspect(a) => inspect::run(a),
         Command::Render(a) => render::run(a),
+        Command::Sheet(a) => sheet::run(a),
+        Command::Stream(a) => stream::run(a),
         Command::Manifest(a) => manifest::run(a),
         Command::Asset(a) => asset::run(a),
         Command::Rig(a) => rig::run(a),

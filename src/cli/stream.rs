@@ -1,0 +1,66 @@
+//! `facevo stream`: one individual's frames on stdout, for other programs.
+
+use super::common::RenderOpts;
+use anyhow::{bail, Context};
+use facevo::encode::Y4mWriter;
+use facevo::population::read_file;
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum StreamFormat {
+    /// Raw frames: W×H×4 bytes each (8-bit sRGB RGBA, rows top to bottom), no header.
+    Rgba,
+    /// YUV4MPEG2, 4:4:4, BT.601 limited range (ffmpeg -f yuv4mpegpipe).
+    Y4m,
+}
+
+#[derive(clap::Args)]
+#[command(after_help = "Examples:
+  facevo stream pop.tsv --id ind-003 --format y4m | ffmpeg -f yuv4mpegpipe -i - out.mp4
+  facevo stream pop.tsv --id ind-003 --format rgba --size 320x240 | my-ui --width 320 --height 240
+RGBA frames are exactly W*H*4 bytes each (default 256x256: 262144 bytes); the frame count is
+printed on stderr first as `facevo-stream: W H FRAMES FPS`.")]
+pub struct StreamArgs {
+    /// Population file (`-` for standard input).
+    pub file: PathBuf,
+    /// The individual to stream.
+    #[arg(long)]
+    pub id: String,
+    #[arg(long, value_enum, default_value = "y4m")]
+    pub format: StreamFormat,
+    #[command(flatten)]
+    pub look: RenderOpts,
+}
+
+pub fn run(args: StreamArgs) -> anyhow::Result<ExitCode> {
+    let inds = read_file(&args.file)?;
+    let Some(ind) = inds.iter().find(|i| i.id == args.id) else {
+        let ids: Vec<&str> = inds.iter().map(|i| i.id.as_str()).collect();
+        bail!(
+            "{}: no individual {:?} (ids: {})",
+            args.file.display(),
+            args.id,
+            ids.join(", ")
+        );
+    };
+    let rig = args.look.load_rig()?;
+    let mut studio = args.look.studio(&rig, false)?;
+    let (w, h) = args.look.size;
+    let count = studio.frame_count(&ind.chromosome, args.look.frame_cap);
+    eprintln!("facevo-stream: {w} {h} {count} {}", args.look.fps);
+    let stdout = std::io::stdout().lock();
+    let mut y4m = Y4mWriter::new(std::io::BufWriter::new(stdout), w, h, args.look.fps);
+    let mut raw = std::io::BufWriter::new(std::io::stdout().lock());
+    for frame in studio.frames(&ind.chromosome, args.look.frame_cap, args.look.easing)? {
+        let frame = frame.with_context(|| format!("rendering {}", ind.id))?;
+        match args.format {
+            StreamFormat::Y4m => y4m.write_frame(&frame)?,
+            StreamFormat::Rgba => raw.write_all(&frame.rgba)?,
+        }
+    }
+    y4m.finish()?;
+    raw.flush()?;
+    Ok(ExitCode::SUCCESS)
+}

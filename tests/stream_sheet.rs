@@ -1,0 +1,107 @@
+//! `facevo stream` and `facevo sheet` (issue 6): frames for other programs, contact sheets.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn facevo(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_facevo"))
+        .args(args)
+        .output()
+        .expect("run facevo")
+}
+
+fn gpu_available(out: &Output) -> bool {
+    let err = String::from_utf8_lossy(&out.stderr);
+    if err.contains("no Vulkan adapter") {
+        assert!(
+            !std::env::var("CI").is_ok_and(|v| v == "true"),
+            "CI=true and no Vulkan adapter: install mesa-vulkan-drivers: {err}"
+        );
+        eprintln!("!!!!!!!! SKIPPED GPU TEST: no Vulkan adapter (install mesa-vulkan-drivers)");
+        return false;
+    }
+    true
+}
+
+fn population(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("facevo-stream-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let pop = dir.join("pop.tsv");
+    assert!(facevo(&[
+        "random",
+        "-n",
+        "3",
+        "--seed",
+        "5",
+        "-o",
+        pop.to_str().unwrap()
+    ])
+    .status
+    .success());
+    pop
+}
+
+#[test]
+fn stream_rgba_and_y4m_have_the_documented_sizes() {
+    let pop = population("s");
+    let p = pop.to_str().unwrap();
+    let common = ["--id", "ind-002", "--size", "40x32", "--frame-cap", "2"];
+    let mut args = vec!["stream", p, "--format", "rgba"];
+    args.extend(common);
+    let raw = facevo(&args);
+    if !gpu_available(&raw) {
+        return;
+    }
+    assert!(raw.status.success());
+    let err = String::from_utf8_lossy(&raw.stderr);
+    let header = err
+        .lines()
+        .find(|l| l.starts_with("facevo-stream:"))
+        .unwrap();
+    let n: usize = header.split(' ').nth(3).unwrap().parse().unwrap();
+    assert_eq!(raw.stdout.len(), n * 40 * 32 * 4);
+    let mut args = vec!["stream", p, "--format", "y4m"];
+    args.extend(common);
+    let y4m = facevo(&args);
+    let head = b"YUV4MPEG2 W40 H32 F20:1 Ip A1:1 C444\n";
+    assert!(y4m.stdout.starts_with(head));
+    assert_eq!(y4m.stdout.len(), head.len() + n * (6 + 3 * 40 * 32));
+    let missing = facevo(&["stream", p, "--id", "nope"]);
+    assert!(!missing.status.success());
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("no individual \"nope\""));
+}
+
+#[test]
+fn sheet_is_one_gif_with_a_cell_per_individual() {
+    let pop = population("sheet");
+    let out = pop.with_file_name("sheet.gif");
+    let r = facevo(&[
+        "sheet",
+        pop.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--columns",
+        "2",
+        "--size",
+        "32",
+        "--frame-cap",
+        "2",
+    ]);
+    if !gpu_available(&r) {
+        return;
+    }
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let mut decoder = gif::DecodeOptions::new();
+    decoder.set_color_output(gif::ColorOutput::RGBA);
+    let mut d = decoder
+        .read_info(std::fs::File::open(&out).unwrap())
+        .unwrap();
+    // 3 cells in 2 columns: 2 rows of (32 + label strip).
+    assert_eq!(d.width(), 64);
+    assert_eq!(d.height() as u32, 2 * (32 + facevo::batch::LABEL_HEIGHT));
+    let mut frames = 0;
+    while d.read_next_frame().unwrap().is_some() {
+        frames += 1;
+    }
+    assert!(frames >= 1);
+}
