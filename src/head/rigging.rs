@@ -64,7 +64,7 @@ pub fn rig_file(parts: &[Part], obj: &str) -> RigFile {
             groups: parts.iter().map(|p| p.name.to_string()).collect(),
         },
         key_points: key_points(skin),
-        controls: controls().into_iter().map(|p| position_ref(p)).collect(),
+        controls: controls().into_iter().map(position_ref).collect(),
         anchors: anchors().into_iter().map(position_ref).collect(),
         mask,
         eyes: vec![eye(0, lid_l), eye(1, lid_r)],
@@ -256,7 +256,7 @@ fn controls() -> Vec<Vec3> {
         Vec2::new(12.0, -90.0),
         Vec2::new(24.0, -99.0),
     ]);
-    let mut points: Vec<Vec2> = left.iter().copied().collect();
+    let mut points: Vec<Vec2> = left.to_vec();
     points.extend(left.iter().map(|p| Vec2::new(-p.x, p.y)));
     points.extend([
         Vec2::new(0.0, -56.0),
