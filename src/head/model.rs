@@ -175,7 +175,7 @@ fn temple(q: Vec3) -> f32 {
 }
 
 fn lower_face(q: Vec3) -> f32 {
-    let midface = ellipsoid(q, Vec3::new(0.0, -26.0, 38.0), Vec3::new(54.0, 42.0, 46.0));
+    let midface = ellipsoid(q, Vec3::new(0.0, -28.0, 38.0), Vec3::new(56.0, 44.0, 47.0));
     // The mandible narrows toward the chin: an ellipsoid sampled in x-stretched space.
     let taper = 1.0 - 0.5 * smoothstep(-60.0, -110.0, q.y);
     let squeezed = Vec3::new(q.x / taper, q.y, q.z);
@@ -205,7 +205,7 @@ fn jaw(q: Vec3) -> f32 {
 }
 
 fn chin(q: Vec3) -> f32 {
-    ellipsoid(q, Vec3::new(0.0, -96.0, 72.0), Vec3::new(18.0, 12.0, 12.0))
+    ellipsoid(q, Vec3::new(0.0, -95.0, 75.0), Vec3::new(18.0, 12.5, 12.0))
 }
 
 fn neck(q: Vec3) -> f32 {
