@@ -140,7 +140,12 @@ fn closed_upper_lids_cover_the_eye_and_never_enter_the_eyeball() {
         }
         // Sample the visible eyeball through the open lids; after closing, skin must lie in
         // front of each sample.
-        let skin = m.group("skin").unwrap().triangles.clone();
+        let near_eye: Vec<u32> = (m.group("skin").unwrap().triangles.clone())
+            .filter(|&t| {
+                let v = m.indices[3 * t as usize] as usize;
+                (closed[v] - eye.center).length() < 30.0
+            })
+            .collect();
         let sign = if side == 0 { 1.0 } else { -1.0 };
         let mut samples = 0;
         for iu in -12..=11 {
@@ -158,7 +163,7 @@ fn closed_upper_lids_cover_the_eye_and_never_enter_the_eyeball() {
                     EYE_CENTER.z + (EYE_RADIUS * EYE_RADIUS - local.length_squared()).sqrt();
                 let p = Vec2::new(sign * (EYE_CENTER.x + u), y);
                 samples += 1;
-                let covered = skin.clone().any(|t| {
+                let covered = near_eye.iter().any(|&t| {
                     let idx = [0, 1, 2].map(|k| m.indices[3 * t as usize + k] as usize);
                     let [a, b, c] = idx.map(|i| closed[i]);
                     barycentric(p, a.truncate(), b.truncate(), c.truncate())
