@@ -1,0 +1,100 @@
+//! Chromosome → rendered frames: the composition of pose and render that every frame consumer
+//! (files, streams, sheets, a UI embedding facevo) shares.
+
+use crate::frame::Frame;
+use crate::genome::Chromosome;
+use crate::pose::{PoseError, Poser};
+use crate::render::{Camera, PosedFrame, RenderError, RenderSettings, Renderer};
+use crate::rig::Rig;
+use crate::timeline::Easing;
+
+/// Renders whole animations of one rig: a [`Renderer`], the rig's [`Poser`] and its camera.
+///
+/// ```no_run
+/// use facevo::batch::AnimationRenderer;
+/// use facevo::render::RenderSettings;
+/// let rig = facevo::rig::Rig::default_head().unwrap();
+/// let mut studio = AnimationRenderer::new(&rig, RenderSettings::default()).unwrap();
+/// let c = facevo::genome::Chromosome::random(&mut facevo::rng::seeded(1));
+/// for frame in studio.frames(&c, 10, Default::default()).unwrap() {
+///     let frame = frame.unwrap(); // RGBA8 sRGB, frame.width × frame.height
+/// }
+/// ```
+pub struct AnimationRenderer {
+    renderer: Renderer,
+    poser: Poser,
+    camera: Camera,
+}
+
+/// Why an animation could not be rendered.
+#[derive(Debug, thiserror::Error)]
+pub enum AnimationError {
+    #[error(transparent)]
+    Pose(#[from] PoseError),
+    #[error(transparent)]
+    Render(#[from] RenderError),
+}
+
+impl AnimationRenderer {
+    /// Opens the renderer and prepares the rig's deformation (once, SPEC §4).
+    pub fn new(rig: &Rig, settings: RenderSettings) -> Result<Self, AnimationError> {
+        let poser = Poser::new(rig)?;
+        let renderer = Renderer::new(settings)?;
+        Ok(AnimationRenderer {
+            renderer,
+            poser,
+            camera: Camera::from_hint(&rig.camera),
+        })
+    }
+
+    /// Adapter and driver that render, e.g. `llvmpipe (LLVM 15.0.6, 256 bits) / Mesa …`.
+    pub fn adapter_description(&self) -> String {
+        self.renderer.adapter_description()
+    }
+
+    pub fn settings(&self) -> &RenderSettings {
+        self.renderer.settings()
+    }
+
+    /// Frames in the animation of `chromosome` (SPEC §3: `1 + T₁ + T₂`).
+    pub fn frame_count(&self, chromosome: &Chromosome, frame_cap: u32) -> u32 {
+        self.poser
+            .animate(&chromosome.decode(), frame_cap, Easing::default())
+            .frame_count()
+    }
+
+    /// The frames of `chromosome`'s animation, in order. Posing runs lazily inside the
+    /// renderer's pipeline, so it overlaps the GPU work.
+    pub fn frames<'a>(
+        &'a mut self,
+        chromosome: &Chromosome,
+        frame_cap: u32,
+        easing: Easing,
+    ) -> Result<impl Iterator<Item = Result<Frame, RenderError>> + 'a, AnimationError> {
+        let animation = self.poser.animate(&chromosome.decode(), frame_cap, easing);
+        let poser = &self.poser;
+        let mut mesh = poser.rest_mesh().clone();
+        let posed = (0..animation.frame_count()).map(move |f| {
+            animation.pose_into(f, &mut mesh);
+            PosedFrame {
+                positions: mesh.positions.clone(),
+                normals: mesh.normals.clone(),
+            }
+        });
+        Ok(self
+            .renderer
+            .render_sequence(poser.rest_mesh(), &self.camera, posed)?)
+    }
+
+    /// All frames of `chromosome`'s animation, or the first error.
+    pub fn render(
+        &mut self,
+        chromosome: &Chromosome,
+        frame_cap: u32,
+        easing: Easing,
+    ) -> Result<Vec<Frame>, AnimationError> {
+        Ok(self
+            .frames(chromosome, frame_cap, easing)?
+            .collect::<Result<Vec<_>, _>>()?)
+    }
+}
