@@ -45,6 +45,14 @@ fn bump(mesh: &Mesh, k: usize) -> PosedFrame {
     PosedFrame { positions, normals }
 }
 
+/// [`bump`] computed eight times: posing as costly as a DFFD pass over a dense head.
+fn heavy_bump(mesh: &Mesh, k: usize) -> PosedFrame {
+    for _ in 0..7 {
+        std::hint::black_box(bump(mesh, k));
+    }
+    bump(mesh, k)
+}
+
 fn renderer(msaa: u32, frames_per_batch: u32) -> Renderer {
     Renderer::new(RenderSettings {
         msaa,
@@ -59,20 +67,21 @@ fn ms_per_frame(r: &mut Renderer, mesh: &Mesh, camera: &Camera, posed: &[PosedFr
     // Warm-up: pipeline compilation in llvmpipe happens on first use.
     r.render_mesh(mesh, camera).unwrap();
     let start = Instant::now();
-    let n = r
+    let mut n = 0;
+    for frame in r
         .render_sequence(mesh, camera, posed.iter().cloned())
         .unwrap()
-        .map(|f| f.unwrap())
-        .count();
+    {
+        std::hint::black_box(frame.unwrap());
+        n += 1;
+    }
     start.elapsed().as_secs_f64() * 1e3 / n as f64
 }
 
-fn render_all(
-    r: &mut Renderer,
-    mesh: &Mesh,
-    camera: &Camera,
-    pose: fn(&Mesh, usize) -> PosedFrame,
-) -> Vec<Frame> {
+/// A posing function: mesh and frame index to posed vertices.
+type Pose = fn(&Mesh, usize) -> PosedFrame;
+
+fn render_all(r: &mut Renderer, mesh: &Mesh, camera: &Camera, pose: Pose) -> Vec<Frame> {
     r.render_sequence(mesh, camera, (0..FRAMES).map(|k| pose(mesh, k)))
         .unwrap()
         .collect::<Result<_, _>>()
@@ -102,29 +111,40 @@ fn main() {
 
     // Overlap: posing inside the stream's iterator runs while the GPU renders the previous
     // batch, versus posing a frame and waiting for its render, one at a time.
-    let start = Instant::now();
-    let pose_only: usize = (0..FRAMES).map(|k| bump(&mesh, k).positions.len()).sum();
-    let pose_ms = start.elapsed().as_secs_f64() * 1e3 / FRAMES as f64;
-    assert!(pose_only > 0);
-    let start = Instant::now();
-    for k in 0..FRAMES {
-        let p = bump(&mesh, k);
-        let single = r.render_sequence(&mesh, &camera, [p]).unwrap().next();
-        single.unwrap().unwrap();
+    let mut bumped = Vec::new();
+    let poses: [(&str, Pose); 2] = [("bump", bump), ("heavy_bump", heavy_bump)];
+    for (name, pose) in poses {
+        let start = Instant::now();
+        let vertices: usize = (0..FRAMES).map(|k| pose(&mesh, k).positions.len()).sum();
+        assert!(vertices > 0);
+        let pose_ms = start.elapsed().as_secs_f64() * 1e3 / FRAMES as f64;
+        let start = Instant::now();
+        for k in 0..FRAMES {
+            let single = r
+                .render_sequence(&mesh, &camera, [pose(&mesh, k)])
+                .unwrap()
+                .next();
+            single.unwrap().unwrap();
+        }
+        let serial_ms = start.elapsed().as_secs_f64() * 1e3 / FRAMES as f64;
+        let start = Instant::now();
+        bumped = render_all(&mut r, &mesh, &camera, pose);
+        let pipelined_ms = start.elapsed().as_secs_f64() * 1e3 / FRAMES as f64;
+        println!("{:<34} {:>10.2}", format!("{name}: posing alone"), pose_ms);
+        println!(
+            "{:<34} {:>10.2}",
+            format!("{name}: pose, render, wait"),
+            serial_ms
+        );
+        println!(
+            "{:<34} {:>10.2}",
+            format!("{name}: pipelined, batch 8"),
+            pipelined_ms
+        );
+        json.push(format!("\"{name}_pose_ms\":{pose_ms:.3}"));
+        json.push(format!("\"{name}_serial_ms\":{serial_ms:.3}"));
+        json.push(format!("\"{name}_pipelined_ms\":{pipelined_ms:.3}"));
     }
-    let serial_ms = start.elapsed().as_secs_f64() * 1e3 / FRAMES as f64;
-    let start = Instant::now();
-    let bumped = render_all(&mut r, &mesh, &camera, bump);
-    let pipelined_ms = start.elapsed().as_secs_f64() * 1e3 / FRAMES as f64;
-    println!("{:<34} {:>10.2}", "posing alone (bump + normals)", pose_ms);
-    println!("{:<34} {:>10.2}", "pose+render serial, batch 1", serial_ms);
-    println!(
-        "{:<34} {:>10.2}",
-        "pose+render pipelined, batch 8", pipelined_ms
-    );
-    json.push(format!("\"pose_ms\":{pose_ms:.3}"));
-    json.push(format!("\"serial_ms\":{serial_ms:.3}"));
-    json.push(format!("\"pipelined_ms\":{pipelined_ms:.3}"));
 
     println!(
         "{:<34} {:>10} {:>10}",

@@ -224,6 +224,12 @@ mod tests {
     }
 
     #[test]
+    fn a_renderer_can_move_to_a_worker_thread() {
+        fn assert_send<T: Send>() {}
+        assert_send::<Renderer>();
+    }
+
+    #[test]
     fn srgb_decoding_hits_the_ends_and_the_knee() {
         assert_eq!(srgb_to_linear(0), 0.0);
         assert!((srgb_to_linear(255) - 1.0).abs() < 1e-6);
