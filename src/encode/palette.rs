@@ -11,6 +11,8 @@ pub const MAX_COLORS: usize = 255;
 /// NeuQuant sampling factor: 1 learns from every pixel, 30 from one in 30; 10 is its authors'
 /// balance of speed and quality.
 const NEUQUANT_SAMPLING: i32 = 10;
+/// Pixels NeuQuant learns from at most: about 16 frames of 256×256.
+const MAX_TRAINING_PIXELS: usize = 1 << 20;
 
 /// An animation's palette and the index of every colour that occurs in its frames.
 pub struct Palette {
@@ -24,8 +26,7 @@ pub struct Palette {
 
 impl Palette {
     /// Exact when the frames hold at most 255 distinct colours (sorted, so the palette is the same
-    /// for the same colours), else NeuQuant trained on every frame: static regions weigh by how
-    /// long they are on screen. Alpha is ignored.
+    /// for the same colours), else NeuQuant (see [`Palette::quantized`]). Alpha is ignored.
     pub fn of_frames(frames: &[Frame]) -> Palette {
         let mut distinct: Vec<[u8; 3]> = Vec::new();
         let mut seen: HashSet<[u8; 3]> = HashSet::new();
@@ -53,13 +54,19 @@ impl Palette {
         }
     }
 
+    /// NeuQuant trained on the pixels of every frame, so each colour weighs by its time on
+    /// screen (training on changed pixels only was measured worse: mean FLIP 0.036 against
+    /// 0.021 on the render→GIF test), thinned by a fixed stride to [`MAX_TRAINING_PIXELS`]
+    /// since NeuQuant's cost grows with its input.
     fn quantized(frames: &[Frame]) -> Palette {
-        let mut training = Vec::with_capacity(frames.iter().map(|f| f.rgba.len()).sum());
-        for f in frames {
-            for p in f.rgba.chunks_exact(4) {
-                training.extend_from_slice(&[p[0], p[1], p[2], 255]);
-            }
-        }
+        let pixels: usize = frames.iter().map(|f| f.rgba.len() / 4).sum();
+        let stride = pixels.div_ceil(MAX_TRAINING_PIXELS).max(1);
+        let training: Vec<u8> = frames
+            .iter()
+            .flat_map(|f| f.rgba.chunks_exact(4))
+            .step_by(stride)
+            .flat_map(|p| [p[0], p[1], p[2], 255])
+            .collect();
         let nq = NeuQuant::new(NEUQUANT_SAMPLING, MAX_COLORS, &training);
         let rgb = nq
             .color_map_rgb()
