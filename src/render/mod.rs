@@ -13,7 +13,9 @@
 mod camera;
 mod gpu;
 mod pipeline;
+mod readback;
 mod stream;
+mod topology;
 
 pub use camera::Camera;
 pub use gpu::AdapterChoice;
