@@ -16,6 +16,9 @@
 #![allow(dead_code)] // each test binary uses its own subset
 
 pub mod scenes;
+pub mod synthetic_rig;
+
+pub use synthetic_rig::*;
 
 use facevo::encode::png_bytes;
 use facevo::frame::Frame;
