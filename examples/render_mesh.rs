@@ -4,8 +4,9 @@
 //! cargo run --release --example render_mesh -- model.obj turntable.gif [FRAMES] [SIZE] [ADAPTER]
 //! ```
 //! FRAMES defaults to 36 (10° a frame), SIZE to 256, ADAPTER to `cpu` (lavapipe); also `auto`,
-//! `gpu` or a name substring. Material diffuse colours are used when the OBJ has an MTL file,
-//! vertex normals are computed when it has none.
+//! `gpu` or a name substring. Colours come from OBJ vertex colours (sRGB), else MTL diffuse
+//! colours, else a skin tone; objects named `eye…` or `lip…` are glossy; vertex normals are
+//! computed when the OBJ has none.
 
 use anyhow::{bail, Context, Result};
 use facevo::encode::{gif_bytes, GifOptions};
@@ -39,6 +40,13 @@ fn load(path: &str) -> Result<Mesh> {
             .and_then(|mat| mat.diffuse)
             .map(|d| d.map(srgb_to_linear))
             .unwrap_or(DEFAULT_ALBEDO);
+        // Wet parts shine: objects named eye… or lip… get a high gloss.
+        let name = model.name.to_lowercase();
+        let gloss = if name.starts_with("eye") || name.starts_with("lip") {
+            0.9
+        } else {
+            0.15
+        };
         let positions: Vec<Vec3> = m
             .positions
             .chunks_exact(3)

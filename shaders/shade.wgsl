@@ -67,6 +67,15 @@ fn light_contribution(light: Light, n: vec3<f32>, v: vec3<f32>, albedo: vec3<f32
     return light.color.rgb * (diffuse + vec3<f32>(specular(n, l, v, gloss)));
 }
 
+// Keeps values up to 0.8 as they are and rolls brighter ones off smoothly toward 1, so a
+// brightly lit cheek keeps its shape instead of clipping flat.
+fn highlight_shoulder(c: vec3<f32>) -> vec3<f32> {
+    let knee = 0.8;
+    let over = max(c - vec3<f32>(knee), vec3<f32>(0.0));
+    let rolled = vec3<f32>(knee) + (1.0 - knee) * (vec3<f32>(1.0) - exp(-over / (1.0 - knee)));
+    return select(c, rolled, c > vec3<f32>(knee));
+}
+
 @fragment
 fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
     var n = normalize(in.normal);
@@ -85,5 +94,5 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
     // The rim light sits behind the head: keep only its grazing part so it outlines the silhouette.
     let grazing = pow(1.0 - max(dot(n, v), 0.0), 2.0);
     color += grazing * light_contribution(globals.rim, n, v, albedo, gloss);
-    return vec4<f32>(color, 1.0);
+    return vec4<f32>(highlight_shoulder(color), 1.0);
 }

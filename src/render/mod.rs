@@ -65,6 +65,17 @@ pub struct PosedFrame {
     pub normals: Vec<Vec3>,
 }
 
+/// A posed mesh (e.g. from `pose::Animation::frames`) gives up its positions and normals
+/// without copying.
+impl From<Mesh> for PosedFrame {
+    fn from(mesh: Mesh) -> Self {
+        PosedFrame {
+            positions: mesh.positions,
+            normals: mesh.normals,
+        }
+    }
+}
+
 impl PosedFrame {
     /// The rest pose of `mesh` (its own positions and normals).
     pub fn of_mesh(mesh: &Mesh) -> Self {

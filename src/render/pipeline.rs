@@ -51,12 +51,12 @@ struct StudioLight {
 /// Wrapped diffuse softens the terminator the way light scattering under skin does.
 const KEY: StudioLight = StudioLight {
     dir: Vec3::new(-0.55, 0.55, 0.63),
-    color: [1.4, 1.3, 1.18],
-    wrap: 0.2,
+    color: [1.5, 1.38, 1.25],
+    wrap: 0.15,
 };
 const FILL: StudioLight = StudioLight {
     dir: Vec3::new(0.75, 0.05, 0.66),
-    color: [0.2, 0.23, 0.3],
+    color: [0.14, 0.16, 0.21],
     wrap: 0.5,
 };
 const RIM: StudioLight = StudioLight {
@@ -64,8 +64,8 @@ const RIM: StudioLight = StudioLight {
     color: [0.75, 0.75, 0.8],
     wrap: 0.3,
 };
-const SKY: [f32; 4] = [0.08, 0.085, 0.1, 0.0];
-const GROUND: [f32; 4] = [0.04, 0.035, 0.03, 0.0];
+const SKY: [f32; 4] = [0.06, 0.065, 0.08, 0.0];
+const GROUND: [f32; 4] = [0.03, 0.026, 0.022, 0.0];
 
 impl Globals {
     pub fn new(camera: &Camera, aspect: f32) -> Self {
