@@ -8,18 +8,24 @@ struct Light {
     color: vec4<f32>,
 };
 
+// Mirrors `Globals` in src/render/lights.rs; identical in every shader (a unit test checks).
 struct Globals {
     view_proj: mat4x4<f32>,
     view: mat4x4<f32>,
+    light_view_proj: mat4x4<f32>,
     camera_pos: vec4<f32>,
     key: Light,
     fill: Light,
     rim: Light,
     sky: vec4<f32>,
     ground: vec4<f32>,
+    // x: normal offset, y: shadow-map texel (uv), z: depth bias, w: 1 when shadows are on.
+    shadow: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> globals: Globals;
+@group(1) @binding(0) var shadow_map: texture_depth_2d;
+@group(1) @binding(1) var shadow_sampler: sampler_comparison;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -67,6 +73,32 @@ fn light_contribution(light: Light, n: vec3<f32>, v: vec3<f32>, albedo: vec3<f32
     return light.color.rgb * (diffuse + vec3<f32>(specular(n, l, v, gloss)));
 }
 
+// Fraction of the key light reaching `world` (0 in shadow … 1 lit): 3×3 percentage-closer
+// filtering of the shadow map with bilinear compares, for soft edges at 256 px. Points outside
+// the map are lit.
+fn key_visibility(world: vec3<f32>, n: vec3<f32>) -> f32 {
+    if (globals.shadow.w == 0.0) {
+        return 1.0;
+    }
+    // Offset toward the light's side of the surface: no self-shadowing acne.
+    let towards = select(-n, n, dot(n, globals.key.dir.xyz) >= 0.0);
+    let p = globals.light_view_proj * vec4<f32>(world + towards * globals.shadow.x, 1.0);
+    let ndc = p.xyz / p.w;
+    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
+    if (any(uv < vec2<f32>(0.0)) || any(uv > vec2<f32>(1.0)) || ndc.z > 1.0) {
+        return 1.0;
+    }
+    let reference = ndc.z - globals.shadow.z;
+    var lit = 0.0;
+    for (var dy = -1; dy <= 1; dy++) {
+        for (var dx = -1; dx <= 1; dx++) {
+            let offset = vec2<f32>(f32(dx), f32(dy)) * globals.shadow.y;
+            lit += textureSampleCompareLevel(shadow_map, shadow_sampler, uv + offset, reference);
+        }
+    }
+    return lit / 9.0;
+}
+
 // Keeps values up to 0.8 as they are and rolls brighter ones off smoothly toward 1, so a
 // brightly lit cheek keeps its shape instead of clipping flat.
 fn highlight_shoulder(c: vec3<f32>) -> vec3<f32> {
@@ -89,7 +121,11 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
 
     let hemisphere = mix(globals.ground.rgb, globals.sky.rgb, n.y * 0.5 + 0.5);
     var color = albedo * hemisphere;
-    color += light_contribution(globals.key, n, v, albedo, gloss);
+    // Cast shadows only where the surface faces the key light: near the terminator the wrapped
+    // diffuse stays soft instead of being cut off by the surface's own shadow.
+    let facing = smoothstep(0.0, 0.25, dot(n, globals.key.dir.xyz));
+    let visibility = mix(1.0, key_visibility(in.world, n), facing);
+    color += visibility * light_contribution(globals.key, n, v, albedo, gloss);
     color += light_contribution(globals.fill, n, v, albedo, gloss);
     // The rim light sits behind the head: keep only its grazing part so it outlines the silhouette.
     let grazing = pow(1.0 - max(dot(n, v), 0.0), 2.0);

@@ -12,6 +12,7 @@
 
 mod camera;
 mod gpu;
+mod lights;
 mod pipeline;
 mod readback;
 mod stream;
@@ -39,8 +40,11 @@ pub struct RenderSettings {
     pub adapter: AdapterChoice,
     /// Also read back per-pixel view depth into [`Frame::depth`] (one extra non-MSAA pass).
     pub depth: bool,
-    /// Frames rendered per GPU submission (array layers of one target); at least 1.
+    /// Frames rendered per GPU submission, 1 to 64.
     pub frames_per_batch: u32,
+    /// Shadows from the key light (lids on the eyes, nose on the cheek): one extra depth-only
+    /// pass per frame into a 1024² shadow map.
+    pub shadows: bool,
 }
 
 impl Default for RenderSettings {
@@ -53,6 +57,7 @@ impl Default for RenderSettings {
             adapter: AdapterChoice::Cpu,
             depth: false,
             frames_per_batch: 8,
+            shadows: true,
         }
     }
 }

@@ -1,103 +1,34 @@
-//! Shaders, pipelines, shared attachments and the light rig.
+//! Shaders, pipelines and the attachments shared by every frame.
 //!
-//! Two pipelines: the lit pass (MSAA, resolved into an sRGB array layer per frame) and, when
-//! depth is asked for, a single-sample pass writing view depth into an `R32Float` layer.
+//! Per frame: a depth-only pass from the key light into the shadow map, the lit pass (MSAA,
+//! resolved into one sRGB image) and, when depth is asked for, a single-sample pass writing view
+//! depth into an `R32Float` image. Bind group 0 is the uniform block; group 1 (lit pass only) is
+//! the shadow map with its comparison sampler, kept apart because the shadow pass writes it.
 
-use super::camera::Camera;
 use super::gpu::Gpu;
+use super::lights::{Globals, SHADOW_MAP_SIZE};
 use super::{srgb_to_linear, RenderError, RenderSettings};
-use glam::Vec3;
 
 /// The lit pass shader (`shaders/shade.wgsl`).
 pub(super) const SHADE_WGSL: &str = include_str!("../../shaders/shade.wgsl");
 /// The view-depth shader (`shaders/depth.wgsl`).
 pub(super) const DEPTH_WGSL: &str = include_str!("../../shaders/depth.wgsl");
+/// The key light's shadow-map shader (`shaders/shadow.wgsl`).
+pub(super) const SHADOW_WGSL: &str = include_str!("../../shaders/shadow.wgsl");
 
 const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const VIEW_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
-/// A light in the uniform block: direction toward the light and colour, `color[3]` = wrap.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct LightBlock {
-    dir: [f32; 4],
-    color: [f32; 4],
-}
-
-/// Mirrors `struct Globals` in both shaders (every member 16-byte aligned).
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-pub(super) struct Globals {
-    view_proj: [[f32; 4]; 4],
-    view: [[f32; 4]; 4],
-    camera_pos: [f32; 4],
-    key: LightBlock,
-    fill: LightBlock,
-    rim: LightBlock,
-    sky: [f32; 4],
-    ground: [f32; 4],
-}
-
-/// A studio light fixed to the camera, so a turning head is lit like a portrait: `dir` points from
-/// the subject toward the light in view space (+x right, +y up, +z toward the camera).
-struct StudioLight {
-    dir: Vec3,
-    color: [f32; 3],
-    wrap: f32,
-}
-
-/// Key from the upper left (warm), fill from the right (cool, soft), rim from behind above.
-/// Wrapped diffuse softens the terminator the way light scattering under skin does.
-const KEY: StudioLight = StudioLight {
-    dir: Vec3::new(-0.55, 0.55, 0.63),
-    color: [1.5, 1.38, 1.25],
-    wrap: 0.15,
-};
-const FILL: StudioLight = StudioLight {
-    dir: Vec3::new(0.75, 0.05, 0.66),
-    color: [0.14, 0.16, 0.21],
-    wrap: 0.5,
-};
-const RIM: StudioLight = StudioLight {
-    dir: Vec3::new(0.35, 0.45, -0.82),
-    color: [0.75, 0.75, 0.8],
-    wrap: 0.3,
-};
-const SKY: [f32; 4] = [0.06, 0.065, 0.08, 0.0];
-const GROUND: [f32; 4] = [0.03, 0.026, 0.022, 0.0];
-
-impl Globals {
-    pub fn new(camera: &Camera, aspect: f32) -> Self {
-        let view = camera.view();
-        let to_world = view.inverse();
-        let light = |l: &StudioLight| LightBlock {
-            dir: to_world
-                .transform_vector3(l.dir)
-                .normalize()
-                .extend(0.0)
-                .into(),
-            color: [l.color[0], l.color[1], l.color[2], l.wrap],
-        };
-        Globals {
-            view_proj: (camera.projection(aspect) * view).to_cols_array_2d(),
-            view: view.to_cols_array_2d(),
-            camera_pos: camera.eye.extend(1.0).into(),
-            key: light(&KEY),
-            fill: light(&FILL),
-            rim: light(&RIM),
-            sky: SKY,
-            ground: GROUND,
-        }
-    }
-}
-
 /// Everything that lives as long as the renderer.
 pub(super) struct Pipelines {
     pub shade: wgpu::RenderPipeline,
     pub depth: Option<wgpu::RenderPipeline>,
+    pub shadow: Option<wgpu::RenderPipeline>,
     pub globals: wgpu::Buffer,
-    pub bind_group: wgpu::BindGroup,
+    pub globals_group: wgpu::BindGroup,
+    pub shadow_group: wgpu::BindGroup,
+    pub shadow_map: wgpu::TextureView,
     /// Multisampled colour target resolved into `color` (None without MSAA).
     pub msaa_color: Option<wgpu::TextureView>,
     /// The single-sample sRGB image of the frame being drawn; copied to the readback buffer after
@@ -135,25 +66,9 @@ fn vertex_layouts(with_color: bool) -> Vec<Option<wgpu::VertexBufferLayout<'stat
     }
 }
 
-fn attachment(
-    gpu: &Gpu,
-    s: &RenderSettings,
-    format: wgpu::TextureFormat,
-    samples: u32,
-) -> wgpu::TextureView {
-    texture(
-        gpu,
-        s,
-        format,
-        samples,
-        wgpu::TextureUsages::RENDER_ATTACHMENT,
-    )
-    .1
-}
-
 fn texture(
     gpu: &Gpu,
-    s: &RenderSettings,
+    (width, height): (u32, u32),
     format: wgpu::TextureFormat,
     samples: u32,
     usage: wgpu::TextureUsages,
@@ -161,8 +76,8 @@ fn texture(
     let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
         label: Some("facevo attachment"),
         size: wgpu::Extent3d {
-            width: s.width,
-            height: s.height,
+            width,
+            height,
             depth_or_array_layers: 1,
         },
         mip_level_count: 1,
@@ -176,40 +91,137 @@ fn texture(
     (texture, view)
 }
 
+fn check_limits(gpu: &Gpu, s: &RenderSettings) -> Result<(), RenderError> {
+    let max = gpu.device.limits().max_texture_dimension_2d;
+    if s.width > max || s.height > max {
+        return Err(RenderError::Settings {
+            field: "size",
+            value: format!("{}x{}", s.width, s.height),
+            expected: format!("at most {max} pixels a side on this adapter"),
+        });
+    }
+    let features = gpu.adapter.get_texture_format_features(COLOR_FORMAT);
+    if !features.flags.sample_count_supported(s.msaa) {
+        return Err(RenderError::Settings {
+            field: "msaa",
+            value: s.msaa.to_string(),
+            expected: format!(
+                "one of {:?} on this adapter",
+                features.flags.supported_sample_counts()
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// One pipeline: `fragment` is `Some((format, samples))` for a colour pass, `None` for the
+/// depth-only shadow pass (which also gets a slope-scaled depth bias).
+struct PipelineSpec<'a> {
+    source: &'a str,
+    layout: &'a wgpu::PipelineLayout,
+    with_color_inputs: bool,
+    fragment: Option<wgpu::TextureFormat>,
+    samples: u32,
+}
+
+fn pipeline(device: &wgpu::Device, spec: PipelineSpec) -> wgpu::RenderPipeline {
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("facevo shader"),
+        source: wgpu::ShaderSource::Wgsl(spec.source.into()),
+    });
+    let targets = spec.fragment.map(|format| {
+        [Some(wgpu::ColorTargetState {
+            format,
+            blend: None,
+            write_mask: wgpu::ColorWrites::ALL,
+        })]
+    });
+    let bias = match spec.fragment {
+        None => wgpu::DepthBiasState {
+            constant: 2,
+            slope_scale: 2.0,
+            clamp: 0.0,
+        },
+        Some(_) => Default::default(),
+    };
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("facevo pipeline"),
+        layout: Some(spec.layout),
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some("vs_main"),
+            compilation_options: Default::default(),
+            buffers: &vertex_layouts(spec.with_color_inputs),
+        },
+        primitive: wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            front_face: wgpu::FrontFace::Ccw,
+            // Open meshes (lids, mouth cavity) must show and cast from both sides.
+            cull_mode: None,
+            ..Default::default()
+        },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::Less),
+            stencil: Default::default(),
+            bias,
+        }),
+        multisample: wgpu::MultisampleState {
+            count: spec.samples,
+            ..Default::default()
+        },
+        fragment: targets.as_ref().map(|targets| wgpu::FragmentState {
+            module: &module,
+            entry_point: Some("fs_main"),
+            compilation_options: Default::default(),
+            targets,
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
 impl Pipelines {
     pub fn new(gpu: &Gpu, s: &RenderSettings) -> Result<Self, RenderError> {
-        let max = gpu.device.limits().max_texture_dimension_2d;
-        if s.width > max || s.height > max {
-            return Err(RenderError::Settings {
-                field: "size",
-                value: format!("{}x{}", s.width, s.height),
-                expected: format!("at most {max} pixels a side on this adapter"),
-            });
-        }
-        let features = gpu.adapter.get_texture_format_features(COLOR_FORMAT);
-        if !features.flags.sample_count_supported(s.msaa) {
-            return Err(RenderError::Settings {
-                field: "msaa",
-                value: s.msaa.to_string(),
-                expected: format!(
-                    "one of {:?} on this adapter",
-                    features.flags.supported_sample_counts()
-                ),
-            });
-        }
+        check_limits(gpu, s)?;
         let device = &gpu.device;
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        let entry = |binding, visibility, ty| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility,
+            ty,
+            count: None,
+        };
+        let globals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("facevo globals"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
+            entries: &[entry(
+                0,
+                wgpu::ShaderStages::VERTEX_FRAGMENT,
+                wgpu::BindingType::Buffer {
                     ty: wgpu::BufferBindingType::Uniform,
                     has_dynamic_offset: false,
                     min_binding_size: None,
                 },
-                count: None,
-            }],
+            )],
+        });
+        let shadow_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("facevo shadow map"),
+            entries: &[
+                entry(
+                    0,
+                    wgpu::ShaderStages::FRAGMENT,
+                    wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Depth,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                ),
+                entry(
+                    1,
+                    wgpu::ShaderStages::FRAGMENT,
+                    wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                ),
+            ],
         });
         let globals = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("facevo globals"),
@@ -217,83 +229,108 @@ impl Pipelines {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        let globals_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("facevo globals"),
-            layout: &layout,
+            layout: &globals_layout,
             entries: &[wgpu::BindGroupEntry {
                 binding: 0,
                 resource: globals.as_entire_binding(),
             }],
         });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("facevo"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
+        let map_size = if s.shadows { SHADOW_MAP_SIZE } else { 1 };
+        let (_, shadow_map) = texture(
+            gpu,
+            (map_size, map_size),
+            DEPTH_FORMAT,
+            1,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+        );
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("facevo shadow compare"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            ..Default::default()
         });
-        let make = |source: &str, with_color: bool, format, samples| {
-            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("facevo shader"),
-                source: wgpu::ShaderSource::Wgsl(source.into()),
-            });
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("facevo pipeline"),
-                layout: Some(&pipeline_layout),
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
-                    buffers: &vertex_layouts(with_color),
+        let shadow_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("facevo shadow map"),
+            layout: &shadow_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&shadow_map),
                 },
-                primitive: wgpu::PrimitiveState {
-                    topology: wgpu::PrimitiveTopology::TriangleList,
-                    front_face: wgpu::FrontFace::Ccw,
-                    // Open meshes (lids, mouth cavity) must show both sides.
-                    cull_mode: None,
-                    ..Default::default()
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Sampler(&sampler),
                 },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(true),
-                    depth_compare: Some(wgpu::CompareFunction::Less),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample: wgpu::MultisampleState {
-                    count: samples,
-                    ..Default::default()
-                },
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format,
-                        blend: None,
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
+            ],
+        });
+        let layout = |groups: &[Option<&wgpu::BindGroupLayout>]| {
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("facevo"),
+                bind_group_layouts: groups,
+                immediate_size: 0,
             })
         };
-        let shade = make(SHADE_WGSL, true, COLOR_FORMAT, s.msaa);
-        let depth = s
-            .depth
-            .then(|| make(DEPTH_WGSL, false, VIEW_DEPTH_FORMAT, 1));
-        let readable = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
+        let lit_layout = layout(&[Some(&globals_layout), Some(&shadow_layout)]);
+        let plain_layout = layout(&[Some(&globals_layout)]);
+        let shade = pipeline(
+            device,
+            PipelineSpec {
+                source: SHADE_WGSL,
+                layout: &lit_layout,
+                with_color_inputs: true,
+                fragment: Some(COLOR_FORMAT),
+                samples: s.msaa,
+            },
+        );
+        let depth = s.depth.then(|| {
+            pipeline(
+                device,
+                PipelineSpec {
+                    source: DEPTH_WGSL,
+                    layout: &plain_layout,
+                    with_color_inputs: false,
+                    fragment: Some(VIEW_DEPTH_FORMAT),
+                    samples: 1,
+                },
+            )
+        });
+        let shadow = s.shadows.then(|| {
+            pipeline(
+                device,
+                PipelineSpec {
+                    source: SHADOW_WGSL,
+                    layout: &plain_layout,
+                    with_color_inputs: false,
+                    fragment: None,
+                    samples: 1,
+                },
+            )
+        });
+        let size = (s.width, s.height);
+        let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
+        let readable = attachment | wgpu::TextureUsages::COPY_SRC;
         let [r, g, b] = [0, 1, 2].map(|i| srgb_to_linear(s.background[i]) as f64);
         Ok(Pipelines {
             shade,
             depth,
+            shadow,
             globals,
-            bind_group,
-            msaa_color: (s.msaa > 1).then(|| attachment(gpu, s, COLOR_FORMAT, s.msaa)),
-            color: texture(gpu, s, COLOR_FORMAT, 1, readable),
+            globals_group,
+            shadow_group,
+            shadow_map,
+            msaa_color: (s.msaa > 1)
+                .then(|| texture(gpu, size, COLOR_FORMAT, s.msaa, attachment).1),
+            color: texture(gpu, size, COLOR_FORMAT, 1, readable),
             view_depth: s
                 .depth
-                .then(|| texture(gpu, s, VIEW_DEPTH_FORMAT, 1, readable)),
-            shade_depth: attachment(gpu, s, DEPTH_FORMAT, s.msaa),
-            view_depth_depth: s.depth.then(|| attachment(gpu, s, DEPTH_FORMAT, 1)),
+                .then(|| texture(gpu, size, VIEW_DEPTH_FORMAT, 1, readable)),
+            shade_depth: texture(gpu, size, DEPTH_FORMAT, s.msaa, attachment).1,
+            view_depth_depth: s
+                .depth
+                .then(|| texture(gpu, size, DEPTH_FORMAT, 1, attachment).1),
             clear: wgpu::Color {
                 r,
                 g,
@@ -307,9 +344,8 @@ impl Pipelines {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::Mat4;
 
-    fn validate(name: &str, source: &str) {
+    fn validate(name: &str, source: &str, entries: &[&str]) {
         let module = naga::front::wgsl::parse_str(source)
             .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(source)));
         naga::valid::Validator::new(
@@ -318,9 +354,9 @@ mod tests {
         )
         .validate(&module)
         .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(source)));
-        for entry in ["vs_main", "fs_main"] {
+        for entry in entries {
             assert!(
-                module.entry_points.iter().any(|e| e.name == entry),
+                module.entry_points.iter().any(|e| e.name == *entry),
                 "{name} lacks {entry}"
             );
         }
@@ -328,18 +364,18 @@ mod tests {
 
     #[test]
     fn every_shader_parses_and_validates_without_a_gpu() {
-        validate("shade.wgsl", SHADE_WGSL);
-        validate("depth.wgsl", DEPTH_WGSL);
+        validate("shade.wgsl", SHADE_WGSL, &["vs_main", "fs_main"]);
+        validate("depth.wgsl", DEPTH_WGSL, &["vs_main", "fs_main"]);
+        validate("shadow.wgsl", SHADOW_WGSL, &["vs_main"]);
     }
 
     #[test]
-    fn uniform_block_matches_the_wgsl_struct_size() {
-        // 2 mat4 (128) + camera (16) + 3 lights (96) + sky + ground (32).
-        assert_eq!(std::mem::size_of::<Globals>(), 272);
-        let g = Globals::new(&Camera::look_at(Vec3::Z * 5.0, Vec3::ZERO, 30.0), 1.0);
-        let clip = Mat4::from_cols_array_2d(&g.view_proj) * Vec3::ZERO.extend(1.0);
-        assert!((clip.x / clip.w).abs() < 1e-6);
-        // The key light comes from the camera side, upper left.
-        assert!(g.key.dir[2] > 0.0 && g.key.dir[1] > 0.0 && g.key.dir[0] < 0.0);
+    fn every_shader_declares_the_same_uniform_block() {
+        let block = |src: &str| {
+            let start = src.find("struct Globals").expect("struct Globals");
+            src[start..start + src[start..].find("};").unwrap()].to_string()
+        };
+        assert_eq!(block(SHADE_WGSL), block(DEPTH_WGSL));
+        assert_eq!(block(SHADE_WGSL), block(SHADOW_WGSL));
     }
 }

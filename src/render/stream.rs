@@ -6,7 +6,7 @@
 //! from the caller's iterator (its posing runs then) and submits it; a caller encoding the frames
 //! it received overlaps the GPU the same way.
 
-use super::pipeline::Globals;
+use super::lights::{Globals, ShadowBounds};
 use super::readback::{copy_image, image_bytes, unpack_frame};
 use super::topology::Topology;
 use super::{Camera, PosedFrame, RenderError, Renderer};
@@ -73,12 +73,17 @@ impl<'r, I: Iterator<Item = PosedFrame>> FrameStream<'r, I> {
             _ => s.frames_per_batch,
         };
         let gpu = &renderer.gpu;
-        let topology = Topology::upload(gpu, topology)?;
+        let topology_mesh = topology;
+        let topology = Topology::upload(gpu, topology_mesh)?;
+        let (min, max) = topology_mesh
+            .bounds()
+            .ok_or_else(|| RenderError::Mesh("no vertices".into()))?;
+        let bounds = ShadowBounds::of_box(min, max);
         let aspect = s.width as f32 / s.height as f32;
         gpu.queue.write_buffer(
             &renderer.pipelines.globals,
             0,
-            bytemuck::bytes_of(&Globals::new(camera, aspect)),
+            bytemuck::bytes_of(&Globals::new(camera, aspect, bounds, s.shadows)),
         );
         Ok(FrameStream {
             renderer,
@@ -175,6 +180,25 @@ impl<'r, I: Iterator<Item = PosedFrame>> FrameStream<'r, I> {
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
         for k in 0..count as u64 {
             let range = k * frame_bytes..(k + 1) * frame_bytes;
+            if let Some(shadow) = &p.shadow {
+                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("facevo shadow map"),
+                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                        view: &p.shadow_map,
+                        depth_ops: Some(wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(1.0),
+                            store: wgpu::StoreOp::Store,
+                        }),
+                        stencil_ops: None,
+                    }),
+                    ..Default::default()
+                });
+                pass.set_pipeline(shadow);
+                pass.set_bind_group(0, &p.globals_group, &[]);
+                pass.set_vertex_buffer(0, slot.positions.slice(range.clone()));
+                pass.set_index_buffer(t.indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..t.index_count, 0, 0..1);
+            }
             let (view, resolve_target, store) = match &p.msaa_color {
                 Some(msaa) => (msaa, Some(&p.color.1), wgpu::StoreOp::Discard),
                 None => (&p.color.1, None, wgpu::StoreOp::Store),
@@ -194,7 +218,8 @@ impl<'r, I: Iterator<Item = PosedFrame>> FrameStream<'r, I> {
                 ..Default::default()
             });
             pass.set_pipeline(&p.shade);
-            pass.set_bind_group(0, &p.bind_group, &[]);
+            pass.set_bind_group(0, &p.globals_group, &[]);
+            pass.set_bind_group(1, &p.shadow_group, &[]);
             pass.set_vertex_buffer(0, slot.positions.slice(range.clone()));
             pass.set_vertex_buffer(1, slot.normals.slice(range.clone()));
             pass.set_vertex_buffer(2, t.albedo_gloss.slice(..));
@@ -221,7 +246,7 @@ impl<'r, I: Iterator<Item = PosedFrame>> FrameStream<'r, I> {
                     ..Default::default()
                 });
                 pass.set_pipeline(pipeline);
-                pass.set_bind_group(0, &p.bind_group, &[]);
+                pass.set_bind_group(0, &p.globals_group, &[]);
                 pass.set_vertex_buffer(0, slot.positions.slice(range));
                 pass.set_index_buffer(t.indices.slice(..), wgpu::IndexFormat::Uint32);
                 pass.draw_indexed(0..t.index_count, 0, 0..1);
