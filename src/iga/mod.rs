@@ -11,3 +11,5 @@ pub mod mutation;
 pub mod operators;
 pub mod similarity;
 pub mod users;
+pub mod experiment;
+pub mod plots;

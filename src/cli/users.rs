@@ -1,0 +1,55 @@
+//! `facevo users`: simulated users drawn from the designed archetypes (SPEC §7 decision).
+
+use super::output::Output;
+use anyhow::Context;
+use facevo::iga::archetypes::ArchetypeSet;
+use facevo::population::write_text;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+#[command(after_help = "Users are archetype + noise (see docs/iga.md and assets/archetypes.json);\n\
+the file is in the population format, so any population file can serve as users too.\n\n\
+Examples:\n  facevo users --count 100 --seed 1 -o users.tsv\n  facevo users --archetypes my-archetypes.json --count 40 --seed 3 -o users.tsv")]
+pub struct UsersArgs {
+    /// Number of users (user j follows archetype j mod A, so each archetype gets its share).
+    #[arg(long, default_value_t = 100)]
+    pub count: usize,
+    /// Seed of the noise; the same seed always gives the same users.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Archetype file (default: the built-in assets/archetypes.json).
+    #[arg(long)]
+    pub archetypes: Option<PathBuf>,
+    /// Output file (default: standard output).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+}
+
+/// The archetype set named on the command line, or the built-in one.
+pub fn load_archetypes(path: Option<&std::path::Path>) -> anyhow::Result<ArchetypeSet> {
+    match path {
+        Some(p) => ArchetypeSet::read_file(p).context("cannot use the archetype file"),
+        None => Ok(ArchetypeSet::builtin()),
+    }
+}
+
+pub fn run(args: UsersArgs) -> anyhow::Result<ExitCode> {
+    anyhow::ensure!(args.count > 0, "--count 0: expected at least one user");
+    let set = load_archetypes(args.archetypes.as_deref())?;
+    let users = set.draw_users(args.count, &mut facevo::rng::seeded(args.seed));
+    let n = &set.noise;
+    let source = args
+        .archetypes
+        .as_ref()
+        .map_or("built-in assets/archetypes.json".to_string(), |p| p.display().to_string());
+    let header = format!(
+        "facevo users --count {} --seed {}: archetypes from {source}\n\
+         noise: intensity U[{}, {}] on expression genes, Gaussian sd {} (expression) / {} (timing), flags flip with p = {}",
+        args.count, args.seed, n.intensity_min, n.intensity_max, n.expression_sd, n.timing_sd, n.flag_flip
+    );
+    let mut out = Output::create(args.output.as_deref())?;
+    write_text(&mut out, &users, &header)?;
+    out.commit()?;
+    Ok(ExitCode::SUCCESS)
+}
