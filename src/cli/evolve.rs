@@ -48,7 +48,8 @@ impl UsersOptions {
                 format!("100 built-in archetype users, seed {}", self.users_seed),
             ),
         };
-        let users = SimulatedUsers::from_individuals(&inds).with_context(|| format!("users from {source}"))?;
+        let users = SimulatedUsers::from_individuals(&inds)
+            .with_context(|| format!("users from {source}"))?;
         Ok((users, source))
     }
 }
@@ -88,11 +89,13 @@ impl LoopOptions {
 }
 
 #[derive(clap::Args)]
-#[command(after_help = "Writes DIR/gen-001.tsv … (population format; fitness and votes in the header \
+#[command(
+    after_help = "Writes DIR/gen-001.tsv … (population format; fitness and votes in the header \
 comments) and DIR/metrics.csv (generation, mean_f, max_f, sim_i, div, total_saves, total_collects).\n\n\
 Examples:\n  facevo users --count 100 --seed 1 -o users.tsv\n  \
 facevo evolve --users users.tsv --operator exclusion --s 2 --k 0.4 --f cos --seed 7 -o run-7\n  \
-facevo evolve --operator shared -N 10 -G 20 --pm 0.2 --seed 1 -o run-shared")]
+facevo evolve --operator shared -N 10 -G 20 --pm 0.2 --seed 1 -o run-shared"
+)]
 pub struct EvolveArgs {
     #[command(flatten)]
     pub users: UsersOptions,
@@ -119,7 +122,12 @@ pub struct EvolveArgs {
 }
 
 /// The operator the options describe (s, k, f only matter for exclusion zones).
-pub fn operator(name: OperatorName, s: f64, k: f64, f: ShapeName) -> anyhow::Result<MutationOperator> {
+pub fn operator(
+    name: OperatorName,
+    s: f64,
+    k: f64,
+    f: ShapeName,
+) -> anyhow::Result<MutationOperator> {
     Ok(match name {
         OperatorName::Uniform => MutationOperator::Uniform,
         OperatorName::Shared => MutationOperator::SharedPoints,
@@ -135,11 +143,13 @@ pub fn operator(name: OperatorName, s: f64, k: f64, f: ShapeName) -> anyhow::Res
 }
 
 pub fn create_dir(dir: &Path) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create directory {}", dir.display()))
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create directory {}", dir.display()))
 }
 
 pub fn write_file(path: &Path, text: &str) -> anyhow::Result<()> {
-    facevo::fsutil::write_atomic(path, text.as_bytes()).with_context(|| format!("cannot write {}", path.display()))
+    facevo::fsutil::write_atomic(path, text.as_bytes())
+        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
@@ -172,13 +182,20 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
             g.thresholds.save
         );
         for (ind, (v, f)) in inds.iter().zip(g.votes.iter().zip(g.fitness)) {
-            let _ = write!(header, "\n{}: F {f} (collects {}, saves {})", ind.id, v.collects, v.saves);
+            let _ = write!(
+                header,
+                "\n{}: F {f} (collects {}, saves {})",
+                ind.id, v.collects, v.saves
+            );
         }
         let mut text = Vec::new();
         let path = args.output.join(format!("gen-{t:03}.tsv"));
         let result = write_text(&mut text, &inds, &header)
             .map_err(anyhow::Error::from)
-            .and_then(|_| facevo::fsutil::write_atomic(&path, &text).with_context(|| format!("cannot write {}", path.display())));
+            .and_then(|_| {
+                facevo::fsutil::write_atomic(&path, &text)
+                    .with_context(|| format!("cannot write {}", path.display()))
+            });
         failure = result.err();
     })?;
     if let Some(e) = failure {

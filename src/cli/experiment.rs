@@ -9,13 +9,15 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 #[derive(clap::Args)]
-#[command(after_help = "NAME: s-sweep (Fig 12), k-sweep (Fig 13), f-sweep (Fig 14), operators (Fig 15-17, Table 4), all.\n\
+#[command(
+    after_help = "NAME: s-sweep (Fig 12), k-sweep (Fig 13), f-sweep (Fig 14), operators (Fig 15-17, Table 4), all.\n\
 Writes DIR/NAME.csv and DIR/NAME.svg per experiment, DIR/runs_above.csv for all of them, and for\n\
 operators DIR/table4.csv, DIR/operators-runs-above-0.50.svg (Fig 16), DIR/operators-runs-above-0.60.svg (Fig 17).\n\
 Results depend only on the seed, never on --threads.\n\n\
 Examples:\n  facevo experiment operators --reps 100 --seed 1 -o results\n  \
 facevo experiment all --reps 100 --seed 1 --users users.tsv -o results\n  \
-facevo experiment k-sweep --reps 20 -G 30 --threads 1 -o quick")]
+facevo experiment k-sweep --reps 20 -G 30 --threads 1 -o quick"
+)]
 pub struct ExperimentArgs {
     /// Which experiment.
     #[arg(value_parser = ["s-sweep", "k-sweep", "f-sweep", "operators", "all"])]
@@ -54,14 +56,19 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
         pool = pool.num_threads(t);
     }
     let pool = pool.build()?;
-    eprintln!("facevo experiment: {} repetitions per setting, seed {}, users: {source}", args.reps, args.seed);
-    let mut runs_above = String::from("experiment,generation,setting,runs_sim_i_above_0.50,runs_sim_i_above_0.60\n");
+    eprintln!(
+        "facevo experiment: {} repetitions per setting, seed {}, users: {source}",
+        args.reps, args.seed
+    );
+    let mut runs_above =
+        String::from("experiment,generation,setting,runs_sim_i_above_0.50,runs_sim_i_above_0.60\n");
     for name in names {
         let exp = experiment(name, &base).expect("names come from the value parser");
         let total = (exp.settings.len() * args.reps) as u64;
         let bar = indicatif::ProgressBar::new(total).with_message(name.to_string());
         let started = Instant::now();
-        let runs = pool.install(|| run_experiment(&exp, &users, args.reps, args.seed, &|| bar.inc(1)))?;
+        let runs =
+            pool.install(|| run_experiment(&exp, &users, args.reps, args.seed, &|| bar.inc(1)))?;
         bar.finish_and_clear();
         eprintln!(
             "{name} ({}): {} runs in {:.2} s",
@@ -69,14 +76,26 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
             total,
             started.elapsed().as_secs_f64()
         );
-        write_file(&args.output.join(format!("{name}.csv")), &runs.summary_csv())?;
-        write_file(&args.output.join(format!("{name}.svg")), &trend_figure_svg(&runs)?)?;
+        write_file(
+            &args.output.join(format!("{name}.csv")),
+            &runs.summary_csv(),
+        )?;
+        write_file(
+            &args.output.join(format!("{name}.svg")),
+            &trend_figure_svg(&runs)?,
+        )?;
         runs_above.push_str(&runs.runs_above_rows());
         print_sim_i(&runs);
         if name == "operators" {
             write_file(&args.output.join("table4.csv"), &runs.table4_csv())?;
-            write_file(&args.output.join("operators-runs-above-0.50.svg"), &runs_above_svg(&runs, false)?)?;
-            write_file(&args.output.join("operators-runs-above-0.60.svg"), &runs_above_svg(&runs, true)?)?;
+            write_file(
+                &args.output.join("operators-runs-above-0.50.svg"),
+                &runs_above_svg(&runs, false)?,
+            )?;
+            write_file(
+                &args.output.join("operators-runs-above-0.60.svg"),
+                &runs_above_svg(&runs, true)?,
+            )?;
             println!("{}", runs.table4_text());
         }
     }
@@ -88,8 +107,14 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
 fn print_sim_i(runs: &ExperimentRuns) {
     let summary = runs.summary();
     let g = runs.generations();
-    let at: Vec<usize> = [1, 5, 10, 20, 30, 40, 50].into_iter().filter(|&x| x <= g).collect();
-    println!("{} ({}): mean simI (mean F) by generation", runs.experiment.name, runs.experiment.figure);
+    let at: Vec<usize> = [1, 5, 10, 20, 30, 40, 50]
+        .into_iter()
+        .filter(|&x| x <= g)
+        .collect();
+    println!(
+        "{} ({}): mean simI (mean F) by generation",
+        runs.experiment.name, runs.experiment.figure
+    );
     print!("{:>12}", "setting");
     for t in &at {
         print!("  {:>13}", format!("gen {t}"));
@@ -99,7 +124,10 @@ fn print_sim_i(runs: &ExperimentRuns) {
         print!("{:>12}", setting.label);
         for &t in &at {
             let r = &rows[t - 1];
-            print!("  {:>13}", format!("{:.3} ({:.1})", r.sim_i.mean, r.mean_f.mean));
+            print!(
+                "  {:>13}",
+                format!("{:.3} ({:.1})", r.sim_i.mean, r.mean_f.mean)
+            );
         }
         println!();
     }

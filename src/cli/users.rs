@@ -8,9 +8,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
-#[command(after_help = "Users are archetype + noise (see docs/iga.md and assets/archetypes.json);\n\
+#[command(
+    after_help = "Users are archetype + noise (see docs/iga.md and assets/archetypes.json);\n\
 the file is in the population format, so any population file can serve as users too.\n\n\
-Examples:\n  facevo users --count 100 --seed 1 -o users.tsv\n  facevo users --archetypes my-archetypes.json --count 40 --seed 3 -o users.tsv")]
+Examples:\n  facevo users --count 100 --seed 1 -o users.tsv\n  facevo users --archetypes my-archetypes.json --count 40 --seed 3 -o users.tsv"
+)]
 pub struct UsersArgs {
     /// Number of users (user j follows archetype j mod A, so each archetype gets its share).
     #[arg(long, default_value_t = 100)]
@@ -42,7 +44,9 @@ pub fn run(args: UsersArgs) -> anyhow::Result<ExitCode> {
     let source = args
         .archetypes
         .as_ref()
-        .map_or("built-in assets/archetypes.json".to_string(), |p| p.display().to_string());
+        .map_or("built-in assets/archetypes.json".to_string(), |p| {
+            p.display().to_string()
+        });
     let header = format!(
         "facevo users --count {} --seed {}: archetypes from {source}\n\
          noise: intensity U[{}, {}] on expression genes, Gaussian sd {} (expression) / {} (timing), flags flip with p = {}",

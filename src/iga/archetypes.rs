@@ -49,6 +49,10 @@ pub struct NoiseModel {
     /// [intensity_min, intensity_max] (some people like it subtle, some exaggerated).
     pub intensity_min: f64,
     pub intensity_max: f64,
+    /// When true, genes the decoder ignores for the user's own flags ([`inert_genes`]) are
+    /// drawn uniformly, as they would lie in any evolved individual a person saved.
+    #[serde(default)]
+    pub inert_uniform: bool,
 }
 
 /// One designed archetype.
@@ -86,16 +90,8 @@ pub enum ArchetypeError {
         place: String,
         key: String,
     },
-    #[error("{file}: {place}: key {key:?} = {value}: gene {number} ({name}) expects {expected}")]
-    BadValue {
-        file: String,
-        place: String,
-        key: String,
-        value: f64,
-        number: usize,
-        name: String,
-        expected: String,
-    },
+    #[error("{file}: {message}")]
+    BadValue { file: String, message: String },
     #[error("{file}: {message}")]
     Invalid { file: String, message: String },
 }
@@ -144,12 +140,12 @@ fn apply_keys(
             let info = &layout()[i];
             return Err(ArchetypeError::BadValue {
                 file: file.into(),
-                place: place.into(),
-                key: key.clone(),
-                value,
-                number: info.number,
-                name: info.name.clone(),
-                expected: info.expected(),
+                message: format!(
+                    "{place}: key {key:?} = {value}: gene {} ({}) expects {}",
+                    info.number,
+                    info.name,
+                    info.expected()
+                ),
             });
         }
         matched.push((key, value, hits));
@@ -168,7 +164,10 @@ fn apply_keys(
 /// (left gene, right gene, sign) per symmetric pair, by short names within one expression;
 /// the flag that governs each set comes first. SPEC §2: brows and mouth corners mirror (Δx
 /// negated), eyes copy.
-const MIRRORS: [(&str, &[(&str, &str, f64)]); 3] = [
+/// (left short name, right short name, sign of the copy).
+type MirrorPairs = &'static [(&'static str, &'static str, f64)];
+
+const MIRRORS: [(&str, MirrorPairs); 3] = [
     (
         "brows.symmetric",
         &[
@@ -348,8 +347,40 @@ fn standard_normal(rng: &mut impl Rng) -> f64 {
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
+/// Genes that have no effect on the animation of `genes` (SPEC §2–3): the right side of a
+/// symmetric pair (it copies the left), the amplitude of a head axis whose flag is 0, and
+/// P2-s/P2-m of a part that does not return.
+pub fn inert_genes(genes: &[f64; GENE_COUNT]) -> [bool; GENE_COUNT] {
+    let mut inert = [false; GENE_COUNT];
+    for process in 1..=2 {
+        let on = |name: String| genes[index_of(&name)] == 1.0;
+        for (flag, pairs) in MIRRORS {
+            if on(format!("expr{process}.{flag}")) {
+                for (_, right, _) in pairs {
+                    inert[index_of(&format!("expr{process}.{right}"))] = true;
+                }
+            }
+        }
+        for axis in ["pitch", "yaw", "roll"] {
+            if !on(format!("expr{process}.head.{axis}_on")) {
+                inert[index_of(&format!("expr{process}.head.{axis}"))] = true;
+            }
+        }
+        for part in crate::genome::Part::ALL {
+            let part = part.name();
+            if !on(format!("timing{process}.{part}.return")) {
+                for short in ["p2_hold", "p2_move"] {
+                    inert[index_of(&format!("timing{process}.{part}.{short}"))] = true;
+                }
+            }
+        }
+    }
+    inert
+}
+
 /// One user's chromosome: archetype × intensity (expression genes) + Gaussian noise, clipped
-/// to each gene's range; each flag flips with probability `flag_flip`.
+/// to each gene's range; each flag flips with probability `flag_flip`; then, with
+/// `inert_uniform`, every gene the user's flags make inert is drawn uniformly from its range.
 fn perturb(
     archetype: &[f64; GENE_COUNT],
     noise: &NoiseModel,
@@ -371,6 +402,17 @@ fn perturb(
                 .clamp(info.lo, info.up);
         } else {
             *g = (*g + noise.timing_sd * standard_normal(rng)).clamp(info.lo, info.up);
+        }
+    }
+    if noise.inert_uniform {
+        let inert = inert_genes(&genes);
+        for ((g, info), _) in genes
+            .iter_mut()
+            .zip(layout())
+            .zip(inert)
+            .filter(|(_, i)| *i)
+        {
+            *g = crate::genome::random_gene(info, rng);
         }
     }
     genes

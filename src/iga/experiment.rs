@@ -7,7 +7,9 @@
 //! threads ran it (each run is sequential; rayon only distributes whole runs and collects them
 //! in order).
 
-use super::evolution::{evolve_with_simulated_users, ConfigError, EvolutionConfig, GenerationMetrics};
+use super::evolution::{
+    evolve_with_simulated_users, ConfigError, EvolutionConfig, GenerationMetrics,
+};
 use super::mutation::{ExclusionZones, MutationOperator, ZoneShape};
 use super::users::SimulatedUsers;
 use rayon::prelude::*;
@@ -136,13 +138,20 @@ pub fn run_experiment(
         .map(|k| {
             let (s, rep) = (k / reps, k % reps);
             let mut rng = crate::rng::substream(seed, rep as u64);
-            let run = evolve_with_simulated_users(&experiment.settings[s].config, users, &mut rng, |_| {});
+            let run = evolve_with_simulated_users(
+                &experiment.settings[s].config,
+                users,
+                &mut rng,
+                |_| {},
+            );
             on_run_done();
             run
         })
         .collect::<Result<_, _>>()?;
     let mut it = flat.into_iter();
-    let runs = (0..settings).map(|_| it.by_ref().take(reps).collect()).collect();
+    let runs = (0..settings)
+        .map(|_| it.by_ref().take(reps).collect())
+        .collect();
     Ok(ExperimentRuns {
         experiment: experiment.clone(),
         runs,
@@ -190,7 +199,10 @@ pub struct SummaryRow {
 impl ExperimentRuns {
     /// Generations per run.
     pub fn generations(&self) -> usize {
-        self.runs.first().and_then(|r| r.first()).map_or(0, Vec::len)
+        self.runs
+            .first()
+            .and_then(|r| r.first())
+            .map_or(0, Vec::len)
     }
 
     /// `summary()[setting][generation − 1]`.
@@ -200,7 +212,9 @@ impl ExperimentRuns {
             .map(|reps| {
                 (0..self.generations())
                     .map(|g| {
-                        let col = |f: fn(&GenerationMetrics) -> f64| mean_sd(reps.iter().map(move |r| f(&r[g])));
+                        let col = |f: fn(&GenerationMetrics) -> f64| {
+                            mean_sd(reps.iter().map(move |r| f(&r[g])))
+                        };
                         SummaryRow {
                             generation: g + 1,
                             mean_f: col(|m| m.mean_f),
@@ -228,7 +242,14 @@ impl ExperimentRuns {
         for (setting, rows) in self.experiment.settings.iter().zip(self.summary()) {
             for r in rows {
                 let _ = write!(s, "{},{}", setting.label, r.generation);
-                for m in [r.mean_f, r.max_f, r.sim_i, r.div, r.total_saves, r.total_collects] {
+                for m in [
+                    r.mean_f,
+                    r.max_f,
+                    r.sim_i,
+                    r.div,
+                    r.total_saves,
+                    r.total_collects,
+                ] {
                     let _ = write!(s, ",{:.6},{:.6}", m.mean, m.sd);
                 }
                 s.push('\n');
@@ -248,7 +269,11 @@ impl ExperimentRuns {
                 let _ = writeln!(
                     s,
                     "{},{},{},{},{}",
-                    self.experiment.name, r.generation, setting.label, r.runs_above_050, r.runs_above_060
+                    self.experiment.name,
+                    r.generation,
+                    setting.label,
+                    r.runs_above_050,
+                    r.runs_above_060
                 );
             }
         }
@@ -261,7 +286,12 @@ impl ExperimentRuns {
         TABLE4_GENERATIONS
             .iter()
             .filter(|&&g| g <= self.generations())
-            .map(|&g| (g, summary.iter().map(|rows| rows[g - 1].total_saves).collect()))
+            .map(|&g| {
+                (
+                    g,
+                    summary.iter().map(|rows| rows[g - 1].total_saves).collect(),
+                )
+            })
             .collect()
     }
 
@@ -289,7 +319,11 @@ impl ExperimentRuns {
         let mut s = format!(
             "Mean total saves over {} runs (Table 4){}\n",
             self.runs.first().map_or(0, Vec::len),
-            if paper { "; paper's value in brackets" } else { "" }
+            if paper {
+                "; paper's value in brackets"
+            } else {
+                ""
+            }
         );
         let _ = write!(s, "{:>10}", "generation");
         for setting in &self.experiment.settings {

@@ -7,9 +7,9 @@
 pub mod archetypes;
 pub mod diversity;
 pub mod evolution;
+pub mod experiment;
 pub mod mutation;
 pub mod operators;
+pub mod plots;
 pub mod similarity;
 pub mod users;
-pub mod experiment;
-pub mod plots;

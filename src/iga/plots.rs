@@ -33,7 +33,9 @@ fn color(i: usize) -> RGBColor {
 }
 
 /// The three panels of Fig 12–15.
-const PANELS: [(&str, fn(&SummaryRow) -> f64); 3] = [
+type Panel = (&'static str, fn(&SummaryRow) -> f64);
+
+const PANELS: [Panel; 3] = [
     ("mean F", |r| r.mean_f.mean),
     ("max F", |r| r.max_f.mean),
     ("simI", |r| r.sim_i.mean),
@@ -70,7 +72,9 @@ fn draw_panel(
     value: fn(&SummaryRow) -> f64,
 ) -> Result<(), PlotError> {
     let all = summary.iter().flatten().map(value);
-    let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(v), h.max(v)));
+    let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+        (l.min(v), h.max(v))
+    });
     let (lo, hi) = if metric == "simI" {
         // Keep the 0.50 and 0.60 reference lines in view.
         (lo.min(0.45), hi.max(0.65))
@@ -128,7 +132,11 @@ pub fn runs_above_svg(runs: &ExperimentRuns, level_060: bool) -> Result<String, 
         .filter(|&g| g <= runs.generations())
         .collect();
     let reps = runs.runs.first().map_or(0, Vec::len);
-    let (level, figure) = if level_060 { ("0.60", "Fig 17") } else { ("0.50", "Fig 16") };
+    let (level, figure) = if level_060 {
+        ("0.60", "Fig 17")
+    } else {
+        ("0.50", "Fig 16")
+    };
     let count = |rows: &[SummaryRow], g: usize| {
         let r = &rows[g - 1];
         if level_060 {
@@ -151,7 +159,10 @@ pub fn runs_above_svg(runs: &ExperimentRuns, level_060: bool) -> Result<String, 
             .margin(15)
             .x_label_area_size(40)
             .y_label_area_size(50)
-            .build_cartesian_2d(-0.5f64..(groups as f64 - 0.5), 0f64..(reps.max(1) as f64 * 1.05))?;
+            .build_cartesian_2d(
+                -0.5f64..(groups as f64 - 0.5),
+                0f64..(reps.max(1) as f64 * 1.05),
+            )?;
         let gens = generations.clone();
         let label = move |x: &f64| {
             let i = x.round();
@@ -175,7 +186,10 @@ pub fn runs_above_svg(runs: &ExperimentRuns, level_060: bool) -> Result<String, 
             chart
                 .draw_series(generations.iter().enumerate().map(|(i, &g)| {
                     let x0 = i as f64 - 0.4 + j as f64 * width;
-                    Rectangle::new([(x0, 0.0), (x0 + width * 0.9, count(rows, g) as f64)], c.filled())
+                    Rectangle::new(
+                        [(x0, 0.0), (x0 + width * 0.9, count(rows, g) as f64)],
+                        c.filled(),
+                    )
                 }))?
                 .label(setting.label.clone())
                 .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 14, y + 6)], c.filled()));
@@ -203,12 +217,22 @@ mod tests {
     use crate::rng::seeded;
 
     fn small_runs() -> ExperimentRuns {
-        let users = SimulatedUsers::from_individuals(&ArchetypeSet::builtin().draw_users(10, &mut seeded(1))).unwrap();
+        let users = SimulatedUsers::from_individuals(
+            &ArchetypeSet::builtin().draw_users(10, &mut seeded(1)),
+        )
+        .unwrap();
         let base = EvolutionConfig {
             generations: 11,
             ..EvolutionConfig::paper(MutationOperator::Uniform)
         };
-        run_experiment(&experiment("operators", &base).unwrap(), &users, 2, 1, &|| {}).unwrap()
+        run_experiment(
+            &experiment("operators", &base).unwrap(),
+            &users,
+            2,
+            1,
+            &|| {},
+        )
+        .unwrap()
     }
 
     #[test]
@@ -216,13 +240,23 @@ mod tests {
         let runs = small_runs();
         let trend = trend_figure_svg(&runs).unwrap();
         assert!(trend.starts_with("<svg"));
-        for label in ["uniform", "exclusion", "shared", "simI", "max F", "generation"] {
+        for label in [
+            "uniform",
+            "exclusion",
+            "shared",
+            "simI",
+            "max F",
+            "generation",
+        ] {
             assert!(trend.contains(label), "{label}");
         }
         let bars = runs_above_svg(&runs, true).unwrap();
         assert!(bars.contains("simI &gt; 0.60") || bars.contains("simI > 0.60"));
         // Table 4 generations within G = 11 label the groups.
-        assert!(bars.contains("\n5\n") && bars.contains("\n10\n"), "group labels");
+        assert!(
+            bars.contains("\n5\n") && bars.contains("\n10\n"),
+            "group labels"
+        );
         assert!(bars.contains("<rect"));
     }
 }

@@ -79,14 +79,75 @@ pub fn raw_similarity(a: &[f64; GENE_COUNT], b: &[f64; GENE_COUNT], w: &Similari
         (1.0 - w.flag[i] * d) / (1.0 + w.weight[i] * d)
     };
     let mut lanes = [0.0f64; 4];
-    let full = GENE_COUNT / 4 * 4;
-    for base in (0..full).step_by(4) {
+    for base in (0..LANE_GENES).step_by(4) {
         for (l, acc) in lanes.iter_mut().enumerate() {
             *acc += term(base + l);
         }
     }
-    let tail: f64 = (full..GENE_COUNT).map(term).sum();
+    let tail = (LANE_GENES..GENE_COUNT).fold(0.0, |acc, i| acc + term(i));
     ((lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + tail) / GENE_COUNT as f64
+}
+
+/// Genes summed into each of the four lanes (the rest form the tail).
+const LANE_GENES: usize = GENE_COUNT / 4 * 4;
+
+/// Preferences of many individuals stored gene-major (`values[i·count + j]` is gene i + 1 of
+/// individual j), so one individual's raw similarity to all of them vectorises across them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GeneMajor {
+    count: usize,
+    values: Vec<f64>,
+}
+
+impl GeneMajor {
+    /// Transposes `rows` (one gene array per individual).
+    pub fn new(rows: &[[f64; GENE_COUNT]]) -> Self {
+        let count = rows.len();
+        let mut values = vec![0.0; GENE_COUNT * count];
+        for (j, row) in rows.iter().enumerate() {
+            for (i, &v) in row.iter().enumerate() {
+                values[i * count + j] = v;
+            }
+        }
+        GeneMajor { count, values }
+    }
+
+    /// How many individuals.
+    pub fn len(&self) -> usize {
+        self.count
+    }
+
+    /// True when there are none.
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    /// [`raw_similarity`] of `b` to every stored individual, bit-identical to calling it per
+    /// individual (same lanes, same order of additions), written into `out`.
+    pub fn raw_similarities(
+        &self,
+        b: &[f64; GENE_COUNT],
+        w: &SimilarityWeights,
+        out: &mut Vec<f64>,
+    ) {
+        let m = self.count;
+        // lanes[0..4] as in raw_similarity, lanes[4] the tail.
+        let mut lanes: [Vec<f64>; 5] = std::array::from_fn(|_| vec![0.0; m]);
+        for (i, &c) in b.iter().enumerate() {
+            let lane = if i < LANE_GENES { i % 4 } else { 4 };
+            let (wi, fi) = (w.weight[i], w.flag[i]);
+            let column = &self.values[i * m..(i + 1) * m];
+            for (acc, &a) in lanes[lane].iter_mut().zip(column) {
+                let d = (a - c).abs();
+                *acc += (1.0 - fi * d) / (1.0 + wi * d);
+            }
+        }
+        out.clear();
+        out.extend((0..m).map(|j| {
+            ((lanes[0][j] + lanes[1][j]) + (lanes[2][j] + lanes[3][j]) + lanes[4][j])
+                / GENE_COUNT as f64
+        }));
+    }
 }
 
 /// The sigmoid of eq 4 that spreads raw similarities (which crowd near 0.5) over (0, 1):
@@ -159,6 +220,23 @@ mod tests {
         let mut a = Chromosome::neutral();
         a.set(13, 1.0).unwrap();
         assert!(close(raw_similarity(a.genes(), a.genes(), &w), 1.0));
+    }
+
+    #[test]
+    fn gene_major_matches_pairwise_bit_for_bit() {
+        let w = SimilarityWeights::paper();
+        let mut rng = seeded(6);
+        let rows: Vec<[f64; GENE_COUNT]> = (0..7)
+            .map(|_| *Chromosome::random(&mut rng).genes())
+            .collect();
+        let b = Chromosome::random(&mut rng);
+        let mut out = Vec::new();
+        GeneMajor::new(&rows).raw_similarities(b.genes(), &w, &mut out);
+        let pairwise: Vec<f64> = rows
+            .iter()
+            .map(|a| raw_similarity(a, b.genes(), &w))
+            .collect();
+        assert_eq!(out, pairwise);
     }
 
     #[test]

@@ -6,7 +6,7 @@
 //! ([`SimulatedUsers::from_individuals`], e.g. a person's saved library); the default 100 come
 //! from designed archetypes ([`super::archetypes`]).
 
-use super::similarity::{raw_similarity, sigmoid_stretch, SimilarityWeights};
+use super::similarity::{sigmoid_stretch, GeneMajor, SimilarityWeights};
 use crate::genome::{Chromosome, GENE_COUNT};
 use crate::population::Individual;
 
@@ -63,8 +63,8 @@ pub enum UsersError {
 #[derive(Clone, Debug, PartialEq)]
 pub struct SimulatedUsers {
     ids: Vec<String>,
-    /// Kept as plain arrays, contiguous, for the similarity hot loop.
-    preferences: Vec<[f64; GENE_COUNT]>,
+    /// Gene-major, for the similarity hot loop (each individual against every user).
+    preferences: GeneMajor,
 }
 
 impl SimulatedUsers {
@@ -76,7 +76,12 @@ impl SimulatedUsers {
         }
         Ok(SimulatedUsers {
             ids: individuals.iter().map(|i| i.id.clone()).collect(),
-            preferences: individuals.iter().map(|i| *i.chromosome.genes()).collect(),
+            preferences: GeneMajor::new(
+                &individuals
+                    .iter()
+                    .map(|i| *i.chromosome.genes())
+                    .collect::<Vec<[f64; GENE_COUNT]>>(),
+            ),
         })
     }
 
@@ -103,12 +108,11 @@ impl SimulatedUsers {
         w: &SimilarityWeights,
         out: &mut Vec<f64>,
     ) {
-        out.clear();
-        out.extend(
-            self.preferences
-                .iter()
-                .map(|u| sigmoid_stretch(raw_similarity(u, individual.genes(), w))),
-        );
+        self.preferences
+            .raw_similarities(individual.genes(), w, out);
+        for s in out.iter_mut() {
+            *s = sigmoid_stretch(*s);
+        }
     }
 
     /// sim(U_j, I) for every user j.
@@ -117,6 +121,21 @@ impl SimulatedUsers {
         self.similarities_into(individual, w, &mut out);
         out
     }
+}
+
+/// Users from individuals people saved (issue 8's `users --from SESSION_DIR` hook): each
+/// saved individual becomes one simulated user with the same chromosome, renamed
+/// `user-001-<saved id>` (cut to the 64-character id limit) so a users file stays unique.
+pub fn users_from_saved(saved: &[Individual]) -> Vec<Individual> {
+    saved
+        .iter()
+        .enumerate()
+        .map(|(j, ind)| {
+            let mut id = format!("user-{:03}-{}", j + 1, ind.id);
+            id.truncate(64);
+            Individual::new(id, ind.chromosome.clone())
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -171,6 +190,39 @@ mod tests {
         );
         assert_eq!(fitness(v), 8.0);
         assert_eq!(fitness(Votes::default()), 0.0);
+    }
+
+    #[test]
+    fn similarities_to_users_are_eq_4() {
+        let mut rng = crate::rng::seeded(6);
+        let us: Vec<Individual> = (0..5)
+            .map(|i| Individual::new(format!("u{i}"), Chromosome::random(&mut rng)))
+            .collect();
+        let c = Chromosome::random(&mut rng);
+        let w = SimilarityWeights::paper();
+        let users = SimulatedUsers::from_individuals(&us).unwrap();
+        let want: Vec<f64> = us
+            .iter()
+            .map(|u| crate::iga::similarity::similarity(&u.chromosome, &c, &w))
+            .collect();
+        assert_eq!(users.similarities(&c, &w), want);
+        assert_eq!(users.ids()[4], "u4");
+    }
+
+    #[test]
+    fn saved_individuals_become_users_with_unique_ids() {
+        let c = Chromosome::random(&mut crate::rng::seeded(7));
+        let long = "x".repeat(64);
+        let saved = [
+            Individual::new("g003-02", c.clone()),
+            Individual::new(long, c.clone()),
+        ];
+        let users = users_from_saved(&saved);
+        assert_eq!(users[0].id, "user-001-g003-02");
+        assert_eq!(users[1].id.len(), 64);
+        assert!(users
+            .iter()
+            .all(|u| u.chromosome == c && crate::population::validate_id(&u.id).is_ok()));
     }
 
     #[test]

@@ -142,3 +142,31 @@ fn noise_without_spread_leaves_the_archetype() {
         .iter()
         .all(|u| u.chromosome == set.archetypes[0].chromosome));
 }
+
+#[test]
+fn inert_genes_follow_the_flags() {
+    let mut c = Chromosome::neutral();
+    let set = |c: &mut Chromosome, name: &str, v: f64| {
+        c.set(gene_by_name(name).unwrap().number, v).unwrap()
+    };
+    set(&mut c, "expr1.mouth.symmetric", 1.0);
+    set(&mut c, "expr1.head.yaw_on", 1.0);
+    set(&mut c, "timing2.eye_l.return", 1.0);
+    let inert = inert_genes(c.genes());
+    let is = |name: &str| inert[gene_by_name(name).unwrap().number - 1];
+    // Symmetric mouth: the right corner copies the left.
+    assert!(is("expr1.mouth.x8") && is("expr1.mouth.y8") && !is("expr1.mouth.x7"));
+    // Brows not symmetric here: both sides count.
+    assert!(!is("expr1.brow_r.x4"));
+    // Head axes: yaw is on, pitch and roll are not.
+    assert!(!is("expr1.head.yaw") && is("expr1.head.pitch") && is("expr1.head.roll"));
+    // Return genes: only eye_l of process 2 returns.
+    assert!(
+        !is("timing2.eye_l.p2_hold") && is("timing1.eye_l.p2_hold") && is("timing2.mouth.p2_move")
+    );
+    // Flags and P1 timing are never inert.
+    assert!(!is("expr1.mouth.symmetric") && !is("timing1.mouth.p1_move"));
+    // Mouth corner R (2) + head 1 pitch, roll (2) + head 2 all (3) + P2 genes of the 11
+    // non-returning (process, part) pairs (22).
+    assert_eq!(inert.iter().filter(|&&i| i).count(), 2 + 2 + 3 + 22);
+}

@@ -3,7 +3,8 @@ use crate::iga::archetypes::ArchetypeSet;
 use crate::rng::seeded;
 
 fn users() -> SimulatedUsers {
-    SimulatedUsers::from_individuals(&ArchetypeSet::builtin().draw_users(20, &mut seeded(4))).unwrap()
+    SimulatedUsers::from_individuals(&ArchetypeSet::builtin().draw_users(20, &mut seeded(4)))
+        .unwrap()
 }
 
 fn short() -> EvolutionConfig {
@@ -17,10 +18,18 @@ fn short() -> EvolutionConfig {
 fn the_four_experiments_have_the_papers_settings() {
     let base = EvolutionConfig::paper(MutationOperator::Uniform);
     let labels = |n: &str| -> Vec<String> {
-        experiment(n, &base).unwrap().settings.into_iter().map(|s| s.label).collect()
+        experiment(n, &base)
+            .unwrap()
+            .settings
+            .into_iter()
+            .map(|s| s.label)
+            .collect()
     };
     assert_eq!(labels("s-sweep"), ["s=0.5", "s=1", "s=2", "s=3", "s=4"]);
-    assert_eq!(labels("k-sweep"), ["k=0.1", "k=0.2", "k=0.3", "k=0.4", "k=0.5", "k=0.6"]);
+    assert_eq!(
+        labels("k-sweep"),
+        ["k=0.1", "k=0.2", "k=0.3", "k=0.4", "k=0.5", "k=0.6"]
+    );
     assert_eq!(labels("f-sweep"), ["f=cos", "f=sin", "f=linear"]);
     assert_eq!(labels("operators"), ["uniform", "exclusion", "shared"]);
     let ops = experiment("operators", &base).unwrap();
@@ -48,18 +57,27 @@ fn summaries_match_the_runs() {
     let exp = experiment("operators", &short()).unwrap();
     let runs = run_experiment(&exp, &users(), 3, 9, &|| {}).unwrap();
     assert_eq!(runs.runs.len(), 3);
-    assert!(runs.runs.iter().all(|r| r.len() == 3 && r.iter().all(|g| g.len() == 12)));
+    assert!(runs
+        .runs
+        .iter()
+        .all(|r| r.len() == 3 && r.iter().all(|g| g.len() == 12)));
     let summary = runs.summary();
     let g5: Vec<f64> = runs.runs[0].iter().map(|r| r[4].sim_i).collect();
     assert!((summary[0][4].sim_i.mean - g5.iter().sum::<f64>() / 3.0).abs() < 1e-12);
-    assert_eq!(summary[0][4].runs_above_050, g5.iter().filter(|&&v| v > 0.5).count());
+    assert_eq!(
+        summary[0][4].runs_above_050,
+        g5.iter().filter(|&&v| v > 0.5).count()
+    );
     let csv = runs.summary_csv();
     assert_eq!(csv.lines().count(), 1 + 3 * 12);
     assert!(csv.lines().nth(1).unwrap().starts_with("uniform,1,"));
     assert_eq!(runs.runs_above_rows().lines().count(), 3 * 12);
     // G = 12 reaches only Table 4's generations 5 and 10.
     let t4 = runs.table4_csv();
-    assert_eq!(t4.lines().collect::<Vec<_>>()[0], "generation,uniform,exclusion,shared");
+    assert_eq!(
+        t4.lines().collect::<Vec<_>>()[0],
+        "generation,uniform,exclusion,shared"
+    );
     assert_eq!(t4.lines().count(), 3);
     assert!(runs.table4_text().contains("(158.02)"));
 }

@@ -1,0 +1,193 @@
+//! Issue 7's commands: `users`, `evolve`, `experiment`.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn facevo(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_facevo"))
+        .args(args)
+        .output()
+        .expect("run facevo")
+}
+
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("facevo-iga-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn ok(out: &Output) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn users_are_a_reproducible_population_file() {
+    let a = facevo(&["users", "--count", "100", "--seed", "3"]);
+    let b = facevo(&["users", "--count", "100", "--seed", "3"]);
+    let c = facevo(&["users", "--count", "100", "--seed", "4"]);
+    ok(&a);
+    assert_eq!(a.stdout, b.stdout);
+    assert_ne!(a.stdout, c.stdout);
+    let text = String::from_utf8(a.stdout).unwrap();
+    assert!(text.starts_with("# facevo users --count 100 --seed 3"));
+    let users = facevo::population::parse(&text, "users").unwrap();
+    assert_eq!(users.len(), 100);
+    assert_eq!(users[2].id, "user-003-surprised");
+}
+
+#[test]
+fn a_bad_archetype_file_is_named_with_its_key() {
+    let dir = tmpdir("arch");
+    let path = dir.join("bad.json");
+    std::fs::write(
+        &path,
+        r#"{"defaults": {"*": 0}, "noise": {"expression_sd": 0.1, "timing_sd": 0.1, "flag_flip": 0,
+            "intensity_min": 1, "intensity_max": 1},
+            "archetypes": [{"name": "x", "description": "d", "genes": {"expr1.mouth.smile": 1}}]}"#,
+    )
+    .unwrap();
+    let out = facevo(&["users", "--archetypes", path.to_str().unwrap()]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("bad.json") && err.contains("expr1.mouth.smile"),
+        "{err}"
+    );
+}
+
+#[test]
+fn evolve_writes_every_generation_and_the_metrics() {
+    let dir = tmpdir("evolve");
+    let users = dir.join("users.tsv");
+    ok(&facevo(&[
+        "users",
+        "--count",
+        "30",
+        "--seed",
+        "1",
+        "-o",
+        users.to_str().unwrap(),
+    ]));
+    let run = |out: &str| {
+        facevo(&[
+            "evolve",
+            "--users",
+            users.to_str().unwrap(),
+            "--operator",
+            "exclusion",
+            "--s",
+            "2",
+            "--k",
+            "0.4",
+            "--f",
+            "cos",
+            "-N",
+            "6",
+            "-G",
+            "7",
+            "--pc",
+            "1",
+            "--pm",
+            "0.2",
+            "--seed",
+            "5",
+            "-o",
+            out,
+        ])
+    };
+    let a = dir.join("a");
+    ok(&run(a.to_str().unwrap()));
+    for g in 1..=7 {
+        let pop = facevo::population::read_file(&a.join(format!("gen-{g:03}.tsv"))).unwrap();
+        assert_eq!(pop.len(), 6);
+        assert_eq!(pop[0].id, format!("g{g:03}-01"));
+    }
+    assert!(!a.join("gen-008.tsv").exists());
+    let metrics = std::fs::read_to_string(a.join("metrics.csv")).unwrap();
+    let lines: Vec<&str> = metrics.lines().collect();
+    assert_eq!(
+        lines[0],
+        "generation,mean_f,max_f,sim_i,div,total_saves,total_collects"
+    );
+    assert_eq!(lines.len(), 8);
+    assert!(lines[7].starts_with("7,"));
+    // Same seed, same files.
+    let b = dir.join("b");
+    ok(&run(b.to_str().unwrap()));
+    assert_eq!(
+        std::fs::read(a.join("gen-007.tsv")).unwrap(),
+        std::fs::read(b.join("gen-007.tsv")).unwrap()
+    );
+    assert_eq!(
+        metrics,
+        std::fs::read_to_string(b.join("metrics.csv")).unwrap()
+    );
+}
+
+#[test]
+fn evolve_refuses_bad_parameters_by_name() {
+    let dir = tmpdir("evolve-bad");
+    let out = facevo(&["evolve", "--k", "0", "-o", dir.to_str().unwrap()]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("k = 0"));
+    let out = facevo(&["evolve", "--pm", "2", "-o", dir.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("pm = 2"));
+    let out = facevo(&[
+        "evolve",
+        "--users",
+        "/nonexistent/users.tsv",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/users.tsv"));
+}
+
+#[test]
+fn experiment_operators_writes_csv_svg_and_prints_table_4() {
+    let dir = tmpdir("experiment");
+    let out = facevo(&[
+        "experiment",
+        "operators",
+        "--reps",
+        "3",
+        "--seed",
+        "1",
+        "-G",
+        "10",
+        "--threads",
+        "2",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    ok(&out);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("Table 4") && stdout.contains("(188.50)"),
+        "{stdout}"
+    );
+    for f in [
+        "operators.csv",
+        "operators.svg",
+        "runs_above.csv",
+        "table4.csv",
+        "operators-runs-above-0.50.svg",
+        "operators-runs-above-0.60.svg",
+    ] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    let csv = std::fs::read_to_string(dir.join("operators.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 3 * 10);
+    let runs_above = std::fs::read_to_string(dir.join("runs_above.csv")).unwrap();
+    assert!(runs_above
+        .lines()
+        .nth(1)
+        .unwrap()
+        .starts_with("operators,1,uniform,"));
+    let t4 = std::fs::read_to_string(dir.join("table4.csv")).unwrap();
+    assert_eq!(t4.lines().count(), 3);
+}
