@@ -5,6 +5,8 @@ use std::process::ExitCode;
 
 mod asset;
 mod common;
+mod evolve;
+mod experiment;
 mod inspect;
 mod manifest;
 mod output;
@@ -14,6 +16,7 @@ mod render;
 mod rig;
 mod sheet;
 mod stream;
+mod users;
 
 #[derive(Parser)]
 #[command(
@@ -44,6 +47,12 @@ pub enum Command {
     Asset(asset::AssetArgs),
     /// Check a head rig or write a template for a new mesh.
     Rig(rig::RigArgs),
+    /// Draw simulated users from the designed archetypes (SPEC §7).
+    Users(users::UsersArgs),
+    /// Run one evolution with simulated users, writing every generation (SPEC §7).
+    Evolve(evolve::EvolveArgs),
+    /// Run the paper's simulated-user experiments: figures, runs above simI levels, Table 4 (SPEC §8).
+    Experiment(experiment::ExperimentArgs),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
@@ -56,5 +65,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Manifest(a) => manifest::run(a),
         Command::Asset(a) => asset::run(a),
         Command::Rig(a) => rig::run(a),
+        Command::Users(a) => users::run(a),
+        Command::Evolve(a) => evolve::run(a),
+        Command::Experiment(a) => experiment::run(a),
     }
 }
