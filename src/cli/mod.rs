@@ -7,6 +7,7 @@ mod asset;
 mod common;
 mod evolve;
 mod experiment;
+mod export;
 mod inspect;
 mod manifest;
 mod output;
@@ -53,6 +54,8 @@ pub enum Command {
     Evolve(evolve::EvolveArgs),
     /// Run the paper's simulated-user experiments: figures, runs above simI levels, Table 4 (SPEC §8).
     Experiment(experiment::ExperimentArgs),
+    /// Write an individual's posed mesh per frame as OBJ files.
+    Export(export::ExportArgs),
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
@@ -68,5 +71,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Users(a) => users::run(a),
         Command::Evolve(a) => evolve::run(a),
         Command::Experiment(a) => experiment::run(a),
+        Command::Export(a) => export::run(a),
     }
 }
