@@ -4,11 +4,20 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod asset;
+mod common;
+mod evolve;
+mod experiment;
 mod export;
 mod inspect;
+mod manifest;
 mod output;
+mod progress;
 mod random;
+mod render;
 mod rig;
+mod sheet;
+mod stream;
+mod users;
 
 #[derive(Parser)]
 #[command(
@@ -27,10 +36,24 @@ pub enum Command {
     Random(random::RandomArgs),
     /// Show decoded genes and frame counts of a population file.
     Inspect(inspect::InspectArgs),
+    /// Render population files (or one chromosome) to GIF / PNG / EXR.
+    Render(render::RenderArgs),
+    /// Render a population into one animated contact sheet (GIF) labelled with ids.
+    Sheet(sheet::SheetArgs),
+    /// Write one individual's frames to stdout (raw RGBA or y4m) for other programs.
+    Stream(stream::StreamArgs),
+    /// Merge the manifests of a sharded render.
+    Manifest(manifest::ManifestArgs),
     /// Generate built-in assets (the default head).
     Asset(asset::AssetArgs),
     /// Check a head rig or write a template for a new mesh.
     Rig(rig::RigArgs),
+    /// Draw simulated users from the designed archetypes (SPEC §7).
+    Users(users::UsersArgs),
+    /// Run one evolution with simulated users, writing every generation (SPEC §7).
+    Evolve(evolve::EvolveArgs),
+    /// Run the paper's simulated-user experiments: figures, runs above simI levels, Table 4 (SPEC §8).
+    Experiment(experiment::ExperimentArgs),
     /// Write an individual's posed mesh per frame as OBJ files.
     Export(export::ExportArgs),
 }
@@ -39,8 +62,15 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Random(a) => random::run(a),
         Command::Inspect(a) => inspect::run(a),
+        Command::Render(a) => render::run(a),
+        Command::Sheet(a) => sheet::run(a),
+        Command::Stream(a) => stream::run(a),
+        Command::Manifest(a) => manifest::run(a),
         Command::Asset(a) => asset::run(a),
         Command::Rig(a) => rig::run(a),
+        Command::Users(a) => users::run(a),
+        Command::Evolve(a) => evolve::run(a),
+        Command::Experiment(a) => experiment::run(a),
         Command::Export(a) => export::run(a),
     }
 }
