@@ -13,7 +13,7 @@ use crate::timeline::Easing;
 /// ```no_run
 /// use facevo::batch::AnimationRenderer;
 /// use facevo::render::RenderSettings;
-/// let rig = facevo::rig::Rig::default_head().unwrap();
+/// let rig = facevo::rig::Rig::default_head();
 /// let mut studio = AnimationRenderer::new(&rig, RenderSettings::default()).unwrap();
 /// let c = facevo::genome::Chromosome::random(&mut facevo::rng::seeded(1));
 /// for frame in studio.frames(&c, 10, Default::default()).unwrap() {
