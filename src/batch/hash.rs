@@ -32,6 +32,12 @@ pub fn bytes_hash<'a>(parts: impl IntoIterator<Item = &'a [u8]>) -> String {
     hex(&h.finalize())
 }
 
+/// SHA-256 (hex) of everything a rig holds (mesh, limits, weights, camera): what the
+/// manifest records as `rig_hash`.
+pub fn rig_hash(rig: &crate::rig::Rig) -> String {
+    bytes_hash([format!("{rig:?}").as_bytes()])
+}
+
 fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
 }

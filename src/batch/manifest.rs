@@ -31,6 +31,44 @@ pub struct RenderSettingsRecord {
     pub adapter: String,
 }
 
+impl RenderSettingsRecord {
+    /// The record of a render with `settings` (size, MSAA, background) and the other knobs.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        settings: &crate::render::RenderSettings,
+        frame_cap: u32,
+        easing: crate::timeline::Easing,
+        fps: u32,
+        formats: Vec<String>,
+        rig: &str,
+        rig_hash: &str,
+        adapter: &str,
+    ) -> Self {
+        let [r, g, b, a] = settings.background;
+        RenderSettingsRecord {
+            width: settings.width,
+            height: settings.height,
+            frame_cap,
+            easing: match easing {
+                crate::timeline::Easing::Smoothstep => "smoothstep",
+                crate::timeline::Easing::Linear => "linear",
+            }
+            .into(),
+            fps,
+            msaa: settings.msaa,
+            background: if a == 255 {
+                format!("#{r:02x}{g:02x}{b:02x}")
+            } else {
+                format!("#{r:02x}{g:02x}{b:02x}{a:02x}")
+            },
+            formats,
+            rig: rig.into(),
+            rig_hash: rig_hash.into(),
+            adapter: adapter.into(),
+        }
+    }
+}
+
 /// One output file of an individual.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct OutputRecord {

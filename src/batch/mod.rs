@@ -10,7 +10,7 @@ mod run;
 mod sheet;
 
 pub use animation::{AnimationError, AnimationRenderer};
-pub use hash::{bytes_hash, render_hash, OUTPUT_REVISION};
+pub use hash::{bytes_hash, render_hash, rig_hash, OUTPUT_REVISION};
 pub use manifest::{
     manifest_file_name, Entry, Manifest, ManifestError, OutputRecord, RenderSettingsRecord,
     MANIFEST_VERSION,

@@ -1,7 +1,7 @@
 //! Options shared by every command that renders (render, sheet, stream, session).
 
 use anyhow::Context;
-use facevo::batch::{bytes_hash, AnimationRenderer, RenderSettingsRecord};
+use facevo::batch::{rig_hash, AnimationRenderer, RenderSettingsRecord};
 use facevo::render::{AdapterChoice, RenderSettings};
 use facevo::rig::Rig;
 use facevo::timeline::Easing;
@@ -75,14 +75,6 @@ pub fn parse_colour(s: &str) -> Result<[u8; 4], String> {
     ])
 }
 
-pub fn colour_hex(c: [u8; 4]) -> String {
-    if c[3] == 255 {
-        format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
-    } else {
-        format!("#{:02x}{:02x}{:02x}{:02x}", c[0], c[1], c[2], c[3])
-    }
-}
-
 /// A loaded rig with the label and hash the manifest records.
 pub struct LoadedRig {
     pub rig: Rig,
@@ -97,15 +89,14 @@ impl RenderOpts {
             Some(p) => (Rig::load(p)?, p.display().to_string()),
             None => (Rig::default_head(), "default".to_string()),
         };
-        // The rig's whole content (mesh, limits, weights) decides the pixels.
-        let hash = bytes_hash([format!("{rig:?}").as_bytes()]);
+        let hash = rig_hash(&rig);
         Ok(LoadedRig { rig, label, hash })
     }
 
     /// Renderer settings (with depth when EXR is written).
-    pub fn render_settings(&self, depth: bool) -> anyhow::Result<RenderSettings> {
+    pub fn render_settings(&self, depth: bool) -> RenderSettings {
         let adapter: AdapterChoice = self.adapter.parse().expect("infallible");
-        Ok(RenderSettings {
+        RenderSettings {
             width: self.size.0,
             height: self.size.1,
             msaa: self.msaa,
@@ -113,12 +104,12 @@ impl RenderOpts {
             adapter,
             depth,
             ..RenderSettings::default()
-        })
+        }
     }
 
     /// Opens the renderer for `rig`.
     pub fn studio(&self, rig: &LoadedRig, depth: bool) -> anyhow::Result<AnimationRenderer> {
-        AnimationRenderer::new(&rig.rig, self.render_settings(depth)?)
+        AnimationRenderer::new(&rig.rig, self.render_settings(depth))
             .with_context(|| format!("cannot set up rendering of rig {}", rig.label))
     }
 
@@ -129,23 +120,17 @@ impl RenderOpts {
         formats: Vec<String>,
         adapter: String,
     ) -> RenderSettingsRecord {
-        RenderSettingsRecord {
-            width: self.size.0,
-            height: self.size.1,
-            frame_cap: self.frame_cap,
-            easing: match self.easing {
-                Easing::Smoothstep => "smoothstep",
-                Easing::Linear => "linear",
-            }
-            .into(),
-            fps: self.fps,
-            msaa: self.msaa,
-            background: colour_hex(self.background),
+        let settings = self.render_settings(false);
+        RenderSettingsRecord::new(
+            &settings,
+            self.frame_cap,
+            self.easing,
+            self.fps,
             formats,
-            rig: rig.label.clone(),
-            rig_hash: rig.hash.clone(),
-            adapter,
-        }
+            &rig.label,
+            &rig.hash,
+            &adapter,
+        )
     }
 }
 
@@ -170,6 +155,5 @@ mod tests {
         assert_eq!(parse_colour("#ff8000"), Ok([255, 128, 0, 255]));
         assert_eq!(parse_colour("#ff800080"), Ok([255, 128, 0, 128]));
         assert!(parse_colour("ff8000").is_err() && parse_colour("#ff80").is_err());
-        assert_eq!(colour_hex([255, 128, 0, 255]), "#ff8000");
     }
 }

@@ -15,6 +15,7 @@ mod progress;
 mod random;
 mod render;
 mod rig;
+mod session;
 mod sheet;
 mod stream;
 mod users;
@@ -54,6 +55,8 @@ pub enum Command {
     Evolve(evolve::EvolveArgs),
     /// Run the paper's simulated-user experiments: figures, runs above simI levels, Table 4 (SPEC §8).
     Experiment(experiment::ExperimentArgs),
+    /// Evolve with real people: create a session, rate generations, breed the next.
+    Session(session::SessionArgs),
     /// Write an individual's posed mesh per frame as OBJ files.
     Export(export::ExportArgs),
 }
@@ -72,5 +75,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Evolve(a) => evolve::run(a),
         Command::Experiment(a) => experiment::run(a),
         Command::Export(a) => export::run(a),
+        Command::Session(a) => session::run(a),
     }
 }

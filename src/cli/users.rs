@@ -11,7 +11,7 @@ use std::process::ExitCode;
 #[command(
     after_help = "Users are archetype + noise (see docs/iga.md and assets/archetypes.json);\n\
 the file is in the population format, so any population file can serve as users too.\n\n\
-Examples:\n  facevo users --count 100 --seed 1 -o users.tsv\n  facevo users --archetypes my-archetypes.json --count 40 --seed 3 -o users.tsv"
+Examples:\n  facevo users --count 100 --seed 1 -o users.tsv\n  facevo users --from my-session -o real-users.tsv\n  facevo users --archetypes my-archetypes.json --count 40 --seed 3 -o users.tsv"
 )]
 pub struct UsersArgs {
     /// Number of users (user j follows archetype j mod A, so each archetype gets its share).
@@ -26,6 +26,9 @@ pub struct UsersArgs {
     /// Output file (default: standard output).
     #[arg(short, long)]
     pub output: Option<PathBuf>,
+    /// Turn a session's user libraries (every saved animation) into users instead.
+    #[arg(long, conflicts_with_all = ["archetypes"])]
+    pub from: Option<PathBuf>,
 }
 
 /// The archetype set named on the command line, or the built-in one.
@@ -37,6 +40,22 @@ pub fn load_archetypes(path: Option<&std::path::Path>) -> anyhow::Result<Archety
 }
 
 pub fn run(args: UsersArgs) -> anyhow::Result<ExitCode> {
+    if let Some(dir) = &args.from {
+        let users = facevo::session::Session::open(dir)?.library_users()?;
+        anyhow::ensure!(
+            !users.is_empty(),
+            "{}: nobody has saved an animation yet, so there are no users to write",
+            dir.display()
+        );
+        let header = format!(
+            "facevo users --from {}: one user per saved animation (id USER.SESSION-ID)",
+            dir.display()
+        );
+        let mut out = Output::create(args.output.as_deref())?;
+        write_text(&mut out, &users, &header)?;
+        out.commit()?;
+        return Ok(ExitCode::SUCCESS);
+    }
     anyhow::ensure!(args.count > 0, "--count 0: expected at least one user");
     let set = load_archetypes(args.archetypes.as_deref())?;
     let users = set.draw_users(args.count, &mut facevo::rng::seeded(args.seed));

@@ -5,12 +5,14 @@
 
 mod exr;
 mod gif;
+mod gif_decode;
 mod palette;
 mod png;
 mod y4m;
 
 pub use self::exr::{encode_exr, exr_bytes};
 pub use self::gif::{encode_gif, gif_bytes, GifOptions};
+pub use self::gif_decode::{decode_gif, DecodedGif};
 pub use self::png::{encode_png, png_bytes, png_sequence_name};
 pub use self::y4m::{rgb_to_ycbcr, Y4mWriter};
 

@@ -16,9 +16,11 @@
 //! repeated step gives the same population.
 
 mod ratings;
+mod render;
 mod settings;
 
-pub use ratings::{fitness, parse_csv, Rating};
+pub use ratings::{fitness, parse_csv, ImportedRating, Rating};
+pub use render::SHEET_COLUMNS;
 pub use settings::{OperatorSettings, SessionRender, SessionSettings, SESSION_VERSION};
 
 use crate::genome::Chromosome;
@@ -50,6 +52,8 @@ pub enum SessionError {
     BadIds(String),
     #[error(transparent)]
     Population(#[from] PopulationError),
+    #[error("rendering: {0}")]
+    Render(String),
     #[error("generation {0} has no ratings yet: rate it first (`facevo session rate`), or pass --allow-unrated to evolve with equal fitness")]
     Unrated(usize),
 }

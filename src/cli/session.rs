@@ -1,0 +1,267 @@
+//! `facevo session …`: evolution driven by real people's ratings (issue 8).
+
+use super::common::parse_size;
+use super::progress::BatchProgress;
+use anyhow::bail;
+use facevo::render::AdapterChoice;
+use facevo::session::{OperatorSettings, Session, SessionRender, SessionSettings, SESSION_VERSION};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+#[command(after_help = "A session, step by step:
+  facevo session new study --seed 7            # generation 1, rendered to study/generations/gen-001/render/
+  facevo session rate study --user ann --collect g001-02,g001-05 --save g001-05
+  facevo session rate study --user bob --collect g001-05
+  facevo session next study                    # breeds and renders generation 2
+  facevo session status study
+  facevo session rate study --import ratings.csv   # user,id,action lines from another UI")]
+pub struct SessionArgs {
+    #[command(subcommand)]
+    pub command: SessionCommand,
+}
+
+#[derive(clap::Subcommand)]
+pub enum SessionCommand {
+    /// Create a session and render its random generation 1.
+    New(NewArgs),
+    /// Record one user's collects and saves for the current generation (or import a CSV).
+    Rate(RateArgs),
+    /// Evolve from all ratings and render the next generation.
+    Next(NextArgs),
+    /// Generation, users, ratings and simI history.
+    Status(StatusArgs),
+}
+
+#[derive(clap::Args)]
+pub struct NewArgs {
+    /// The session directory to create (must not exist or be empty).
+    pub dir: PathBuf,
+    /// Mutation operator: uniform, exclusion or shared.
+    #[arg(long, default_value = "exclusion")]
+    pub operator: String,
+    /// Population size N.
+    #[arg(short = 'N', long = "population", default_value_t = 10)]
+    pub population: usize,
+    /// Per-gene mutation probability pm.
+    #[arg(long, default_value_t = 0.2)]
+    pub pm: f64,
+    /// Crossover probability pc.
+    #[arg(long, default_value_t = 1.0)]
+    pub pc: f64,
+    /// Exclusion zones: s (eq 8).
+    #[arg(long, default_value_t = 2.0)]
+    pub s: f64,
+    /// Exclusion zones: k (eq 9).
+    #[arg(long, default_value_t = 0.4)]
+    pub k: f64,
+    /// Exclusion zones: f = cos, sin or linear (eq 9).
+    #[arg(long, default_value = "cos")]
+    pub f: String,
+    /// Head rig (`*.rig.json`); default: the embedded head.
+    #[arg(long)]
+    pub rig: Option<PathBuf>,
+    /// Image size: W or WxH.
+    #[arg(long, default_value = "256", value_parser = parse_size)]
+    pub size: (u32, u32),
+    /// Frames per process F.
+    #[arg(long, default_value_t = 10)]
+    pub frame_cap: u32,
+    /// GIF frames per second.
+    #[arg(long, default_value_t = 20)]
+    pub fps: u32,
+    /// Seed of the session's generator.
+    #[arg(long)]
+    pub seed: u64,
+    /// Vulkan adapter (cpu, gpu, auto or a name substring).
+    #[arg(long, default_value = "cpu")]
+    pub adapter: String,
+}
+
+#[derive(clap::Args)]
+pub struct RateArgs {
+    pub dir: PathBuf,
+    /// The rating user's name (letters, digits, . _ -).
+    #[arg(long, required_unless_present = "import")]
+    pub user: Option<String>,
+    /// Ids the user collected (comma-separated).
+    #[arg(long, value_delimiter = ',')]
+    pub collect: Vec<String>,
+    /// Ids the user saved (a save implies a collect).
+    #[arg(long, value_delimiter = ',')]
+    pub save: Vec<String>,
+    /// Import `user,id,action` lines (action collect or save) instead.
+    #[arg(long, conflicts_with_all = ["user", "collect", "save"])]
+    pub import: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+pub struct NextArgs {
+    pub dir: PathBuf,
+    /// Evolve even when nobody rated the current generation (all fitness equal).
+    #[arg(long)]
+    pub allow_unrated: bool,
+    /// Vulkan adapter (cpu, gpu, auto or a name substring).
+    #[arg(long, default_value = "cpu")]
+    pub adapter: String,
+    /// No progress output.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+#[derive(clap::Args)]
+pub struct StatusArgs {
+    pub dir: PathBuf,
+    /// One JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(args: SessionArgs) -> anyhow::Result<ExitCode> {
+    match args.command {
+        SessionCommand::New(a) => new(a),
+        SessionCommand::Rate(a) => rate(a),
+        SessionCommand::Next(a) => next(a),
+        SessionCommand::Status(a) => status(a),
+    }
+}
+
+fn adapter(s: &str) -> AdapterChoice {
+    s.parse().expect("infallible")
+}
+
+fn new(a: NewArgs) -> anyhow::Result<ExitCode> {
+    let rig = match &a.rig {
+        // Stored absolute so the session does not depend on the current directory.
+        Some(p) => Some(
+            std::fs::canonicalize(p).map_err(|e| anyhow::anyhow!("--rig {}: {e}", p.display()))?,
+        ),
+        None => None,
+    };
+    let settings = SessionSettings {
+        facevo_session: SESSION_VERSION,
+        seed: a.seed,
+        population_size: a.population,
+        mutation_rate: a.pm,
+        crossover_rate: a.pc,
+        operator: OperatorSettings {
+            kind: a.operator,
+            s: a.s,
+            k: a.k,
+            f: a.f,
+        },
+        render: SessionRender {
+            width: a.size.0,
+            height: a.size.1,
+            frame_cap: a.frame_cap,
+            fps: a.fps,
+            rig: rig.map(|p| p.display().to_string()),
+        },
+    };
+    let session = Session::create(&a.dir, settings)?;
+    render_current(&session, &a.adapter, false)?;
+    eprintln!(
+        "session {} created: generation 1 is in {}",
+        a.dir.display(),
+        session.render_dir(1).display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn render_current(session: &Session, adapter_name: &str, quiet: bool) -> anyhow::Result<()> {
+    let g = session.generation();
+    let mut progress = BatchProgress::new(quiet);
+    session.render_generation(g, adapter(adapter_name), &mut progress)?;
+    progress.finish();
+    Ok(())
+}
+
+fn rate(a: RateArgs) -> anyhow::Result<ExitCode> {
+    let session = Session::open(&a.dir)?;
+    let ratings = match (&a.import, &a.user) {
+        (Some(csv), _) => session.import_ratings(csv)?,
+        (None, Some(user)) => vec![session.rate(user, &a.collect, &a.save)?],
+        (None, None) => bail!("give --user NAME or --import FILE"),
+    };
+    for r in ratings {
+        eprintln!(
+            "generation {}: {} collected {}, saved {}",
+            r.generation,
+            r.user,
+            r.collect.len(),
+            r.save.len()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn next(a: NextArgs) -> anyhow::Result<ExitCode> {
+    let session = Session::open(&a.dir)?;
+    let g = session.generation();
+    if !session.is_rendered(g)? {
+        // A crash left the current generation unrendered: finish it, do not evolve again.
+        render_current(&session, &a.adapter, a.quiet)?;
+        eprintln!(
+            "generation {g} was not fully rendered (interrupted?); rendered it now in {}. Rate it, then run next.",
+            session.render_dir(g).display()
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    let new = session.next(a.allow_unrated)?;
+    render_current(&session, &a.adapter, a.quiet)?;
+    eprintln!(
+        "generation {new} is in {}",
+        session.render_dir(new).display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn status(a: StatusArgs) -> anyhow::Result<ExitCode> {
+    let session = Session::open(&a.dir)?;
+    let gens = session.status()?;
+    if a.json {
+        let list: Vec<_> = gens
+            .iter()
+            .map(|g| {
+                let ratings: Vec<_> = g
+                    .ratings
+                    .iter()
+                    .map(|(u, c, s)| serde_json::json!({"user": u, "collects": c, "saves": s}))
+                    .collect();
+                serde_json::json!({"generation": g.generation, "sim_i": g.sim_i, "ratings": ratings})
+            })
+            .collect();
+        println!(
+            "{}",
+            serde_json::json!({"generation": session.generation(), "generations": list})
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    let s = session.settings();
+    println!(
+        "session {}: generation {}, N = {}, operator {}, seed {}",
+        a.dir.display(),
+        session.generation(),
+        s.population_size,
+        s.operator.kind,
+        s.seed
+    );
+    for g in &gens {
+        let who: Vec<String> = g
+            .ratings
+            .iter()
+            .map(|(u, c, s)| format!("{u} ({c} collected, {s} saved)"))
+            .collect();
+        println!(
+            "  gen {:>3}  simI {:.3}  {}",
+            g.generation,
+            g.sim_i,
+            if who.is_empty() {
+                "not rated".to_string()
+            } else {
+                who.join(", ")
+            }
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}

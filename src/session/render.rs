@@ -1,0 +1,112 @@
+//! Rendering a session's generation with the batch renderer: GIFs, manifest and a labelled
+//! contact sheet in `generations/gen-NNN/render/`.
+
+use super::{Session, SessionError};
+use crate::batch::{
+    contact_sheet, plan, rig_hash, run_batch, AnimationRenderer, BatchConfig, Formats, Manifest,
+    Progress, RenderSettingsRecord, Summary,
+};
+use crate::encode::{decode_gif, gif_bytes, GifOptions};
+use crate::render::{AdapterChoice, RenderSettings};
+use crate::rig::Rig;
+use crate::timeline::Easing;
+
+/// Columns of a generation's contact sheet.
+pub const SHEET_COLUMNS: u32 = 5;
+
+fn render_err(e: impl std::fmt::Display) -> SessionError {
+    SessionError::Render(e.to_string())
+}
+
+impl Session {
+    /// The session's rig: the default head, or its `render.rig` (relative to the session).
+    pub fn rig(&self) -> Result<(Rig, String), SessionError> {
+        match &self.settings.render.rig {
+            None => Ok((Rig::default_head(), "default".into())),
+            Some(p) => {
+                let path = self.dir.join(p);
+                Ok((Rig::load(&path).map_err(render_err)?, p.clone()))
+            }
+        }
+    }
+
+    /// Whether generation `g` has every GIF of its manifest on disk and its sheet.
+    pub fn is_rendered(&self, g: usize) -> Result<bool, SessionError> {
+        let dir = self.render_dir(g);
+        let Some(m) = Manifest::read(&dir.join("manifest.json")).map_err(render_err)? else {
+            return Ok(false);
+        };
+        let ids: Vec<String> = self.population(g)?.into_iter().map(|i| i.id).collect();
+        Ok(dir.join("sheet.gif").exists()
+            && ids.iter().all(|id| {
+                m.get(id)
+                    .is_some_and(|e| crate::batch::outputs_present(&dir, &e.outputs))
+            }))
+    }
+
+    /// Renders generation `g` (resuming: up-to-date GIFs are kept), then its contact sheet.
+    pub fn render_generation(
+        &self,
+        g: usize,
+        adapter: AdapterChoice,
+        progress: &mut dyn Progress,
+    ) -> Result<Summary, SessionError> {
+        let r = &self.settings.render;
+        let (rig, rig_label) = self.rig()?;
+        let settings = RenderSettings {
+            width: r.width,
+            height: r.height,
+            adapter,
+            ..RenderSettings::default()
+        };
+        let mut studio = AnimationRenderer::new(&rig, settings.clone()).map_err(render_err)?;
+        let record = RenderSettingsRecord::new(
+            &settings,
+            r.frame_cap,
+            Easing::default(),
+            r.fps,
+            vec!["gif".into()],
+            &rig_label,
+            &rig_hash(&rig),
+            &studio.adapter_description(),
+        );
+        let jobs = plan(&[self.population_path(g)]).map_err(render_err)?;
+        let dir = self.render_dir(g);
+        let config = BatchConfig {
+            out_dir: dir.clone(),
+            formats: Formats::parse("gif").expect("gif"),
+            frame_cap: r.frame_cap,
+            easing: Easing::default(),
+            fps: r.fps,
+            force: false,
+            shard: None,
+            jobs: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            inject_failures: Vec::new(),
+        };
+        let summary =
+            run_batch(&jobs, &mut studio, &record, &config, progress).map_err(render_err)?;
+        if let Some((name, e)) = summary.failed.first() {
+            return Err(SessionError::Render(format!("{name}: {e}")));
+        }
+        let mut cells = Vec::new();
+        for job in &jobs {
+            let path = dir.join(format!("{}.gif", job.name));
+            let bytes = std::fs::read(&path).map_err(|source| SessionError::Io {
+                path: path.display().to_string(),
+                source,
+            })?;
+            cells.push((
+                job.id.clone(),
+                decode_gif(&bytes).map_err(render_err)?.frames,
+            ));
+        }
+        let sheet = contact_sheet(&cells, SHEET_COLUMNS, settings.background);
+        let bytes = gif_bytes(&sheet, &GifOptions { fps: r.fps as f32 }).map_err(render_err)?;
+        let path = dir.join("sheet.gif");
+        crate::fsutil::write_atomic(&path, &bytes).map_err(|source| SessionError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Ok(summary)
+    }
+}

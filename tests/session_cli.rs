@@ -1,0 +1,234 @@
+//! Issue 8 end to end on lavapipe: new → two users rate → next, libraries, concurrent rates,
+//! an interrupted `next`, and bad input that changes nothing.
+
+use facevo::population::read_file;
+use facevo::session::Session;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn facevo(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_facevo"))
+        .args(args)
+        .output()
+        .expect("run facevo")
+}
+
+fn ok(out: Output) -> Output {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn gpu_available(out: &Output) -> bool {
+    let err = String::from_utf8_lossy(&out.stderr);
+    if err.contains("no Vulkan adapter") {
+        assert!(
+            !std::env::var("CI").is_ok_and(|v| v == "true"),
+            "CI=true and no Vulkan adapter: install mesa-vulkan-drivers: {err}"
+        );
+        eprintln!("!!!!!!!! SKIPPED GPU TEST: no Vulkan adapter (install mesa-vulkan-drivers)");
+        return false;
+    }
+    true
+}
+
+fn new_session(name: &str) -> Option<PathBuf> {
+    let dir = std::env::temp_dir().join(format!("facevo-sess-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let d = dir.to_str().unwrap();
+    let out = facevo(&[
+        "session",
+        "new",
+        d,
+        "--seed",
+        "3",
+        "-N",
+        "6",
+        "--size",
+        "40",
+        "--frame-cap",
+        "2",
+    ]);
+    if !gpu_available(&out) {
+        return None;
+    }
+    ok(out);
+    Some(dir)
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn two_users_rate_and_the_next_generation_carries_the_fittest() {
+    let Some(dir) = new_session("flow") else {
+        return;
+    };
+    let render1 = dir.join("generations/gen-001/render");
+    for f in ["manifest.json", "sheet.gif", "g001-01.gif", "g001-06.gif"] {
+        assert!(render1.join(f).exists(), "{f}");
+    }
+    // F: g001-04 = 1 + 2 + 2·2 = 7, g001-02 = 2, g001-06 = 1.
+    ok(facevo(&[
+        "session",
+        "rate",
+        s(&dir),
+        "--user",
+        "ann",
+        "--collect",
+        "g001-02,g001-06",
+        "--save",
+        "g001-04",
+    ]));
+    ok(facevo(&[
+        "session",
+        "rate",
+        s(&dir),
+        "--user",
+        "bob",
+        "--collect",
+        "g001-02",
+        "--save",
+        "g001-04",
+    ]));
+    ok(facevo(&["session", "next", s(&dir), "-q"]));
+    let session = Session::open(&dir).unwrap();
+    assert_eq!(session.generation(), 2);
+    let gen1 = read_file(&session.population_path(1)).unwrap();
+    let gen2 = read_file(&session.population_path(2)).unwrap();
+    assert_eq!(gen2.len(), 6);
+    assert_eq!(
+        gen2[4].chromosome, gen1[3].chromosome,
+        "fittest (g001-04) carried"
+    );
+    assert_eq!(
+        gen2[5].chromosome, gen1[1].chromosome,
+        "second (g001-02) carried"
+    );
+    let lineage = session.lineage(2).unwrap();
+    assert!(lineage[..4].iter().all(|l| l.origin == "child"));
+    assert!(dir.join("generations/gen-002/render/g002-06.gif").exists());
+    let lib = read_file(&dir.join("users/ann.tsv")).unwrap();
+    assert_eq!(
+        lib.iter().map(|i| i.id.as_str()).collect::<Vec<_>>(),
+        ["g001-04"]
+    );
+    let status = ok(facevo(&["session", "status", s(&dir), "--json"]));
+    let v: serde_json::Value = serde_json::from_slice(&status.stdout).unwrap();
+    assert_eq!(v["generation"], 2);
+    assert_eq!(v["generations"][0]["ratings"].as_array().unwrap().len(), 2);
+    let users = ok(facevo(&["users", "--from", s(&dir)]));
+    let text = String::from_utf8(users.stdout).unwrap();
+    assert_eq!(facevo::population::parse(&text, "users").unwrap().len(), 2);
+    // Nobody rated generation 2: `next` refuses rather than evolving blindly.
+    let again = facevo(&["session", "next", s(&dir), "-q"]);
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("no ratings yet"));
+    assert_eq!(Session::open(&dir).unwrap().generation(), 2);
+}
+
+#[test]
+fn concurrent_rates_both_survive_and_csv_imports() {
+    let Some(dir) = new_session("concurrent") else {
+        return;
+    };
+    let exe = env!("CARGO_BIN_EXE_facevo");
+    let children: Vec<_> = ["ann", "bob", "cy", "dee"]
+        .iter()
+        .enumerate()
+        .map(|(i, u)| {
+            Command::new(exe)
+                .args([
+                    "session",
+                    "rate",
+                    s(&dir),
+                    "--user",
+                    u,
+                    "--collect",
+                    &format!("g001-0{}", i + 1),
+                ])
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    for mut c in children {
+        assert!(c.wait().unwrap().success());
+    }
+    let session = Session::open(&dir).unwrap();
+    assert_eq!(session.ratings(1).unwrap().len(), 4);
+    let csv = dir.join("ui.csv");
+    std::fs::write(
+        &csv,
+        "user,id,action\neve,g001-05,save\nann,g001-06,collect\n",
+    )
+    .unwrap();
+    ok(facevo(&["session", "rate", s(&dir), "--import", s(&csv)]));
+    let r = session.ratings(1).unwrap();
+    assert_eq!(r.len(), 5);
+    let ann = r.iter().find(|r| r.user == "ann").unwrap();
+    assert_eq!(
+        ann.collect,
+        ["g001-06"],
+        "rating again replaces the user's choices"
+    );
+}
+
+#[test]
+fn an_interrupted_next_is_finished_not_repeated() {
+    let Some(dir) = new_session("crash") else {
+        return;
+    };
+    ok(facevo(&[
+        "session",
+        "rate",
+        s(&dir),
+        "--user",
+        "ann",
+        "--collect",
+        "g001-01",
+    ]));
+    // Simulate a crash after the new population was written, before it was rendered.
+    let session = Session::open(&dir).unwrap();
+    assert_eq!(session.next(false).unwrap(), 2);
+    let pop2 = std::fs::read(session.population_path(2)).unwrap();
+    assert!(!session.is_rendered(2).unwrap());
+    let out = ok(facevo(&["session", "next", s(&dir), "-q"]));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("was not fully rendered"));
+    assert_eq!(session.generation(), 2, "recovery does not evolve again");
+    assert_eq!(std::fs::read(session.population_path(2)).unwrap(), pop2);
+    assert!(session.is_rendered(2).unwrap());
+}
+
+#[test]
+fn bad_ratings_change_nothing() {
+    let Some(dir) = new_session("bad") else {
+        return;
+    };
+    let before = std::fs::read_dir(dir.join("generations/gen-001"))
+        .unwrap()
+        .count();
+    for args in [
+        vec!["--user", "../x", "--collect", "g001-01"],
+        vec!["--user", "ann", "--collect", "g001-01,nope"],
+        vec!["--user", "ann", "--save", "g002-01"],
+    ] {
+        let mut full = vec!["session", "rate", s(&dir)];
+        full.extend(args);
+        let out = facevo(&full);
+        assert!(!out.status.success());
+        assert!(!String::from_utf8_lossy(&out.stderr).is_empty());
+    }
+    assert_eq!(
+        std::fs::read_dir(dir.join("generations/gen-001"))
+            .unwrap()
+            .count(),
+        before
+    );
+    assert!(!dir.join("users/ann.tsv").exists());
+    let out = facevo(&["session", "new", s(&dir), "--seed", "1"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("already exists"));
+}
