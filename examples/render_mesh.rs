@@ -60,10 +60,17 @@ fn load(path: &str) -> Result<Mesh> {
         if normals.len() != positions.len() {
             compute_normals(&positions, &m.indices, &mut normals);
         }
-        mesh.colors
-            .extend(std::iter::repeat_n(albedo, positions.len()));
+        if m.vertex_color.len() == m.positions.len() {
+            // OBJ vertex colours are sRGB.
+            let colors = m.vertex_color.chunks_exact(3);
+            mesh.colors
+                .extend(colors.map(|c| [c[0], c[1], c[2]].map(srgb_to_linear)));
+        } else {
+            mesh.colors
+                .extend(std::iter::repeat_n(albedo, positions.len()));
+        }
         mesh.gloss
-            .extend(std::iter::repeat_n(0.15, positions.len()));
+            .extend(std::iter::repeat_n(gloss, positions.len()));
         mesh.positions.extend(positions);
         mesh.normals.extend(normals);
         mesh.indices.extend(m.indices.iter().map(|i| i + base));

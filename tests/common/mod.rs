@@ -18,6 +18,7 @@
 pub mod scenes;
 pub mod synthetic_rig;
 
+#[allow(unused_imports)] // not every test binary uses the rig
 pub use synthetic_rig::*;
 
 use facevo::encode::png_bytes;
