@@ -53,10 +53,11 @@ fn heavy_bump(mesh: &Mesh, k: usize) -> PosedFrame {
     bump(mesh, k)
 }
 
-fn renderer(msaa: u32, frames_per_batch: u32) -> Renderer {
+fn renderer(msaa: u32, frames_per_batch: u32, shadows: bool) -> Renderer {
     Renderer::new(RenderSettings {
         msaa,
         frames_per_batch,
+        shadows,
         ..Default::default()
     })
     .unwrap_or_else(|e| panic!("{e}"))
@@ -92,7 +93,7 @@ fn main() {
     let mesh = scenes::twenty_k_triangles();
     let camera = Camera::look_at(Vec3::new(0.0, 0.0, 3.4), Vec3::ZERO, 40.0);
     let posed: Vec<PosedFrame> = (0..FRAMES).map(|k| turn(&mesh, k)).collect();
-    let mut r = renderer(4, 8);
+    let mut r = renderer(4, 8, true);
     println!(
         "render bench: {} triangles, 256x256, {FRAMES} frames, {}",
         mesh.triangle_count(),
@@ -101,10 +102,21 @@ fn main() {
     let mut json = Vec::new();
 
     println!("{:<34} {:>10}", "case", "ms/frame");
-    for (msaa, batch) in [(4, 1), (4, 4), (4, 8), (4, 16), (1, 1), (1, 8)] {
-        let mut r = renderer(msaa, batch);
-        let ms = ms_per_frame(&mut r, &mesh, &camera, &posed);
-        let name = format!("msaa{msaa}_batch{batch}");
+    let cases = [
+        (4, 1, true),
+        (4, 4, true),
+        (4, 8, true),
+        (4, 16, true),
+        (4, 8, false),
+        (1, 1, true),
+        (1, 8, true),
+        (1, 8, false),
+    ];
+    for (msaa, batch, shadows) in cases {
+        let mut r = renderer(msaa, batch, shadows);
+        let ms = ms_per_frame(&mut r, &mesh, &camera, &posed[..24]);
+        let shadow = if shadows { "" } else { "_noshadow" };
+        let name = format!("msaa{msaa}_batch{batch}{shadow}");
         println!("{:<34} {:>10.2}", name, ms);
         json.push(format!("\"{name}_ms\":{ms:.3}"));
     }

@@ -8,7 +8,7 @@ use super::camera::Camera;
 use glam::{Mat4, Vec3};
 
 /// Side of the key light's shadow map in texels.
-pub(super) const SHADOW_MAP_SIZE: u32 = 1024;
+pub(super) const SHADOW_MAP_SIZE: u32 = 512;
 
 /// A light in the uniform block: direction toward the light and colour, `color[3]` = wrap.
 #[repr(C)]

@@ -43,7 +43,7 @@ pub struct RenderSettings {
     /// Frames rendered per GPU submission, 1 to 64.
     pub frames_per_batch: u32,
     /// Shadows from the key light (lids on the eyes, nose on the cheek): one extra depth-only
-    /// pass per frame into a 1024² shadow map.
+    /// pass per frame into a 512² shadow map.
     pub shadows: bool,
 }
 
