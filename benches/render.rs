@@ -63,20 +63,52 @@ fn renderer(msaa: u32, frames_per_batch: u32, shadows: bool) -> Renderer {
     .unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// Milliseconds per frame rendering pre-posed frames (posing excluded).
-fn ms_per_frame(r: &mut Renderer, mesh: &Mesh, camera: &Camera, posed: &[PosedFrame]) -> f64 {
+/// CPU time of this process, all threads (lavapipe rasterises on its own threads), in ms, from
+/// `/proc/self/stat` (utime + stime, at the kernel's usual 100 ticks per second). On a shared
+/// machine it measures our work, where wall time also measures everyone else's.
+fn cpu_ms() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // After the parenthesised command name come fields 3…; utime is field 14, stime 15.
+    let rest = stat.rsplit(')').next().unwrap_or("");
+    let fields: Vec<f64> = rest
+        .split_whitespace()
+        .map(|f| f.parse().unwrap_or(0.0))
+        .collect();
+    match (fields.get(11), fields.get(12)) {
+        (Some(u), Some(s)) => (u + s) * 10.0,
+        _ => f64::NAN,
+    }
+}
+
+/// (wall, CPU) milliseconds per frame rendering pre-posed frames (posing excluded): the best
+/// of three runs, since the build machine is shared and slower runs measure other work.
+fn ms_per_frame(
+    r: &mut Renderer,
+    mesh: &Mesh,
+    camera: &Camera,
+    posed: &[PosedFrame],
+) -> (f64, f64) {
     // Warm-up: pipeline compilation in llvmpipe happens on first use.
     r.render_mesh(mesh, camera).unwrap();
-    let start = Instant::now();
-    let mut n = 0;
-    for frame in r
-        .render_sequence(mesh, camera, posed.iter().cloned())
-        .unwrap()
-    {
-        std::hint::black_box(frame.unwrap());
-        n += 1;
-    }
-    start.elapsed().as_secs_f64() * 1e3 / n as f64
+    let mut run = || {
+        let (start, cpu) = (Instant::now(), cpu_ms());
+        let mut n = 0;
+        for frame in r
+            .render_sequence(mesh, camera, posed.iter().cloned())
+            .unwrap()
+        {
+            std::hint::black_box(frame.unwrap());
+            n += 1;
+        }
+        let n = n as f64;
+        (
+            start.elapsed().as_secs_f64() * 1e3 / n,
+            (cpu_ms() - cpu) / n,
+        )
+    };
+    let runs: Vec<(f64, f64)> = (0..3).map(|_| run()).collect();
+    let best = |k: fn(&(f64, f64)) -> f64| runs.iter().map(k).fold(f64::INFINITY, f64::min);
+    (best(|r| r.0), best(|r| r.1))
 }
 
 /// A posing function: mesh and frame index to posed vertices.
@@ -101,7 +133,7 @@ fn main() {
     );
     let mut json = Vec::new();
 
-    println!("{:<34} {:>10}", "case", "ms/frame");
+    println!("{:<34} {:>10} {:>10}", "case", "wall ms", "CPU ms");
     let cases = [
         (4, 1, true),
         (4, 4, true),
@@ -114,11 +146,12 @@ fn main() {
     ];
     for (msaa, batch, shadows) in cases {
         let mut r = renderer(msaa, batch, shadows);
-        let ms = ms_per_frame(&mut r, &mesh, &camera, &posed[..24]);
+        let (ms, cpu) = ms_per_frame(&mut r, &mesh, &camera, &posed[..24]);
         let shadow = if shadows { "" } else { "_noshadow" };
         let name = format!("msaa{msaa}_batch{batch}{shadow}");
-        println!("{:<34} {:>10.2}", name, ms);
+        println!("{:<34} {:>10.2} {:>10.2}", name, ms, cpu);
         json.push(format!("\"{name}_ms\":{ms:.3}"));
+        json.push(format!("\"{name}_cpu_ms\":{cpu:.3}"));
     }
 
     // Overlap: posing inside the stream's iterator runs while the GPU renders the previous
