@@ -1,7 +1,8 @@
 //! Batched, pipelined rendering of a posed sequence.
 //!
-//! Frames go to the GPU `frames_per_batch` at a time in one submission: per frame a render pass
-//! into the shared target and a copy of it into the batch's readback buffer.
+//! Frames go to the GPU `frames_per_batch` at a time in one submission: per frame a shadow-map
+//! pass, the lit pass into the shared target, a copy of it into the batch's readback buffer and,
+//! with depth, a view-depth pass and its copy.
 //! Two batches are in flight: while batch k renders and reads back, the stream pulls batch k+1
 //! from the caller's iterator (its posing runs then) and submits it; a caller encoding the frames
 //! it received overlaps the GPU the same way.
@@ -54,12 +55,12 @@ struct InFlight {
 impl<'r, I: Iterator<Item = PosedFrame>> FrameStream<'r, I> {
     pub(super) fn new(
         renderer: &'r mut Renderer,
-        topology: &Mesh,
+        mesh: &Mesh,
         camera: &Camera,
         frames: I,
     ) -> Result<Self, RenderError> {
         let s = &renderer.settings;
-        let n = topology.positions.len() as u64;
+        let n = mesh.positions.len() as u64;
         let max = renderer.gpu.device.limits().max_buffer_size;
         if n * VEC3_BYTES * s.frames_per_batch as u64 > max {
             return Err(RenderError::Mesh(format!(
@@ -73,9 +74,8 @@ impl<'r, I: Iterator<Item = PosedFrame>> FrameStream<'r, I> {
             _ => s.frames_per_batch,
         };
         let gpu = &renderer.gpu;
-        let topology_mesh = topology;
-        let topology = Topology::upload(gpu, topology_mesh)?;
-        let (min, max) = topology_mesh
+        let topology = Topology::upload(gpu, mesh)?;
+        let (min, max) = mesh
             .bounds()
             .ok_or_else(|| RenderError::Mesh("no vertices".into()))?;
         let bounds = ShadowBounds::of_box(min, max);
