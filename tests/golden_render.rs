@@ -217,3 +217,30 @@ fn a_posed_frame_of_the_wrong_size_is_an_error_item() {
         Err(RenderError::Camera(_))
     ));
 }
+
+#[test]
+fn shadows_only_darken_and_do_darken_an_occluded_surface() {
+    let scene = sphere_in_cube_scene();
+    let render = |shadows| {
+        let mut r = renderer(RenderSettings {
+            shadows,
+            ..Default::default()
+        })?;
+        Some(r.render_mesh(&scene.mesh, &scene.camera).unwrap())
+    };
+    let (Some(lit), Some(shadowed)) = (render(false), render(true)) else {
+        return;
+    };
+    let (mut darker, mut brighter) = (0, 0);
+    for (a, b) in lit.rgba.chunks_exact(4).zip(shadowed.rgba.chunks_exact(4)) {
+        let sum = |p: &[u8]| p[..3].iter().map(|&c| c as i32).sum::<i32>();
+        match sum(b) - sum(a) {
+            d if d < -30 => darker += 1,
+            d if d > 3 => brighter += 1,
+            _ => {}
+        }
+    }
+    // The sphere's shadow on the cube covers hundreds of pixels; nothing may brighten.
+    assert!(darker > 300, "only {darker} pixels darkened by shadows");
+    assert_eq!(brighter, 0, "{brighter} pixels brightened by shadows");
+}
