@@ -103,6 +103,28 @@ golden_cases! { "render";
     dark_background_wide => dark_background_wide_scene(), max_mean_flip 0.01;
 }
 
+/// Frame 5 of a 10-frame cube turntable rendered in batches of 4 (the second batch, its second
+/// frame): goldens also cover the batched, pipelined path.
+fn render_cube_turntable_frame_5() -> Option<(facevo::frame::Frame, String)> {
+    let mut r = renderer(RenderSettings {
+        frames_per_batch: 4,
+        ..Default::default()
+    })?;
+    let mesh = turned_mesh(cube(Vec3::ZERO, 1.0, 0.3), 0.0, 25.0);
+    let camera = Camera::framing(Vec3::splat(-1.5), Vec3::splat(1.5), 30.0);
+    let frame = r
+        .render_sequence(&mesh, &camera, turntable(&mesh, 10))
+        .unwrap()
+        .nth(5)
+        .unwrap()
+        .unwrap();
+    Some((frame, r.adapter_description()))
+}
+
+golden_frame_cases! { "render";
+    cube_turntable_frame_5 => render_cube_turntable_frame_5(), max_mean_flip 0.01;
+}
+
 fn turntable(mesh: &Mesh, frames: usize) -> impl Iterator<Item = PosedFrame> + '_ {
     (0..frames).map(move |k| {
         let (positions, normals) = turned(mesh, Vec3::ZERO, k as f32 * 360.0 / frames as f32);

@@ -55,6 +55,31 @@ macro_rules! golden_cases {
     };
 }
 
+/// Like [`golden_cases!`] for cases that render their own frame (a posed face at some frame of
+/// an animation, a decoded GIF frame): the expression yields `Option<(Frame, adapter)>`, `None`
+/// when [`renderer`] (or a caller's equivalent) skipped for want of an adapter.
+///
+/// ```ignore
+/// golden_frame_cases! { "face";
+///     smile => render_face(&smile_genes(), 12), max_mean_flip 0.01;
+/// }
+/// ```
+#[macro_export]
+macro_rules! golden_frame_cases {
+    ($area:literal; $($case:ident => $frame:expr, max_mean_flip $threshold:expr;)*) => {
+        $(
+            #[test]
+            fn $case() {
+                let rendered: Option<(facevo::frame::Frame, String)> = $frame;
+                if let Some((frame, adapter)) = rendered {
+                    $crate::common::compare($area, &stringify!($case).replace('_', "-"), &frame, &adapter)
+                        .assert_mean_flip_below($threshold);
+                }
+            }
+        )*
+    };
+}
+
 /// A renderer, or `None` (after a loud notice) when there is no Vulkan adapter outside CI.
 pub fn renderer(settings: RenderSettings) -> Option<Renderer> {
     match Renderer::new(settings) {
