@@ -18,6 +18,7 @@
 pub mod scenes;
 pub mod synthetic_rig;
 
+#[allow(unused_imports)] // not every test binary uses the rig
 pub use synthetic_rig::*;
 
 use facevo::encode::png_bytes;
@@ -49,6 +50,31 @@ macro_rules! golden_cases {
             #[test]
             fn $case() {
                 $crate::common::run_case($area, stringify!($case), || $scene, $threshold);
+            }
+        )*
+    };
+}
+
+/// Like [`golden_cases!`] for cases that render their own frame (a posed face at some frame of
+/// an animation, a decoded GIF frame): the expression yields `Option<(Frame, adapter)>`, `None`
+/// when [`renderer`] (or a caller's equivalent) skipped for want of an adapter.
+///
+/// ```ignore
+/// golden_frame_cases! { "face";
+///     smile => render_face(&smile_genes(), 12), max_mean_flip 0.01;
+/// }
+/// ```
+#[macro_export]
+macro_rules! golden_frame_cases {
+    ($area:literal; $($case:ident => $frame:expr, max_mean_flip $threshold:expr;)*) => {
+        $(
+            #[test]
+            fn $case() {
+                let rendered: Option<(facevo::frame::Frame, String)> = $frame;
+                if let Some((frame, adapter)) = rendered {
+                    $crate::common::compare($area, &stringify!($case).replace('_', "-"), &frame, &adapter)
+                        .assert_mean_flip_below($threshold);
+                }
             }
         )*
     };
