@@ -5,6 +5,7 @@ use clap::Parser;
 mod cli;
 
 fn main() -> std::process::ExitCode {
+    quiet_mesa_runtime_dir();
     let args = cli::Cli::parse();
     match cli::run(args) {
         Ok(code) => code,
@@ -22,4 +23,22 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
         c.downcast_ref::<std::io::Error>()
             .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
     })
+}
+
+/// Mesa's Vulkan loader complains on stderr ("XDG_RUNTIME_DIR is invalid or not set") on
+/// headless machines. Point it at a private per-user directory before any thread starts.
+fn quiet_mesa_runtime_dir() {
+    use std::os::unix::fs::{DirBuilderExt, MetadataExt};
+    if std::env::var_os("XDG_RUNTIME_DIR").is_some() {
+        return;
+    }
+    let uid = std::fs::metadata("/proc/self")
+        .map(|m| m.uid())
+        .unwrap_or(0);
+    let dir = std::env::temp_dir().join(format!("facevo-runtime-{uid}"));
+    let _ = std::fs::DirBuilder::new().mode(0o700).create(&dir);
+    if std::fs::metadata(&dir).is_ok_and(|m| m.uid() == uid && m.mode() & 0o077 == 0) {
+        // Edition 2021: set_var is safe; no other thread exists yet.
+        std::env::set_var("XDG_RUNTIME_DIR", &dir);
+    }
 }

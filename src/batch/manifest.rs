@@ -20,6 +20,8 @@ pub struct RenderSettingsRecord {
     pub easing: String,
     pub fps: u32,
     pub msaa: u32,
+    /// Key-light shadows on.
+    pub shadows: bool,
     /// `#rrggbb` or `#rrggbbaa`, sRGB.
     pub background: String,
     pub formats: Vec<String>,
@@ -56,6 +58,7 @@ impl RenderSettingsRecord {
             .into(),
             fps,
             msaa: settings.msaa,
+            shadows: settings.shadows,
             background: if a == 255 {
                 format!("#{r:02x}{g:02x}{b:02x}")
             } else {
@@ -234,6 +237,7 @@ pub(crate) mod tests {
             easing: "smoothstep".into(),
             fps: 20,
             msaa: 4,
+            shadows: true,
             background: "#ffffff".into(),
             formats: vec!["gif".into()],
             rig: "default".into(),
