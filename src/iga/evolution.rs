@@ -8,7 +8,7 @@ use super::diversity::DiversityTracker;
 use super::mutation::{mutate, MutationOperator, PopulationState};
 use super::operators::{elitism_replacements, fittest, flat_crossover, roulette_selection};
 use super::similarity::{population_similarity, SimilarityWeights};
-use super::users::{count_votes, fitness, thresholds, SimulatedUsers, Thresholds, Votes};
+use super::users::{count_votes_raw, fitness, thresholds, SimulatedUsers, Thresholds, Votes};
 use crate::genome::Chromosome;
 use rand::Rng;
 
@@ -168,7 +168,7 @@ pub struct Generation<'a> {
     pub metrics: GenerationMetrics,
 }
 
-/// A population with every member's similarity to every user (computed once per individual:
+/// A population with every member's raw similarity (sim_ab) to every user (computed once per individual:
 /// elites carried into the next generation keep theirs).
 struct Scored {
     population: Vec<Chromosome>,
@@ -179,7 +179,11 @@ impl Scored {
     fn new(population: Vec<Chromosome>, users: &SimulatedUsers, w: &SimilarityWeights) -> Self {
         let user_sims = population
             .iter()
-            .map(|c| users.similarities(c, w))
+            .map(|c| {
+                let mut raw = Vec::with_capacity(users.len());
+                users.raw_similarities_into(c, w, &mut raw);
+                raw
+            })
             .collect();
         Scored {
             population,
@@ -191,7 +195,11 @@ impl Scored {
     fn rate(&self, w: &SimilarityWeights) -> (f64, Thresholds, Vec<Votes>, Vec<f64>) {
         let sim_i = population_similarity(&self.population, w);
         let th = thresholds(sim_i);
-        let votes: Vec<Votes> = self.user_sims.iter().map(|s| count_votes(s, th)).collect();
+        let votes: Vec<Votes> = self
+            .user_sims
+            .iter()
+            .map(|s| count_votes_raw(s, th))
+            .collect();
         let fit = votes.iter().map(|&v| fitness(v)).collect();
         (sim_i, th, votes, fit)
     }

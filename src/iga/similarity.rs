@@ -135,11 +135,18 @@ impl GeneMajor {
         let mut lanes: [Vec<f64>; 5] = std::array::from_fn(|_| vec![0.0; m]);
         for (i, &c) in b.iter().enumerate() {
             let lane = if i < LANE_GENES { i % 4 } else { 4 };
-            let (wi, fi) = (w.weight[i], w.flag[i]);
+            let wi = w.weight[i];
             let column = &self.values[i * m..(i + 1) * m];
-            for (acc, &a) in lanes[lane].iter_mut().zip(column) {
-                let d = (a - c).abs();
-                *acc += (1.0 - fi * d) / (1.0 + wi * d);
+            // The same values as raw_similarity's term, without a division for flags: with
+            // d ∈ {0, 1}, (1 − d)/(1 + w·d) is exactly 1 − d; for real genes 1 − 0·d is 1.
+            if w.flag[i] == 1.0 {
+                for (acc, &a) in lanes[lane].iter_mut().zip(column) {
+                    *acc += 1.0 - (a - c).abs();
+                }
+            } else {
+                for (acc, &a) in lanes[lane].iter_mut().zip(column) {
+                    *acc += 1.0 / (1.0 + wi * (a - c).abs());
+                }
             }
         }
         out.clear();
@@ -148,6 +155,12 @@ impl GeneMajor {
                 / GENE_COUNT as f64
         }));
     }
+}
+
+/// The raw similarity whose sigmoid is `sim` (the inverse of [`sigmoid_stretch`]), so a
+/// threshold on sim can be applied to sim_ab without computing an exponential per pair.
+pub fn raw_threshold(sim: f64) -> f64 {
+    0.5 + (sim / (1.0 - sim)).ln() / 10.0
 }
 
 /// The sigmoid of eq 4 that spreads raw similarities (which crowd near 0.5) over (0, 1):
@@ -237,6 +250,14 @@ mod tests {
             .map(|a| raw_similarity(a, b.genes(), &w))
             .collect();
         assert_eq!(out, pairwise);
+    }
+
+    #[test]
+    fn raw_threshold_inverts_the_sigmoid() {
+        for sim in [0.45, 0.5, 0.55, 0.7] {
+            assert!(close(sigmoid_stretch(raw_threshold(sim)), sim));
+        }
+        assert!(close(raw_threshold(0.5), 0.5));
     }
 
     #[test]

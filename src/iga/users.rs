@@ -6,7 +6,7 @@
 //! ([`SimulatedUsers::from_individuals`], e.g. a person's saved library); the default 100 come
 //! from designed archetypes ([`super::archetypes`]).
 
-use super::similarity::{sigmoid_stretch, GeneMajor, SimilarityWeights};
+use super::similarity::{raw_threshold, sigmoid_stretch, GeneMajor, SimilarityWeights};
 use crate::genome::{Chromosome, GENE_COUNT};
 use crate::population::Individual;
 
@@ -39,6 +39,19 @@ pub struct Votes {
 /// Eq 10: F(I) = c(U, I) + 2·v(U, I).
 pub fn fitness(votes: Votes) -> f64 {
     f64::from(votes.collects) + 2.0 * f64::from(votes.saves)
+}
+
+/// Eq 11 on raw similarities: the same counts as [`count_votes`] on their sigmoids (the
+/// sigmoid is increasing, so sim > th ⟺ sim_ab > [`raw_threshold`](th)), without one
+/// exponential per user. The evolution loop uses this.
+pub fn count_votes_raw(raw_similarities: &[f64], th: Thresholds) -> Votes {
+    let (collect, save) = (raw_threshold(th.collect), raw_threshold(th.save));
+    let mut v = Votes::default();
+    for &s in raw_similarities {
+        v.collects += u32::from(s > collect);
+        v.saves += u32::from(s > save);
+    }
+    v
 }
 
 /// Eq 11: from each user's sim(U_j, I), the number of users with sim > thc (collect) and with
@@ -113,6 +126,17 @@ impl SimulatedUsers {
         for s in out.iter_mut() {
             *s = sigmoid_stretch(*s);
         }
+    }
+
+    /// sim_ab of eq 4 (before the sigmoid) for every user j, into `out` (cleared first).
+    pub fn raw_similarities_into(
+        &self,
+        individual: &Chromosome,
+        w: &SimilarityWeights,
+        out: &mut Vec<f64>,
+    ) {
+        self.preferences
+            .raw_similarities(individual.genes(), w, out);
     }
 
     /// sim(U_j, I) for every user j.
@@ -223,6 +247,26 @@ mod tests {
         assert!(users
             .iter()
             .all(|u| u.chromosome == c && crate::population::validate_id(&u.id).is_ok()));
+    }
+
+    #[test]
+    fn raw_votes_equal_sigmoid_votes() {
+        let mut rng = crate::rng::seeded(8);
+        let us: Vec<Individual> = (0..200)
+            .map(|i| Individual::new(format!("u{i}"), Chromosome::random(&mut rng)))
+            .collect();
+        let users = SimulatedUsers::from_individuals(&us).unwrap();
+        let w = SimilarityWeights::paper();
+        let mut raw = Vec::new();
+        for _ in 0..20 {
+            let c = Chromosome::random(&mut rng);
+            users.raw_similarities_into(&c, &w, &mut raw);
+            let sims = users.similarities(&c, &w);
+            for sim_i in [0.3, 0.5, 0.7] {
+                let th = thresholds(sim_i);
+                assert_eq!(count_votes_raw(&raw, th), count_votes(&sims, th));
+            }
+        }
     }
 
     #[test]
