@@ -9,6 +9,18 @@ use facevo::iga::mutation::MutationOperator;
 use facevo::iga::users::SimulatedUsers;
 use std::time::Instant;
 
+/// User + system CPU seconds of this process, all threads (Linux `/proc/self/stat`, in the
+/// kernel's USER_HZ = 100 ticks); `None` elsewhere. On a shared machine wall time includes
+/// waiting for other people's jobs, CPU time does not.
+fn process_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
 fn main() {
     let reps = 100;
     let base = EvolutionConfig::paper(MutationOperator::Uniform);
@@ -20,11 +32,16 @@ fn main() {
     // One untimed warm-up repetition per setting (page faults, lazy tables).
     run_experiment(&exp, &users, 1, 0, &|| {}).expect("valid settings");
     let mut times = Vec::new();
+    let mut cpu = Vec::new();
     let mut sim_i_50 = Vec::new();
     for _ in 0..3 {
         let started = Instant::now();
+        let cpu_before = process_cpu_seconds();
         let runs = run_experiment(&exp, &users, reps, 1, &|| {}).expect("valid settings");
         times.push(started.elapsed().as_secs_f64());
+        if let (Some(a), Some(b)) = (cpu_before, process_cpu_seconds()) {
+            cpu.push(b - a);
+        }
         sim_i_50 = runs
             .summary()
             .iter()
@@ -46,6 +63,15 @@ fn main() {
     println!("{:>28} {:>12}", "measure", "value");
     println!("{:>28} {:>12.3}", "median seconds (of 3)", seconds);
     println!("{:>28} {:>12.3}", "fastest seconds", times[0]);
+    cpu.sort_by(f64::total_cmp);
+    let cpu_seconds = cpu.get(cpu.len() / 2).copied().unwrap_or(f64::NAN);
+    println!("{:>28} {:>12.3}", "median CPU seconds", cpu_seconds);
+    println!(
+        "{:>28} {:>12.3}",
+        "CPU s / threads (idle est.)",
+        cpu_seconds / threads as f64
+    );
+    println!("{:>28} {:>12.2}", "load average (1 min)", load_average());
     println!(
         "{:>28} {:>12.0}",
         "individuals rated / s",
@@ -62,7 +88,15 @@ fn main() {
     println!(
         "{{\"bench\":\"experiment\",\"seconds\":{seconds:.4},\"threads\":{threads},\"runs\":{runs},\
          \"individual_evaluations\":{individuals},\"user_similarities\":{user_evaluations},\
-         \"user_similarities_per_s\":{:.0}}}",
+         \"user_similarities_per_s\":{:.0},\"cpu_seconds\":{cpu_seconds:.3}}}",
         user_evaluations as f64 / seconds
     );
+}
+
+/// The 1-minute load average (Linux), to judge how shared the machine was; NaN elsewhere.
+fn load_average() -> f64 {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse().ok())
+        .unwrap_or(f64::NAN)
 }

@@ -112,14 +112,47 @@ fn draw_panel(
             .label(setting.label.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
     }
+    let points: Vec<(f64, f64)> = summary
+        .iter()
+        .flatten()
+        .map(|r| (r.generation as f64, value(r)))
+        .collect();
+    let corner = emptiest_corner(&points, (1.0, generations as f64), (lo - pad, hi + pad));
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
+        .position(corner)
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK.mix(0.4))
         .label_font(("sans-serif", 15))
         .draw()?;
     Ok(())
+}
+
+/// The plot corner with the fewest data points in the 40 % × 40 % box beside it, so the
+/// legend covers as little of the lines as possible.
+fn emptiest_corner(points: &[(f64, f64)], x: (f64, f64), y: (f64, f64)) -> SeriesLabelPosition {
+    let frac = |v: f64, (lo, hi): (f64, f64)| (v - lo) / (hi - lo);
+    let corners = [
+        (SeriesLabelPosition::LowerRight, true, false),
+        (SeriesLabelPosition::UpperRight, true, true),
+        (SeriesLabelPosition::LowerLeft, false, false),
+        (SeriesLabelPosition::UpperLeft, false, true),
+    ];
+    let crowd = |right: bool, upper: bool| {
+        points
+            .iter()
+            .filter(|&&(px, py)| {
+                let (fx, fy) = (frac(px, x), frac(py, y));
+                (if right { fx > 0.6 } else { fx < 0.4 })
+                    && (if upper { fy > 0.6 } else { fy < 0.4 })
+            })
+            .count()
+    };
+    corners
+        .into_iter()
+        .min_by_key(|&(_, right, upper)| crowd(right, upper))
+        .map(|(pos, _, _)| pos)
+        .expect("four corners")
 }
 
 /// Fig 16 (`level` 0.50) or Fig 17 (0.60): per Table 4 generation, how many runs of each
