@@ -1,0 +1,381 @@
+//! Shaders, pipelines and the attachments shared by every frame.
+//!
+//! Per frame: a depth-only pass from the key light into the shadow map, the lit pass (MSAA,
+//! resolved into one sRGB image) and, when depth is asked for, a single-sample pass writing view
+//! depth into an `R32Float` image. Bind group 0 is the uniform block; group 1 (lit pass only) is
+//! the shadow map with its comparison sampler, kept apart because the shadow pass writes it.
+
+use super::gpu::Gpu;
+use super::lights::{Globals, SHADOW_MAP_SIZE};
+use super::{srgb_to_linear, RenderError, RenderSettings};
+
+/// The lit pass shader (`shaders/shade.wgsl`).
+pub(super) const SHADE_WGSL: &str = include_str!("../../shaders/shade.wgsl");
+/// The view-depth shader (`shaders/depth.wgsl`).
+pub(super) const DEPTH_WGSL: &str = include_str!("../../shaders/depth.wgsl");
+/// The key light's shadow-map shader (`shaders/shadow.wgsl`).
+pub(super) const SHADOW_WGSL: &str = include_str!("../../shaders/shadow.wgsl");
+
+const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+const VIEW_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// Everything that lives as long as the renderer.
+pub(super) struct Pipelines {
+    pub shade: wgpu::RenderPipeline,
+    pub depth: Option<wgpu::RenderPipeline>,
+    pub shadow: Option<wgpu::RenderPipeline>,
+    pub globals: wgpu::Buffer,
+    pub globals_group: wgpu::BindGroup,
+    pub shadow_group: wgpu::BindGroup,
+    pub shadow_map: wgpu::TextureView,
+    /// Multisampled colour target resolved into `color` (None without MSAA).
+    pub msaa_color: Option<wgpu::TextureView>,
+    /// The single-sample sRGB image of the frame being drawn; copied to the readback buffer after
+    /// each frame. (One target reused per frame rather than one array layer per frame: lavapipe
+    /// 22.3 resolved MSAA into layer 0 whatever layer the resolve view named.)
+    pub color: (wgpu::Texture, wgpu::TextureView),
+    /// View-depth image of the frame being drawn, when depth is read back.
+    pub view_depth: Option<(wgpu::Texture, wgpu::TextureView)>,
+    /// Depth buffer of the lit pass (multisampled like it).
+    pub shade_depth: wgpu::TextureView,
+    /// Depth buffer of the view-depth pass (single sample).
+    pub view_depth_depth: Option<wgpu::TextureView>,
+    pub clear: wgpu::Color,
+}
+
+fn vertex_layouts(with_color: bool) -> Vec<Option<wgpu::VertexBufferLayout<'static>>> {
+    const POSITION: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![0 => Float32x3];
+    const NORMAL: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![1 => Float32x3];
+    const ALBEDO_GLOSS: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![2 => Float32x4];
+    let layout = |stride: u64, attributes: &'static [wgpu::VertexAttribute]| {
+        Some(wgpu::VertexBufferLayout {
+            array_stride: stride,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes,
+        })
+    };
+    if with_color {
+        vec![
+            layout(12, &POSITION),
+            layout(12, &NORMAL),
+            layout(16, &ALBEDO_GLOSS),
+        ]
+    } else {
+        vec![layout(12, &POSITION)]
+    }
+}
+
+fn texture(
+    gpu: &Gpu,
+    (width, height): (u32, u32),
+    format: wgpu::TextureFormat,
+    samples: u32,
+    usage: wgpu::TextureUsages,
+) -> (wgpu::Texture, wgpu::TextureView) {
+    let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("facevo attachment"),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: samples,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats: &[],
+    });
+    let view = texture.create_view(&Default::default());
+    (texture, view)
+}
+
+fn check_limits(gpu: &Gpu, s: &RenderSettings) -> Result<(), RenderError> {
+    let max = gpu.device.limits().max_texture_dimension_2d;
+    if s.width > max || s.height > max {
+        return Err(RenderError::Settings {
+            field: "size",
+            value: format!("{}x{}", s.width, s.height),
+            expected: format!("at most {max} pixels a side on this adapter"),
+        });
+    }
+    let features = gpu.adapter.get_texture_format_features(COLOR_FORMAT);
+    if !features.flags.sample_count_supported(s.msaa) {
+        return Err(RenderError::Settings {
+            field: "msaa",
+            value: s.msaa.to_string(),
+            expected: format!(
+                "one of {:?} on this adapter",
+                features.flags.supported_sample_counts()
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// One pipeline: `fragment` is `Some((format, samples))` for a colour pass, `None` for the
+/// depth-only shadow pass (which also gets a slope-scaled depth bias).
+struct PipelineSpec<'a> {
+    source: &'a str,
+    layout: &'a wgpu::PipelineLayout,
+    with_color_inputs: bool,
+    fragment: Option<wgpu::TextureFormat>,
+    samples: u32,
+}
+
+fn pipeline(device: &wgpu::Device, spec: PipelineSpec) -> wgpu::RenderPipeline {
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("facevo shader"),
+        source: wgpu::ShaderSource::Wgsl(spec.source.into()),
+    });
+    let targets = spec.fragment.map(|format| {
+        [Some(wgpu::ColorTargetState {
+            format,
+            blend: None,
+            write_mask: wgpu::ColorWrites::ALL,
+        })]
+    });
+    let bias = match spec.fragment {
+        None => wgpu::DepthBiasState {
+            constant: 2,
+            slope_scale: 2.0,
+            clamp: 0.0,
+        },
+        Some(_) => Default::default(),
+    };
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("facevo pipeline"),
+        layout: Some(spec.layout),
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some("vs_main"),
+            compilation_options: Default::default(),
+            buffers: &vertex_layouts(spec.with_color_inputs),
+        },
+        primitive: wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            front_face: wgpu::FrontFace::Ccw,
+            // Open meshes (lids, mouth cavity) must show and cast from both sides.
+            cull_mode: None,
+            ..Default::default()
+        },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::Less),
+            stencil: Default::default(),
+            bias,
+        }),
+        multisample: wgpu::MultisampleState {
+            count: spec.samples,
+            ..Default::default()
+        },
+        fragment: targets.as_ref().map(|targets| wgpu::FragmentState {
+            module: &module,
+            entry_point: Some("fs_main"),
+            compilation_options: Default::default(),
+            targets,
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+impl Pipelines {
+    pub fn new(gpu: &Gpu, s: &RenderSettings) -> Result<Self, RenderError> {
+        check_limits(gpu, s)?;
+        let device = &gpu.device;
+        let entry = |binding, visibility, ty| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility,
+            ty,
+            count: None,
+        };
+        let globals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("facevo globals"),
+            entries: &[entry(
+                0,
+                wgpu::ShaderStages::VERTEX_FRAGMENT,
+                wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+            )],
+        });
+        let shadow_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("facevo shadow map"),
+            entries: &[
+                entry(
+                    0,
+                    wgpu::ShaderStages::FRAGMENT,
+                    wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Depth,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                ),
+                entry(
+                    1,
+                    wgpu::ShaderStages::FRAGMENT,
+                    wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                ),
+            ],
+        });
+        let globals = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("facevo globals"),
+            size: std::mem::size_of::<Globals>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let globals_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("facevo globals"),
+            layout: &globals_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: globals.as_entire_binding(),
+            }],
+        });
+        let map_size = if s.shadows { SHADOW_MAP_SIZE } else { 1 };
+        let (_, shadow_map) = texture(
+            gpu,
+            (map_size, map_size),
+            DEPTH_FORMAT,
+            1,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+        );
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("facevo shadow compare"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            ..Default::default()
+        });
+        let shadow_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("facevo shadow map"),
+            layout: &shadow_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&shadow_map),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Sampler(&sampler),
+                },
+            ],
+        });
+        let layout = |groups: &[Option<&wgpu::BindGroupLayout>]| {
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("facevo"),
+                bind_group_layouts: groups,
+                immediate_size: 0,
+            })
+        };
+        let lit_layout = layout(&[Some(&globals_layout), Some(&shadow_layout)]);
+        let plain_layout = layout(&[Some(&globals_layout)]);
+        let shade = pipeline(
+            device,
+            PipelineSpec {
+                source: SHADE_WGSL,
+                layout: &lit_layout,
+                with_color_inputs: true,
+                fragment: Some(COLOR_FORMAT),
+                samples: s.msaa,
+            },
+        );
+        let depth = s.depth.then(|| {
+            pipeline(
+                device,
+                PipelineSpec {
+                    source: DEPTH_WGSL,
+                    layout: &plain_layout,
+                    with_color_inputs: false,
+                    fragment: Some(VIEW_DEPTH_FORMAT),
+                    samples: 1,
+                },
+            )
+        });
+        let shadow = s.shadows.then(|| {
+            pipeline(
+                device,
+                PipelineSpec {
+                    source: SHADOW_WGSL,
+                    layout: &plain_layout,
+                    with_color_inputs: false,
+                    fragment: None,
+                    samples: 1,
+                },
+            )
+        });
+        let size = (s.width, s.height);
+        let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
+        let readable = attachment | wgpu::TextureUsages::COPY_SRC;
+        let [r, g, b] = [0, 1, 2].map(|i| srgb_to_linear(s.background[i]) as f64);
+        Ok(Pipelines {
+            shade,
+            depth,
+            shadow,
+            globals,
+            globals_group,
+            shadow_group,
+            shadow_map,
+            msaa_color: (s.msaa > 1)
+                .then(|| texture(gpu, size, COLOR_FORMAT, s.msaa, attachment).1),
+            color: texture(gpu, size, COLOR_FORMAT, 1, readable),
+            view_depth: s
+                .depth
+                .then(|| texture(gpu, size, VIEW_DEPTH_FORMAT, 1, readable)),
+            shade_depth: texture(gpu, size, DEPTH_FORMAT, s.msaa, attachment).1,
+            view_depth_depth: s
+                .depth
+                .then(|| texture(gpu, size, DEPTH_FORMAT, 1, attachment).1),
+            clear: wgpu::Color {
+                r,
+                g,
+                b,
+                a: s.background[3] as f64 / 255.0,
+            },
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn validate(name: &str, source: &str, entries: &[&str]) {
+        let module = naga::front::wgsl::parse_str(source)
+            .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(source)));
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::empty(),
+        )
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(source)));
+        for entry in entries {
+            assert!(
+                module.entry_points.iter().any(|e| e.name == *entry),
+                "{name} lacks {entry}"
+            );
+        }
+    }
+
+    #[test]
+    fn every_shader_parses_and_validates_without_a_gpu() {
+        validate("shade.wgsl", SHADE_WGSL, &["vs_main", "fs_main"]);
+        validate("depth.wgsl", DEPTH_WGSL, &["vs_main", "fs_main"]);
+        validate("shadow.wgsl", SHADOW_WGSL, &["vs_main"]);
+    }
+
+    #[test]
+    fn every_shader_declares_the_same_uniform_block() {
+        let block = |src: &str| {
+            let start = src.find("struct Globals").expect("struct Globals");
+            src[start..start + src[start..].find("};").unwrap()].to_string()
+        };
+        assert_eq!(block(SHADE_WGSL), block(DEPTH_WGSL));
+        assert_eq!(block(SHADE_WGSL), block(SHADOW_WGSL));
+    }
+}
