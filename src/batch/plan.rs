@@ -6,8 +6,10 @@ use crate::population::{self, validate_id, PopulationError};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-/// File endings read when a directory is given.
-pub const POPULATION_EXTENSIONS: [&str; 4] = ["tsv", "txt", "csv", "jsonl"];
+/// File endings read when a directory is given. (`.csv` files are not picked up from
+/// directories — an evolve run's `metrics.csv` sits beside its generations — but any file named
+/// explicitly is read.)
+pub const POPULATION_EXTENSIONS: [&str; 3] = ["tsv", "txt", "jsonl"];
 
 /// One animation to render.
 #[derive(Clone, Debug, PartialEq)]
@@ -70,7 +72,7 @@ pub enum PlanError {
         path: String,
         source: std::io::Error,
     },
-    #[error("{0}: no population files (*.tsv, *.txt, *.csv, *.jsonl) found")]
+    #[error("{0}: no population files (*.tsv, *.txt, *.jsonl) found")]
     Empty(String),
     #[error("{}", .0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("\n"))]
     Invalid(Vec<PopulationError>),

@@ -94,7 +94,8 @@ impl LoopOptions {
 comments) and DIR/metrics.csv (generation, mean_f, max_f, sim_i, div, total_saves, total_collects).\n\n\
 Examples:\n  facevo users --count 100 --seed 1 -o users.tsv\n  \
 facevo evolve --users users.tsv --operator exclusion --s 2 --k 0.4 --f cos --seed 7 -o run-7\n  \
-facevo evolve --operator shared -N 10 -G 20 --pm 0.2 --seed 1 -o run-shared"
+facevo evolve --operator shared -N 10 -G 20 --pm 0.2 --seed 1 -o run-shared\n  \
+facevo evolve --operator exclusion -G 10 --seed 2 -o run-2 --render --size 128"
 )]
 pub struct EvolveArgs {
     #[command(flatten)]
@@ -119,6 +120,11 @@ pub struct EvolveArgs {
     /// Output directory (created if missing).
     #[arg(short, long)]
     pub output: PathBuf,
+    /// Also render every generation: DIR/render/gen-NNN/ID.gif with DIR/render/manifest.json.
+    #[arg(long)]
+    pub render: bool,
+    #[command(flatten)]
+    pub look: super::common::RenderOpts,
 }
 
 /// The operator the options describe (s, k, f only matter for exclusion zones).
@@ -220,6 +226,23 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
             last.sim_i,
             last.total_saves
         );
+    }
+    if args.render {
+        return super::render::run(super::render::RenderArgs {
+            inputs: vec![args.output.clone()],
+            output: args.output.join("render"),
+            genes: None,
+            id: "genes".into(),
+            demo: false,
+            format: facevo::batch::Formats::parse("gif").expect("gif"),
+            look: args.look,
+            jobs: None,
+            force: false,
+            shard: None,
+            quiet: false,
+            json: false,
+            inject_failure: Vec::new(),
+        });
     }
     Ok(ExitCode::SUCCESS)
 }

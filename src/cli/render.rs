@@ -19,7 +19,7 @@ use std::process::ExitCode;
 Outputs: out/ID.gif, out/ID/frame_0000.png|exr, out/manifest.json (see README).
 With several input files outputs go to out/STEM/ID.*. A rerun skips up-to-date outputs.")]
 pub struct RenderArgs {
-    /// Population files or directories of them (*.tsv, *.txt, *.csv, *.jsonl).
+    /// Population files, or directories of them (their *.tsv, *.txt, *.jsonl files).
     pub inputs: Vec<PathBuf>,
     /// Output directory.
     #[arg(short, long)]
