@@ -30,7 +30,21 @@ fn main() -> anyhow::Result<()> {
     } else {
         Rig::default_head()
     };
-    let posed = crude_pose(&rig);
+    // Brows up, left lid closed, mouth open (gene 28 = −1): the real DFFD poser when asked,
+    // else a crude Gaussian stand-in that uses only the rig.
+    let posed = if args.iter().any(|a| a == "--poser") {
+        let poser = facevo::pose::Poser::new(&rig)?;
+        let mut t = facevo::pose::PoseTargets::neutral();
+        t.key_points[1][1] = 1.0;
+        t.key_points[4][1] = 1.0;
+        t.key_points[9][1] = -1.0;
+        t.eyes[0].closure = 1.0;
+        let mut m = poser.pose(&t);
+        m.recompute_normals();
+        m
+    } else {
+        crude_pose(&rig)
+    };
     let views = [
         render(&rig.mesh, 0.0, 0.0, SIZE),
         render(&rig.mesh, 35f32.to_radians(), 0.0, SIZE),
