@@ -28,7 +28,7 @@ pub const EYE_INNER_CORNER: f32 = -14.0;
 pub const EYE_OUTER_CORNER: f32 = 13.5;
 /// Height of the upper and lower lid margin above / below the eye centre at their extremes.
 pub const UPPER_LID_HEIGHT: f32 = 4.0;
-pub const LOWER_LID_DEPTH: f32 = 5.2;
+pub const LOWER_LID_DEPTH: f32 = 4.7;
 
 /// Mouth slit: half-width of the mouth (corner x), slit centre height, half gap.
 pub const MOUTH_HALF_WIDTH: f32 = 24.0;
@@ -128,7 +128,7 @@ pub fn skin(p: Vec3) -> f32 {
     let mouth = near(q, Vec3::new(0.0, -66.0, 72.0), 52.0, d);
     if mouth {
         d = smin(d, muzzle(q), 8.0);
-        d = smin(d, chin(q), 16.0);
+        d = smin(d, chin(q), 20.0);
         d = smin(d, lips(q), 2.5);
     }
     if eye {
@@ -177,7 +177,7 @@ fn temple(q: Vec3) -> f32 {
 fn lower_face(q: Vec3) -> f32 {
     let midface = ellipsoid(q, Vec3::new(0.0, -28.0, 38.0), Vec3::new(56.0, 44.0, 47.0));
     // The mandible narrows toward the chin: an ellipsoid sampled in x-stretched space.
-    let taper = 1.0 - 0.5 * smoothstep(-60.0, -110.0, q.y);
+    let taper = 1.0 - 0.42 * smoothstep(-60.0, -112.0, q.y);
     let squeezed = Vec3::new(q.x / taper, q.y, q.z);
     let mandible = ellipsoid(
         squeezed,
@@ -205,7 +205,7 @@ fn jaw(q: Vec3) -> f32 {
 }
 
 fn chin(q: Vec3) -> f32 {
-    ellipsoid(q, Vec3::new(0.0, -95.0, 75.0), Vec3::new(18.0, 12.5, 12.0))
+    ellipsoid(q, Vec3::new(0.0, -95.0, 75.0), Vec3::new(21.0, 13.0, 10.0))
 }
 
 fn neck(q: Vec3) -> f32 {
@@ -271,8 +271,8 @@ fn nose(q: Vec3) -> f32 {
     let tip = ellipsoid(q, Vec3::new(0.0, -33.0, 96.0), Vec3::new(8.5, 8.0, 8.0));
     let ala = ellipsoid_rotated(
         q,
-        Vec3::new(11.5, -39.0, 86.0),
-        Vec3::new(5.5, 5.5, 8.0),
+        Vec3::new(11.0, -39.5, 86.0),
+        Vec3::new(5.0, 5.0, 7.5),
         0.0,
         0.5,
     );
@@ -283,7 +283,7 @@ fn nose(q: Vec3) -> f32 {
         3.6,
     );
     let d = smin(bridge, tip, 6.0);
-    let d = smin(d, ala, 5.0);
+    let d = smin(d, ala, 7.0);
     smin(d, columella, 3.0)
 }
 
