@@ -36,6 +36,24 @@ fn check_default_prints_a_summary_and_draws_an_svg() {
 }
 
 #[test]
+fn check_png_renders_the_rest_pose_with_the_rig_over_it() {
+    let dir = temp_dir("rig-check-png");
+    let png = dir.join("check.png");
+    let out = facevo(&["rig", "check", "default", "-o", png.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let image = image::open(&png).unwrap().to_rgba8();
+    assert_eq!(image.dimensions(), (768, 768));
+    // Key point discs are drawn in pure overlay yellow somewhere on the face.
+    let yellow = image.pixels().filter(|p| p.0 == [255, 212, 0, 255]).count();
+    assert!(yellow > 50, "{yellow} key-point pixels");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn template_of_the_default_mesh_is_a_valid_rig_and_bad_rigs_fail_by_field() {
     let dir = temp_dir("rig-template");
     let obj = dir.join("head.obj");

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 
 #[derive(Args)]
 #[command(long_about = "Inspect or create head rigs (*.rig.json).\n\n\
-Examples:\n  facevo rig check default -o check.svg\n  facevo rig check my.rig.json -o check.svg\n  \
+Examples:\n  facevo rig check default -o check.png\n  facevo rig check default -o check.svg\n  facevo rig check my.rig.json -o check.svg\n  \
 facevo rig template my_head.obj -o my.rig.json\n\n\
 `check` validates the rig, prints a summary and draws its frontal projection (mask, P², \
 anchors, numbered key points). `template` writes a starting rig from a bounding-box guess, \
@@ -24,7 +24,8 @@ pub enum RigCommand {
     Check {
         /// The rig file, or `default` for the embedded default head.
         rig: String,
-        /// Drawing to write (.svg).
+        /// Drawing to write: .png (rendered rest pose with the rig over it) or .svg (frontal
+        /// projection).
         #[arg(short, long)]
         out: Option<PathBuf>,
     },
@@ -54,14 +55,17 @@ fn check(rig: &str, out: Option<&Path>) -> anyhow::Result<ExitCode> {
     print!("{}", facevo::rig::check::summary(&loaded));
     if let Some(out) = out {
         match out.extension().and_then(|e| e.to_str()) {
-            Some("svg") => {}
+            Some("svg") => std::fs::write(out, facevo::rig::check::svg(&loaded))
+                .with_context(|| format!("cannot write {}", out.display()))?,
+            Some("png") => facevo::rig::overlay::overlay(&loaded, 768)
+                .context("rendering the rig overlay")?
+                .save(out)
+                .with_context(|| format!("cannot write {}", out.display()))?,
             _ => anyhow::bail!(
-                "{}: only .svg drawings are supported so far (the rendered overlay comes with the renderer)",
+                "{}: the drawing must be .svg (frontal projection) or .png (rendered overlay)",
                 out.display()
             ),
         }
-        std::fs::write(out, facevo::rig::check::svg(&loaded))
-            .with_context(|| format!("cannot write {}", out.display()))?;
         println!("wrote {}", out.display());
     }
     Ok(ExitCode::SUCCESS)

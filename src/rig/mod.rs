@@ -8,6 +8,7 @@ pub mod check;
 pub mod error;
 pub mod file;
 pub mod obj;
+pub mod overlay;
 pub mod template;
 pub mod validate;
 
