@@ -106,7 +106,7 @@ pub fn skin(p: Vec3) -> f32 {
     let q = Vec3::new(p.x.abs(), p.y, p.z);
     let mut d = cranium(q);
     d = smin(d, lower_face(q), 14.0);
-    d = smin(d, cheekbones(q), 14.0);
+    d = smin(d, cheekbones(q), 18.0);
     d = smin(d, jaw(q), 14.0);
     d = smin(d, neck(q), 10.0);
     // Small features are skipped where a bounding sphere shows they cannot change the value;
@@ -184,7 +184,7 @@ fn lower_face(q: Vec3) -> f32 {
         Vec3::new(0.0, -70.0, 26.0),
         Vec3::new(53.0, 38.0, 53.0),
     ) * taper;
-    smin(midface, mandible, 18.0)
+    smin(midface, mandible, 26.0)
 }
 
 fn cheekbones(q: Vec3) -> f32 {
