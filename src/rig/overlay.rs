@@ -17,8 +17,8 @@ pub fn overlay(rig: &Rig, size: u32) -> Result<image::RgbaImage, RenderError> {
         } else {
             ([0.9, 0.05, 0.03], 0.55 * rig.mask[i])
         };
-        for k in 0..3 {
-            c[k] += (tint.0[k] - c[k]) * tint.1;
+        for (channel, target) in c.iter_mut().zip(tint.0) {
+            *channel += (target - *channel) * tint.1;
         }
     }
     let settings = RenderSettings {
