@@ -293,6 +293,13 @@ fn bad_rigs_are_errors_not_panics() {
         Err(PoseError::MissingEyeGroup { eye: 0, .. })
     ));
 
+    let mut r = base.clone();
+    r.mesh.indices[7] = r.mesh.positions.len() as u32;
+    assert!(matches!(
+        Poser::new(&r),
+        Err(PoseError::BadIndex { position: 7, .. })
+    ));
+
     let mut r = base;
     r.mask[3] = f32::NAN;
     assert!(matches!(

@@ -12,8 +12,11 @@
 
 mod camera;
 mod gpu;
+mod lights;
 mod pipeline;
+mod readback;
 mod stream;
+mod topology;
 
 pub use camera::Camera;
 pub use gpu::AdapterChoice;
@@ -37,8 +40,11 @@ pub struct RenderSettings {
     pub adapter: AdapterChoice,
     /// Also read back per-pixel view depth into [`Frame::depth`] (one extra non-MSAA pass).
     pub depth: bool,
-    /// Frames rendered per GPU submission (array layers of one target); at least 1.
+    /// Frames rendered per GPU submission, 1 to 64.
     pub frames_per_batch: u32,
+    /// Shadows from the key light (lids on the eyes, nose on the cheek): one extra depth-only
+    /// pass per frame into a 1024² shadow map.
+    pub shadows: bool,
 }
 
 impl Default for RenderSettings {
@@ -51,6 +57,7 @@ impl Default for RenderSettings {
             adapter: AdapterChoice::Cpu,
             depth: false,
             frames_per_batch: 8,
+            shadows: true,
         }
     }
 }
@@ -61,6 +68,17 @@ impl Default for RenderSettings {
 pub struct PosedFrame {
     pub positions: Vec<Vec3>,
     pub normals: Vec<Vec3>,
+}
+
+/// A posed mesh (e.g. from `pose::Animation::frames`) gives up its positions and normals
+/// without copying.
+impl From<Mesh> for PosedFrame {
+    fn from(mesh: Mesh) -> Self {
+        PosedFrame {
+            positions: mesh.positions,
+            normals: mesh.normals,
+        }
+    }
 }
 
 impl PosedFrame {
@@ -221,6 +239,12 @@ mod tests {
         };
         assert!(check_settings(&s).unwrap_err().to_string().contains("size"));
         assert!(check_settings(&RenderSettings::default()).is_ok());
+    }
+
+    #[test]
+    fn a_renderer_can_move_to_a_worker_thread() {
+        fn assert_send<T: Send>() {}
+        assert_send::<Renderer>();
     }
 
     #[test]
