@@ -1,34 +1,14 @@
 //! `facevo render` over population files (issue 6), end to end on lavapipe: manifest, atomic
 //! outputs under an injected failure, resume, shards, and input rejected before any output.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+use common::cli::{facevo, gpu_available};
 
-fn facevo(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_facevo"))
-        .args(args)
-        .output()
-        .expect("run facevo")
-}
+use std::path::{Path, PathBuf};
+use std::process::Output;
 
 fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("facevo-batch-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-/// Fails under CI=true when there is no Vulkan adapter; outside CI it skips loudly.
-fn gpu_available(out: &Output) -> bool {
-    let err = String::from_utf8_lossy(&out.stderr);
-    if err.contains("no Vulkan adapter") {
-        if std::env::var("CI").is_ok_and(|v| v == "true") {
-            panic!("CI=true and no Vulkan adapter: install mesa-vulkan-drivers: {err}");
-        }
-        eprintln!("!!!!!!!! SKIPPED GPU TEST: no Vulkan adapter (install mesa-vulkan-drivers)");
-        return false;
-    }
-    true
+    common::cli::fresh_dir("batch", name)
 }
 
 const SMALL: [&str; 6] = ["--size", "48", "--frame-cap", "3", "--msaa", "1"];

@@ -1,20 +1,13 @@
 //! Issue 7's commands: `users`, `evolve`, `experiment`.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
+use common::cli::facevo;
 
-fn facevo(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_facevo"))
-        .args(args)
-        .output()
-        .expect("run facevo")
-}
+use std::path::PathBuf;
+use std::process::Output;
 
 fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("facevo-iga-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::cli::fresh_dir("iga", name)
 }
 
 fn ok(out: &Output) {

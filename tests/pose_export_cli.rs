@@ -1,13 +1,7 @@
 //! `facevo export` on the default head (issue 4): files per frame that `tobj` reads back.
 
-use std::process::{Command, Output};
-
-fn facevo(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_facevo"))
-        .args(args)
-        .output()
-        .expect("run facevo")
-}
+mod common;
+use common::cli::facevo;
 
 #[test]
 fn export_writes_one_obj_per_frame_with_the_rig_groups() {

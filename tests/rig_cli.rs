@@ -1,14 +1,9 @@
 //! `facevo rig check` / `facevo rig template` end to end.
 
-use std::path::PathBuf;
-use std::process::Command;
+mod common;
+use common::cli::facevo;
 
-fn facevo(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_facevo"))
-        .args(args)
-        .output()
-        .expect("run facevo")
-}
+use std::path::PathBuf;
 
 fn temp_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("facevo-{name}-{}", std::process::id()));

@@ -1,17 +1,13 @@
 //! Issue 8 end to end on lavapipe: new → two users rate → next, libraries, concurrent rates,
 //! an interrupted `next`, and bad input that changes nothing.
 
+mod common;
+use common::cli::{facevo, gpu_available};
+
 use facevo::population::read_file;
 use facevo::session::Session;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn facevo(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_facevo"))
-        .args(args)
-        .output()
-        .expect("run facevo")
-}
 
 fn ok(out: Output) -> Output {
     assert!(
@@ -20,19 +16,6 @@ fn ok(out: Output) -> Output {
         String::from_utf8_lossy(&out.stderr)
     );
     out
-}
-
-fn gpu_available(out: &Output) -> bool {
-    let err = String::from_utf8_lossy(&out.stderr);
-    if err.contains("no Vulkan adapter") {
-        assert!(
-            !std::env::var("CI").is_ok_and(|v| v == "true"),
-            "CI=true and no Vulkan adapter: install mesa-vulkan-drivers: {err}"
-        );
-        eprintln!("!!!!!!!! SKIPPED GPU TEST: no Vulkan adapter (install mesa-vulkan-drivers)");
-        return false;
-    }
-    true
 }
 
 fn new_session(name: &str) -> Option<PathBuf> {

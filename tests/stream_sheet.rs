@@ -1,27 +1,9 @@
 //! `facevo stream` and `facevo sheet` (issue 6): frames for other programs, contact sheets.
 
+mod common;
+use common::cli::{facevo, gpu_available};
+
 use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn facevo(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_facevo"))
-        .args(args)
-        .output()
-        .expect("run facevo")
-}
-
-fn gpu_available(out: &Output) -> bool {
-    let err = String::from_utf8_lossy(&out.stderr);
-    if err.contains("no Vulkan adapter") {
-        assert!(
-            !std::env::var("CI").is_ok_and(|v| v == "true"),
-            "CI=true and no Vulkan adapter: install mesa-vulkan-drivers: {err}"
-        );
-        eprintln!("!!!!!!!! SKIPPED GPU TEST: no Vulkan adapter (install mesa-vulkan-drivers)");
-        return false;
-    }
-    true
-}
 
 fn population(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("facevo-stream-{name}-{}", std::process::id()));

@@ -165,26 +165,17 @@ mod tests {
     }
 
     fn decode(bytes: &[u8]) -> (Vec<Vec<u8>>, Vec<u16>, gif::Repeat) {
-        let mut options = gif::DecodeOptions::new();
-        options.set_color_output(gif::ColorOutput::RGBA);
-        let mut decoder = options.read_info(bytes).unwrap();
-        let (w, h) = (decoder.width() as usize, decoder.height() as usize);
-        let mut canvas = vec![0u8; w * h * 4];
-        let (mut frames, mut delays) = (Vec::new(), Vec::new());
-        while let Some(f) = decoder.read_next_frame().unwrap() {
-            for y in 0..f.height as usize {
-                for x in 0..f.width as usize {
-                    let src = 4 * (y * f.width as usize + x);
-                    if f.buffer[src + 3] != 0 {
-                        let dst = 4 * ((y + f.top as usize) * w + x + f.left as usize);
-                        canvas[dst..dst + 4].copy_from_slice(&f.buffer[src..src + 4]);
-                    }
-                }
-            }
-            frames.push(canvas.clone());
-            delays.push(f.delay);
-        }
-        (frames, delays, decoder.repeat())
+        let d = crate::encode::decode_gif(bytes).unwrap();
+        let repeat = if d.loops_forever {
+            gif::Repeat::Infinite
+        } else {
+            gif::Repeat::Finite(0)
+        };
+        (
+            d.frames.into_iter().map(|f| f.rgba).collect(),
+            d.delays_cs,
+            repeat,
+        )
     }
 
     #[test]

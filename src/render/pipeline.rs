@@ -9,12 +9,23 @@ use super::gpu::Gpu;
 use super::lights::{Globals, SHADOW_MAP_SIZE};
 use super::{srgb_to_linear, RenderError, RenderSettings};
 
+/// Every shader starts with the shared uniform block (`shaders/globals.wgsl`): WGSL has no
+/// includes, so the prelude is prepended here.
+macro_rules! shader {
+    ($file:literal) => {
+        concat!(
+            include_str!("../../shaders/globals.wgsl"),
+            include_str!(concat!("../../shaders/", $file))
+        )
+    };
+}
+
 /// The lit pass shader (`shaders/shade.wgsl`).
-pub(super) const SHADE_WGSL: &str = include_str!("../../shaders/shade.wgsl");
+pub(super) const SHADE_WGSL: &str = shader!("shade.wgsl");
 /// The view-depth shader (`shaders/depth.wgsl`).
-pub(super) const DEPTH_WGSL: &str = include_str!("../../shaders/depth.wgsl");
+pub(super) const DEPTH_WGSL: &str = shader!("depth.wgsl");
 /// The key light's shadow-map shader (`shaders/shadow.wgsl`).
-pub(super) const SHADOW_WGSL: &str = include_str!("../../shaders/shadow.wgsl");
+pub(super) const SHADOW_WGSL: &str = shader!("shadow.wgsl");
 
 const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const VIEW_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
@@ -367,15 +378,5 @@ mod tests {
         validate("shade.wgsl", SHADE_WGSL, &["vs_main", "fs_main"]);
         validate("depth.wgsl", DEPTH_WGSL, &["vs_main", "fs_main"]);
         validate("shadow.wgsl", SHADOW_WGSL, &["vs_main"]);
-    }
-
-    #[test]
-    fn every_shader_declares_the_same_uniform_block() {
-        let block = |src: &str| {
-            let start = src.find("struct Globals").expect("struct Globals");
-            src[start..start + src[start..].find("};").unwrap()].to_string()
-        };
-        assert_eq!(block(SHADE_WGSL), block(DEPTH_WGSL));
-        assert_eq!(block(SHADE_WGSL), block(SHADOW_WGSL));
     }
 }

@@ -15,6 +15,7 @@
 
 #![allow(dead_code)] // each test binary uses its own subset
 
+pub mod cli;
 pub mod scenes;
 pub mod synthetic_rig;
 

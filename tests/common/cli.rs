@@ -1,0 +1,35 @@
+//! Running the `facevo` binary from integration tests.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+/// Runs `facevo ARGS…` and captures its output.
+pub fn facevo(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_facevo"))
+        .args(args)
+        .output()
+        .expect("run facevo")
+}
+
+/// A new, empty directory for one test: `$TMPDIR/facevo-PREFIX-NAME-PID`.
+pub fn fresh_dir(prefix: &str, name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("facevo-{prefix}-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Whether a rendering command found a Vulkan adapter. Without one the test fails under
+/// `CI=true` (naming the package to install) and otherwise skips loudly.
+pub fn gpu_available(out: &Output) -> bool {
+    let err = String::from_utf8_lossy(&out.stderr);
+    if err.contains("no Vulkan adapter") {
+        assert!(
+            !std::env::var("CI").is_ok_and(|v| v == "true"),
+            "CI=true and no Vulkan adapter: install mesa-vulkan-drivers: {err}"
+        );
+        eprintln!("!!!!!!!! SKIPPED GPU TEST: no Vulkan adapter (install mesa-vulkan-drivers)");
+        return false;
+    }
+    true
+}
