@@ -7,8 +7,8 @@
 //! with the adapter, and the message prints their paths.
 //!
 //! Bless: `FACEVO_BLESS=all` (or `1`), or a comma list of case names (`banded-sphere` or
-//! `render/banded-sphere`), writes the goldens and then *fails* the case, so a blessing run can
-//! never pass by accident. A missing golden is an error.
+//! `render/banded-sphere`) or areas (`face`), writes the goldens and then *fails* the case, so a
+//! blessing run can never pass by accident. A missing golden is an error.
 //!
 //! No Vulkan adapter: under `CI=true` the case fails (install `mesa-vulkan-drivers`); elsewhere it
 //! prints a loud skip notice and returns.
@@ -151,7 +151,7 @@ fn bless_requested(area: &str, case: &str) -> bool {
         return false;
     };
     let names: HashSet<String> = v.split(',').map(|s| s.trim().replace('_', "-")).collect();
-    ["all", "1", case, &format!("{area}/{case}")]
+    ["all", "1", area, case, &format!("{area}/{case}")]
         .iter()
         .any(|n| names.contains(*n))
 }
@@ -180,19 +180,41 @@ fn write(path: &Path, frame: &Frame) {
         .unwrap_or_else(|e| panic!("cannot write {}: {e}", path.display()));
 }
 
+fn golden_path(area: &str, case: &str) -> PathBuf {
+    root().join("golden").join(area).join(format!("{case}.png"))
+}
+
+/// Writes `frame` as `golden/<area>/<case>.png` if `FACEVO_BLESS` asks for this case, and says
+/// whether it did. For a case that checks several goldens: bless them all, then fail once.
+pub fn bless_if_requested(area: &str, case: &str, frame: &Frame) -> bool {
+    let requested = bless_requested(area, case);
+    if requested {
+        write(&golden_path(area, case), frame);
+    }
+    requested
+}
+
 /// Checks `frame` against `golden/<area>/<case>.png`; blesses it when asked.
 pub fn compare(area: &str, case: &str, frame: &Frame, adapter: &str) -> Comparison {
     let name = format!("{area}/{case}");
     assert_not_blank(&name, frame);
-    let golden = root().join("golden").join(area).join(format!("{case}.png"));
-    if bless_requested(area, case) {
-        write(&golden, frame);
+    let golden = golden_path(area, case);
+    if bless_if_requested(area, case, frame) {
         panic!(
             "{name}: blessed {} on {adapter}; FACEVO_BLESS fails the run on purpose, rerun \
              without it to check",
             golden.display()
         );
     }
+    compare_with_golden(area, case, frame, adapter)
+}
+
+/// Like [`compare`] but never blesses: for checking a frame against *another* case's golden
+/// (a test that proves a threshold can fail must not overwrite that golden under
+/// `FACEVO_BLESS=all`).
+pub fn compare_with_golden(area: &str, case: &str, frame: &Frame, adapter: &str) -> Comparison {
+    let name = format!("{area}/{case}");
+    let golden = golden_path(area, case);
     let expected = image::open(&golden).unwrap_or_else(|e| {
         panic!(
             "{name}: missing or unreadable golden {} ({e}); create it with FACEVO_BLESS={case}",
