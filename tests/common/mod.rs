@@ -263,8 +263,11 @@ impl Comparison {
     /// and fails naming them.
     pub fn assert_mean_flip_below(self, threshold: f32) {
         let case = self.name.rsplit('/').next().unwrap().to_string();
-        let stem = self.diff_dir.join(format!("{case}.{}", self.adapter_slug));
-        let paths = ["actual", "flip", "sheet"].map(|k| stem.with_extension(format!("{k}.png")));
+        // Joined by hand: `with_extension` would replace the adapter slug, not append.
+        let paths = ["actual", "flip", "sheet"].map(|k| {
+            self.diff_dir
+                .join(format!("{case}.{}.{k}.png", self.adapter_slug))
+        });
         if self.mean_flip < threshold {
             for p in &paths {
                 let _ = std::fs::remove_file(p);
