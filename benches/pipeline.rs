@@ -162,6 +162,46 @@ fn main() {
     drop(renderer);
     let render_fps = frames as f64 / rendered.wall;
 
+    // What the render settings cost, on the first individuals' frames: process CPU ms/frame.
+    let sample: Vec<PosedFrame> = posed.iter().take(2).flatten().cloned().collect();
+    let variants = [
+        ("default (MSAA 4, shadows, 8/batch)", settings.clone()),
+        (
+            "MSAA off",
+            RenderSettings {
+                msaa: 1,
+                ..settings.clone()
+            },
+        ),
+        (
+            "no shadow pass",
+            RenderSettings {
+                shadows: false,
+                ..settings.clone()
+            },
+        ),
+        (
+            "16 frames per batch",
+            RenderSettings {
+                frames_per_batch: 16,
+                ..settings.clone()
+            },
+        ),
+    ];
+    let variant_ms: Vec<(&str, f64)> = variants
+        .into_iter()
+        .map(|(name, s)| {
+            let mut r = Renderer::new(s).unwrap_or_else(|e| panic!("{e}"));
+            r.render_mesh(topology, &camera).expect("warm-up");
+            let t = timed(|| {
+                r.render_sequence(topology, &camera, sample.iter().cloned())
+                    .expect("render")
+                    .count()
+            });
+            (name, t.cpu * 1e3 / t.value as f64)
+        })
+        .collect();
+
     // GIF encoding alone (one thread), on the rendered frames.
     let options = GifOptions { fps: FPS as f32 };
     let mut gif_cpu_ns = u64::MAX;
@@ -273,7 +313,21 @@ fn main() {
     );
     println!("{:<40} {:>12.1}", "peak RSS MiB", rss);
     println!(
+        "{:<40} {:>12.2}",
+        "pipeline / render-only, by process CPU",
+        rendered.cpu / pipeline.cpu
+    );
+    println!(
+        "render cost by setting, {} frames of 2 individuals:",
+        sample.len()
+    );
+    for (name, ms) in &variant_ms {
+        println!("{:<40} {:>9.1} ms CPU/frame", name, ms);
+    }
+    println!(
         "{{\"frames\":{frames},\"pipeline_fps\":{pipeline_fps:.3},\"render_only_fps\":{render_fps:.3},\
-         \"pose_us_per_frame\":{pose_us:.1},\"gif_ms_per_frame\":{gif_ms:.3},\"peak_rss_mb\":{rss:.1}}}"
+         \"pose_us_per_frame\":{pose_us:.1},\"gif_ms_per_frame\":{gif_ms:.3},\"peak_rss_mb\":{rss:.1},\
+         \"pipeline_cpu_s\":{:.2},\"render_only_cpu_s\":{:.2}}}",
+        pipeline.cpu, rendered.cpu
     );
 }

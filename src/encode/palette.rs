@@ -5,6 +5,35 @@ use crate::frame::Frame;
 use color_quant::NeuQuant;
 use std::cell::RefCell;
 use std::collections::{HashMap, HashSet};
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// A multiplicative hash for packed RGB keys: every pixel of every frame is looked up, and
+/// std's SipHash (built against hostile keys, which pixels are not) cost more than the lookup.
+#[derive(Default)]
+struct RgbHasher(u64);
+
+impl Hasher for RgbHasher {
+    fn finish(&self) -> u64 {
+        // The product's low bits see only the key's low bits; fold the well-mixed high half in,
+        // since the table picks buckets by low bits.
+        self.0 ^ (self.0 >> 29)
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u32(b as u32);
+        }
+    }
+    fn write_u32(&mut self, n: u32) {
+        self.0 = (self.0.rotate_left(5) ^ n as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    }
+}
+
+type RgbMap<V> = HashMap<u32, V, BuildHasherDefault<RgbHasher>>;
+
+/// A colour packed as `0x00RRGGBB`, the key of the palette's maps.
+fn pack(p: &[u8]) -> u32 {
+    (p[0] as u32) << 16 | (p[1] as u32) << 8 | p[2] as u32
+}
 
 /// Colours a GIF palette may hold besides the transparent entry.
 pub const MAX_COLORS: usize = 255;
@@ -19,7 +48,7 @@ pub struct Palette {
     /// RGB triples, at most [`MAX_COLORS`].
     pub rgb: Vec<[u8; 3]>,
     /// Index of each colour seen so far (all of them for an exact palette).
-    index: RefCell<HashMap<[u8; 3], u8>>,
+    index: RefCell<RgbMap<u8>>,
     /// Maps a colour not yet in `index`; None for an exact palette.
     quantizer: Option<NeuQuant>,
 }
@@ -29,12 +58,11 @@ impl Palette {
     /// for the same colours), else NeuQuant (see [`Palette::quantized`]). Alpha is ignored.
     pub fn of_frames(frames: &[Frame]) -> Palette {
         let mut distinct: Vec<[u8; 3]> = Vec::new();
-        let mut seen: HashSet<[u8; 3]> = HashSet::new();
+        let mut seen: HashSet<u32, BuildHasherDefault<RgbHasher>> = HashSet::default();
         for f in frames {
             for p in f.rgba.chunks_exact(4) {
-                let c = [p[0], p[1], p[2]];
-                if seen.insert(c) {
-                    distinct.push(c);
+                if seen.insert(pack(p)) {
+                    distinct.push([p[0], p[1], p[2]]);
                     if distinct.len() > MAX_COLORS {
                         return Self::quantized(frames);
                     }
@@ -45,7 +73,7 @@ impl Palette {
         let index = distinct
             .iter()
             .enumerate()
-            .map(|(i, &c)| (c, i as u8))
+            .map(|(i, c)| (pack(c), i as u8))
             .collect();
         Palette {
             rgb: distinct,
@@ -75,7 +103,7 @@ impl Palette {
             .collect();
         Palette {
             rgb,
-            index: RefCell::new(HashMap::new()),
+            index: RefCell::new(RgbMap::default()),
             quantizer: Some(nq),
         }
     }
@@ -83,16 +111,25 @@ impl Palette {
     /// Index of every pixel of `frame` (one of the frames the palette was built from).
     pub fn indices(&self, frame: &Frame) -> Vec<u8> {
         let mut index = self.index.borrow_mut();
+        // Neighbouring pixels (background, flat skin) mostly repeat: remember the last one.
+        let mut last: Option<(u32, u8)> = None;
         frame
             .rgba
             .chunks_exact(4)
             .map(|p| {
-                let c = [p[0], p[1], p[2]];
-                *index.entry(c).or_insert_with(|| match &self.quantizer {
-                    Some(nq) => nq.index_of(&[c[0], c[1], c[2], 255]) as u8,
+                let key = pack(p);
+                if let Some((k, i)) = last {
+                    if k == key {
+                        return i;
+                    }
+                }
+                let i = *index.entry(key).or_insert_with(|| match &self.quantizer {
+                    Some(nq) => nq.index_of(&[p[0], p[1], p[2], 255]) as u8,
                     // Only for frames the palette was not built from: nearest entry.
-                    None => nearest(&self.rgb, c),
-                })
+                    None => nearest(&self.rgb, [p[0], p[1], p[2]]),
+                });
+                last = Some((key, i));
+                i
             })
             .collect()
     }
