@@ -221,19 +221,16 @@ fn main() {
     // The whole pipeline, as `facevo render pop.tsv -o DIR` runs it.
     let mut studio =
         AnimationRenderer::new(&rig, settings.clone()).unwrap_or_else(|e| panic!("{e}"));
-    let record = RenderSettingsRecord {
-        width: settings.width,
-        height: settings.height,
-        frame_cap: FRAME_CAP,
-        easing: "smoothstep".into(),
-        fps: FPS,
-        msaa: settings.msaa,
-        background: "#e8eaee".into(),
-        formats: vec!["gif".into()],
-        rig: "default".into(),
-        rig_hash: "bench".into(),
-        adapter: adapter.clone(),
-    };
+    let record = RenderSettingsRecord::new(
+        &settings,
+        FRAME_CAP,
+        Easing::Smoothstep,
+        FPS,
+        vec!["gif".into()],
+        "default",
+        "bench",
+        &adapter,
+    );
     let out = std::env::temp_dir().join(format!("facevo-bench-pipeline-{}", std::process::id()));
     let config = BatchConfig {
         out_dir: out.clone(),
