@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Args)]
-#[command(long_about = "Generate built-in assets.\n\n\
+#[command(after_help = "Generate built-in assets.\n\n\
 Example:\n  facevo asset build-head -o assets\n\
 rewrites assets/head.obj and assets/head.rig.json from the generator in src/head/. \
 The output is deterministic; a test fails when the committed files differ from it.")]

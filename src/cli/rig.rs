@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Args)]
-#[command(long_about = "Inspect or create head rigs (*.rig.json).\n\n\
+#[command(after_help = "Inspect or create head rigs (*.rig.json).\n\n\
 Examples:\n  facevo rig check default -o check.png\n  facevo rig check default -o check.svg\n  facevo rig check my.rig.json -o check.svg\n  \
 facevo rig template my_head.obj -o my.rig.json\n\n\
 `check` validates the rig, prints a summary and draws its frontal projection (mask, P², \

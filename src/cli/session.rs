@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
-#[command(after_help = "A session, step by step:
+#[command(after_help = "Examples (a session, step by step):
   facevo session new study --seed 7            # generation 1, rendered to study/generations/gen-001/render/
   facevo session rate study --user ann --collect g001-02,g001-05 --save g001-05
   facevo session rate study --user bob --collect g001-05
