@@ -31,20 +31,6 @@ fn render_turn(frames: usize) -> Option<Vec<Frame>> {
     Some(frames)
 }
 
-fn decode(bytes: &[u8]) -> (Vec<Vec<u8>>, Vec<u16>, gif::Repeat) {
-    let d = facevo::encode::decode_gif(bytes).unwrap();
-    let repeat = if d.loops_forever {
-        gif::Repeat::Infinite
-    } else {
-        gif::Repeat::Finite(0)
-    };
-    (
-        d.frames.into_iter().map(|f| f.rgba).collect(),
-        d.delays_cs,
-        repeat,
-    )
-}
-
 fn mean_flip(a: &[u8], b: &[u8], w: u32, h: u32) -> f32 {
     let rgb =
         |x: &[u8]| -> Vec<u8> { x.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect() };
@@ -75,12 +61,12 @@ fn the_decoded_gif_shows_the_rendered_frames_on_time_and_loops() {
         return;
     };
     let bytes = gif_bytes(&frames, &GifOptions { fps: 25.0 }).unwrap();
-    let (decoded, delays, repeat) = decode(&bytes);
-    assert_eq!(decoded.len(), frames.len());
-    assert_eq!(delays, vec![4; frames.len()]);
-    assert_eq!(repeat, gif::Repeat::Infinite);
-    for (k, (d, f)) in decoded.iter().zip(&frames).enumerate() {
-        let flip = mean_flip(&f.rgba, d, f.width, f.height);
+    let decoded = facevo::encode::decode_gif(&bytes).unwrap();
+    assert_eq!(decoded.frames.len(), frames.len());
+    assert_eq!(decoded.delays_cs, vec![4; frames.len()]);
+    assert!(decoded.loops_forever);
+    for (k, (d, f)) in decoded.frames.iter().zip(&frames).enumerate() {
+        let flip = mean_flip(&f.rgba, &d.rgba, f.width, f.height);
         // Palette quantisation error only; set on llvmpipe (LLVM 15.0.6, 256 bits), Mesa 22.3.6,
         // where the worst frame measures 0.021.
         assert!(

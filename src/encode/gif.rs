@@ -164,20 +164,6 @@ mod tests {
         }
     }
 
-    fn decode(bytes: &[u8]) -> (Vec<Vec<u8>>, Vec<u16>, gif::Repeat) {
-        let d = crate::encode::decode_gif(bytes).unwrap();
-        let repeat = if d.loops_forever {
-            gif::Repeat::Infinite
-        } else {
-            gif::Repeat::Finite(0)
-        };
-        (
-            d.frames.into_iter().map(|f| f.rgba).collect(),
-            d.delays_cs,
-            repeat,
-        )
-    }
-
     #[test]
     fn decoded_frames_equal_the_input_with_delays_and_endless_loop() {
         let input = vec![
@@ -187,13 +173,13 @@ mod tests {
             square_at(12, 8),
         ];
         let bytes = gif_bytes(&input, &GifOptions::default()).unwrap();
-        let (frames, delays, repeat) = decode(&bytes);
-        assert_eq!(frames.len(), input.len());
-        for (k, (got, want)) in frames.iter().zip(&input).enumerate() {
-            assert_eq!(got, &want.rgba, "frame {k}");
+        let d = crate::encode::decode_gif(&bytes).unwrap();
+        assert_eq!(d.frames.len(), input.len());
+        for (k, (got, want)) in d.frames.iter().zip(&input).enumerate() {
+            assert_eq!(got.rgba, want.rgba, "frame {k}");
         }
-        assert_eq!(delays, vec![5; 4]);
-        assert_eq!(repeat, gif::Repeat::Infinite);
+        assert_eq!(d.delays_cs, vec![5; 4]);
+        assert!(d.loops_forever);
     }
 
     #[test]
