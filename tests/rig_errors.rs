@@ -30,18 +30,7 @@ fn tiny_obj() -> String {
 const N: usize = 12;
 
 fn tiny_rig() -> Value {
-    let names = [
-        "brow_l_inner",
-        "brow_l_peak",
-        "brow_l_tail",
-        "brow_r_inner",
-        "brow_r_peak",
-        "brow_r_tail",
-        "mouth_corner_l",
-        "mouth_corner_r",
-        "lip_upper_mid",
-        "lip_lower_mid",
-    ];
+    let names = facevo::rig::file::KEY_POINT_NAMES;
     let key_points: Vec<Value> = names
         .iter()
         .enumerate()

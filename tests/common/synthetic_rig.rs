@@ -69,18 +69,7 @@ pub const NOSE_ANCHORS_XY: [[f32; 2]; 7] = [
     [-55.0, -25.0],
 ];
 
-const KEY_NAMES: [&str; KEY_POINTS] = [
-    "brow_l_inner",
-    "brow_l_peak",
-    "brow_l_tail",
-    "brow_r_inner",
-    "brow_r_peak",
-    "brow_r_tail",
-    "mouth_corner_l",
-    "mouth_corner_r",
-    "lip_upper_mid",
-    "lip_lower_mid",
-];
+use facevo::rig::file::KEY_POINT_NAMES as KEY_NAMES;
 
 struct Builder {
     positions: Vec<Vec3>,
