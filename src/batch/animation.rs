@@ -3,7 +3,7 @@
 
 use crate::frame::Frame;
 use crate::genome::Chromosome;
-use crate::pose::{PoseError, Poser};
+use crate::pose::{PoseError, PoseTargets, Poser};
 use crate::render::{Camera, PosedFrame, RenderError, RenderSettings, Renderer};
 use crate::rig::Rig;
 use crate::timeline::Easing;
@@ -65,6 +65,10 @@ impl AnimationRenderer {
 
     /// The frames of `chromosome`'s animation, in order. Posing runs lazily inside the
     /// renderer's pipeline, so it overlaps the GPU work.
+    ///
+    /// Frames whose pose equals the previous frame's (every part holding: P1-s, P2-s, or done
+    /// early, SPEC §3) are not rendered again: the previous image is repeated, which gives the
+    /// same pixels for no render cost.
     pub fn frames<'a>(
         &'a mut self,
         chromosome: &Chromosome,
@@ -72,18 +76,39 @@ impl AnimationRenderer {
         easing: Easing,
     ) -> Result<impl Iterator<Item = Result<Frame, RenderError>> + 'a, AnimationError> {
         let animation = self.poser.animate(&chromosome.decode(), frame_cap, easing);
+        let targets: Vec<PoseTargets> = (0..animation.frame_count())
+            .map(|f| animation.targets(f))
+            .collect();
+        // repeats[k]: how many frames the k-th distinct pose lasts.
+        let mut distinct: Vec<PoseTargets> = Vec::new();
+        let mut repeats: Vec<usize> = Vec::new();
+        for t in targets {
+            if distinct.last() == Some(&t) {
+                *repeats.last_mut().expect("a pose before") += 1;
+            } else {
+                distinct.push(t);
+                repeats.push(1);
+            }
+        }
         let poser = &self.poser;
         let mut mesh = poser.rest_mesh().clone();
-        let posed = (0..animation.frame_count()).map(move |f| {
-            animation.pose_into(f, &mut mesh);
+        let posed = distinct.into_iter().map(move |t| {
+            poser.pose_into(&t, &mut mesh);
             PosedFrame {
                 positions: mesh.positions.clone(),
                 normals: mesh.normals.clone(),
             }
         });
-        Ok(self
+        let rendered = self
             .renderer
-            .render_sequence(poser.rest_mesh(), &self.camera, posed)?)
+            .render_sequence(poser.rest_mesh(), &self.camera, posed)?;
+        Ok(rendered.zip(repeats).flat_map(|(frame, n)| {
+            let copies: Vec<Result<Frame, RenderError>> = match frame {
+                Ok(f) => std::iter::repeat_n(f, n).map(Ok).collect(),
+                Err(e) => vec![Err(e)],
+            };
+            copies
+        }))
     }
 
     /// All frames of `chromosome`'s animation, or the first error.
