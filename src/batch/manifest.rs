@@ -216,6 +216,31 @@ impl Manifest {
     }
 }
 
+/// The manifests in `dir` whose file name starts with `prefix` (`manifest` for all of them,
+/// `manifest.shard-` for shard manifests), sorted by name, each read and version-checked.
+/// A missing directory has none.
+pub fn read_manifests(dir: &Path, prefix: &str) -> Result<Vec<(String, Manifest)>, ManifestError> {
+    let Ok(read) = std::fs::read_dir(dir) else {
+        return Ok(Vec::new());
+    };
+    let mut files: Vec<std::path::PathBuf> = read
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with(prefix) && n.ends_with(".json"))
+        })
+        .collect();
+    files.sort();
+    let mut out = Vec::new();
+    for f in files {
+        if let Some(m) = Manifest::read(&f)? {
+            out.push((f.display().to_string(), m));
+        }
+    }
+    Ok(out)
+}
+
 /// File name of the manifest a run writes: `manifest.json`, or per shard
 /// `manifest.shard-I-of-N.json` (merge them with `facevo manifest merge DIR`).
 pub fn manifest_file_name(shard: Option<crate::batch::Shard>) -> String {

@@ -1,9 +1,12 @@
 //! The batch pipeline: render individuals one after another on the GPU stage while a rayon
 //! pool encodes and writes the previous ones; skip what is up to date; record a manifest.
 
-use super::animation::{AnimationError, AnimationRenderer};
+use super::animation::AnimationRenderer;
 use super::outputs::{outputs_present, write_outputs, Formats};
-use super::{manifest_file_name, render_hash, Entry, Job, Manifest, RenderSettingsRecord, Shard};
+use super::{
+    manifest_file_name, read_manifests, render_hash, Entry, Job, Manifest, RenderSettingsRecord,
+    Shard,
+};
 use crate::timeline::Easing;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc;
@@ -85,23 +88,9 @@ pub enum BatchError {
 /// Entries of every manifest in `dir` (whole and shard manifests) rendered with `settings`.
 fn previous_entries(dir: &Path, settings: &RenderSettingsRecord) -> Result<Manifest, BatchError> {
     let mut out = Manifest::new(settings.clone());
-    let Ok(read) = std::fs::read_dir(dir) else {
-        return Ok(out);
-    };
-    let mut files: Vec<PathBuf> = read
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            p.file_name()
-                .and_then(|n| n.to_str())
-                .is_some_and(|n| n.starts_with("manifest") && n.ends_with(".json"))
-        })
-        .collect();
-    files.sort();
-    for f in files {
-        if let Some(m) = Manifest::read(&f)? {
-            if &m.settings == settings {
-                out.upsert(m.individuals);
-            }
+    for (_, m) in read_manifests(dir, "manifest")? {
+        if &m.settings == settings {
+            out.upsert(m.individuals);
         }
     }
     Ok(out)
@@ -204,7 +193,7 @@ pub fn run_batch(
             }
             let frames = match studio.render(&job.chromosome, config.frame_cap, config.easing) {
                 Ok(f) => f,
-                Err(e @ (AnimationError::Pose(_) | AnimationError::Render(_))) => {
+                Err(e) => {
                     record(
                         job.name.clone(),
                         Err(e.to_string()),

@@ -1,6 +1,6 @@
 //! `facevo manifest merge DIR`: join the manifests of a sharded render into `manifest.json`.
 
-use facevo::batch::Manifest;
+use facevo::batch::{read_manifests, Manifest};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -24,22 +24,10 @@ pub enum ManifestCommand {
 
 pub fn run(args: ManifestArgs) -> anyhow::Result<ExitCode> {
     let ManifestCommand::Merge { dir } = args.command;
-    let mut parts = Vec::new();
-    let mut names: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", dir.display()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            p.file_name()
-                .and_then(|n| n.to_str())
-                .is_some_and(|n| n.starts_with("manifest.shard-") && n.ends_with(".json"))
-        })
-        .collect();
-    names.sort();
-    for p in names {
-        if let Some(m) = Manifest::read(&p)? {
-            parts.push((p.display().to_string(), m));
-        }
+    if !dir.is_dir() {
+        anyhow::bail!("{}: not a directory", dir.display());
     }
+    let parts = read_manifests(&dir, "manifest.shard-")?;
     let Some(merged) = Manifest::merge(&parts)? else {
         anyhow::bail!("{}: no manifest.shard-*.json files to merge", dir.display());
     };

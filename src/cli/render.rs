@@ -5,8 +5,7 @@ use super::common::{demo_population, RenderOpts};
 use super::progress::BatchProgress;
 use anyhow::{bail, Context};
 use facevo::batch::{plan, run_batch, BatchConfig, Formats, Job, Shard};
-use facevo::genome::{Chromosome, GENE_COUNT};
-use facevo::population::validate_id;
+use facevo::genome::GENE_COUNT;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -58,35 +57,19 @@ pub struct RenderArgs {
     pub inject_failure: Vec<String>,
 }
 
+/// One chromosome from `--genes`, validated exactly like a population file line.
 fn genes_job(text: &str, id: &str) -> anyhow::Result<Job> {
-    validate_id(id).map_err(|e| anyhow::anyhow!("--id: {e}"))?;
-    let values: Vec<&str> = text
-        .split([',', ' ', '\t'])
-        .filter(|s| !s.is_empty())
-        .collect();
-    if values.len() != GENE_COUNT {
-        bail!(
-            "--genes: expected {GENE_COUNT} values, found {}",
-            values.len()
-        );
+    if text.contains(['\n', '#']) {
+        bail!("--genes: expected one line of {GENE_COUNT} numbers");
     }
-    let mut genes = [0.0; GENE_COUNT];
-    for (i, v) in values.iter().enumerate() {
-        genes[i] = v
-            .parse()
-            .map_err(|_| anyhow::anyhow!("--genes: value {} ({v:?}) is not a number", i + 1))?;
-    }
-    let problems = Chromosome::check(&genes);
-    if !problems.is_empty() {
-        let list: Vec<String> = problems.iter().map(|p| p.to_string()).collect();
-        bail!("--genes: {}", list.join("; "));
-    }
+    let mut inds = facevo::population::parse(&format!("{id}\t{text}"), "--genes")?;
+    let ind = inds.remove(0);
     Ok(Job {
         source: PathBuf::from("--genes"),
         line: 0,
-        id: id.to_string(),
-        name: id.to_string(),
-        chromosome: Chromosome::new(genes)?,
+        name: ind.id.clone(),
+        id: ind.id,
+        chromosome: ind.chromosome,
     })
 }
 

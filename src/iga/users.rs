@@ -121,8 +121,7 @@ impl SimulatedUsers {
         w: &SimilarityWeights,
         out: &mut Vec<f64>,
     ) {
-        self.preferences
-            .raw_similarities(individual.genes(), w, out);
+        self.raw_similarities_into(individual, w, out);
         for s in out.iter_mut() {
             *s = sigmoid_stretch(*s);
         }
