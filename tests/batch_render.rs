@@ -194,3 +194,30 @@ fn several_files_render_into_folders_and_png_exr_sequences() {
     let png = image::load_from_memory(&f["gen-001/ind-002/frame_0000.png"]).unwrap();
     assert_eq!((png.width(), png.height()), (48, 48));
 }
+
+#[test]
+fn one_chromosome_from_genes_is_validated_like_a_population_line() {
+    let dir = tmpdir("genes");
+    let out = dir.join("out");
+    let o = out.to_str().unwrap();
+    let mut genes = vec!["0"; 134];
+    genes[4] = "2";
+    let bad = facevo(&["render", "--genes", &genes.join(","), "-o", o]);
+    assert!(!bad.status.success());
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        err.contains("gene 5 (expr1.brow_l.x3) = 2: expected [-1, 1]"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    genes[4] = "0.5";
+    let joined = genes.join(",");
+    let mut args = vec!["render", "--genes", &joined, "--id", "mine", "-o", o, "-q"];
+    args.extend(SMALL);
+    let r = facevo(&args);
+    if !gpu_available(&r) {
+        return;
+    }
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(out.join("mine.gif").exists());
+}
