@@ -223,24 +223,7 @@ impl Session {
         let _lock = self.lock(false)?;
         validate_id(user).map_err(SessionError::BadUser)?;
         let g = self.generation();
-        let ids: Vec<String> = self.population(g)?.into_iter().map(|i| i.id).collect();
-        let problems: Vec<String> = collect
-            .iter()
-            .chain(save)
-            .filter(|id| !ids.contains(id))
-            .map(|id| match generation_of_id(id) {
-                Some(other) if other != g => {
-                    format!("{id:?} belongs to generation {other}; the current generation is {g}")
-                }
-                _ => format!(
-                    "{id:?} is not in generation {g} (its ids: {})",
-                    ids.join(", ")
-                ),
-            })
-            .collect();
-        if !problems.is_empty() {
-            return Err(SessionError::BadIds(problems.join("\n")));
-        }
+        self.check_ids(g, collect.iter().chain(save))?;
         let rating = Rating::new(user, g, collect, save);
         let path = self
             .generation_dir(g)
@@ -260,7 +243,7 @@ impl Session {
         let users = parse_csv(&text, &csv.display().to_string()).map_err(SessionError::BadIds)?;
         for (user, c, s) in &users {
             validate_id(user).map_err(SessionError::BadUser)?;
-            self.check_ids(c.iter().chain(s))?;
+            self.check_ids(self.generation(), c.iter().chain(s))?;
         }
         users
             .iter()
@@ -268,21 +251,29 @@ impl Session {
             .collect()
     }
 
-    fn check_ids<'a>(&self, ids: impl Iterator<Item = &'a String>) -> Result<(), SessionError> {
-        let g = self.generation();
+    /// Rejects ids that are not in generation `g`, saying which generation they belong to.
+    fn check_ids<'a>(
+        &self,
+        g: usize,
+        ids: impl Iterator<Item = &'a String>,
+    ) -> Result<(), SessionError> {
         let known: Vec<String> = self.population(g)?.into_iter().map(|i| i.id).collect();
-        let unknown: Vec<&String> = ids.filter(|id| !known.contains(id)).collect();
-        if unknown.is_empty() {
+        let problems: Vec<String> = ids
+            .filter(|id| !known.contains(id))
+            .map(|id| match generation_of_id(id) {
+                Some(other) if other != g => {
+                    format!("{id:?} belongs to generation {other}; the current generation is {g}")
+                }
+                _ => format!(
+                    "{id:?} is not in generation {g} (its ids: {})",
+                    known.join(", ")
+                ),
+            })
+            .collect();
+        if problems.is_empty() {
             Ok(())
         } else {
-            Err(SessionError::BadIds(format!(
-                "not in generation {g}: {}",
-                unknown
-                    .iter()
-                    .map(|s| format!("{s:?}"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )))
+            Err(SessionError::BadIds(problems.join("\n")))
         }
     }
 
