@@ -76,9 +76,38 @@ pub fn compute_normals(positions: &[Vec3], indices: &[u32], out: &mut Vec<Vec3>)
     }
 }
 
+/// Whether the triangles `indices` form closed, consistently oriented surfaces: every directed
+/// edge appears once and its reverse appears too. Seen from outside such a surface, the nearest
+/// hit along any ray is a front face, so its back faces can be culled without changing a pixel.
+pub fn is_closed(indices: &[u32]) -> bool {
+    let mut edges: Vec<u64> = indices
+        .chunks_exact(3)
+        .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+        .map(|(a, b)| (u64::from(a) << 32) | u64::from(b))
+        .collect();
+    edges.sort_unstable();
+    let unique = edges.windows(2).all(|w| w[0] != w[1]);
+    unique
+        && !edges.is_empty()
+        && edges
+            .iter()
+            .all(|&e| edges.binary_search(&((e << 32) | (e >> 32))).is_ok())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_tetrahedron_is_closed_until_a_face_goes_or_flips() {
+        let tetra = [0, 2, 1, 0, 1, 3, 1, 2, 3, 2, 0, 3];
+        assert!(is_closed(&tetra));
+        assert!(!is_closed(&tetra[..9]), "a missing face leaves a hole");
+        let mut flipped = tetra;
+        flipped.swap(0, 1);
+        assert!(!is_closed(&flipped), "one face against the others");
+        assert!(!is_closed(&[]));
+    }
 
     #[test]
     fn normals_of_a_ccw_triangle_face_the_viewer() {

@@ -226,6 +226,63 @@ pub fn drop_non_manifold(mesh: &TriMesh) -> TriMesh {
     compact(&mesh.positions, &indices)
 }
 
+/// Closes every hole (boundary loop) with a fan around a new vertex at the loop's centroid, then
+/// compacts. [`drop_non_manifold`] leaves pin-holes where surface nets pinched a thin sheet (lid
+/// corners, ear rims); closing them makes the skin watertight, which lets the renderer cull its
+/// back faces without changing a pixel (`docs/render.md`). Project afterwards to put the new
+/// vertices on the surface.
+pub fn fill_holes(mesh: &TriMesh) -> TriMesh {
+    use std::collections::{BTreeMap, HashSet};
+    let mut directed: HashSet<(u32, u32)> = HashSet::new();
+    for t in mesh.indices.chunks_exact(3) {
+        for k in 0..3 {
+            directed.insert((t[k], t[(k + 1) % 3]));
+        }
+    }
+    // Boundary edges b → a (the missing reverses), keyed by start vertex; a BTreeMap keeps the
+    // result deterministic.
+    let mut boundary: BTreeMap<u32, Vec<u32>> = BTreeMap::new();
+    for &(a, b) in &directed {
+        if !directed.contains(&(b, a)) {
+            boundary.entry(b).or_default().push(a);
+        }
+    }
+    for ends in boundary.values_mut() {
+        ends.sort_unstable();
+    }
+    let mut out = mesh.clone();
+    while let Some((&start, _)) = boundary.iter().next() {
+        // Walk the missing edges head to tail until the loop closes.
+        let mut loop_vertices = Vec::new();
+        let mut v = start;
+        while let Some(ends) = boundary.get_mut(&v) {
+            let next = ends.remove(0);
+            if ends.is_empty() {
+                boundary.remove(&v);
+            }
+            loop_vertices.push(v);
+            v = next;
+            if v == start {
+                break;
+            }
+        }
+        let centroid = loop_vertices
+            .iter()
+            .fold(Vec3::ZERO, |s, &i| s + mesh.positions[i as usize])
+            / loop_vertices.len() as f32;
+        let c = out.positions.len() as u32;
+        out.positions.push(centroid);
+        for k in 0..loop_vertices.len() {
+            let (a, b) = (
+                loop_vertices[k],
+                loop_vertices[(k + 1) % loop_vertices.len()],
+            );
+            out.indices.extend([a, b, c]);
+        }
+    }
+    compact(&out.positions, &out.indices)
+}
+
 /// Drops unreferenced vertices, numbering the rest in order of first use.
 pub fn compact(positions: &[Vec3], indices: &[u32]) -> TriMesh {
     let mut remap = vec![u32::MAX; positions.len()];
@@ -319,5 +376,49 @@ mod tests {
         let t = &m.indices[..3];
         let [a, b, c] = [0, 1, 2].map(|k| m.positions[t[k] as usize]);
         assert!((b - a).cross(c - a).dot(a) > 0.0);
+    }
+
+    /// Directed edges whose reverse is missing: 0 for a closed, consistently oriented mesh.
+    fn open_edges(m: &TriMesh) -> usize {
+        let set: std::collections::HashSet<(u32, u32)> = m
+            .indices
+            .chunks_exact(3)
+            .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+            .collect();
+        set.iter().filter(|&&(a, b)| !set.contains(&(b, a))).count()
+    }
+
+    #[test]
+    fn holes_are_closed_with_outward_fans() {
+        let sdf = |p: Vec3| p.length() - 10.0;
+        let m = mesh_sdf(&sdf, Vec3::splat(-11.0), Vec3::splat(11.0), 1.0);
+        assert_eq!(open_edges(&m), 0);
+        // Punch two holes: every triangle touching either of two far-apart vertices.
+        let (near, far) = (m.indices[0], m.indices[m.indices.len() - 1]);
+        let punched = TriMesh {
+            positions: m.positions.clone(),
+            indices: m
+                .indices
+                .chunks_exact(3)
+                .filter(|t| !t.contains(&near) && !t.contains(&far))
+                .flatten()
+                .copied()
+                .collect(),
+        };
+        let punched = compact(&punched.positions, &punched.indices);
+        assert!(open_edges(&punched) >= 6);
+        let filled = fill_holes(&punched);
+        assert_eq!(open_edges(&filled), 0);
+        assert_eq!(filled.positions.len(), punched.positions.len() + 2);
+        // Every new triangle faces outward, like the sphere's own.
+        for t in filled.indices[punched.indices.len()..].chunks_exact(3) {
+            let [a, b, c] = [0, 1, 2].map(|k| filled.positions[t[k] as usize]);
+            assert!((b - a).cross(c - a).dot(a + b + c) > 0.0);
+        }
+        assert_eq!(
+            fill_holes(&filled).indices,
+            filled.indices,
+            "nothing left to fill"
+        );
     }
 }

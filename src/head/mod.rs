@@ -107,7 +107,8 @@ fn build_skin() -> TriMesh {
         attributes.extend([c[0], c[1], c[2], detail_weight(p)]);
     }
     let skin = mesher::decimate(&skin, &attributes, &[1.0, 1.0, 1.0, 1.0], SKIN_TRIANGLES);
-    let mut skin = mesher::largest_component(&mesher::drop_non_manifold(&skin));
+    let skin = mesher::largest_component(&mesher::drop_non_manifold(&skin));
+    let mut skin = mesher::fill_holes(&skin);
     mesher::project_to_surface(&mut skin, &sdf, 3, 0.4 * GRID_MM);
     skin
 }

@@ -8,6 +8,7 @@
 use super::gpu::Gpu;
 use super::lights::{Globals, SHADOW_MAP_SIZE};
 use super::{srgb_to_linear, RenderError, RenderSettings};
+use std::ops::Range;
 
 /// Every shader starts with the shared uniform block (`shaders/globals.wgsl`): WGSL has no
 /// includes, so the prelude is prepended here.
@@ -33,9 +34,9 @@ const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// Everything that lives as long as the renderer.
 pub(super) struct Pipelines {
-    pub shade: wgpu::RenderPipeline,
-    pub depth: Option<wgpu::RenderPipeline>,
-    pub shadow: Option<wgpu::RenderPipeline>,
+    pub shade: Sided,
+    pub depth: Option<Sided>,
+    pub shadow: Option<Sided>,
     pub globals: wgpu::Buffer,
     pub globals_group: wgpu::BindGroup,
     pub shadow_group: wgpu::BindGroup,
@@ -125,6 +126,32 @@ fn check_limits(gpu: &Gpu, s: &RenderSettings) -> Result<(), RenderError> {
     Ok(())
 }
 
+/// A pass's pipeline twice: culling back faces, for closed surfaces (whose back faces are always
+/// hidden, so culling only saves work), and double sided, for open ones.
+pub(super) struct Sided {
+    culled: wgpu::RenderPipeline,
+    double_sided: wgpu::RenderPipeline,
+}
+
+impl Sided {
+    fn new(device: &wgpu::Device, spec: PipelineSpec) -> Self {
+        Sided {
+            culled: pipeline(device, &spec, Some(wgpu::Face::Back)),
+            double_sided: pipeline(device, &spec, None),
+        }
+    }
+
+    /// Draws the index ranges `closed` and `open` of the bound index buffer.
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, closed: Range<u32>, open: Range<u32>) {
+        for (pipeline, range) in [(&self.culled, closed), (&self.double_sided, open)] {
+            if !range.is_empty() {
+                pass.set_pipeline(pipeline);
+                pass.draw_indexed(range, 0, 0..1);
+            }
+        }
+    }
+}
+
 /// One pipeline: `fragment` is `Some((format, samples))` for a colour pass, `None` for the
 /// depth-only shadow pass (which also gets a slope-scaled depth bias).
 struct PipelineSpec<'a> {
@@ -135,7 +162,11 @@ struct PipelineSpec<'a> {
     samples: u32,
 }
 
-fn pipeline(device: &wgpu::Device, spec: PipelineSpec) -> wgpu::RenderPipeline {
+fn pipeline(
+    device: &wgpu::Device,
+    spec: &PipelineSpec,
+    cull_mode: Option<wgpu::Face>,
+) -> wgpu::RenderPipeline {
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("facevo shader"),
         source: wgpu::ShaderSource::Wgsl(spec.source.into()),
@@ -167,8 +198,7 @@ fn pipeline(device: &wgpu::Device, spec: PipelineSpec) -> wgpu::RenderPipeline {
         primitive: wgpu::PrimitiveState {
             topology: wgpu::PrimitiveTopology::TriangleList,
             front_face: wgpu::FrontFace::Ccw,
-            // Open meshes (lids, mouth cavity) must show and cast from both sides.
-            cull_mode: None,
+            cull_mode,
             ..Default::default()
         },
         depth_stencil: Some(wgpu::DepthStencilState {
@@ -286,7 +316,7 @@ impl Pipelines {
         };
         let lit_layout = layout(&[Some(&globals_layout), Some(&shadow_layout)]);
         let plain_layout = layout(&[Some(&globals_layout)]);
-        let shade = pipeline(
+        let shade = Sided::new(
             device,
             PipelineSpec {
                 source: SHADE_WGSL,
@@ -297,7 +327,7 @@ impl Pipelines {
             },
         );
         let depth = s.depth.then(|| {
-            pipeline(
+            Sided::new(
                 device,
                 PipelineSpec {
                     source: DEPTH_WGSL,
@@ -309,7 +339,7 @@ impl Pipelines {
             )
         });
         let shadow = s.shadows.then(|| {
-            pipeline(
+            Sided::new(
                 device,
                 PipelineSpec {
                     source: SHADOW_WGSL,

@@ -193,11 +193,10 @@ impl<'r, I: Iterator<Item = PosedFrame>> FrameStream<'r, I> {
                     }),
                     ..Default::default()
                 });
-                pass.set_pipeline(shadow);
                 pass.set_bind_group(0, &p.globals_group, &[]);
                 pass.set_vertex_buffer(0, slot.positions.slice(range.clone()));
                 pass.set_index_buffer(t.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..t.index_count, 0, 0..1);
+                shadow.draw(&mut pass, t.closed.clone(), t.open.clone());
             }
             let (view, resolve_target, store) = match &p.msaa_color {
                 Some(msaa) => (msaa, Some(&p.color.1), wgpu::StoreOp::Discard),
@@ -217,14 +216,13 @@ impl<'r, I: Iterator<Item = PosedFrame>> FrameStream<'r, I> {
                 depth_stencil_attachment: Some(depth_attachment(&p.shade_depth)),
                 ..Default::default()
             });
-            pass.set_pipeline(&p.shade);
             pass.set_bind_group(0, &p.globals_group, &[]);
             pass.set_bind_group(1, &p.shadow_group, &[]);
             pass.set_vertex_buffer(0, slot.positions.slice(range.clone()));
             pass.set_vertex_buffer(1, slot.normals.slice(range.clone()));
             pass.set_vertex_buffer(2, t.albedo_gloss.slice(..));
             pass.set_index_buffer(t.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..t.index_count, 0, 0..1);
+            p.shade.draw(&mut pass, t.closed.clone(), t.open.clone());
             drop(pass);
             copy_image(&mut encoder, &p.color.0, &slot.readback, k * image_bytes);
             if let (Some(pipeline), Some((texture, view)), Some(depth)) =
@@ -245,11 +243,10 @@ impl<'r, I: Iterator<Item = PosedFrame>> FrameStream<'r, I> {
                     depth_stencil_attachment: Some(depth_attachment(depth)),
                     ..Default::default()
                 });
-                pass.set_pipeline(pipeline);
                 pass.set_bind_group(0, &p.globals_group, &[]);
                 pass.set_vertex_buffer(0, slot.positions.slice(range));
                 pass.set_index_buffer(t.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..t.index_count, 0, 0..1);
+                pipeline.draw(&mut pass, t.closed.clone(), t.open.clone());
                 drop(pass);
                 copy_image(
                     &mut encoder,

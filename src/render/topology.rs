@@ -3,7 +3,8 @@
 
 use super::gpu::Gpu;
 use super::RenderError;
-use crate::mesh::Mesh;
+use crate::mesh::{is_closed, Mesh};
+use std::ops::Range;
 use wgpu::util::DeviceExt;
 
 const DEFAULT_ALBEDO: [f32; 3] = [0.5, 0.5, 0.5];
@@ -11,7 +12,10 @@ const DEFAULT_GLOSS: f32 = 0.1;
 
 pub(super) struct Topology {
     pub vertex_count: usize,
-    pub index_count: u32,
+    /// Index ranges of the closed groups (drawn with back faces culled) and of the rest (drawn
+    /// double sided).
+    pub closed: Range<u32>,
+    pub open: Range<u32>,
     pub indices: wgpu::Buffer,
     /// `[r, g, b, gloss]` per vertex.
     pub albedo_gloss: wgpu::Buffer,
@@ -22,6 +26,8 @@ impl Topology {
     /// mid grey / 0.1).
     pub fn upload(gpu: &Gpu, mesh: &Mesh) -> Result<Self, RenderError> {
         check(mesh)?;
+        let (indices, closed_len) = closed_first(mesh);
+        let closed_len = closed_len as u32;
         let albedo_gloss: Vec<[f32; 4]> = (0..mesh.positions.len())
             .map(|v| {
                 let c = mesh.colors.get(v).copied().unwrap_or(DEFAULT_ALBEDO);
@@ -39,10 +45,11 @@ impl Topology {
         };
         Ok(Topology {
             vertex_count: mesh.positions.len(),
-            index_count: mesh.indices.len() as u32,
+            closed: 0..closed_len,
+            open: closed_len..indices.len() as u32,
             indices: buffer(
                 "facevo indices",
-                bytemuck::cast_slice(&mesh.indices),
+                bytemuck::cast_slice(&indices),
                 wgpu::BufferUsages::INDEX,
             ),
             albedo_gloss: buffer(
@@ -52,6 +59,49 @@ impl Topology {
             ),
         })
     }
+}
+
+/// `mesh`'s triangles reordered, closed sets first, and the number of their indices. The sets
+/// are the groups, plus one of the triangles no group names; a set is closed by
+/// [`is_closed`]. Culling back faces halves lavapipe's work on the default head (whose parts
+/// are all closed) and leaves open parts, such as a user's face-only mask, double sided.
+fn closed_first(mesh: &Mesh) -> (Vec<u32>, usize) {
+    let triangles = mesh.triangle_count();
+    let mut taken = vec![false; triangles];
+    let mut sets: Vec<Vec<u32>> = Vec::new();
+    for g in &mesh.groups {
+        let end = (g.triangles.end as usize).min(triangles);
+        let set =
+            (g.triangles.start as usize..end).filter(|&t| !std::mem::replace(&mut taken[t], true));
+        sets.push(set.map(|t| t as u32).collect());
+    }
+    sets.push(
+        (0..triangles)
+            .filter(|&t| !taken[t])
+            .map(|t| t as u32)
+            .collect(),
+    );
+    let indices_of = |set: &[u32]| -> Vec<u32> {
+        set.iter()
+            .flat_map(|&t| {
+                mesh.indices[3 * t as usize..3 * t as usize + 3]
+                    .iter()
+                    .copied()
+            })
+            .collect()
+    };
+    let (mut closed, mut open) = (Vec::new(), Vec::new());
+    for set in sets.iter().filter(|s| !s.is_empty()) {
+        let indices = indices_of(set);
+        if is_closed(&indices) {
+            closed.extend(indices);
+        } else {
+            open.extend(indices);
+        }
+    }
+    let closed_len = closed.len();
+    closed.extend(open);
+    (closed, closed_len)
 }
 
 fn check(mesh: &Mesh) -> Result<(), RenderError> {
@@ -106,5 +156,42 @@ mod tests {
         assert!(check(&m).unwrap_err().to_string().contains("gloss has 1"));
         m.gloss.clear();
         assert!(check(&m).is_ok());
+    }
+
+    #[test]
+    fn closed_groups_come_first_and_open_ones_keep_their_triangles() {
+        use crate::mesh::Group;
+        let tetra = [0, 2, 1, 0, 1, 3, 1, 2, 3, 2, 0, 3];
+        // An open triangle (group "open"), then a closed tetrahedron, then one ungrouped triangle.
+        let mut indices = vec![4, 5, 6];
+        indices.extend(tetra);
+        indices.extend([4, 6, 7]);
+        let m = Mesh {
+            positions: vec![glam::Vec3::ZERO; 8],
+            indices,
+            groups: vec![
+                Group {
+                    name: "open".into(),
+                    vertices: 4..7,
+                    triangles: 0..1,
+                },
+                Group {
+                    name: "tetra".into(),
+                    vertices: 0..4,
+                    triangles: 1..5,
+                },
+            ],
+            ..Default::default()
+        };
+        let (ordered, closed) = closed_first(&m);
+        assert_eq!(closed, 12);
+        assert_eq!(&ordered[..12], &tetra);
+        assert_eq!(&ordered[12..], &[4, 5, 6, 4, 6, 7]);
+        // Without groups the whole mesh is one set: open here, so nothing is culled.
+        let whole = Mesh {
+            groups: Vec::new(),
+            ..m
+        };
+        assert_eq!(closed_first(&whole).1, 0);
     }
 }

@@ -195,6 +195,17 @@ pub fn bless_if_requested(area: &str, case: &str, frame: &Frame) -> bool {
     requested
 }
 
+/// Mean FLIP between two RGBA8 images of the same size (alpha ignored).
+pub fn mean_flip(width: u32, height: u32, a: &[u8], b: &[u8]) -> f32 {
+    let rgb = |x: &[u8]| -> Vec<u8> { x.chunks(4).flat_map(|p| [p[0], p[1], p[2]]).collect() };
+    let error = nv_flip::flip(
+        nv_flip::FlipImageRgb8::with_data(width, height, &rgb(a)),
+        nv_flip::FlipImageRgb8::with_data(width, height, &rgb(b)),
+        nv_flip::DEFAULT_PIXELS_PER_DEGREE,
+    );
+    nv_flip::FlipPool::from_image(&error).mean()
+}
+
 /// Checks `frame` against `golden/<area>/<case>.png`; blesses it when asked.
 pub fn compare(area: &str, case: &str, frame: &Frame, adapter: &str) -> Comparison {
     let name = format!("{area}/{case}");
