@@ -11,7 +11,9 @@
 //!
 //! `cargo bench --bench pipeline`. Prints a table, then one JSON line.
 
-use facevo::batch::{run_batch, AnimationRenderer, BatchConfig, Formats, Job, Silent};
+use facevo::batch::{
+    default_gpu_workers, run_batch, AnimationRenderer, BatchConfig, Formats, Job, Silent,
+};
 use facevo::batch::{RenderSettingsRecord, Summary};
 use facevo::encode::{gif_bytes, GifOptions};
 use facevo::frame::Frame;
@@ -21,6 +23,7 @@ use facevo::render::{Camera, PosedFrame, RenderSettings, Renderer};
 use facevo::rig::Rig;
 use facevo::timeline::Easing;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 const INDIVIDUALS: usize = 10;
@@ -140,26 +143,55 @@ fn main() {
     let frames: usize = posed.iter().map(Vec::len).sum();
     let pose_us = pose_cpu_ns as f64 / 1e3 / frames as f64;
 
-    // Render + readback alone, on the same frames.
-    let mut renderer = Renderer::new(settings.clone()).unwrap_or_else(|e| panic!("{e}"));
-    let adapter = renderer.adapter_description();
+    // Render + readback alone, on the same frames, with as many renderers (one per thread) as
+    // the pipeline has GPU workers.
+    let workers: usize = std::env::var("FACEVO_BENCH_GPU_WORKERS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(default_gpu_workers)
+        .max(1);
     let camera = Camera::from_hint(&rig.camera);
     let topology = poser.rest_mesh();
-    // Warm-up: llvmpipe compiles shaders on first use.
-    renderer.render_mesh(topology, &camera).expect("warm-up");
+    let mut renderers: Vec<Renderer> = (0..workers)
+        .map(|_| Renderer::new(settings.clone()).unwrap_or_else(|e| panic!("{e}")))
+        .collect();
+    let adapter = renderers[0].adapter_description();
+    for r in &mut renderers {
+        // Warm-up: llvmpipe compiles shaders on first use.
+        r.render_mesh(topology, &camera).expect("warm-up");
+    }
     let rendered = best_of(rounds, || {
-        posed
-            .iter()
-            .map(|animation| {
-                renderer
-                    .render_sequence(topology, &camera, animation.iter().cloned())
-                    .expect("render")
-                    .collect::<Result<Vec<Frame>, _>>()
-                    .expect("frames")
-            })
-            .collect::<Vec<_>>()
+        let next = AtomicUsize::new(0);
+        let mut done: Vec<(usize, Vec<Frame>)> = std::thread::scope(|s| {
+            let handles: Vec<_> = renderers
+                .iter_mut()
+                .map(|r| {
+                    let (next, posed, camera) = (&next, &posed, &camera);
+                    s.spawn(move || {
+                        let mut mine = Vec::new();
+                        loop {
+                            let i = next.fetch_add(1, Ordering::Relaxed);
+                            let Some(animation) = posed.get(i) else { break };
+                            let frames = r
+                                .render_sequence(topology, camera, animation.iter().cloned())
+                                .expect("render")
+                                .collect::<Result<Vec<Frame>, _>>()
+                                .expect("frames");
+                            mine.push((i, frames));
+                        }
+                        mine
+                    })
+                })
+                .collect();
+            handles
+                .into_iter()
+                .flat_map(|h| h.join().expect("render thread"))
+                .collect()
+        });
+        done.sort_by_key(|(i, _)| *i);
+        done.into_iter().map(|(_, f)| f).collect::<Vec<_>>()
     });
-    drop(renderer);
+    drop(renderers);
     let render_fps = frames as f64 / rendered.wall;
 
     // What the render settings cost, on the first individuals' frames: process CPU ms/frame.
@@ -219,8 +251,8 @@ fn main() {
     drop(rendered.value);
 
     // The whole pipeline, as `facevo render pop.tsv -o DIR` runs it.
-    let mut studio =
-        AnimationRenderer::new(&rig, settings.clone()).unwrap_or_else(|e| panic!("{e}"));
+    let mut studios =
+        AnimationRenderer::open_many(&rig, &settings, workers).unwrap_or_else(|e| panic!("{e}"));
     let record = RenderSettingsRecord::new(
         &settings,
         FRAME_CAP,
@@ -247,11 +279,13 @@ fn main() {
         jobs: threads,
         inject_failures: Vec::new(),
     };
-    studio
-        .render(&jobs[0].chromosome, 1, Easing::default())
-        .expect("warm-up");
+    for studio in &mut studios {
+        studio
+            .render(&jobs[0].chromosome, 1, Easing::default())
+            .expect("warm-up");
+    }
     let pipeline = best_of(rounds, || -> Summary {
-        run_batch(&jobs, &mut studio, &record, &config, &mut Silent).expect("batch")
+        run_batch(&jobs, &mut studios, &record, &config, &mut Silent).expect("batch")
     });
     let summary = &pipeline.value;
     assert_eq!(
@@ -275,7 +309,8 @@ fn main() {
 
     println!(
         "pipeline bench: {INDIVIDUALS} individuals (seed {SEED}), {}x{}, frame cap {FRAME_CAP}, \
-         MSAA {}, {frames} frames, {threads} threads, best of {rounds}, {adapter}",
+         MSAA {}, {frames} frames, {threads} threads, {workers} GPU workers, best of {rounds}, \
+         {adapter}",
         settings.width, settings.height, settings.msaa
     );
     println!("{:<40} {:>12} {:>12}", "stage", "wall", "process CPU");
@@ -324,7 +359,7 @@ fn main() {
     println!(
         "{{\"frames\":{frames},\"pipeline_fps\":{pipeline_fps:.3},\"render_only_fps\":{render_fps:.3},\
          \"pose_us_per_frame\":{pose_us:.1},\"gif_ms_per_frame\":{gif_ms:.3},\"peak_rss_mb\":{rss:.1},\
-         \"pipeline_cpu_s\":{:.2},\"render_only_cpu_s\":{:.2}}}",
+         \"pipeline_cpu_s\":{:.2},\"render_only_cpu_s\":{:.2},\"gpu_workers\":{workers}}}",
         pipeline.cpu, rendered.cpu
     );
 }

@@ -66,7 +66,20 @@ fn render_ten_with_two_jobs_then_fail_resume_and_shard() {
     let out = dir.join("out");
 
     // An injected failure: that individual fails, the batch goes on, nothing partial remains.
-    let r = render(&pop, &out, &["--jobs", "2", "--inject-failure", "ind-004"]);
+    // Three GPU workers here, one for the shards below: outputs must not depend on which
+    // worker rendered them.
+    let r = render(
+        &pop,
+        &out,
+        &[
+            "--jobs",
+            "2",
+            "--gpu-workers",
+            "3",
+            "--inject-failure",
+            "ind-004",
+        ],
+    );
     if !gpu_available(&r) {
         return;
     }
@@ -128,7 +141,7 @@ fn render_ten_with_two_jobs_then_fail_resume_and_shard() {
     // Shards 1/2 + 2/2 into another folder equal the unsharded output, manifest included.
     let sharded = dir.join("sharded");
     for shard in ["1/2", "2/2"] {
-        let r = render(&pop, &sharded, &["--shard", shard]);
+        let r = render(&pop, &sharded, &["--shard", shard, "--gpu-workers", "1"]);
         assert!(r.status.success());
     }
     let r = facevo(&["manifest", "merge", sharded.to_str().unwrap()]);

@@ -47,6 +47,24 @@ impl AnimationRenderer {
         })
     }
 
+    /// `n` renderers (at least one) for parallel GPU workers of [`run_batch`](super::run_batch),
+    /// opened side by side: each prepares its own deformation and device.
+    pub fn open_many(
+        rig: &Rig,
+        settings: &RenderSettings,
+        n: usize,
+    ) -> Result<Vec<Self>, AnimationError> {
+        std::thread::scope(|s| {
+            let opening: Vec<_> = (0..n.max(1))
+                .map(|_| s.spawn(|| AnimationRenderer::new(rig, settings.clone())))
+                .collect();
+            opening
+                .into_iter()
+                .map(|h| h.join().expect("opening a renderer does not panic"))
+                .collect()
+        })
+    }
+
     /// Adapter and driver that render, e.g. `llvmpipe (LLVM 15.0.6, 256 bits) / Mesa …`.
     pub fn adapter_description(&self) -> String {
         self.renderer.adapter_description()

@@ -17,5 +17,7 @@ pub use manifest::{
 };
 pub use outputs::{outputs_present, write_outputs, Formats};
 pub use plan::{find_inputs, plan, Job, PlanError, Shard, POPULATION_EXTENSIONS};
-pub use run::{run_batch, BatchConfig, BatchError, Outcome, Progress, Silent, Summary};
+pub use run::{
+    default_gpu_workers, run_batch, BatchConfig, BatchError, Outcome, Progress, Silent, Summary,
+};
 pub use sheet::{contact_sheet, LABEL_HEIGHT};

@@ -9,7 +9,8 @@ use super::{
 };
 use crate::timeline::Easing;
 use std::path::{Path, PathBuf};
-use std::sync::mpsc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{mpsc, Condvar, Mutex};
 use std::time::{Duration, Instant};
 
 /// What a batch writes and how.
@@ -23,7 +24,7 @@ pub struct BatchConfig {
     /// Re-render even outputs whose manifest hash is current.
     pub force: bool,
     pub shard: Option<Shard>,
-    /// Encoder threads (the GPU stage runs on the calling thread).
+    /// Encoder threads (the GPU workers run on threads of their own).
     pub jobs: usize,
     /// Names (or ids) whose writing fails on purpose, for crash-safety tests.
     pub inject_failures: Vec<String>,
@@ -96,10 +97,49 @@ fn previous_entries(dir: &Path, settings: &RenderSettingsRecord) -> Result<Manif
     Ok(out)
 }
 
-/// Renders `jobs` (already planned and validated) into `config.out_dir`.
+/// GPU workers when the user names none: one per core, at most 4. On two cores two workers
+/// render the issue-6 workload about 1.4× faster than one (README, Benchmarks).
+pub fn default_gpu_workers() -> usize {
+    std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .clamp(1, 4)
+}
+
+/// A counting semaphore: bounds the rendered animations waiting in memory for their encoder.
+struct Slots {
+    free: Mutex<usize>,
+    freed: Condvar,
+}
+
+impl Slots {
+    fn new(n: usize) -> Self {
+        Slots {
+            free: Mutex::new(n),
+            freed: Condvar::new(),
+        }
+    }
+
+    fn acquire(&self) {
+        let mut free = self.free.lock().unwrap_or_else(|e| e.into_inner());
+        while *free == 0 {
+            free = self.freed.wait(free).unwrap_or_else(|e| e.into_inner());
+        }
+        *free -= 1;
+    }
+
+    fn release(&self) {
+        *self.free.lock().unwrap_or_else(|e| e.into_inner()) += 1;
+        self.freed.notify_one();
+    }
+}
+
+/// Renders `jobs` (already planned and validated) into `config.out_dir`, one GPU worker per
+/// renderer in `studios` (each its own device: lavapipe's per-device vertex and set-up work
+/// is single-threaded, so two workers keep two cores busy where one leaves them waiting).
+/// Outputs do not depend on which worker rendered them.
 pub fn run_batch(
     jobs: &[Job],
-    studio: &mut AnimationRenderer,
+    studios: &mut [AnimationRenderer],
     settings: &RenderSettingsRecord,
     config: &BatchConfig,
     progress: &mut dyn Progress,
@@ -151,16 +191,12 @@ pub fn run_batch(
         .build()
         .expect("encoder thread pool");
     let (tx, rx) = mpsc::channel::<(String, Result<Entry, String>)>();
-    // Frames held in memory at once: one animation per encoder, plus the one being rendered.
-    let max_in_flight = config.jobs.max(1) + 1;
-    let mut in_flight = 0usize;
+    // Animations held in memory at once, rendered but not yet written: one per encoder, plus
+    // the one each GPU worker is rendering.
+    let slots = Slots::new(config.jobs.max(1) + studios.len());
+    let next = AtomicUsize::new(0);
     let mut last_write = Instant::now();
-    let mut record = |name: String,
-                      result: Result<Entry, String>,
-                      manifest: &mut Manifest,
-                      summary: &mut Summary,
-                      progress: &mut dyn Progress|
-     -> Result<(), BatchError> {
+    let mut record = |name: String, result: Result<Entry, String>| -> Result<(), BatchError> {
         let outcome = match result {
             Ok(entry) => {
                 summary.rendered += 1;
@@ -184,50 +220,60 @@ pub fn run_batch(
         Ok(())
     };
 
-    pool.in_place_scope(|scope| -> Result<(), BatchError> {
-        for (job, hash) in todo {
-            while in_flight >= max_in_flight {
-                let (name, r) = rx.recv().expect("encoders report");
-                in_flight -= 1;
-                record(name, r, &mut manifest, &mut summary, progress)?;
+    pool.in_place_scope(|encoders| {
+        std::thread::scope(|workers| {
+            // Each GPU worker takes the next individual, renders it, and hands the frames to
+            // the encoder pool; the calling thread records results as they come.
+            for studio in studios.iter_mut() {
+                let (tx, todo, next, slots) = (tx.clone(), &todo, &next, &slots);
+                workers.spawn(move || {
+                    while let Some((job, hash)) = todo.get(next.fetch_add(1, Ordering::Relaxed)) {
+                        slots.acquire();
+                        let frames =
+                            match studio.render(&job.chromosome, config.frame_cap, config.easing) {
+                                Ok(f) => f,
+                                Err(e) => {
+                                    slots.release();
+                                    let _ = tx.send((job.name.clone(), Err(e.to_string())));
+                                    continue;
+                                }
+                            };
+                        let inject = config
+                            .inject_failures
+                            .iter()
+                            .any(|n| *n == job.name || *n == job.id);
+                        let tx = tx.clone();
+                        encoders.spawn(move |_| {
+                            let result = write_outputs(
+                                out,
+                                &job.name,
+                                &frames,
+                                config.formats,
+                                config.fps,
+                                inject,
+                            )
+                            .map(|outputs| {
+                                entry_of(job, hash.clone(), frames.len() as u32, outputs)
+                            })
+                            .map_err(|e| format!("writing {}: {e}", job.name));
+                            drop(frames);
+                            slots.release();
+                            let _ = tx.send((job.name.clone(), result));
+                        });
+                    }
+                });
             }
-            let frames = match studio.render(&job.chromosome, config.frame_cap, config.easing) {
-                Ok(f) => f,
-                Err(e) => {
-                    record(
-                        job.name.clone(),
-                        Err(e.to_string()),
-                        &mut manifest,
-                        &mut summary,
-                        progress,
-                    )?;
-                    continue;
+            drop(tx);
+            // Ends when every worker and encoder has dropped its sender. After a manifest write
+            // error the rest still finish (their files are complete), then the error returns.
+            let mut first_error = None;
+            for (name, result) in rx {
+                if let Err(e) = record(name, result) {
+                    first_error.get_or_insert(e);
                 }
-            };
-            let inject = config
-                .inject_failures
-                .iter()
-                .any(|n| *n == job.name || *n == job.id);
-            let tx = tx.clone();
-            in_flight += 1;
-            scope.spawn(move |_| {
-                let result =
-                    write_outputs(out, &job.name, &frames, config.formats, config.fps, inject)
-                        .map(|outputs| entry_of(job, hash, frames.len() as u32, outputs))
-                        .map_err(|e| format!("writing {}: {e}", job.name));
-                let _ = tx.send((job.name.clone(), result));
-            });
-            while let Ok((name, r)) = rx.try_recv() {
-                in_flight -= 1;
-                record(name, r, &mut manifest, &mut summary, progress)?;
             }
-        }
-        while in_flight > 0 {
-            let (name, r) = rx.recv().expect("encoders report");
-            in_flight -= 1;
-            record(name, r, &mut manifest, &mut summary, progress)?;
-        }
-        Ok(())
+            first_error.map_or(Ok(()), Err)
+        })
     })?;
     manifest.write(&manifest_path)?;
     summary.seconds = start.elapsed().as_secs_f64();

@@ -107,6 +107,17 @@ impl RenderOpts {
         }
     }
 
+    /// Opens `n` renderers for `rig` (parallel GPU workers of a batch).
+    pub fn studios(
+        &self,
+        rig: &LoadedRig,
+        depth: bool,
+        n: usize,
+    ) -> anyhow::Result<Vec<AnimationRenderer>> {
+        AnimationRenderer::open_many(&rig.rig, &self.render_settings(depth), n)
+            .with_context(|| format!("cannot set up rendering of rig {}", rig.label))
+    }
+
     /// Opens the renderer for `rig`.
     pub fn studio(&self, rig: &LoadedRig, depth: bool) -> anyhow::Result<AnimationRenderer> {
         AnimationRenderer::new(&rig.rig, self.render_settings(depth))

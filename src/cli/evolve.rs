@@ -237,6 +237,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
             format: facevo::batch::Formats::parse("gif").expect("gif"),
             look: args.look,
             jobs: None,
+            gpu_workers: None,
             force: false,
             shard: None,
             quiet: false,

@@ -4,7 +4,7 @@
 use super::common::{demo_population, RenderOpts};
 use super::progress::BatchProgress;
 use anyhow::{bail, Context};
-use facevo::batch::{plan, run_batch, BatchConfig, Formats, Job, Shard};
+use facevo::batch::{default_gpu_workers, plan, run_batch, BatchConfig, Formats, Job, Shard};
 use facevo::genome::GENE_COUNT;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -14,6 +14,7 @@ use std::process::ExitCode;
   facevo render --demo -o out                     # the built-in archetype expressions
   facevo render pop.tsv -o out --format gif,png
   facevo render runs/ -o out --jobs 2 --shard 3/8  # a directory of population files, shard 3 of 8
+  facevo render pop.tsv -o out --gpu-workers 1     # one renderer (less memory)
   facevo render --genes \"0.5,0,…(134 values)\" --id mine -o out
 Outputs: out/ID.gif, out/ID/frame_0000.png|exr, out/manifest.json (see README).
 With several input files outputs go to out/STEM/ID.*. A rerun skips up-to-date outputs.")]
@@ -38,8 +39,11 @@ pub struct RenderArgs {
     #[command(flatten)]
     pub look: RenderOpts,
     /// Encoder threads (default: all cores).
-    #[arg(short, long)]
-    pub jobs: Option<usize>,
+    #[arg(short, long, value_parser = clap::value_parser!(u16).range(1..=256))]
+    pub jobs: Option<u16>,
+    /// GPU workers, each with its own renderer (default: one per core, at most 4).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=64))]
+    pub gpu_workers: Option<u16>,
     /// Re-render outputs that are already up to date.
     #[arg(long)]
     pub force: bool,
@@ -94,10 +98,13 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         plan(&args.inputs)?
     };
     let rig = args.look.load_rig()?;
-    let mut studio = args.look.studio(&rig, args.format.exr)?;
+    let workers = args
+        .gpu_workers
+        .map_or_else(default_gpu_workers, usize::from);
+    let mut studios = args.look.studios(&rig, args.format.exr, workers)?;
     let settings = args
         .look
-        .record(&rig, args.format.names(), studio.adapter_description());
+        .record(&rig, args.format.names(), studios[0].adapter_description());
     let config = BatchConfig {
         out_dir: args.output.clone(),
         formats: args.format,
@@ -106,13 +113,14 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         fps: args.look.fps,
         force: args.force,
         shard: args.shard,
-        jobs: args
-            .jobs
-            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+        jobs: args.jobs.map_or_else(
+            || std::thread::available_parallelism().map_or(1, |n| n.get()),
+            usize::from,
+        ),
         inject_failures: args.inject_failure.clone(),
     };
     let mut progress = BatchProgress::new(args.quiet);
-    let summary = run_batch(&jobs, &mut studio, &settings, &config, &mut progress)
+    let summary = run_batch(&jobs, &mut studios, &settings, &config, &mut progress)
         .with_context(|| format!("rendering into {}", args.output.display()))?;
     progress.finish();
     let line = format!(

@@ -3,8 +3,8 @@
 
 use super::{Session, SessionError};
 use crate::batch::{
-    contact_sheet, plan, rig_hash, run_batch, AnimationRenderer, BatchConfig, Formats, Manifest,
-    Progress, RenderSettingsRecord, Summary,
+    contact_sheet, default_gpu_workers, plan, rig_hash, run_batch, AnimationRenderer, BatchConfig,
+    Formats, Manifest, Progress, RenderSettingsRecord, Summary,
 };
 use crate::encode::{decode_gif, gif_bytes, GifOptions};
 use crate::render::{AdapterChoice, RenderSettings};
@@ -59,7 +59,8 @@ impl Session {
             adapter,
             ..RenderSettings::default()
         };
-        let mut studio = AnimationRenderer::new(&rig, settings.clone()).map_err(render_err)?;
+        let mut studios = AnimationRenderer::open_many(&rig, &settings, default_gpu_workers())
+            .map_err(render_err)?;
         let record = RenderSettingsRecord::new(
             &settings,
             r.frame_cap,
@@ -68,7 +69,7 @@ impl Session {
             vec!["gif".into()],
             &rig_label,
             &rig_hash(&rig),
-            &studio.adapter_description(),
+            &studios[0].adapter_description(),
         );
         let jobs = plan(&[self.population_path(g)]).map_err(render_err)?;
         let dir = self.render_dir(g);
@@ -84,7 +85,7 @@ impl Session {
             inject_failures: Vec::new(),
         };
         let summary =
-            run_batch(&jobs, &mut studio, &record, &config, progress).map_err(render_err)?;
+            run_batch(&jobs, &mut studios, &record, &config, progress).map_err(render_err)?;
         if let Some((name, e)) = summary.failed.first() {
             return Err(SessionError::Render(format!("{name}: {e}")));
         }
