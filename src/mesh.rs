@@ -91,7 +91,8 @@ pub fn is_closed(indices: &[u32]) -> bool {
         && !edges.is_empty()
         && edges
             .iter()
-            .all(|&e| edges.binary_search(&((e << 32) | (e >> 32))).is_ok())
+            // The reverse of a→b swaps the halves.
+            .all(|&e| edges.binary_search(&e.rotate_right(32)).is_ok())
 }
 
 #[cfg(test)]
