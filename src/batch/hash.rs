@@ -5,8 +5,9 @@ use super::RenderSettingsRecord;
 use crate::genome::Chromosome;
 use sha2::{Digest, Sha256};
 
-/// Bumped when a change to facevo would change output bytes for the same inputs.
-pub const OUTPUT_REVISION: u32 = 1;
+/// Bumped when a change to facevo would change output bytes for the same inputs (2: back faces
+/// of closed parts culled).
+pub const OUTPUT_REVISION: u32 = 2;
 
 /// SHA-256 (hex) of one individual's render: chromosome, settings (including the rig hash and
 /// adapter) and facevo's output revision.
