@@ -112,10 +112,7 @@ impl AnimationRenderer {
         let mut mesh = poser.rest_mesh().clone();
         let posed = distinct.into_iter().map(move |t| {
             poser.pose_into(&t, &mut mesh);
-            PosedFrame {
-                positions: mesh.positions.clone(),
-                normals: mesh.normals.clone(),
-            }
+            PosedFrame::of_mesh(&mesh)
         });
         let rendered = self
             .renderer

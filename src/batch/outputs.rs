@@ -2,7 +2,7 @@
 //! or failing render never leaves a truncated GIF or a half-written sequence.
 
 use super::OutputRecord;
-use crate::encode::{encode_exr, gif_bytes, png_bytes, png_sequence_name, GifOptions};
+use crate::encode::{exr_bytes, gif_bytes, png_bytes, png_sequence_name, GifOptions};
 use crate::frame::Frame;
 use std::io::{self, Write};
 use std::path::Path;
@@ -102,10 +102,9 @@ pub fn write_outputs(
                     sizes.0 += b.len() as u64;
                 }
                 if formats.exr {
-                    let mut b = io::Cursor::new(Vec::new());
-                    encode_exr(frame, &mut b).map_err(io::Error::other)?;
-                    std::fs::write(dir.join(format!("{stem}.exr")), b.get_ref())?;
-                    sizes.1 += b.get_ref().len() as u64;
+                    let b = exr_bytes(frame).map_err(io::Error::other)?;
+                    std::fs::write(dir.join(format!("{stem}.exr")), &b)?;
+                    sizes.1 += b.len() as u64;
                 }
                 if inject_failure {
                     return Err(io::Error::other("injected failure while writing frames"));

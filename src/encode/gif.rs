@@ -85,13 +85,19 @@ pub fn encode_gif<W: Write>(
     let width = w as usize;
     let mut shown: Vec<u8> = Vec::new();
     for (k, f) in frames.iter().enumerate() {
-        let cur = palette.indices(f);
         let mut frame = gif::Frame {
             delay: delay_cs(k, options.fps),
             dispose: gif::DisposalMethod::Keep,
             transparent: Some(transparent),
             ..Default::default()
         };
+        // A repeated image (a held pose) changes nothing: no need to map its pixels again.
+        if k > 0 && f.rgba == frames[k - 1].rgba {
+            unchanged(&mut frame, transparent);
+            encoder.write_frame(&frame)?;
+            continue;
+        }
+        let cur = palette.indices(f);
         if k == 0 {
             frame.width = w as u16;
             frame.height = h as u16;
@@ -99,11 +105,7 @@ pub fn encode_gif<W: Write>(
             encoder.write_frame(&frame)?;
         } else {
             match changed_rect(&shown, &cur, width) {
-                None => {
-                    frame.width = 1;
-                    frame.height = 1;
-                    frame.buffer = Cow::Owned(vec![transparent]);
-                }
+                None => unchanged(&mut frame, transparent),
                 Some((left, top, rw, rh)) => {
                     let mut buffer = Vec::with_capacity(rw * rh);
                     for y in top..top + rh {
@@ -129,6 +131,14 @@ pub fn encode_gif<W: Write>(
     }
     encoder.into_inner()?;
     Ok(())
+}
+
+/// Makes `frame` the 1×1 transparent frame that stands for "no change" (kept so that frame
+/// count and delays match the animation).
+fn unchanged(frame: &mut gif::Frame, transparent: u8) {
+    frame.width = 1;
+    frame.height = 1;
+    frame.buffer = Cow::Owned(vec![transparent]);
 }
 
 /// [`encode_gif`] into a byte vector.
