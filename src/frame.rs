@@ -13,6 +13,21 @@ pub struct Frame {
     pub depth: Option<Vec<f32>>,
 }
 
+/// sRGB-encoded value (0–1, clamped) → linear light (IEC 61966-2-1).
+pub fn srgb_to_linear(c: f32) -> f32 {
+    let c = c.clamp(0.0, 1.0);
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// 8-bit sRGB → linear light.
+pub fn srgb8_to_linear(c: u8) -> f32 {
+    srgb_to_linear(f32::from(c) / 255.0)
+}
+
 impl Frame {
     /// The RGBA of pixel (x, y).
     pub fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
@@ -23,5 +38,18 @@ impl Frame {
             self.rgba[i + 2],
             self.rgba[i + 3],
         ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn srgb_decoding_hits_the_ends_and_the_knee() {
+        assert_eq!(srgb8_to_linear(0), 0.0);
+        assert!((srgb8_to_linear(255) - 1.0).abs() < 1e-6);
+        assert!((srgb8_to_linear(188) - 0.5).abs() < 0.01);
+        assert_eq!(srgb_to_linear(1.5), 1.0, "clamped");
     }
 }

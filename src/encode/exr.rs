@@ -4,19 +4,10 @@
 //! units, +∞ on background). Compositors (Nuke, Blender, Natron) read Z from the main part.
 
 use super::{check_frame, EncodeError};
+use crate::frame::srgb8_to_linear;
 use crate::frame::Frame;
 use exr::prelude::*;
 use std::io::{Cursor, Seek, Write};
-
-/// 8-bit sRGB → linear light (IEC 61966-2-1).
-fn srgb_to_linear(c: u8) -> f32 {
-    let c = c as f32 / 255.0;
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
 
 /// Encodes `frame` as an EXR into `out` (EXR needs a seekable writer).
 pub fn encode_exr<W: Write + Seek>(frame: &Frame, out: W) -> std::result::Result<(), EncodeError> {
@@ -26,7 +17,7 @@ pub fn encode_exr<W: Write + Seek>(frame: &Frame, out: W) -> std::result::Result
         frame
             .rgba
             .chunks_exact(4)
-            .map(|p| f16::from_f32(srgb_to_linear(p[k]) * alpha(p)))
+            .map(|p| f16::from_f32(srgb8_to_linear(p[k]) * alpha(p)))
             .collect::<Vec<_>>()
     };
     let mut channels: SmallVec<[AnyChannel<FlatSamples>; 4]> = SmallVec::new();

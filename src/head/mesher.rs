@@ -325,41 +325,6 @@ pub fn decimate(
     compact(&mesh.positions, &indices)
 }
 
-/// One pass of Taubin (λ|μ) smoothing toward neighbours, weighted per vertex by `amount`.
-pub fn taubin_smooth(mesh: &mut TriMesh, iterations: usize, amount: &[f32]) {
-    let n = mesh.positions.len();
-    let mut neighbours: Vec<Vec<u32>> = vec![Vec::new(); n];
-    for t in mesh.indices.chunks_exact(3) {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            neighbours[a as usize].push(b);
-            neighbours[b as usize].push(a);
-        }
-    }
-    for list in &mut neighbours {
-        list.sort_unstable();
-        list.dedup();
-    }
-    for _ in 0..iterations {
-        for factor in [0.5f32, -0.53] {
-            let next: Vec<Vec3> = (0..n)
-                .map(|i| {
-                    let list = &neighbours[i];
-                    if list.is_empty() {
-                        return mesh.positions[i];
-                    }
-                    let mean = list
-                        .iter()
-                        .fold(Vec3::ZERO, |s, &j| s + mesh.positions[j as usize])
-                        / list.len() as f32;
-                    mesh.positions[i] + (mean - mesh.positions[i]) * factor * amount[i]
-                })
-                .collect();
-            mesh.positions = next;
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

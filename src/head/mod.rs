@@ -128,26 +128,3 @@ fn detail_weight(p: Vec3) -> f32 {
         0.0
     }
 }
-
-/// The parts as one [`Mesh`](crate::mesh::Mesh) with linear colours, smooth normals and a
-/// group per part (what loading the written OBJ gives, before rounding to the file's digits).
-pub fn to_mesh(parts: &[Part]) -> crate::mesh::Mesh {
-    let mut mesh = crate::mesh::Mesh::default();
-    for part in parts {
-        let base = mesh.positions.len() as u32;
-        let first_triangle = mesh.triangle_count() as u32;
-        mesh.positions.extend(&part.mesh.positions);
-        mesh.colors
-            .extend(part.colors.iter().map(|c| c.map(paint::srgb_to_linear)));
-        mesh.indices
-            .extend(part.mesh.indices.iter().map(|i| i + base));
-        mesh.groups.push(crate::mesh::Group {
-            name: part.name.to_string(),
-            vertices: base..mesh.positions.len() as u32,
-            triangles: first_triangle..mesh.triangle_count() as u32,
-        });
-    }
-    mesh.gloss = vec![0.0; mesh.positions.len()];
-    mesh.recompute_normals();
-    mesh
-}

@@ -172,12 +172,3 @@ fn lash(q: Vec3) -> f32 {
     let corner = 1.0 - smoothstep(10.0, 13.0, local.x.abs());
     front * upper.max(lower) * (0.35 + 0.65 * corner)
 }
-
-/// sRGB (0–1) to linear light, per channel.
-pub fn srgb_to_linear(c: f32) -> f32 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}

@@ -4,7 +4,7 @@
 //! usual closed forms (after Quilez). Several are bounds rather than exact distances, which is
 //! all the mesher needs: it only trusts the sign and, for skipping empty space, a lower bound.
 
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 
 /// Sphere of radius `r` about `c`.
 pub fn sphere(p: Vec3, c: Vec3, r: f32) -> f32 {
@@ -44,12 +44,6 @@ pub fn tapered_capsule(p: Vec3, a: Vec3, b: Vec3, ra: f32, rb: f32) -> f32 {
     let ba = b - a;
     let h = (pa.dot(ba) / ba.length_squared()).clamp(0.0, 1.0);
     (pa - ba * h).length() - (ra + (rb - ra) * h)
-}
-
-/// 2D rounded box of half extents `half` and corner radius `r`.
-pub fn round_box2(p: Vec2, half: Vec2, r: f32) -> f32 {
-    let q = p.abs() - half + Vec2::splat(r);
-    q.max(Vec2::ZERO).length() + q.x.max(q.y).min(0.0) - r
 }
 
 /// Polynomial smooth minimum: a union whose seam is rounded over width `k`.

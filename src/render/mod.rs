@@ -211,16 +211,6 @@ fn check_settings(s: &RenderSettings) -> Result<(), RenderError> {
     Ok(())
 }
 
-/// 8-bit sRGB → linear light (IEC 61966-2-1).
-pub(crate) fn srgb_to_linear(c: u8) -> f32 {
-    let c = c as f32 / 255.0;
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -245,12 +235,5 @@ mod tests {
     fn a_renderer_can_move_to_a_worker_thread() {
         fn assert_send<T: Send>() {}
         assert_send::<Renderer>();
-    }
-
-    #[test]
-    fn srgb_decoding_hits_the_ends_and_the_knee() {
-        assert_eq!(srgb_to_linear(0), 0.0);
-        assert!((srgb_to_linear(255) - 1.0).abs() < 1e-6);
-        assert!((srgb_to_linear(188) - 0.5).abs() < 0.01);
     }
 }

@@ -7,7 +7,8 @@
 
 use super::gpu::Gpu;
 use super::lights::{Globals, SHADOW_MAP_SIZE};
-use super::{srgb_to_linear, RenderError, RenderSettings};
+use super::{RenderError, RenderSettings};
+use crate::frame::srgb8_to_linear;
 use std::ops::Range;
 
 /// Every shader starts with the shared uniform block (`shaders/globals.wgsl`): WGSL has no
@@ -353,7 +354,7 @@ impl Pipelines {
         let size = (s.width, s.height);
         let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
         let readable = attachment | wgpu::TextureUsages::COPY_SRC;
-        let [r, g, b] = [0, 1, 2].map(|i| srgb_to_linear(s.background[i]) as f64);
+        let [r, g, b] = [0, 1, 2].map(|i| srgb8_to_linear(s.background[i]) as f64);
         Ok(Pipelines {
             shade,
             depth,

@@ -205,8 +205,6 @@ mod tests {
         let json =
             r#"{"a": [1.5, 2, 3], "b": [0.25, 0.5, 0.75, 1, 1.25, 1.5], "c": [{"d": [1, 2]}]}"#;
         let v: serde_json::Value = serde_json::from_str(json).unwrap();
-        let pretty = serde_json::to_string_pretty(&v).unwrap();
-        let _ = pretty;
         let file_like = pack_value(&v);
         let back: serde_json::Value = serde_json::from_str(&file_like).unwrap();
         assert_eq!(back, v);

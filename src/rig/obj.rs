@@ -44,7 +44,7 @@ pub fn parse_obj(bytes: &[u8]) -> Result<Mesh, String> {
             } else {
                 DEFAULT_SRGB
             };
-            mesh.colors.push(srgb.map(srgb_to_linear));
+            mesh.colors.push(srgb.map(crate::frame::srgb_to_linear));
         }
         mesh.indices.extend(m.indices.iter().map(|i| i + base));
         mesh.groups.push(Group {
@@ -55,16 +55,6 @@ pub fn parse_obj(bytes: &[u8]) -> Result<Mesh, String> {
     }
     mesh.recompute_normals();
     Ok(mesh)
-}
-
-/// sRGB (0–1) to linear light, per channel.
-pub fn srgb_to_linear(c: f32) -> f32 {
-    let c = c.clamp(0.0, 1.0);
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
 }
 
 /// Problems that make a mesh unusable for deformation: no triangles, non-finite positions,
