@@ -136,9 +136,14 @@ pub(super) struct Sided {
 
 impl Sided {
     fn new(device: &wgpu::Device, spec: PipelineSpec) -> Self {
+        // One shader module for both: WGSL is parsed and validated once.
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("facevo shader"),
+            source: wgpu::ShaderSource::Wgsl(spec.source.into()),
+        });
         Sided {
-            culled: pipeline(device, &spec, Some(wgpu::Face::Back)),
-            double_sided: pipeline(device, &spec, None),
+            culled: pipeline(device, &module, &spec, Some(wgpu::Face::Back)),
+            double_sided: pipeline(device, &module, &spec, None),
         }
     }
 
@@ -165,13 +170,10 @@ struct PipelineSpec<'a> {
 
 fn pipeline(
     device: &wgpu::Device,
+    module: &wgpu::ShaderModule,
     spec: &PipelineSpec,
     cull_mode: Option<wgpu::Face>,
 ) -> wgpu::RenderPipeline {
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("facevo shader"),
-        source: wgpu::ShaderSource::Wgsl(spec.source.into()),
-    });
     let targets = spec.fragment.map(|format| {
         [Some(wgpu::ColorTargetState {
             format,
@@ -191,7 +193,7 @@ fn pipeline(
         label: Some("facevo pipeline"),
         layout: Some(spec.layout),
         vertex: wgpu::VertexState {
-            module: &module,
+            module,
             entry_point: Some("vs_main"),
             compilation_options: Default::default(),
             buffers: &vertex_layouts(spec.with_color_inputs),
@@ -214,7 +216,7 @@ fn pipeline(
             ..Default::default()
         },
         fragment: targets.as_ref().map(|targets| wgpu::FragmentState {
-            module: &module,
+            module,
             entry_point: Some("fs_main"),
             compilation_options: Default::default(),
             targets,
