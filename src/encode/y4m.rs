@@ -14,6 +14,8 @@ pub struct Y4mWriter<W: Write> {
     height: u32,
     fps: u32,
     header_written: bool,
+    /// Frames written so far (names a bad frame in errors).
+    frames: usize,
     planes: Vec<u8>,
 }
 
@@ -26,12 +28,15 @@ impl<W: Write> Y4mWriter<W> {
             height,
             fps,
             header_written: false,
+            frames: 0,
             planes: Vec::new(),
         }
     }
 
-    /// Appends one frame (its size must match the stream's).
+    /// Appends one frame (its size must match the stream's and its buffer its size).
     pub fn write_frame(&mut self, frame: &Frame) -> io::Result<()> {
+        super::check_frame("y4m", self.frames, frame)
+            .map_err(|e| io::Error::new(io::ErrorKind::InvalidInput, e.to_string()))?;
         if (frame.width, frame.height) != (self.width, self.height) {
             return Err(io::Error::new(
                 io::ErrorKind::InvalidInput,
@@ -57,7 +62,9 @@ impl<W: Write> Y4mWriter<W> {
             [y[i], u[i], v[i]] = rgb_to_ycbcr(px[0], px[1], px[2]);
         }
         self.out.write_all(b"FRAME\n")?;
-        self.out.write_all(&self.planes)
+        self.out.write_all(&self.planes)?;
+        self.frames += 1;
+        Ok(())
     }
 
     /// Flushes and returns the inner writer.
@@ -85,6 +92,24 @@ mod tests {
         assert_eq!(rgb_to_ycbcr(0, 0, 0), [16, 128, 128]);
         assert_eq!(rgb_to_ycbcr(255, 255, 255), [235, 128, 128]);
         assert_eq!(rgb_to_ycbcr(255, 0, 0), [81, 90, 240]);
+    }
+
+    #[test]
+    fn a_short_buffer_is_an_error_not_stale_planes() {
+        let frame = Frame {
+            width: 2,
+            height: 1,
+            rgba: vec![255; 4],
+            depth: None,
+        };
+        let e = Y4mWriter::new(Vec::new(), 2, 1, 20)
+            .write_frame(&frame)
+            .unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("frame 0 has 4 RGBA bytes, expected 8"),
+            "{e}"
+        );
     }
 
     #[test]
