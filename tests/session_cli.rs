@@ -42,6 +42,13 @@ fn new_session(name: &str) -> Option<PathBuf> {
     Some(dir)
 }
 
+/// `facevo session rate DIR --user USER [choices…]`, which must succeed.
+fn rate(dir: &Path, user: &str, choices: &[&str]) -> Output {
+    let mut args = vec!["session", "rate", s(dir), "--user", user];
+    args.extend(choices);
+    ok(facevo(&args))
+}
+
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
@@ -56,28 +63,12 @@ fn two_users_rate_and_the_next_generation_carries_the_fittest() {
         assert!(render1.join(f).exists(), "{f}");
     }
     // F: g001-04 = 1 + 2 + 2·2 = 7, g001-02 = 2, g001-06 = 1.
-    ok(facevo(&[
-        "session",
-        "rate",
-        s(&dir),
-        "--user",
+    rate(
+        &dir,
         "ann",
-        "--collect",
-        "g001-02,g001-06",
-        "--save",
-        "g001-04",
-    ]));
-    ok(facevo(&[
-        "session",
-        "rate",
-        s(&dir),
-        "--user",
-        "bob",
-        "--collect",
-        "g001-02",
-        "--save",
-        "g001-04",
-    ]));
+        &["--collect", "g001-02,g001-06", "--save", "g001-04"],
+    );
+    rate(&dir, "bob", &["--collect", "g001-02", "--save", "g001-04"]);
     ok(facevo(&["session", "next", s(&dir), "-q"]));
     let session = Session::open(&dir).unwrap();
     assert_eq!(session.generation(), 2);
@@ -165,15 +156,7 @@ fn an_interrupted_next_is_finished_not_repeated() {
     let Some(dir) = new_session("crash") else {
         return;
     };
-    ok(facevo(&[
-        "session",
-        "rate",
-        s(&dir),
-        "--user",
-        "ann",
-        "--collect",
-        "g001-01",
-    ]));
+    rate(&dir, "ann", &["--collect", "g001-01"]);
     // Simulate a crash after the new population was written, before it was rendered.
     let session = Session::open(&dir).unwrap();
     assert_eq!(session.next(false).unwrap(), 2);

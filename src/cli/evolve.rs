@@ -153,8 +153,8 @@ pub fn create_dir(dir: &Path) -> anyhow::Result<()> {
         .with_context(|| format!("cannot create directory {}", dir.display()))
 }
 
-pub fn write_file(path: &Path, text: &str) -> anyhow::Result<()> {
-    facevo::fsutil::write_atomic(path, text.as_bytes())
+pub fn write_file(path: &Path, bytes: impl AsRef<[u8]>) -> anyhow::Result<()> {
+    facevo::fsutil::write_atomic(path, bytes.as_ref())
         .with_context(|| format!("cannot write {}", path.display()))
 }
 
@@ -198,10 +198,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
         let path = args.output.join(format!("gen-{t:03}.tsv"));
         let result = write_text(&mut text, &inds, &header)
             .map_err(anyhow::Error::from)
-            .and_then(|_| {
-                facevo::fsutil::write_atomic(&path, &text)
-                    .with_context(|| format!("cannot write {}", path.display()))
-            });
+            .and_then(|_| write_file(&path, &text));
         failure = result.err();
     })?;
     if let Some(e) = failure {

@@ -78,7 +78,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
         );
         write_file(
             &args.output.join(format!("{name}.csv")),
-            &runs.summary_csv(),
+            runs.summary_csv(),
         )?;
         write_file(
             &args.output.join(format!("{name}.svg")),
@@ -87,7 +87,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
         runs_above.push_str(&runs.runs_above_rows());
         print_sim_i(&runs);
         if name == "operators" {
-            write_file(&args.output.join("table4.csv"), &runs.table4_csv())?;
+            write_file(&args.output.join("table4.csv"), runs.table4_csv())?;
             write_file(
                 &args.output.join("operators-runs-above-0.50.svg"),
                 &runs_above_svg(&runs, false)?,
