@@ -76,10 +76,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
             total,
             started.elapsed().as_secs_f64()
         );
-        write_file(
-            &args.output.join(format!("{name}.csv")),
-            runs.summary_csv(),
-        )?;
+        write_file(&args.output.join(format!("{name}.csv")), runs.summary_csv())?;
         write_file(
             &args.output.join(format!("{name}.svg")),
             &trend_figure_svg(&runs)?,

@@ -117,6 +117,15 @@ pub fn breed(
         .collect()
 }
 
+/// A generation bred for people to rate, with where each member came from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CarriedGeneration {
+    pub chromosomes: Vec<Chromosome>,
+    /// Per chromosome: `Some(parent index)` for a parent carried over unchanged, `None` for a
+    /// child.
+    pub carried_from: Vec<Option<usize>>,
+}
+
 /// The next generation when people rate (SPEC §7 decision): children's fitness is unknown
 /// until rated, so it is N − 2 children followed by the parents' two fittest, unchanged.
 pub fn next_generation_carrying_best(
@@ -125,9 +134,9 @@ pub fn next_generation_carrying_best(
     state: PopulationState,
     config: &BreedingConfig,
     rng: &mut impl Rng,
-) -> Vec<Chromosome> {
+) -> CarriedGeneration {
     let n = parents.len();
-    let mut next = breed(
+    let mut chromosomes = breed(
         parents,
         parent_fitness,
         n.saturating_sub(2),
@@ -135,12 +144,15 @@ pub fn next_generation_carrying_best(
         config,
         rng,
     );
-    next.extend(
-        fittest(parent_fitness, 2)
-            .into_iter()
-            .map(|i| parents[i].clone()),
-    );
-    next
+    let mut carried_from = vec![None; chromosomes.len()];
+    for i in fittest(parent_fitness, 2) {
+        chromosomes.push(parents[i].clone());
+        carried_from.push(Some(i));
+    }
+    CarriedGeneration {
+        chromosomes,
+        carried_from,
+    }
 }
 
 /// One generation's numbers (the columns of `metrics.csv`).

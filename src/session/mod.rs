@@ -26,7 +26,6 @@ pub use settings::{OperatorSettings, SessionRender, SessionSettings, SESSION_VER
 use crate::genome::Chromosome;
 use crate::iga::diversity::DiversityTracker;
 use crate::iga::evolution::{next_generation_carrying_best, population_state};
-use crate::iga::operators::fittest;
 use crate::iga::similarity::{population_similarity, SimilarityWeights};
 use crate::population::{self, validate_id, Individual, PopulationError};
 use std::fs::File;
@@ -307,11 +306,12 @@ impl Session {
             &self.settings.breeding(),
             &mut rng,
         );
-        let carried: Vec<Option<String>> = (0..next.len() - 2)
-            .map(|_| None)
-            .chain(fittest(&fit, 2).into_iter().map(|i| Some(ids[i].clone())))
+        let carried: Vec<Option<String>> = next
+            .carried_from
+            .iter()
+            .map(|from| from.map(|i| ids[i].clone()))
             .collect();
-        self.write_generation(g + 1, &next, &carried)?;
+        self.write_generation(g + 1, &next.chromosomes, &carried)?;
         Ok(g + 1)
     }
 

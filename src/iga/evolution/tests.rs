@@ -44,9 +44,12 @@ fn real_user_rule_carries_the_two_fittest_unchanged() {
     let cfg = EvolutionConfig::paper(MutationOperator::SharedPoints).breeding;
     let next =
         next_generation_carrying_best(&parents, &fit, PopulationState::default(), &cfg, &mut rng);
-    assert_eq!(next.len(), 10);
-    assert_eq!(next[8], parents[5]);
-    assert_eq!(next[9], parents[2]);
+    assert_eq!(next.chromosomes.len(), 10);
+    assert_eq!(next.chromosomes[8], parents[5]);
+    assert_eq!(next.chromosomes[9], parents[2]);
+    let mut from = vec![None; 8];
+    from.extend([Some(5), Some(2)]);
+    assert_eq!(next.carried_from, from);
 }
 
 #[test]
