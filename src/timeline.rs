@@ -28,6 +28,25 @@ impl Easing {
             Easing::Linear => t,
         }
     }
+
+    /// The name the CLI takes and the manifest records.
+    pub fn name(self) -> &'static str {
+        match self {
+            Easing::Smoothstep => "smoothstep",
+            Easing::Linear => "linear",
+        }
+    }
+}
+
+impl std::str::FromStr for Easing {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        [Easing::Smoothstep, Easing::Linear]
+            .into_iter()
+            .find(|e| e.name() == s)
+            .ok_or_else(|| format!("bad easing {s:?}: expected smoothstep or linear"))
+    }
 }
 
 /// A pure expression state a part can be in or between.
@@ -234,6 +253,17 @@ impl Timeline {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn easing_names_parse_back() {
+        for e in [Easing::Smoothstep, Easing::Linear] {
+            assert_eq!(e.name().parse::<Easing>(), Ok(e));
+        }
+        assert!("cubic"
+            .parse::<Easing>()
+            .unwrap_err()
+            .contains("smoothstep or linear"));
+    }
     use crate::genome::{Chromosome, PROCESS_OFFSET};
     use SegmentKind::*;
 

@@ -51,11 +51,7 @@ impl RenderSettingsRecord {
             width: settings.width,
             height: settings.height,
             frame_cap,
-            easing: match easing {
-                crate::timeline::Easing::Smoothstep => "smoothstep",
-                crate::timeline::Easing::Linear => "linear",
-            }
-            .into(),
+            easing: easing.name().into(),
             fps,
             msaa: settings.msaa,
             shadows: settings.shadows,

@@ -20,7 +20,7 @@ pub struct RenderOpts {
     #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=50))]
     pub fps: u32,
     /// Easing of moves.
-    #[arg(long, default_value = "smoothstep", value_parser = parse_easing)]
+    #[arg(long, default_value = "smoothstep")]
     pub easing: Easing,
     /// MSAA samples: 1 (off) or 4.
     #[arg(long, default_value_t = 4)]
@@ -49,14 +49,6 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
         return Err(bad());
     }
     Ok((w, h))
-}
-
-pub fn parse_easing(s: &str) -> Result<Easing, String> {
-    match s {
-        "smoothstep" => Ok(Easing::Smoothstep),
-        "linear" => Ok(Easing::Linear),
-        _ => Err(format!("bad easing {s:?}: expected smoothstep or linear")),
-    }
 }
 
 pub fn parse_colour(s: &str) -> Result<[u8; 4], String> {

@@ -7,13 +7,6 @@ use facevo::timeline::Easing;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-/// Motion easing between two states (SPEC §3).
-#[derive(Clone, Copy, clap::ValueEnum)]
-pub enum EasingArg {
-    Smoothstep,
-    Linear,
-}
-
 #[derive(clap::Args)]
 #[command(
     long_about = "Write the posed mesh of every frame of one individual (or one frame) \
@@ -42,8 +35,9 @@ pub struct ExportArgs {
     /// Frames per process F (SPEC §3: a segment lasts round(gene × F) frames).
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub frame_cap: u32,
-    #[arg(long, value_enum, default_value_t = EasingArg::Smoothstep)]
-    pub easing: EasingArg,
+    /// Easing of moves: smoothstep or linear.
+    #[arg(long, default_value = "smoothstep")]
+    pub easing: Easing,
 }
 
 pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
@@ -62,11 +56,7 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
         Rig::load(Path::new(&args.rig))?
     };
     let poser = Poser::new(&rig).with_context(|| format!("rig {}", args.rig))?;
-    let easing = match args.easing {
-        EasingArg::Smoothstep => Easing::Smoothstep,
-        EasingArg::Linear => Easing::Linear,
-    };
-    let anim = poser.animate(&ind.chromosome.decode(), args.frame_cap, easing);
+    let anim = poser.animate(&ind.chromosome.decode(), args.frame_cap, args.easing);
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
     let written = export_frames(&anim, &ind.id, args.frame, &args.out)
