@@ -87,8 +87,12 @@ fn key_points_move_by_gene_times_limit() {
             let g = t.key_points[k];
             let expected = Vec3::new(g[0] as f32, g[1] as f32, g[2] as f32) * kp.limits;
             assert_eq!(keys[k], expected);
-            let field = poser.dffd().displacement_at(kp.position, &keys).unwrap();
-            assert!((field - expected).length() < 1e-5, "key {}: {field}", k + 1);
+            // Every region holding the key point moves it exactly (P² contains it).
+            let regions = poser.dffd().regions().iter();
+            for region in regions.filter(|r| r.key_points().contains(&k)) {
+                let field = region.displacement_at(kp.position, &keys).unwrap();
+                assert!((field - expected).length() < 1e-5, "key {}: {field}", k + 1);
+            }
             let v = skin_vertices(rig)
                 .into_iter()
                 .find(|&v| (rig.mesh.positions[v] - kp.position).length() < 1e-4)

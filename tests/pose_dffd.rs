@@ -35,13 +35,13 @@ fn displacements(poser: &Poser, t: &PoseTargets) -> Vec<Vec3> {
 fn composed_map_equals_the_two_levels_applied_in_turn() {
     let s = rig();
     let poser = Poser::new(&s.rig).unwrap();
-    let dffd = poser.dffd();
+    let dffd = &poser.dffd().regions()[0];
     let keys = poser.key_point_displacements(&skin_targets(1));
     let p2 = dffd.p2_displacements(&keys);
     // Level 1 leaves the key points (the first 10 of P²) exactly where the genes put them.
     assert_eq!(&p2[..10], &keys[..]);
     let mut composed = s.rig.mesh.positions.clone();
-    dffd.apply(&keys, &mut composed);
+    poser.dffd().apply(&keys, &mut composed);
     for (v, d) in dffd.level2_displacements(&p2) {
         let got = composed[v as usize] - s.rig.mesh.positions[v as usize];
         assert!((got - d).length() < 1e-4, "vertex {v}: {got} vs {d}");
@@ -70,7 +70,9 @@ fn key_points_move_by_exactly_gene_times_limit() {
             let g = t.key_points[k];
             let expected = Vec3::new(g[0] as f32, g[1] as f32, g[2] as f32) * key.limits;
             assert_eq!(keys[k], expected);
-            let field = poser.dffd().displacement_at(key.position, &keys).unwrap();
+            let field = poser.dffd().regions()[0]
+                .displacement_at(key.position, &keys)
+                .unwrap();
             assert!(
                 (field - expected).length() < 1e-5,
                 "key {k}: {field} vs {expected}"

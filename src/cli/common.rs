@@ -137,10 +137,9 @@ impl RenderOpts {
     }
 }
 
-/// Reads a population file, or the built-in demo population (the archetypes) for `demo`.
+/// The built-in demo population: the designed individuals of `assets/demo.json`.
 pub fn demo_population() -> Vec<facevo::population::Individual> {
-    facevo::iga::archetypes::ArchetypeSet::builtin()
-        .archetypes
+    facevo::iga::archetypes::demo_designs()
         .into_iter()
         .map(|a| facevo::population::Individual::new(a.name, a.chromosome))
         .collect()

@@ -11,4 +11,4 @@ mod sibson;
 mod two_level;
 
 pub use sibson::{ControlLabel, ControlSet, SibsonError, SparseCoordinates};
-pub use two_level::{DffdError, DffdSetup, TwoLevelDffd};
+pub use two_level::{DffdError, DffdRegion, DffdSetup, RegionDffd, TwoLevelDffd};

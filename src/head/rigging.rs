@@ -26,14 +26,24 @@ pub fn rig_file(parts: &[Part], obj: &str) -> RigFile {
     let total: usize = parts.iter().map(|p| p.mesh.positions.len()).sum();
     let mut mask = Vec::with_capacity(total);
     let mut lids = [Vec::with_capacity(total), Vec::with_capacity(total)];
+    let mut weights: [Vec<f64>; REGIONS] = std::array::from_fn(|_| Vec::with_capacity(total));
     for part in parts {
         let rigid = part.name.starts_with("eye_");
         for &p in &part.mesh.positions {
-            mask.push(if rigid {
+            let m = if rigid {
                 0.0
             } else {
                 round3(deformation_mask(p))
-            });
+            };
+            mask.push(m);
+            let w = if m > 0.0 {
+                region_weights(p)
+            } else {
+                [1.0, 0.0, 0.0, 0.0]
+            };
+            for (list, w) in weights.iter_mut().zip(w) {
+                list.push(w);
+            }
             for (side, lid) in lids.iter_mut().enumerate() {
                 let w = if part.name == "skin" {
                     lid_weight(p, side)
@@ -45,6 +55,8 @@ pub fn rig_file(parts: &[Part], obj: &str) -> RigFile {
         }
     }
     let [lid_l, lid_r] = lids;
+    let controls = controls();
+    let anchors = anchors();
     let eye = |side: usize, lid_weights: Vec<f64>| EyeFile {
         group: ["eye_l", "eye_r"][side].into(),
         center: to3(mirror(EYE_CENTER, side)),
@@ -64,8 +76,9 @@ pub fn rig_file(parts: &[Part], obj: &str) -> RigFile {
             groups: parts.iter().map(|p| p.name.to_string()).collect(),
         },
         key_points: key_points(skin),
-        controls: controls().into_iter().map(position_ref).collect(),
-        anchors: anchors().into_iter().map(position_ref).collect(),
+        regions: regions(&controls, &anchors, weights),
+        controls: controls.into_iter().map(position_ref).collect(),
+        anchors: anchors.into_iter().map(position_ref).collect(),
         mask,
         eyes: vec![eye(0, lid_l), eye(1, lid_r)],
         head: HeadFile {
@@ -275,8 +288,8 @@ fn controls() -> Vec<Vec3> {
 fn anchors() -> Vec<Vec3> {
     let mut out = Vec::new();
     let (centre, a, b) = (Vec2::new(0.0, MASK_CENTER_Y), 88.0f32, 118.0f32);
-    for k in 0..32 {
-        let t = k as f32 / 32.0 * std::f32::consts::TAU;
+    for k in 0..RING_ANCHORS {
+        let t = k as f32 / RING_ANCHORS as f32 * std::f32::consts::TAU;
         let (s, c) = t.sin_cos();
         // Superellipse of exponent 4: |x/a|⁴ + |y/b|⁴ = 1.
         let x = a * c.signum() * c.abs().sqrt();
@@ -284,11 +297,23 @@ fn anchors() -> Vec<Vec3> {
         let p = centre + Vec2::new(x, y);
         out.push(Vec3::new(p.x, p.y, 0.0));
     }
-    for p in [Vec2::new(0.0, -8.0), Vec2::new(0.0, -33.0)] {
+    // The nose bridge, tip and wings stay rigid (the wings would crinkle in a smile).
+    for p in [
+        Vec2::new(0.0, -8.0),
+        Vec2::new(0.0, -33.0),
+        Vec2::new(12.5, -40.0),
+        Vec2::new(-12.5, -40.0),
+    ] {
         out.push(Vec3::new(p.x, p.y, surface_z(p.x, p.y)));
+    }
+    for x in [-100.0, -50.0, 0.0, 50.0, 100.0] {
+        out.push(Vec3::new(x, JAW_ANCHOR_Y, 0.0));
     }
     out
 }
+
+/// Anchors of the ring round the face (the first in [`anchors`]).
+const RING_ANCHORS: usize = 32;
 
 const MASK_CENTER_Y: f32 = -30.0;
 
@@ -321,4 +346,119 @@ pub fn lid_weight(p: Vec3, side: usize) -> f32 {
     let lateral = smoothstep(EYE_OUTER_CORNER + 2.5, EYE_OUTER_CORNER - 1.5, u)
         * smoothstep(EYE_INNER_CORNER - 2.5, EYE_INNER_CORNER + 1.5, u);
     radial * front * vertical * lateral
+}
+
+/// The default head's DFFD regions, in rig order.
+pub const REGION_NAMES: [&str; REGIONS] = ["upper", "lower_lip", "jaw", "cheeks"];
+const REGIONS: usize = 4;
+/// Key points of each region: the upper face has brows, corners and the upper lip; the lower
+/// lip only the corners and the lower lip, so the lips part without dragging each other; the
+/// chin, jaw and lower teeth only the lower lip (a jaw drop, not pulled up by a smile); the
+/// cheeks only the mouth corners (AU6 with AU12).
+const REGION_KEYS: [&[usize]; REGIONS] = [&[0, 1, 2, 3, 4, 5, 6, 7, 8], &[6, 7, 9], &[9], &[6, 7]];
+
+/// Anchors below the chin that only the lower region uses: far enough down that the chin
+/// follows the lower lip as a jaw would, not pinned by the face ring.
+const JAW_ANCHOR_Y: f32 = -215.0;
+
+/// Regions over `controls` and `anchors` (as [`controls`] and [`anchors`] return them) with
+/// per-vertex weights. A control belongs to each region that has weight at its position.
+fn regions(
+    controls: &[Vec3],
+    anchors: &[Vec3],
+    weights: [Vec<f64>; REGIONS],
+) -> Vec<crate::rig::file::RegionFile> {
+    let ring = |i: &usize| *i < RING_ANCHORS;
+    weights
+        .into_iter()
+        .enumerate()
+        .map(|(r, weights)| {
+            let members: Vec<u32> = (0..controls.len())
+                .filter(|&c| region_weights(controls[c])[r] > 0.0)
+                .map(|c| c as u32)
+                .collect();
+            let anchor_ids: Vec<u32> = (0..anchors.len())
+                .filter(|i| match r {
+                    // Lower lip and jaw: the ring above the mouth (toward the jaw joints) and
+                    // the anchors far below the chin, so the chin follows like a jaw.
+                    1 | 2 => (ring(i) && anchors[*i].y > -35.0) || anchors[*i].y == JAW_ANCHOR_Y,
+                    // The cheeks: the ring alone, so they follow the corners strongly.
+                    3 => ring(i),
+                    _ => anchors[*i].y != JAW_ANCHOR_Y,
+                })
+                .map(|i| i as u32)
+                .collect();
+            crate::rig::file::RegionFile {
+                name: REGION_NAMES[r].into(),
+                key_points: REGION_KEYS[r]
+                    .iter()
+                    .map(|&k| KEY_POINT_NAMES[k].to_string())
+                    .collect(),
+                controls: members,
+                anchors: anchor_ids,
+                weights,
+            }
+        })
+        .collect()
+}
+
+/// Weights of the upper, lower and cheek regions at rest position `p`, in thousandths so that
+/// they sum to exactly 1 as written.
+pub fn region_weights(p: Vec3) -> [f64; REGIONS] {
+    let q = Vec3::new(p.x.abs(), p.y, p.z);
+    let lower = lower_weight(q);
+    let jaw = (lower * jaw_weight(q) * 1000.0).round();
+    let lip = (lower * 1000.0).round() - jaw;
+    let cheek = ((cheek_weight(q) * (1.0 - lower)) * 1000.0).round();
+    let upper = 1000.0 - lip - jaw - cheek;
+    [upper, lip, jaw, cheek].map(|w| f64::from(w) / 1000.0)
+}
+
+/// Share of the jaw within the lower face: none on the lower lip, all from the chin down; deep
+/// in the mouth the floor goes with the jaw sooner.
+fn jaw_weight(q: Vec3) -> f32 {
+    let below = mouth_slit_y(q.x.min(MOUTH_HALF_WIDTH)) - q.y;
+    let depth = (LIP_INNER_Z - q.z).max(0.0);
+    let start = (7.0 - 0.5 * depth).max(0.0);
+    let end = (24.0 - 0.8 * depth).max(start + 4.0);
+    smoothstep(start, end, below)
+}
+
+/// 0 → 1 across a parting line: `s` is the signed distance past the line (> 0 on the far
+/// side) and `h` the half-width of the blend.
+fn across(s: f32, h: f32) -> f32 {
+    smoothstep(-h, h, s)
+}
+
+/// Share of the lower lip and jaw: a step across the lip slit between the corners (the lips
+/// are separate sheets there), blending more widely beyond the corners and deeper in the
+/// mouth, so the skin and the mouth interior stay whole.
+fn lower_weight(q: Vec3) -> f32 {
+    let below = mouth_slit_y(q.x.min(MOUTH_HALF_WIDTH)) - q.y;
+    let beyond = (q.x - (MOUTH_HALF_WIDTH - 1.0)).max(0.0);
+    let depth = (LIP_INNER_Z - q.z).max(0.0);
+    across(below, 0.6 + 1.4 * beyond + 0.5 * depth)
+}
+
+/// Depth behind which the lip slit gives way to the mouth cavity.
+const LIP_INNER_Z: f32 = 76.0;
+
+/// Share of the cheek region: the cheek apple and the lower lid, lateral of the nasolabial
+/// line and below the eye's opening (which parts it from the upper lid like the lip slit).
+fn cheek_weight(q: Vec3) -> f32 {
+    if q.z < 30.0 {
+        return 0.0;
+    }
+    let e = ((q.x - 37.0) / 23.0).hypot((q.y + 22.0) / 27.0);
+    let apple = 1.0 - smoothstep(0.5, 1.0, e);
+    // Below the line joining the eye corners; a step inside the opening, wider beyond.
+    let u = q.x - EYE_CENTER.x;
+    let below = canthal_tilt(u) + EYE_CENTER.y - q.y;
+    let beyond = (EYE_INNER_CORNER - u).max(u - EYE_OUTER_CORNER).max(0.0);
+    let under_eye = across(below, 0.5 + 0.6 * beyond);
+    // Lateral of the nasolabial line, from beside the nose wing to past the mouth corner.
+    let (a, b) = (Vec2::new(17.0, -38.0), Vec2::new(31.0, -74.0));
+    let n = (b - a).perp().normalize();
+    let lateral = (Vec2::new(q.x, q.y) - a).dot(n);
+    apple * under_eye * across(lateral - 3.0, 3.5)
 }

@@ -242,43 +242,7 @@ impl ArchetypeSet {
             message,
         };
         check_noise(&raw.noise).map_err(invalid)?;
-        if raw.archetypes.is_empty() {
-            return Err(invalid("no archetypes".into()));
-        }
-        let mut base = [0.0; GENE_COUNT];
-        let mut default_touched = [false; GENE_COUNT];
-        apply_keys(
-            &raw.defaults,
-            &mut base,
-            &mut default_touched,
-            file,
-            "defaults",
-        )?;
-        let mut archetypes: Vec<Archetype> = Vec::new();
-        for entry in raw.archetypes {
-            let place = format!("archetype {:?}", entry.name);
-            let name_ok = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '-';
-            if entry.name.is_empty() || !entry.name.chars().all(name_ok) {
-                return Err(invalid(format!("{place}: names use only [A-Za-z0-9_-]")));
-            }
-            if archetypes.iter().any(|a| a.name == entry.name) {
-                return Err(invalid(format!("{place}: the name is used twice")));
-            }
-            if entry.description.trim().is_empty() {
-                return Err(invalid(format!("{place}: needs a description in words")));
-            }
-            let mut genes = base;
-            let mut touched = [false; GENE_COUNT];
-            apply_keys(&entry.genes, &mut genes, &mut touched, file, &place)?;
-            fill_mirrored_sides(&mut genes, &touched);
-            let chromosome =
-                Chromosome::new(genes).map_err(|e| invalid(format!("{place}: {e}")))?;
-            archetypes.push(Archetype {
-                name: entry.name,
-                description: entry.description,
-                chromosome,
-            });
-        }
+        let archetypes = build_entries(&raw.defaults, raw.archetypes, file, "archetypes")?;
         Ok(ArchetypeSet {
             archetypes,
             noise: raw.noise,
@@ -299,6 +263,77 @@ impl ArchetypeSet {
             })
             .collect()
     }
+}
+
+/// The designed individuals of `render --demo` (`assets/demo.json`, compiled in): the six
+/// basic emotions from their FACS prototypes (FACE-FACTS.md) and four expressions without a
+/// name. Same file conventions as the archetypes, without a noise model.
+pub fn demo_designs() -> Vec<Archetype> {
+    parse_designs(include_str!("../../assets/demo.json"), "assets/demo.json")
+        .expect("the shipped demo file is valid (tested)")
+}
+
+/// Parses a design file (`{"about", "defaults", "designs": [{name, description, genes}]}`).
+pub fn parse_designs(text: &str, file: &str) -> Result<Vec<Archetype>, ArchetypeError> {
+    let raw: DesignFile = serde_json::from_str(text).map_err(|source| ArchetypeError::Json {
+        file: file.into(),
+        source,
+    })?;
+    build_entries(&raw.defaults, raw.designs, file, "designs")
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DesignFile {
+    #[serde(default)]
+    #[allow(dead_code)]
+    about: Vec<String>,
+    defaults: BTreeMap<String, f64>,
+    designs: Vec<ArchetypeEntry>,
+}
+
+/// Resolves each entry's gene keys over the file's defaults into a checked chromosome.
+fn build_entries(
+    defaults: &BTreeMap<String, f64>,
+    entries: Vec<ArchetypeEntry>,
+    file: &str,
+    list: &str,
+) -> Result<Vec<Archetype>, ArchetypeError> {
+    let invalid = |message: String| ArchetypeError::Invalid {
+        file: file.into(),
+        message,
+    };
+    if entries.is_empty() {
+        return Err(invalid(format!("no {list}")));
+    }
+    let mut base = [0.0; GENE_COUNT];
+    let mut default_touched = [false; GENE_COUNT];
+    apply_keys(defaults, &mut base, &mut default_touched, file, "defaults")?;
+    let mut archetypes: Vec<Archetype> = Vec::new();
+    for entry in entries {
+        let place = format!("archetype {:?}", entry.name);
+        let name_ok = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '-';
+        if entry.name.is_empty() || !entry.name.chars().all(name_ok) {
+            return Err(invalid(format!("{place}: names use only [A-Za-z0-9_-]")));
+        }
+        if archetypes.iter().any(|a| a.name == entry.name) {
+            return Err(invalid(format!("{place}: the name is used twice")));
+        }
+        if entry.description.trim().is_empty() {
+            return Err(invalid(format!("{place}: needs a description in words")));
+        }
+        let mut genes = base;
+        let mut touched = [false; GENE_COUNT];
+        apply_keys(&entry.genes, &mut genes, &mut touched, file, &place)?;
+        fill_mirrored_sides(&mut genes, &touched);
+        let chromosome = Chromosome::new(genes).map_err(|e| invalid(format!("{place}: {e}")))?;
+        archetypes.push(Archetype {
+            name: entry.name,
+            description: entry.description,
+            chromosome,
+        });
+    }
+    Ok(archetypes)
 }
 
 #[cfg(test)]

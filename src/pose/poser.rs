@@ -4,7 +4,7 @@
 use super::normals::NormalPlan;
 use super::rotation::{gaze_rotation, head_rotation, lid_rotation_deg};
 use super::targets::PoseTargets;
-use crate::dffd::{DffdError, DffdSetup, TwoLevelDffd};
+use crate::dffd::{DffdError, DffdRegion, DffdSetup, TwoLevelDffd};
 use crate::genome::KEY_POINTS;
 use crate::mesh::Mesh;
 use crate::rig::Rig;
@@ -153,12 +153,21 @@ impl Poser {
             }
         }
         let key_points: [Vec3; KEY_POINTS] = std::array::from_fn(|k| rig.key_points[k].position);
+        let regions: Vec<DffdRegion<'_>> = (rig.regions.iter())
+            .map(|r| DffdRegion {
+                key_points: &r.key_points,
+                controls: &r.controls,
+                anchors: &r.anchors,
+                weights: &r.weights,
+            })
+            .collect();
         let dffd = TwoLevelDffd::new(DffdSetup {
             key_points: &key_points,
             controls: &rig.controls,
             anchors: &rig.anchors,
             vertices: &rig.mesh.positions,
             mask: &mask,
+            regions: &regions,
         })?;
 
         let mut lids: [Vec<(u32, f32)>; 2] = Default::default();

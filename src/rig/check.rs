@@ -59,6 +59,25 @@ pub fn summary(rig: &Rig) -> String {
     )
     .unwrap();
     writeln!(s, "mask: {masked} vertices > 0, {full} at 1").unwrap();
+    if rig.regions.is_empty() {
+        writeln!(s, "regions: none (one DFFD over every control)").unwrap();
+    }
+    for r in &rig.regions {
+        let keys: Vec<String> = r.key_points.iter().map(|k| (k + 1).to_string()).collect();
+        let weighted = (r.weights.iter().zip(&rig.mask))
+            .filter(|&(&w, &m)| w > 0.0 && m > 0.0)
+            .count();
+        writeln!(
+            s,
+            "region {:<10} key points {:<18} {:>3} controls {:>3} anchors {:>6} vertices",
+            r.name,
+            keys.join(","),
+            r.controls.len(),
+            r.anchors.len(),
+            weighted
+        )
+        .unwrap();
+    }
     for eye in &rig.eyes {
         let lid = eye.lid_weights.iter().filter(|&&w| w > 0.0).count();
         writeln!(

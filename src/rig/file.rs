@@ -37,11 +37,28 @@ pub struct RigFile {
     pub anchors: Vec<PointRef>,
     /// Deformation mask, one value in [0, 1] per mesh vertex.
     pub mask: Vec<f64>,
+    /// Optional partition of the face into DFFD regions (docs/head.md "Regions").
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub regions: Vec<RegionFile>,
     /// Left eye, then right eye.
     pub eyes: Vec<EyeFile>,
     pub head: HeadFile,
     pub camera: CameraFile,
     pub gloss: GlossFile,
+}
+
+/// A DFFD region: its own two levels over the named key points and the listed controls and
+/// anchors (indices into the rig's `controls` and `anchors`), taken by each vertex by weight.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegionFile {
+    pub name: String,
+    /// Key point names from [`KEY_POINT_NAMES`].
+    pub key_points: Vec<String>,
+    pub controls: Vec<u32>,
+    pub anchors: Vec<u32>,
+    /// One weight in [0, 1] per mesh vertex; over all regions they sum to 1 where mask > 0.
+    pub weights: Vec<f64>,
 }
 
 /// The OBJ this rig belongs to, relative to the rig file's folder, and the groups it must have.

@@ -73,6 +73,23 @@ pub struct CameraHint {
     pub fov_y_deg: f32,
 }
 
+/// One region of the rig's partition of the face (docs/head.md "Regions"): a complete two-level
+/// DFFD over a subset of key points, controls and anchors, and how much of it each vertex takes.
+/// Regions let the lips part along the lip line: the lower lip's region does not contain the
+/// upper lip's key point, and the reverse.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Region {
+    pub name: String,
+    /// Key points of this region (indices 0..10, paper order).
+    pub key_points: Vec<usize>,
+    /// Indices into [`Rig::controls`].
+    pub controls: Vec<usize>,
+    /// Indices into [`Rig::anchors`].
+    pub anchors: Vec<usize>,
+    /// Per mesh vertex 0…1; over all regions they sum to 1 wherever the mask is > 0.
+    pub weights: Vec<f32>,
+}
+
 /// A validated rig. Conventions: the face looks toward +z, +y is up, +x is the face's own left
 /// (the viewer's right), so the frontal projection is (x, y).
 #[derive(Clone, Debug, PartialEq)]
@@ -86,6 +103,8 @@ pub struct Rig {
     pub anchors: Vec<Vec3>,
     /// Per mesh vertex deformation mask (SPEC §4), 0…1.
     pub mask: Vec<f32>,
+    /// The partition of the face into DFFD regions; empty: one region holding everything.
+    pub regions: Vec<Region>,
     /// Left then right eye.
     pub eyes: [EyeRig; 2],
     pub head: HeadRig,

@@ -8,7 +8,7 @@
 
 use super::file::{KeyPointFile, PointRef, RigFile};
 use super::Rig;
-use crate::head::rigging::{deformation_mask, lid_weight};
+use crate::head::rigging::{deformation_mask, lid_weight, region_weights};
 use crate::mesh::Mesh;
 use glam::Vec3;
 
@@ -101,6 +101,14 @@ pub fn template(mesh: &Mesh, obj: &str) -> Option<RigFile> {
             }
         })
         .collect();
+    // The default regions keep their members (same key points, control and anchor order);
+    // their weights follow the default head's rules in the stretched space, like the mask.
+    let weights: Vec<_> = (mesh.positions.iter())
+        .map(|&p| region_weights(map.back(p)))
+        .collect();
+    for (r, region) in file.regions.iter_mut().enumerate() {
+        region.weights = weights.iter().map(|w| w[r]).collect();
+    }
     for (side, eye) in file.eyes.iter_mut().enumerate() {
         eye.center = pos(map.forward(default.eyes[side].center)).unwrap_or_default();
         eye.radius = r3(default.eyes[side].radius * scale.min_element());

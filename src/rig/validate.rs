@@ -5,7 +5,7 @@
 use super::error::{Problem, RigError};
 use super::file::{PointRef, RigFile, FORMAT, KEY_POINT_NAMES};
 use super::obj::mesh_problems;
-use super::{CameraHint, EyeRig, GazeLimits, HeadRig, KeyPoint, Rig};
+use super::{CameraHint, EyeRig, GazeLimits, HeadRig, KeyPoint, Region, Rig};
 use crate::mesh::Mesh;
 use glam::{Vec2, Vec3};
 
@@ -86,6 +86,7 @@ pub fn build_rig(
         );
     }
     let mask = c.per_vertex("mask", &file.mask, n);
+    let regions = c.regions(file, &mask, n);
     // Eyes.
     if file.eyes.len() != 2 {
         c.bad(
@@ -177,7 +178,12 @@ pub fn build_rig(
         p2.extend((controls.iter().enumerate()).map(|(i, &p)| (format!("controls[{i}]"), p)));
         p2.extend((anchors.iter().enumerate()).map(|(i, &p)| (format!("anchors[{i}]"), p)));
         c.distinct(&p2);
-        c.mask_inside_hull(&p2, &mesh, &mask);
+        if regions.is_empty() {
+            c.mask_inside_hull("mask", &p2, &mesh, &mask);
+        }
+        for (r, region) in regions.iter().enumerate() {
+            c.region_hulls(r, region, &key_points, &controls, &anchors, &mesh, &mask);
+        }
     }
     if !c.problems.is_empty() {
         return Err(RigError::Invalid {
@@ -194,6 +200,7 @@ pub fn build_rig(
         controls,
         anchors,
         mask,
+        regions,
         eyes,
         head,
         camera,
@@ -323,7 +330,14 @@ impl Checker<'_> {
 
     /// Every vertex with mask > 0 must lie inside the convex hull of P² ∪ anchors in (x, y),
     /// where the Sibson coordinates are defined (SPEC §4).
-    fn mask_inside_hull(&mut self, points: &[(String, Vec3)], mesh: &Mesh, mask: &[f32]) {
+    /// `field` names the per-vertex array at fault: `mask`, or a region's `weights`.
+    fn mask_inside_hull(
+        &mut self,
+        field: &str,
+        points: &[(String, Vec3)],
+        mesh: &Mesh,
+        mask: &[f32],
+    ) {
         let sites: Vec<Vec2> = points.iter().map(|(_, p)| p.truncate()).collect();
         let hull = convex_hull(&sites);
         let mut outside = (0..mesh.positions.len())
@@ -333,18 +347,186 @@ impl Checker<'_> {
         for &i in &first {
             let p = mesh.positions[i];
             self.bad(
-                format!("mask[{i}]"),
+                format!("{field}[{i}]"),
                 format!("{} at vertex ({}, {})", mask[i], p.x, p.y),
                 "0 outside the (x, y) convex hull of key points, controls and anchors",
             );
         }
         if more > 0 {
             self.bad(
-                "mask",
+                field,
                 format!("{more} more vertices with mask > 0 outside the control hull"),
                 "anchors that enclose every masked vertex",
             );
         }
+    }
+
+    /// The optional partition into DFFD regions: names, members and per-vertex weights that
+    /// sum to 1 wherever the mask moves a vertex; every key point and control in some region.
+    fn regions(&mut self, file: &RigFile, mask: &[f32], n: usize) -> Vec<Region> {
+        let mut out: Vec<Region> = Vec::new();
+        for (r, region) in file.regions.iter().enumerate() {
+            let field = format!("regions[{r}]");
+            if region.name.is_empty() || out.iter().any(|o| o.name == region.name) {
+                self.bad(
+                    format!("{field}.name"),
+                    format!("{:?}", region.name),
+                    "a non-empty name unique among the regions",
+                );
+            }
+            let mut key_points = Vec::new();
+            for (i, name) in region.key_points.iter().enumerate() {
+                match KEY_POINT_NAMES.iter().position(|k| k == name) {
+                    Some(k) if !key_points.contains(&k) => key_points.push(k),
+                    Some(_) => self.bad(
+                        format!("{field}.key_points[{i}]"),
+                        format!("{name:?}"),
+                        "a key point not already listed",
+                    ),
+                    None => self.bad(
+                        format!("{field}.key_points[{i}]"),
+                        format!("{name:?}"),
+                        format!("one of {}", KEY_POINT_NAMES.join(", ")),
+                    ),
+                }
+            }
+            if key_points.is_empty() {
+                self.bad(
+                    format!("{field}.key_points"),
+                    "no key points",
+                    "at least one key point",
+                );
+            }
+            let controls = self.indices(&field, "controls", &region.controls, file.controls.len());
+            let anchors = self.indices(&field, "anchors", &region.anchors, file.anchors.len());
+            if anchors.len() < 3 {
+                self.bad(
+                    format!("{field}.anchors"),
+                    format!("{} entries", anchors.len()),
+                    "at least 3 anchors enclosing the region",
+                );
+            }
+            let weights = self.per_vertex(&format!("{field}.weights"), &region.weights, n);
+            out.push(Region {
+                name: region.name.clone(),
+                key_points,
+                controls,
+                anchors,
+                weights,
+            });
+        }
+        if out.is_empty() {
+            return out;
+        }
+        for (k, name) in KEY_POINT_NAMES.iter().enumerate() {
+            if !out.iter().any(|r| r.key_points.contains(&k)) {
+                self.bad(
+                    "regions",
+                    format!("key point {name:?} in no region"),
+                    "every key point in some region",
+                );
+            }
+        }
+        for c in 0..file.controls.len() {
+            if !out.iter().any(|r| r.controls.contains(&c)) {
+                self.bad(
+                    "regions",
+                    format!("controls[{c}] in no region"),
+                    "every control in some region",
+                );
+            }
+        }
+        let mut wrong = (0..n).filter_map(|v| {
+            let sum: f32 = out.iter().map(|r| r.weights[v]).sum();
+            (mask[v] > 0.0 && (sum - 1.0).abs() > 2e-3).then_some((v, sum))
+        });
+        let first: Vec<(usize, f32)> = wrong.by_ref().take(5).collect();
+        let more = wrong.count();
+        for (v, sum) in first {
+            self.bad(
+                format!("regions[*].weights[{v}]"),
+                format!("sum {sum} (mask {})", mask[v]),
+                "region weights summing to 1 on every vertex with mask > 0",
+            );
+        }
+        if more > 0 {
+            self.bad(
+                "regions",
+                format!("{more} more vertices whose region weights do not sum to 1"),
+                "weights summing to 1",
+            );
+        }
+        out
+    }
+
+    /// Indices into a list of `count`, each at most once.
+    fn indices(&mut self, field: &str, list: &str, values: &[u32], count: usize) -> Vec<usize> {
+        let mut out = Vec::with_capacity(values.len());
+        for (i, &v) in values.iter().enumerate() {
+            let v = v as usize;
+            if v >= count || out.contains(&v) {
+                self.bad(
+                    format!("{field}.{list}[{i}]"),
+                    v.to_string(),
+                    format!("an index below {count} into the rig's {list}, listed once"),
+                );
+            } else {
+                out.push(v);
+            }
+        }
+        out
+    }
+
+    /// A region's two hulls (SPEC §4 per region): its controls inside the hull of its key
+    /// points and anchors (level 1), its weighted vertices inside the hull of its P² and
+    /// anchors (level 2).
+    #[allow(clippy::too_many_arguments)]
+    fn region_hulls(
+        &mut self,
+        r: usize,
+        region: &Region,
+        key_points: &[KeyPoint],
+        controls: &[Vec3],
+        anchors: &[Vec3],
+        mesh: &Mesh,
+        mask: &[f32],
+    ) {
+        let keys = (region.key_points.iter())
+            .map(|&k| (format!("key_points[{k}]"), key_points[k].position));
+        let fixed = (region.anchors.iter()).map(|&a| (format!("anchors[{a}]"), anchors[a]));
+        let level1: Vec<Vec2> = keys
+            .clone()
+            .chain(fixed.clone())
+            .map(|(_, p)| p.truncate())
+            .collect();
+        let hull = convex_hull(&level1);
+        for &c in &region.controls {
+            if !inside_convex(&hull, controls[c].truncate()) {
+                self.bad(
+                    format!("regions[{r}].controls"),
+                    format!("controls[{c}] at ({}, {})", controls[c].x, controls[c].y),
+                    format!(
+                        "inside the (x, y) hull of region {:?}'s key points and anchors",
+                        region.name
+                    ),
+                );
+            }
+        }
+        let level2: Vec<(String, Vec3)> = keys
+            .chain(
+                region
+                    .controls
+                    .iter()
+                    .map(|&c| (format!("controls[{c}]"), controls[c])),
+            )
+            .chain(fixed)
+            .collect();
+        let weighted: Vec<f32> = mask
+            .iter()
+            .zip(&region.weights)
+            .map(|(m, w)| m * w)
+            .collect();
+        self.mask_inside_hull(&format!("regions[{r}].weights"), &level2, mesh, &weighted);
     }
 }
 

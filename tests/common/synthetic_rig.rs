@@ -294,6 +294,7 @@ pub fn synthetic(step: f32) -> Synthetic {
         controls,
         anchors,
         mask,
+        regions: Vec::new(),
         eyes: [eye(0), eye(1)],
         head: HeadRig {
             pivot: Vec3::new(0.0, -110.0, 0.0),
