@@ -24,6 +24,7 @@ fn turn(mesh: &Mesh, k: usize) -> PosedFrame {
     PosedFrame {
         positions: mesh.positions.iter().map(|&p| q * p).collect(),
         normals: mesh.normals.iter().map(|&n| q * n).collect(),
+        creases: Vec::new(),
     }
 }
 
@@ -42,7 +43,11 @@ fn bump(mesh: &Mesh, k: usize) -> PosedFrame {
         .collect();
     let mut normals = Vec::new();
     compute_normals(&positions, &mesh.indices, &mut normals);
-    PosedFrame { positions, normals }
+    PosedFrame {
+        positions,
+        normals,
+        creases: Vec::new(),
+    }
 }
 
 /// [`bump`] computed eight times: posing as costly as a DFFD pass over a dense head.

@@ -123,6 +123,7 @@ fn main() -> Result<()> {
                 .map(|&p| center + q * (p - center))
                 .collect(),
             normals: mesh.normals.iter().map(|&n| q * n).collect(),
+            creases: Vec::new(),
         }
     });
     let start = Instant::now();

@@ -9,6 +9,8 @@ struct VertexIn {
     @location(1) normal: vec3<f32>,
     // rgb: linear albedo, a: gloss 0 (matte skin) … 1 (wet eyes, lips).
     @location(2) albedo_gloss: vec4<f32>,
+    // Fold depth of this pose, 0 smooth … 1 deepest (compressed skin along a wrinkle line).
+    @location(3) crease: f32,
 };
 
 struct VertexOut {
@@ -24,7 +26,9 @@ fn vs_main(v: VertexIn) -> VertexOut {
     out.clip = globals.view_proj * vec4<f32>(v.position, 1.0);
     out.world = v.position;
     out.normal = v.normal;
-    out.albedo_gloss = v.albedo_gloss;
+    // A fold is darker (the skin in it faces away and shadows itself) and less glossy.
+    let fold = 1.0 - 0.55 * clamp(v.crease, 0.0, 1.0);
+    out.albedo_gloss = vec4<f32>(v.albedo_gloss.rgb * fold, v.albedo_gloss.a * fold);
     return out;
 }
 

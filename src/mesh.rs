@@ -26,6 +26,9 @@ pub struct Mesh {
     pub colors: Vec<[f32; 3]>,
     /// Specular strength per vertex: 0 matte skin … 1 wet (eyes, lips).
     pub gloss: Vec<f32>,
+    /// How deep a fold each vertex shows in this pose, 0 (smooth) … 1 (deepest); empty for
+    /// none. Posing fills it where the rig has wrinkle lines and the skin is compressed.
+    pub creases: Vec<f32>,
     pub indices: Vec<u32>,
     pub groups: Vec<Group>,
 }

@@ -128,7 +128,11 @@ golden_frame_cases! { "render";
 fn turntable(mesh: &Mesh, frames: usize) -> impl Iterator<Item = PosedFrame> + '_ {
     (0..frames).map(move |k| {
         let (positions, normals) = turned(mesh, Vec3::ZERO, k as f32 * 360.0 / frames as f32);
-        PosedFrame { positions, normals }
+        PosedFrame {
+            positions,
+            normals,
+            creases: Vec::new(),
+        }
     })
 }
 
@@ -219,6 +223,7 @@ fn a_posed_frame_of_the_wrong_size_is_an_error_item() {
     let bad = PosedFrame {
         positions: vec![Vec3::ZERO; 3],
         normals: vec![Vec3::Z; 3],
+        creases: Vec::new(),
     };
     let items: Vec<_> = r
         .render_sequence(&mesh, &camera, [PosedFrame::of_mesh(&mesh), bad])

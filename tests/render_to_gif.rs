@@ -21,7 +21,11 @@ fn render_turn(frames: usize) -> Option<Vec<Frame>> {
     let camera = Camera::look_at(Vec3::new(0.0, 0.6, 4.5), Vec3::ZERO, 35.0);
     let posed = (0..frames).map(|k| {
         let (positions, normals) = turned(&mesh, Vec3::ZERO, 6.0 * k as f32);
-        PosedFrame { positions, normals }
+        PosedFrame {
+            positions,
+            normals,
+            creases: Vec::new(),
+        }
     });
     let frames = r
         .render_sequence(&mesh, &camera, posed)

@@ -27,6 +27,7 @@ pub fn rig_file(parts: &[Part], obj: &str) -> RigFile {
     let mut mask = Vec::with_capacity(total);
     let mut lids = [Vec::with_capacity(total), Vec::with_capacity(total)];
     let mut weights: [Vec<f64>; REGIONS] = std::array::from_fn(|_| Vec::with_capacity(total));
+    let mut wrinkles = Vec::with_capacity(total);
     for part in parts {
         let rigid = part.name.starts_with("eye_");
         for &p in &part.mesh.positions {
@@ -44,6 +45,11 @@ pub fn rig_file(parts: &[Part], obj: &str) -> RigFile {
             for (list, w) in weights.iter_mut().zip(w) {
                 list.push(w);
             }
+            wrinkles.push(if part.name == "skin" {
+                round3(wrinkle_lines(p))
+            } else {
+                0.0
+            });
             for (side, lid) in lids.iter_mut().enumerate() {
                 let w = if part.name == "skin" {
                     lid_weight(p, side)
@@ -77,6 +83,7 @@ pub fn rig_file(parts: &[Part], obj: &str) -> RigFile {
         },
         key_points: key_points(skin),
         regions: regions(&controls, &anchors, weights),
+        wrinkles,
         controls: controls.into_iter().map(position_ref).collect(),
         anchors: anchors.into_iter().map(position_ref).collect(),
         mask,
@@ -461,4 +468,44 @@ fn cheek_weight(q: Vec3) -> f32 {
     let n = (b - a).perp().normalize();
     let lateral = (Vec2::new(q.x, q.y) - a).dot(n);
     apple * under_eye * across(lateral - 3.0, 3.5)
+}
+
+/// Where the default head's skin folds when compressed (rig data, docs/head.md "Wrinkles"):
+/// vertical furrows between the brows (AU4), crow's feet and the crease under the lower lid (AU6), the nasolabial fold (AU12, AU10) and
+/// lines across the nose bridge (AU9). 0 elsewhere, so smooth skin never darkens.
+pub fn wrinkle_lines(p: Vec3) -> f32 {
+    let q = Vec3::new(p.x.abs(), p.y, p.z);
+    if q.z < 40.0 {
+        return 0.0;
+    }
+    let line = |d: f32, half_width: f32| (-(d / half_width).powi(2)).exp();
+    let band = |v: f32, lo: f32, hi: f32, soft: f32| {
+        smoothstep(lo - soft, lo, v) * (1.0 - smoothstep(hi, hi + soft, v))
+    };
+    // Two furrows beside the midline between the inner brow ends.
+    let furrows = line(q.x - 4.5, 1.3) * band(q.y, 7.0, 22.0, 4.0);
+    // (No forehead lines: the forehead's vertices are too sparse to draw lines with.)
+    // Crow's feet: rays fanning out from the outer eye corner.
+    let corner = Vec2::new(EYE_CENTER.x + EYE_OUTER_CORNER + 2.0, EYE_CENTER.y);
+    let r = Vec2::new(q.x, q.y) - corner;
+    let rays = (0.5 + 0.5 * (r.y.atan2(r.x) * 9.0).cos()).powi(4);
+    let crows = rays * band(r.length(), 3.0, 14.0, 3.0) * smoothstep(-2.0, 2.0, r.x);
+    // The crease a few millimetres under the lower lid.
+    let lid_crease =
+        lower_lid_y(q.x - EYE_CENTER.x).map_or(0.0, |y| line(q.y - (EYE_CENTER.y + y - 5.5), 1.1));
+    // The nasolabial fold, from beside the nose wing to past the mouth corner.
+    let (a, b) = (Vec2::new(16.0, -38.0), Vec2::new(30.0, -72.0));
+    let t = ((Vec2::new(q.x, q.y) - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
+    let nasolabial =
+        line((Vec2::new(q.x, q.y) - (a + (b - a) * t)).length(), 1.6) * smoothstep(0.0, 0.15, t);
+    // Lines across the bridge of the nose.
+    let bridge = (0.5 + 0.5 * (std::f32::consts::TAU * (q.y + 2.0) / 5.0).cos()).powi(4)
+        * band(q.y, -8.0, 6.0, 3.0)
+        * band(q.x, 3.0, 12.0, 2.0);
+    furrows
+        .max(crows)
+        .max(lid_crease)
+        .max(nasolabial)
+        .max(bridge)
+        .min(1.0)
 }

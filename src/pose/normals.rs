@@ -20,7 +20,15 @@ pub(super) struct NormalPlan {
     /// The other vertices by rigid class: 0 = skin and anything else (head motion only),
     /// 1 / 2 = left / right eyeball (gaze, then head).
     rigid: [Vec<u32>; 3],
+    /// Per `recompute` vertex, the length of its rest area-weighted normal sum: twice the area
+    /// of its triangles, so the posed length over it is how much the skin there stretched.
+    rest_area: Vec<f32>,
 }
+
+/// Area compression (rest over posed) at which a wrinkle line starts to show, and at which it
+/// is deepest.
+const CREASE_START: f32 = 1.04;
+const CREASE_FULL: f32 = 1.25;
 
 impl NormalPlan {
     /// `class[v]` is the vertex's rigid class (see `rigid`); `deforming[v]` marks vertices that
@@ -61,8 +69,16 @@ impl NormalPlan {
             t.iter().for_each(|&v| touched_flag[v as usize] = true);
         }
         let list = |f: &dyn Fn(usize) -> bool| (0..n).filter(|&v| f(v)).map(|v| v as u32).collect();
+        let recompute: Vec<u32> = list(&|v| recompute_flag[v]);
+        let mut sums = vec![Vec3::ZERO; n];
+        accumulate(&triangles, positions, &mut sums);
+        let rest_area = recompute
+            .iter()
+            .map(|&v| sums[v as usize].length())
+            .collect();
         NormalPlan {
-            recompute: list(&|v| recompute_flag[v]),
+            rest_area,
+            recompute,
             touched: list(&|v| touched_flag[v]),
             rigid: std::array::from_fn(|c| list(&|v| !recompute_flag[v] && class[v] == c as u8)),
             triangles,
@@ -71,17 +87,32 @@ impl NormalPlan {
     }
 
     /// Normals of `positions` into `out`; `rotations[c]` is the rigid motion of class c.
-    pub(super) fn apply(&self, positions: &[Vec3], rotations: [Quat; 3], out: &mut Vec<Vec3>) {
+    /// With `creases` = (wrinkle weight per vertex, output), also how deep a fold each vertex
+    /// shows: its wrinkle weight where the skin around it is compressed.
+    pub(super) fn apply(
+        &self,
+        positions: &[Vec3],
+        rotations: [Quat; 3],
+        out: &mut Vec<Vec3>,
+        creases: Option<(&[f32], &mut Vec<f32>)>,
+    ) {
         out.resize(positions.len(), Vec3::ZERO);
         for &v in &self.touched {
             out[v as usize] = Vec3::ZERO;
         }
-        for &[a, b, c] in &self.triangles {
-            let (a, b, c) = (a as usize, b as usize, c as usize);
-            let n = (positions[b] - positions[a]).cross(positions[c] - positions[a]);
-            out[a] += n;
-            out[b] += n;
-            out[c] += n;
+        accumulate(&self.triangles, positions, out);
+        if let Some((wrinkles, creases)) = creases {
+            creases.clear();
+            creases.resize(positions.len(), 0.0);
+            for (&v, &rest) in self.recompute.iter().zip(&self.rest_area) {
+                let w = wrinkles[v as usize];
+                if w > 0.0 {
+                    let compression = rest / out[v as usize].length().max(1e-12);
+                    let t = ((compression - CREASE_START) / (CREASE_FULL - CREASE_START))
+                        .clamp(0.0, 1.0);
+                    creases[v as usize] = w * t * t * (3.0 - 2.0 * t);
+                }
+            }
         }
         for &v in &self.recompute {
             let n = &mut out[v as usize];
@@ -109,5 +140,16 @@ impl NormalPlan {
     /// How many normals are recomputed per frame (the rest are turned).
     pub(super) fn recomputed(&self) -> usize {
         self.recompute.len()
+    }
+}
+
+/// Adds each triangle's area-weighted normal (twice its area along its normal) to its corners.
+fn accumulate(triangles: &[[u32; 3]], positions: &[Vec3], out: &mut [Vec3]) {
+    for &[a, b, c] in triangles {
+        let (a, b, c) = (a as usize, b as usize, c as usize);
+        let n = (positions[b] - positions[a]).cross(positions[c] - positions[a]);
+        out[a] += n;
+        out[b] += n;
+        out[c] += n;
     }
 }

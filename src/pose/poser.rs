@@ -49,6 +49,8 @@ pub enum PoseError {
     },
     #[error("rig: {field} = {value}: expected a finite number")]
     NotFinite { field: String, value: f32 },
+    #[error("rig: wrinkles has {got} entries for {expected} vertices")]
+    WrinklesLength { got: usize, expected: usize },
 }
 
 /// Everything about one eye that the per-frame path needs.
@@ -145,6 +147,12 @@ impl Poser {
             }
         }
         let in_eye = |v: usize| eye_ranges.iter().any(|r| r.contains(&v));
+        if !rig.wrinkles.is_empty() && rig.wrinkles.len() != count {
+            return Err(PoseError::WrinklesLength {
+                got: rig.wrinkles.len(),
+                expected: count,
+            });
+        }
 
         let mut mask = rig.mask.clone();
         for (v, m) in mask.iter_mut().enumerate() {
@@ -255,8 +263,10 @@ impl Poser {
             *mesh = rest.clone();
         }
         let rotations = self.pose_positions(targets, &mut mesh.positions);
+        let creases =
+            (!self.rig.wrinkles.is_empty()).then_some((&self.rig.wrinkles[..], &mut mesh.creases));
         self.normals
-            .apply(&mesh.positions, rotations, &mut mesh.normals);
+            .apply(&mesh.positions, rotations, &mut mesh.normals, creases);
     }
 
     /// Vertices whose normals each frame recomputes; the others turn with their rigid part.

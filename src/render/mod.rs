@@ -68,6 +68,8 @@ impl Default for RenderSettings {
 pub struct PosedFrame {
     pub positions: Vec<Vec3>,
     pub normals: Vec<Vec3>,
+    /// Fold depth per vertex, 0…1 (see [`Mesh::creases`]); empty for none.
+    pub creases: Vec<f32>,
 }
 
 /// A posed mesh (e.g. from `pose::Animation::frames`) gives up its positions and normals
@@ -77,6 +79,7 @@ impl From<Mesh> for PosedFrame {
         PosedFrame {
             positions: mesh.positions,
             normals: mesh.normals,
+            creases: mesh.creases,
         }
     }
 }
@@ -87,6 +90,7 @@ impl PosedFrame {
         PosedFrame {
             positions: mesh.positions.clone(),
             normals: mesh.normals.clone(),
+            creases: mesh.creases.clone(),
         }
     }
 }

@@ -61,6 +61,7 @@ fn vertex_layouts(with_color: bool) -> Vec<Option<wgpu::VertexBufferLayout<'stat
     const POSITION: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![0 => Float32x3];
     const NORMAL: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![1 => Float32x3];
     const ALBEDO_GLOSS: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![2 => Float32x4];
+    const CREASE: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![3 => Float32];
     let layout = |stride: u64, attributes: &'static [wgpu::VertexAttribute]| {
         Some(wgpu::VertexBufferLayout {
             array_stride: stride,
@@ -73,6 +74,7 @@ fn vertex_layouts(with_color: bool) -> Vec<Option<wgpu::VertexBufferLayout<'stat
             layout(12, &POSITION),
             layout(12, &NORMAL),
             layout(16, &ALBEDO_GLOSS),
+            layout(4, &CREASE),
         ]
     } else {
         vec![layout(12, &POSITION)]

@@ -19,6 +19,7 @@ use std::sync::mpsc;
 
 /// Bytes of one vertex's position or normal (`Vec3` as three `f32`).
 const VEC3_BYTES: u64 = 12;
+const F32_BYTES: u64 = 4;
 
 /// Rendered frames of a sequence, in input order; see [`Renderer::render_sequence`].
 /// After an error item the stream ends.
@@ -34,6 +35,8 @@ pub struct FrameStream<'r, I> {
     in_flight: VecDeque<InFlight>,
     ready: VecDeque<Frame>,
     finished: bool,
+    /// Zero creases for frames that carry none.
+    no_creases: Vec<f32>,
 }
 
 /// GPU buffers of one batch; two slots alternate. The readback buffer holds the batch's
@@ -41,6 +44,7 @@ pub struct FrameStream<'r, I> {
 struct Slot {
     positions: wgpu::Buffer,
     normals: wgpu::Buffer,
+    creases: wgpu::Buffer,
     readback: wgpu::Buffer,
 }
 
@@ -96,6 +100,7 @@ impl<'r, I: Iterator<Item = PosedFrame>> FrameStream<'r, I> {
             in_flight: VecDeque::new(),
             ready: VecDeque::new(),
             finished: false,
+            no_creases: vec![0.0; n as usize],
         })
     }
 
@@ -107,11 +112,11 @@ impl<'r, I: Iterator<Item = PosedFrame>> FrameStream<'r, I> {
 
     fn make_slot(&self) -> Slot {
         let (device, s) = (&self.renderer.gpu.device, &self.renderer.settings);
-        let vertex_bytes = self.topology.vertex_count as u64 * VEC3_BYTES * self.batch_len as u64;
-        let vertices = |label| {
+        let per_frame = self.topology.vertex_count as u64 * self.batch_len as u64;
+        let vertices = |label, bytes: u64| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
-                size: vertex_bytes,
+                size: per_frame * bytes,
                 usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             })
@@ -124,8 +129,9 @@ impl<'r, I: Iterator<Item = PosedFrame>> FrameStream<'r, I> {
             mapped_at_creation: false,
         });
         Slot {
-            positions: vertices("facevo positions"),
-            normals: vertices("facevo normals"),
+            positions: vertices("facevo positions", VEC3_BYTES),
+            normals: vertices("facevo normals", VEC3_BYTES),
+            creases: vertices("facevo creases", F32_BYTES),
             readback,
         }
     }
@@ -147,8 +153,9 @@ impl<'r, I: Iterator<Item = PosedFrame>> FrameStream<'r, I> {
             for (what, len) in [
                 ("positions", posed.positions.len()),
                 ("normals", posed.normals.len()),
+                ("creases", posed.creases.len()),
             ] {
-                if len != n {
+                if len != n && !(what == "creases" && len == 0) {
                     return Err(RenderError::PosedFrame {
                         frame: self.frames_pulled,
                         problem: format!(
@@ -166,6 +173,13 @@ impl<'r, I: Iterator<Item = PosedFrame>> FrameStream<'r, I> {
                 bytemuck::cast_slice(&posed.positions),
             );
             queue.write_buffer(&slot.normals, offset, bytemuck::cast_slice(&posed.normals));
+            let creases: &[f32] = if posed.creases.is_empty() {
+                &self.no_creases
+            } else {
+                &posed.creases
+            };
+            let crease_offset = count as u64 * n as u64 * F32_BYTES;
+            queue.write_buffer(&slot.creases, crease_offset, bytemuck::cast_slice(creases));
             self.frames_pulled += 1;
             count += 1;
         }
@@ -221,6 +235,8 @@ impl<'r, I: Iterator<Item = PosedFrame>> FrameStream<'r, I> {
             pass.set_vertex_buffer(0, slot.positions.slice(range.clone()));
             pass.set_vertex_buffer(1, slot.normals.slice(range.clone()));
             pass.set_vertex_buffer(2, t.albedo_gloss.slice(..));
+            let creases = k * n as u64 * F32_BYTES..(k + 1) * n as u64 * F32_BYTES;
+            pass.set_vertex_buffer(3, slot.creases.slice(creases));
             pass.set_index_buffer(t.indices.slice(..), wgpu::IndexFormat::Uint32);
             p.shade.draw(&mut pass, t.closed.clone(), t.open.clone());
             drop(pass);

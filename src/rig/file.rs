@@ -40,6 +40,9 @@ pub struct RigFile {
     /// Optional partition of the face into DFFD regions (docs/head.md "Regions").
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub regions: Vec<RegionFile>,
+    /// Optional per-vertex fold lines in [0, 1], shown where posing compresses the skin.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub wrinkles: Vec<f64>,
     /// Left eye, then right eye.
     pub eyes: Vec<EyeFile>,
     pub head: HeadFile,

@@ -105,6 +105,9 @@ pub struct Rig {
     pub mask: Vec<f32>,
     /// The partition of the face into DFFD regions; empty: one region holding everything.
     pub regions: Vec<Region>,
+    /// Per mesh vertex 0…1: how strongly a fold shows there when the skin is compressed
+    /// (brow furrows, forehead lines, crow's feet, nasolabial folds); empty for none.
+    pub wrinkles: Vec<f32>,
     /// Left then right eye.
     pub eyes: [EyeRig; 2],
     pub head: HeadRig,

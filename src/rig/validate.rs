@@ -87,6 +87,11 @@ pub fn build_rig(
     }
     let mask = c.per_vertex("mask", &file.mask, n);
     let regions = c.regions(file, &mask, n);
+    let wrinkles = if file.wrinkles.is_empty() {
+        Vec::new()
+    } else {
+        c.per_vertex("wrinkles", &file.wrinkles, n)
+    };
     // Eyes.
     if file.eyes.len() != 2 {
         c.bad(
@@ -201,6 +206,7 @@ pub fn build_rig(
         anchors,
         mask,
         regions,
+        wrinkles,
         eyes,
         head,
         camera,

@@ -286,6 +286,7 @@ pub fn synthetic(step: f32) -> Synthetic {
         indices: b.indices,
         groups,
         normals: Vec::new(),
+        creases: Vec::new(),
     };
     mesh.recompute_normals();
     let rig = Rig {
@@ -295,6 +296,7 @@ pub fn synthetic(step: f32) -> Synthetic {
         anchors,
         mask,
         regions: Vec::new(),
+        wrinkles: Vec::new(),
         eyes: [eye(0), eye(1)],
         head: HeadRig {
             pivot: Vec3::new(0.0, -110.0, 0.0),
