@@ -266,3 +266,30 @@ fn the_demo_has_the_six_basic_emotions_and_four_more() {
     }
     assert!(designs.iter().all(|d| !d.description.trim().is_empty()));
 }
+
+/// Folds (docs/head.md "Wrinkles") appear only where the rig draws a wrinkle line and the pose
+/// compresses the skin: the furrows between the brows for brows drawn down and together (AU4),
+/// not for brows raised apart, and nowhere at rest.
+#[test]
+fn folds_show_only_where_the_skin_is_compressed() {
+    let (rig, poser) = head();
+    let rest = poser.pose(&PoseTargets::neutral());
+    assert!(rest.creases.iter().all(|&c| c == 0.0));
+    let furrow: Vec<usize> = skin_in(Vec2::new(-7.0, 8.0), Vec2::new(7.0, 22.0), 80.0)
+        .into_iter()
+        .filter(|&v| rig.wrinkles[v] > 0.5)
+        .collect();
+    assert!(!furrow.is_empty(), "the default head draws furrows between the brows");
+    let deepest = |t: &PoseTargets| {
+        let posed = poser.pose(t);
+        furrow.iter().map(|&v| posed.creases[v]).fold(0.0, f32::max)
+    };
+    let mut frown = PoseTargets::neutral();
+    frown.key_points[0] = [-1.0, -1.0, 0.0];
+    frown.key_points[3] = [1.0, -1.0, 0.0];
+    assert!(deepest(&frown) > 0.3, "furrow depth {}", deepest(&frown));
+    let mut raised = PoseTargets::neutral();
+    raised.key_points[0] = [1.0, 1.0, 0.0];
+    raised.key_points[3] = [-1.0, 1.0, 0.0];
+    assert_eq!(deepest(&raised), 0.0);
+}
