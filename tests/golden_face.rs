@@ -128,6 +128,23 @@ fn target(genes: &[(&str, f64)]) -> Option<(Frame, String)> {
     render_frame(&face(genes), At::Target)
 }
 
+/// A basic emotion of `render --demo` (`assets/demo.json`) at its peak: its expression 1 fully
+/// shown, which is what its animation holds after process 1.
+fn emotion(name: &str) -> Option<(Frame, String)> {
+    let s = studio()?;
+    let design = (facevo::iga::archetypes::demo_designs().into_iter())
+        .find(|d| d.name == name)
+        .unwrap_or_else(|| panic!("the demo has no design {name:?}"));
+    let peak = PoseTargets::of_expression(&design.chromosome.decode().expressions[0]);
+    let rendered = s
+        .renderer
+        .lock()
+        .unwrap()
+        .render_mesh(&s.poser.pose(&peak), &s.camera)
+        .expect("the face renders");
+    Some((rendered, s.adapter.clone()))
+}
+
 fn random_middle(seed: u64) -> Option<(Frame, String)> {
     render_frame(
         &Chromosome::random(&mut facevo::rng::seeded(seed)),
@@ -198,6 +215,12 @@ golden_frame_cases! { "face";
     random_1 => random_middle(1), max_mean_flip FACE_MAX_MEAN_FLIP;
     random_2 => random_middle(2), max_mean_flip FACE_MAX_MEAN_FLIP;
     random_3 => random_middle(3), max_mean_flip FACE_MAX_MEAN_FLIP;
+    happy => emotion("happy"), max_mean_flip FACE_MAX_MEAN_FLIP;
+    sad => emotion("sad"), max_mean_flip FACE_MAX_MEAN_FLIP;
+    surprised => emotion("surprised"), max_mean_flip FACE_MAX_MEAN_FLIP;
+    angry => emotion("angry"), max_mean_flip FACE_MAX_MEAN_FLIP;
+    afraid => emotion("afraid"), max_mean_flip FACE_MAX_MEAN_FLIP;
+    disgusted => emotion("disgusted"), max_mean_flip FACE_MAX_MEAN_FLIP;
 }
 
 /// Proves [`FACE_MAX_MEAN_FLIP`] can fail: a rendered smile against the neutral golden.
@@ -231,7 +254,8 @@ fn load_golden(area: &str, case: &str) -> Frame {
 }
 
 /// Cases whose pictures are most alike: each against neutral, and within a part's group.
-const NEIGHBOURS: [&[&str]; 5] = [
+const NEIGHBOURS: [&[&str]; 6] = [
+    &["happy", "sad", "surprised", "angry", "afraid", "disgusted"],
     &["brows-raised", "brows-furrowed", "brow-asymmetric"],
     &["gaze-left", "gaze-up", "lids-closed", "lids-wide"],
     &["smile", "frown", "mouth-open", "lips-forward"],
