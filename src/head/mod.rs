@@ -21,7 +21,7 @@ use mesher::TriMesh;
 /// Grid spacing of the skin's isosurface in millimetres (a pixel at 256×256 is about 1 mm).
 pub const GRID_MM: f32 = 1.0;
 /// Triangle budget of the decimated skin.
-pub const SKIN_TRIANGLES: usize = 24_000;
+pub const SKIN_TRIANGLES: usize = 22_700;
 
 /// File names of the default head's assets.
 pub const OBJ_NAME: &str = "head.obj";
@@ -52,7 +52,8 @@ pub struct Part {
     pub colors: Vec<[f32; 3]>,
 }
 
-/// The generated parts in file order: `skin`, `eye_l`, `eye_r`, `mouth_cavity`.
+/// The generated parts in file order: `skin`, `eye_l`, `eye_r`, `mouth_cavity`, `teeth_upper`,
+/// `teeth_lower`, `tongue`.
 pub fn build_parts() -> Vec<Part> {
     let skin = build_skin();
     let colors = skin
@@ -74,13 +75,19 @@ pub fn build_parts() -> Vec<Part> {
             colors: eye.colors,
         });
     }
-    let cavity = parts::mouth_cavity();
-
-    parts.push(Part {
-        name: "mouth_cavity",
-        mesh: cavity.mesh,
-        colors: cavity.colors,
-    });
+    let mouth = [
+        ("mouth_cavity", parts::mouth_cavity()),
+        ("teeth_upper", parts::teeth_upper()),
+        ("teeth_lower", parts::teeth_lower()),
+        ("tongue", parts::tongue()),
+    ];
+    for (name, part) in mouth {
+        parts.push(Part {
+            name,
+            mesh: part.mesh,
+            colors: part.colors,
+        });
+    }
     for part in &parts {
         // The OBJ's `v` order must be the order faces first use vertices (tobj's numbering).
         debug_assert_eq!(
@@ -120,7 +127,10 @@ fn detail_weight(p: Vec3) -> f32 {
         return 0.0;
     }
     let eye = (q - model::EYE_CENTER).length() < 24.0;
-    let mouth = q.x < 32.0 && (q.y - model::MOUTH_SLIT_Y).abs() < 14.0;
+    // The lips, not the hidden walls of the cavity behind them.
+    let mouth = q.x < 32.0
+        && (q.y - model::MOUTH_SLIT_Y).abs() < 14.0
+        && sdf::ellipsoid(q, model::MOUTH_CAVITY_CENTER, model::MOUTH_CAVITY_RADII) > 2.0;
     let brow = q.x < 56.0 && q.y > 12.0 && q.y < 34.0;
     if eye || mouth || brow {
         1.0

@@ -36,9 +36,46 @@ pub const MOUTH_SLIT_Y: f32 = -62.5;
 pub const MOUTH_SLIT_HALF_GAP: f32 = 1.1;
 /// Back of the slit: it cuts through the lips into the mouth cavity behind.
 pub const MOUTH_SLIT_BACK_Z: f32 = 63.0;
-/// Mouth cavity inside the lips (an ellipsoid carved from the head).
-pub const MOUTH_CAVITY_CENTER: Vec3 = Vec3::new(0.0, -64.0, 63.0);
-pub const MOUTH_CAVITY_RADII: Vec3 = Vec3::new(21.0, 11.0, 14.0);
+/// Mouth cavity inside the lips (an ellipsoid carved from the head). It reaches from just
+/// behind the lips (z ≈ 84) back past the molars and is tall (y −83 … −45) so the jaw can drop
+/// and the teeth and tongue fit inside it.
+pub const MOUTH_CAVITY_CENTER: Vec3 = Vec3::new(0.0, -64.0, 58.0);
+pub const MOUTH_CAVITY_RADII: Vec3 = Vec3::new(30.0, 19.0, 26.0);
+/// Height that splits the mouth into the skull's half (upper teeth, the cavity's roof) and the
+/// jaw's half (lower teeth, tongue, the cavity's floor): the slit line at the midline.
+pub const JAW_SPLIT_Y: f32 = MOUTH_SLIT_Y;
+
+/// A dental arch: the teeth's centre line runs on the half-ellipse
+/// x = `half_width`·sin θ, z = `back_z` + `depth`·cos θ (θ = 0 at the midline, ±90° at the
+/// last molars), the teeth's biting edges at height `edge_y`.
+#[derive(Clone, Copy, Debug)]
+pub struct DentalArch {
+    pub half_width: f32,
+    pub depth: f32,
+    pub back_z: f32,
+    pub edge_y: f32,
+}
+
+/// Upper teeth (fixed to the skull): the incisors' edges 1.5 mm below the slit line, their
+/// front faces 1.5 mm behind the inside of the upper lip; molars 42 mm apart.
+pub const UPPER_ARCH: DentalArch = DentalArch {
+    half_width: 21.0,
+    depth: 31.5,
+    back_z: 48.0,
+    edge_y: MOUTH_SLIT_Y - 1.5,
+};
+/// Lower teeth (move with the jaw): just behind the upper incisors, their edges 2 mm above the
+/// upper ones (overbite).
+pub const LOWER_ARCH: DentalArch = DentalArch {
+    half_width: 19.5,
+    depth: 29.0,
+    back_z: 47.5,
+    edge_y: MOUTH_SLIT_Y + 0.5,
+};
+/// Tongue (moves with the jaw): a flattened ellipsoid lying in the lower arch, its top at
+/// about the lower teeth's gum line, its tip behind the lower incisors.
+pub const TONGUE_CENTER: Vec3 = Vec3::new(0.0, -71.5, 54.5);
+pub const TONGUE_RADII: Vec3 = Vec3::new(15.0, 6.0, 18.0);
 
 /// Neck cut plane (the mesh is closed by a flat cap here, hidden below the frame).
 pub const NECK_BOTTOM_Y: f32 = -174.6;

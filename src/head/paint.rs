@@ -6,9 +6,9 @@
 
 use super::model::{
     lower_lid_y, mouth_slit_y, upper_lid_y, EYE_CENTER, LID_INNER_RADIUS, LID_OUTER_RADIUS,
-    MOUTH_CAVITY_CENTER, MOUTH_HALF_WIDTH, MOUTH_SLIT_HALF_GAP,
+    MOUTH_CAVITY_CENTER, MOUTH_CAVITY_RADII, MOUTH_HALF_WIDTH, MOUTH_SLIT_HALF_GAP,
 };
-use super::sdf::smoothstep;
+use super::sdf::{ellipsoid, smoothstep};
 use glam::{Vec2, Vec3};
 
 const SKIN: [f32; 3] = [0.86, 0.66, 0.54];
@@ -131,20 +131,19 @@ fn lip(q: Vec3) -> f32 {
 
 /// Dark interior: the slit walls and the mouth cavity behind the lips.
 fn mouth_inside(q: Vec3) -> f32 {
-    if q.x > MOUTH_HALF_WIDTH + 1.0 {
+    if q.x > MOUTH_HALF_WIDTH + 8.0 {
         return 0.0;
     }
-    let in_slit = (q.y - mouth_slit_y(q.x)).abs() < MOUTH_SLIT_HALF_GAP + 0.6;
-    let depth = smoothstep(
-        MOUTH_CAVITY_CENTER.z + 20.0,
-        MOUTH_CAVITY_CENTER.z + 12.0,
-        q.z,
-    );
-    if in_slit || (q - MOUTH_CAVITY_CENTER).length() < 24.0 {
-        depth.max(if in_slit { 0.35 } else { 0.0 })
+    // On the carved cavity's wall (the outer skin is at least 5 mm from it).
+    let wall = 1.0 - smoothstep(0.6, 2.5, ellipsoid(q, MOUTH_CAVITY_CENTER, MOUTH_CAVITY_RADII));
+    let in_slit = (q.y - mouth_slit_y(q.x)).abs() < MOUTH_SLIT_HALF_GAP + 0.6
+        && q.x < MOUTH_HALF_WIDTH + 1.0;
+    let slit = if in_slit {
+        0.35 + 0.65 * smoothstep(MOUTH_CAVITY_CENTER.z + 30.0, MOUTH_CAVITY_CENTER.z + 24.0, q.z)
     } else {
         0.0
-    }
+    };
+    wall.max(slit)
 }
 
 /// Pink inside of the lids (the carved margin and the socket behind the eyeball).
