@@ -266,21 +266,41 @@ pub fn fill_holes(mesh: &TriMesh) -> TriMesh {
                 break;
             }
         }
-        let centroid = loop_vertices
-            .iter()
-            .fold(Vec3::ZERO, |s, &i| s + mesh.positions[i as usize])
-            / loop_vertices.len() as f32;
-        let c = out.positions.len() as u32;
-        out.positions.push(centroid);
-        for k in 0..loop_vertices.len() {
-            let (a, b) = (
-                loop_vertices[k],
-                loop_vertices[(k + 1) % loop_vertices.len()],
-            );
-            out.indices.extend([a, b, c]);
+        // A boundary that touches itself (a figure eight through one vertex) is split into
+        // simple loops, each with its own fan; one fan over both would use an edge 4 times.
+        for simple in simple_loops(&loop_vertices) {
+            let centroid = simple
+                .iter()
+                .fold(Vec3::ZERO, |s, &i| s + mesh.positions[i as usize])
+                / simple.len() as f32;
+            let c = out.positions.len() as u32;
+            out.positions.push(centroid);
+            for k in 0..simple.len() {
+                let (a, b) = (simple[k], simple[(k + 1) % simple.len()]);
+                out.indices.extend([a, b, c]);
+            }
         }
     }
     compact(&out.positions, &out.indices)
+}
+
+/// Splits a closed vertex walk into simple loops (no vertex twice), in walk order.
+fn simple_loops(walk: &[u32]) -> Vec<Vec<u32>> {
+    let mut loops = Vec::new();
+    let mut stack: Vec<u32> = Vec::new();
+    for &v in walk {
+        if let Some(at) = stack.iter().position(|&u| u == v) {
+            let sub: Vec<u32> = stack.drain(at..).collect();
+            if sub.len() >= 3 {
+                loops.push(sub);
+            }
+        }
+        stack.push(v);
+    }
+    if stack.len() >= 3 {
+        loops.push(stack);
+    }
+    loops
 }
 
 /// Drops unreferenced vertices, numbering the rest in order of first use.

@@ -23,6 +23,8 @@ pub const EYE_RADIUS: f32 = 12.0;
 pub const LID_INNER_RADIUS: f32 = 12.5;
 /// Outer radius of the lid shell.
 pub const LID_OUTER_RADIUS: f32 = 14.9;
+/// How much thinner the lower lid is than the upper (the closed upper lid lies in front of it).
+pub const LOWER_LID_INSET: f32 = 1.1;
 /// Eye opening: inner (medial) and outer corner offsets from the eye centre along x.
 pub const EYE_INNER_CORNER: f32 = -14.0;
 pub const EYE_OUTER_CORNER: f32 = 13.5;
@@ -81,8 +83,8 @@ pub const TONGUE_RADII: Vec3 = Vec3::new(15.0, 6.0, 18.0);
 pub const NECK_BOTTOM_Y: f32 = -174.6;
 
 /// Bounds of the modelled volume (the mesher samples a little beyond them).
-pub const BOUNDS_MIN: Vec3 = Vec3::new(-92.0, -178.0, -112.0);
-pub const BOUNDS_MAX: Vec3 = Vec3::new(92.0, 124.0, 108.0);
+pub const BOUNDS_MIN: Vec3 = Vec3::new(-124.0, -178.0, -118.0);
+pub const BOUNDS_MAX: Vec3 = Vec3::new(124.0, 134.0, 108.0);
 
 /// Centre line of the mouth slit at horizontal offset `x` (it sags toward the corners).
 pub fn mouth_slit_y(x: f32) -> f32 {
@@ -145,7 +147,11 @@ pub fn skin(p: Vec3) -> f32 {
     d = smin(d, lower_face(q), 14.0);
     d = smin(d, cheekbones(q), 18.0);
     d = smin(d, jaw(q), 14.0);
-    d = smin(d, neck(q), 10.0);
+    d = smin(d, cheeks(q), 16.0);
+    d = smin(d, neck(q), 7.0);
+    d = smin(d, shoulders(q), 34.0);
+    // Hair: a layer over the scalp ending at the hairline with a small step.
+    d = smin(d, hair(q), 1.5);
     // Small features are skipped where a bounding sphere shows they cannot change the value;
     // that keeps meshing fast enough for a debug-build test.
     let face = Vec3::new(0.0, -20.0, 70.0);
@@ -169,7 +175,10 @@ pub fn skin(p: Vec3) -> f32 {
         d = smin(d, lips(q), 2.5);
     }
     if eye {
-        d = smin(d, lid_shell(q), 2.0);
+        // A wide blend so the shell melts into the socket, brow and cheek instead of sitting
+        // in it like goggles; then the crease above the upper lid.
+        d = smin(d, lid_shell(q), 5.0);
+        d = ssub(d, lid_crease(q), 1.2);
     }
     if near(q, Vec3::new(74.0, -10.0, -4.0), 42.0, d) {
         d = smin(d, ear(q), 3.0);
@@ -207,6 +216,47 @@ fn cranium(q: Vec3) -> f32 {
     smin(main, parietal, 20.0)
 }
 
+/// Azimuth of `q` about the head's vertical axis: 0 at the face, π at the back.
+pub fn hair_azimuth(q: Vec3) -> f32 {
+    q.x.abs().atan2(q.z + 10.0)
+}
+
+/// Height of the hairline at `azimuth` ([`hair_azimuth`]), from the forehead round to the nape.
+pub fn hairline_y(azimuth: f32) -> f32 {
+    const LINE: [(f32, f32); 9] = [
+        (0.0, 78.0),
+        (0.35, 75.0),
+        (0.62, 66.0),
+        (0.80, 56.0),
+        (1.0, 40.0),
+        (1.2, 24.0),
+        (1.55, 24.0),
+        (2.1, -20.0),
+        (std::f32::consts::PI, -48.0),
+    ];
+    let mut line = LINE[LINE.len() - 1].1;
+    for w in LINE.windows(2) {
+        if azimuth >= w[0].0 && azimuth <= w[1].0 {
+            let t = (azimuth - w[0].0) / (w[1].0 - w[0].0);
+            line = w[0].1 + (w[1].1 - w[0].1) * t;
+        }
+    }
+    line
+}
+
+/// Short hair: the cranium grown by a few millimetres (fuller on top and at the front, a
+/// little swept), cut at the hairline.
+fn hair(q: Vec3) -> f32 {
+    let line = hairline_y(hair_azimuth(q));
+    let top = smoothstep(40.0, 110.0, q.y);
+    let front = smoothstep(20.0, 80.0, q.z) * top;
+    // Soft strands combed back: shallow ridges across the top.
+    let strands = 0.35 * (q.x * 0.55 + 0.02 * q.z).sin() * top;
+    let thickness = 2.5 + 3.5 * top + 2.0 * front + strands;
+    let shell = cranium(q) - thickness;
+    smax(shell, line - q.y, 2.0)
+}
+
 fn temple(q: Vec3) -> f32 {
     ellipsoid(q, Vec3::new(80.0, 18.0, 46.0), Vec3::new(14.0, 26.0, 26.0))
 }
@@ -214,7 +264,7 @@ fn temple(q: Vec3) -> f32 {
 fn lower_face(q: Vec3) -> f32 {
     let midface = ellipsoid(q, Vec3::new(0.0, -28.0, 38.0), Vec3::new(56.0, 44.0, 47.0));
     // The mandible narrows toward the chin: an ellipsoid sampled in x-stretched space.
-    let taper = 1.0 - 0.42 * smoothstep(-60.0, -112.0, q.y);
+    let taper = 1.0 - 0.38 * smoothstep(-60.0, -112.0, q.y);
     let squeezed = Vec3::new(q.x / taper, q.y, q.z);
     let mandible = ellipsoid(
         squeezed,
@@ -234,6 +284,28 @@ fn cheekbones(q: Vec3) -> f32 {
     )
 }
 
+/// Soft cheeks below the cheekbones and beside the mouth (not gaunt).
+fn cheeks(q: Vec3) -> f32 {
+    let buccal = ellipsoid_rotated(
+        q,
+        Vec3::new(38.0, -38.0, 57.0),
+        Vec3::new(18.0, 20.0, 18.0),
+        0.0,
+        0.45,
+    );
+    // The masseter widens the back of the cheek toward the jaw angle.
+    let masseter = ellipsoid(q, Vec3::new(47.0, -50.0, 24.0), Vec3::new(10.0, 20.0, 20.0));
+    smin(buccal, masseter, 14.0)
+}
+
+/// The top of the trapezius and the shoulders: the neck widens into a bust at the bottom of
+/// the frame so the head does not float.
+fn shoulders(q: Vec3) -> f32 {
+    let slope = ellipsoid(q, Vec3::new(0.0, -250.0, -25.0), Vec3::new(190.0, 90.0, 80.0));
+    let chest = ellipsoid(q, Vec3::new(0.0, -252.0, 8.0), Vec3::new(130.0, 80.0, 68.0));
+    smin(slope, chest, 20.0)
+}
+
 fn jaw(q: Vec3) -> f32 {
     // The ramus rises from the jaw angle to below the ear; the mandible body is in
     // `lower_face`.
@@ -246,13 +318,15 @@ fn chin(q: Vec3) -> f32 {
 }
 
 fn neck(q: Vec3) -> f32 {
+    // Slimmer side to side than front to back: sampled in x-stretched space.
+    let slim = Vec3::new(q.x * 1.14, q.y, q.z);
     let shaft = tapered_capsule(
-        q,
+        slim,
         Vec3::new(0.0, -200.0, -24.0),
         Vec3::new(0.0, -70.0, -14.0),
         60.0,
         52.0,
-    );
+    ) / 1.07;
     // The throat: a slight forward fullness below the chin.
     let throat = capsule(
         q,
@@ -273,20 +347,38 @@ fn brow_ridge(q: Vec3) -> f32 {
 }
 
 fn eye_socket(q: Vec3) -> f32 {
+    // Shallow: the socket only has to make room round the lids, not a rim round them.
     ellipsoid_rotated(
         q,
-        EYE_CENTER + Vec3::new(0.0, 1.0, 12.0),
-        Vec3::new(19.0, 13.0, 11.0),
+        EYE_CENTER + Vec3::new(0.0, 1.0, 14.0),
+        Vec3::new(19.0, 13.0, 8.5),
         0.0,
         0.25,
     )
 }
 
-/// The lids: a shell concentric with the eyeball, visible in front of it.
+/// The lids: a shell concentric with the eyeball, visible in front of it. Below the opening's
+/// middle the shell is [`LOWER_LID_INSET`] thinner, so the closed upper lid (which slides on
+/// the outer sphere) passes in front of the lower lid instead of lying on the same surface.
 fn lid_shell(q: Vec3) -> f32 {
-    let shell = sphere(q, EYE_CENTER, LID_OUTER_RADIUS);
+    let local = q - EYE_CENTER;
+    let inset = LOWER_LID_INSET * smoothstep(canthal_tilt(local.x) - 1.0, canthal_tilt(local.x) - 4.0, local.y);
+    let shell = local.length() - (LID_OUTER_RADIUS - inset);
     // Keep the shell to the front of the eye so it only forms lids.
     shell.max(EYE_CENTER.z - 2.0 - q.z)
+}
+
+/// The upper lid crease: a shallow groove on the lid shell a few millimetres above the margin.
+fn lid_crease(q: Vec3) -> f32 {
+    let r = LID_OUTER_RADIUS + 0.9;
+    let point = |u: f32| {
+        let y = upper_lid_y(u).unwrap_or(canthal_tilt(u)) + 4.2 - 0.02 * u * u;
+        let z = (r * r - u * u - y * y).max(0.0).sqrt();
+        EYE_CENTER + Vec3::new(u, y, z)
+    };
+    let us = [-12.0, -7.0, -1.5, 4.0, 9.0, 12.5];
+    let pts: Vec<Vec3> = us.iter().map(|&u| point(u)).collect();
+    polyline(q, &pts, &[0.5, 1.0, 1.15, 1.15, 1.0, 0.5])
 }
 
 fn lid_opening(q: Vec3) -> f32 {

@@ -5,7 +5,7 @@
 //! expressions say (FACE-FACTS "what makes a synthetic face read as a face").
 
 use super::model::{
-    lower_lid_y, mouth_slit_y, upper_lid_y, EYE_CENTER, LID_INNER_RADIUS, LID_OUTER_RADIUS,
+    hair_azimuth, hairline_y, lower_lid_y, mouth_slit_y, upper_lid_y, EYE_CENTER, LID_INNER_RADIUS, LID_OUTER_RADIUS,
     MOUTH_CAVITY_CENTER, MOUTH_CAVITY_RADII, MOUTH_HALF_WIDTH, MOUTH_SLIT_HALF_GAP,
 };
 use super::sdf::{ellipsoid, smoothstep};
@@ -83,28 +83,11 @@ fn brow(q: Vec3) -> f32 {
     (1.0 - smoothstep(-0.6, 0.9, best)) * inner
 }
 
-/// Short hair over the scalp, as an azimuth-dependent hairline around the vertical axis.
+/// Short hair over the scalp above the hairline ([`hairline_y`], where the modelled hair
+/// volume ends).
 fn hair(q: Vec3) -> f32 {
-    let azimuth = q.x.atan2(q.z + 10.0); // 0 front, π back
-                                         // (azimuth, hairline height) from the forehead round to the nape.
-    const LINE: [(f32, f32); 9] = [
-        (0.0, 78.0),
-        (0.35, 75.0),
-        (0.62, 66.0),
-        (0.80, 56.0),
-        (1.0, 40.0),
-        (1.2, 24.0),
-        (1.55, 24.0),
-        (2.1, -20.0),
-        (std::f32::consts::PI, -48.0),
-    ];
-    let mut line = LINE[LINE.len() - 1].1;
-    for w in LINE.windows(2) {
-        if azimuth >= w[0].0 && azimuth <= w[1].0 {
-            let t = (azimuth - w[0].0) / (w[1].0 - w[0].0);
-            line = w[0].1 + (w[1].1 - w[0].1) * t;
-        }
-    }
+    let azimuth = hair_azimuth(q);
+    let line = hairline_y(azimuth);
     // Sideburn in front of the ear.
     let sideburn =
         smoothstep(1.0, 0.6, (azimuth - 1.22).abs() / 0.07) * smoothstep(-8.0, -2.0, q.y);
@@ -149,7 +132,8 @@ fn mouth_inside(q: Vec3) -> f32 {
 /// Pink inside of the lids (the carved margin and the socket behind the eyeball).
 fn lid_inside(q: Vec3) -> f32 {
     let r = (q - EYE_CENTER).length();
-    1.0 - smoothstep(LID_INNER_RADIUS + 0.3, LID_INNER_RADIUS + 1.4, r)
+    // Only the lining: the lower lid's outer surface is at LID_OUTER_RADIUS − LOWER_LID_INSET.
+    1.0 - smoothstep(LID_INNER_RADIUS + 0.2, LID_INNER_RADIUS + 0.9, r)
 }
 
 /// Lash line: dark along the front edge of the upper-lid margin, thinner on the lower lid.
@@ -159,15 +143,15 @@ fn lash(q: Vec3) -> f32 {
     if local.z < 0.0 || r > LID_OUTER_RADIUS + 1.0 {
         return 0.0;
     }
-    let front = smoothstep(LID_OUTER_RADIUS - 1.6, LID_OUTER_RADIUS - 0.4, r);
+    let front = smoothstep(LID_OUTER_RADIUS - 1.8, LID_OUTER_RADIUS - 0.7, r);
     let upper = upper_lid_y(local.x).map_or(0.0, |y| {
         let d = local.y - y;
-        smoothstep(-0.3, 0.2, d) * (1.0 - smoothstep(0.7, 1.9, d))
+        smoothstep(-0.4, 0.1, d) * (1.0 - smoothstep(1.2, 2.4, d))
     });
     let lower = lower_lid_y(local.x).map_or(0.0, |y| {
         let d = y - local.y;
         0.3 * smoothstep(-0.3, 0.1, d) * (1.0 - smoothstep(0.3, 0.9, d))
     });
     let corner = 1.0 - smoothstep(10.0, 13.0, local.x.abs());
-    front * upper.max(lower) * (0.35 + 0.65 * corner)
+    front * upper.max(lower) * (0.6 + 0.4 * corner)
 }
