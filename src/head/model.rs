@@ -177,7 +177,7 @@ pub fn skin(p: Vec3) -> f32 {
     if eye {
         // A wide blend so the shell melts into the socket, brow and cheek instead of sitting
         // in it like goggles; then the crease above the upper lid.
-        d = smin(d, lid_shell(q), 5.0);
+        d = smin(d, lid_shell(q), 10.0);
         d = ssub(d, lid_crease(q), 1.2);
     }
     if near(q, Vec3::new(74.0, -10.0, -4.0), 42.0, d) {
