@@ -146,7 +146,7 @@ pub fn skin(p: Vec3) -> f32 {
     let mut d = cranium(q);
     d = smin(d, lower_face(q), 14.0);
     d = smin(d, cheekbones(q), 18.0);
-    d = smin(d, jaw(q), 14.0);
+    d = smin(d, jaw(q), 20.0);
     d = smin(d, cheeks(q), 16.0);
     d = smin(d, neck(q), 7.0);
     d = smin(d, shoulders(q), 34.0);
@@ -252,7 +252,9 @@ fn hair(q: Vec3) -> f32 {
     let front = smoothstep(20.0, 80.0, q.z) * top;
     // Soft strands combed back: shallow ridges across the top.
     let strands = 0.35 * (q.x * 0.55 + 0.02 * q.z).sin() * top;
-    let thickness = 2.5 + 3.5 * top + 2.0 * front + strands;
+    // Thin at the hairline, full over the crown and the front (a soft swept-up fringe).
+    let edge = 0.15 + 0.85 * smoothstep(line, line + 14.0, q.y);
+    let thickness = (3.0 + 5.0 * top + 3.0 * front) * edge + strands;
     let shell = cranium(q) - thickness;
     smax(shell, line - q.y, 2.0)
 }
@@ -264,7 +266,7 @@ fn temple(q: Vec3) -> f32 {
 fn lower_face(q: Vec3) -> f32 {
     let midface = ellipsoid(q, Vec3::new(0.0, -28.0, 38.0), Vec3::new(56.0, 44.0, 47.0));
     // The mandible narrows toward the chin: an ellipsoid sampled in x-stretched space.
-    let taper = 1.0 - 0.38 * smoothstep(-60.0, -112.0, q.y);
+    let taper = 1.0 - 0.33 * smoothstep(-60.0, -112.0, q.y);
     let squeezed = Vec3::new(q.x / taper, q.y, q.z);
     let mandible = ellipsoid(
         squeezed,
@@ -309,12 +311,12 @@ fn shoulders(q: Vec3) -> f32 {
 fn jaw(q: Vec3) -> f32 {
     // The ramus rises from the jaw angle to below the ear; the mandible body is in
     // `lower_face`.
-    let gonion = Vec3::new(49.0, -80.0, 8.0);
-    capsule(q, Vec3::new(56.0, -30.0, -4.0), gonion, 8.0)
+    let gonion = Vec3::new(50.0, -83.0, 10.0);
+    capsule(q, Vec3::new(56.0, -30.0, -4.0), gonion, 8.5)
 }
 
 fn chin(q: Vec3) -> f32 {
-    ellipsoid(q, Vec3::new(0.0, -95.0, 75.0), Vec3::new(21.0, 13.0, 10.0))
+    ellipsoid(q, Vec3::new(0.0, -95.0, 75.0), Vec3::new(24.0, 13.0, 10.0))
 }
 
 fn neck(q: Vec3) -> f32 {
