@@ -296,7 +296,7 @@ fn cheeks(q: Vec3) -> f32 {
         0.45,
     );
     // The masseter widens the back of the cheek toward the jaw angle.
-    let masseter = ellipsoid(q, Vec3::new(47.0, -50.0, 24.0), Vec3::new(10.0, 20.0, 20.0));
+    let masseter = ellipsoid(q, Vec3::new(48.0, -60.0, 20.0), Vec3::new(10.0, 25.0, 20.0));
     smin(buccal, masseter, 14.0)
 }
 

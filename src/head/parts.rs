@@ -209,8 +209,9 @@ pub fn mouth_cavity_ellipsoid() -> (Vec3, Vec3) {
     (CAVITY_PART_CENTER, CAVITY_PART_RADII)
 }
 
-const ENAMEL: [f32; 3] = [0.93, 0.90, 0.82];
-const ENAMEL_GAP: [f32; 3] = [0.62, 0.57, 0.50];
+// Warm: the mouth is lit mostly by the cool fill light.
+const ENAMEL: [f32; 3] = [0.97, 0.93, 0.80];
+const ENAMEL_GAP: [f32; 3] = [0.64, 0.58, 0.48];
 const GUM: [f32; 3] = [0.80, 0.45, 0.45];
 const TONGUE_TOP: [f32; 3] = [0.78, 0.40, 0.40];
 const TONGUE_UNDER: [f32; 3] = [0.48, 0.19, 0.21];
