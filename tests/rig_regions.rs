@@ -279,7 +279,10 @@ fn folds_show_only_where_the_skin_is_compressed() {
         .into_iter()
         .filter(|&v| rig.wrinkles[v] > 0.5)
         .collect();
-    assert!(!furrow.is_empty(), "the default head draws furrows between the brows");
+    assert!(
+        !furrow.is_empty(),
+        "the default head draws furrows between the brows"
+    );
     let deepest = |t: &PoseTargets| {
         let posed = poser.pose(t);
         furrow.iter().map(|&v| posed.creases[v]).fold(0.0, f32::max)

@@ -303,7 +303,11 @@ fn cheeks(q: Vec3) -> f32 {
 /// The top of the trapezius and the shoulders: the neck widens into a bust at the bottom of
 /// the frame so the head does not float.
 fn shoulders(q: Vec3) -> f32 {
-    let slope = ellipsoid(q, Vec3::new(0.0, -250.0, -25.0), Vec3::new(190.0, 90.0, 80.0));
+    let slope = ellipsoid(
+        q,
+        Vec3::new(0.0, -250.0, -25.0),
+        Vec3::new(190.0, 90.0, 80.0),
+    );
     let chest = ellipsoid(q, Vec3::new(0.0, -252.0, 8.0), Vec3::new(130.0, 80.0, 68.0));
     smin(slope, chest, 20.0)
 }
@@ -364,7 +368,12 @@ fn eye_socket(q: Vec3) -> f32 {
 /// the outer sphere) passes in front of the lower lid instead of lying on the same surface.
 fn lid_shell(q: Vec3) -> f32 {
     let local = q - EYE_CENTER;
-    let inset = LOWER_LID_INSET * smoothstep(canthal_tilt(local.x) - 1.0, canthal_tilt(local.x) - 4.0, local.y);
+    let inset = LOWER_LID_INSET
+        * smoothstep(
+            canthal_tilt(local.x) - 1.0,
+            canthal_tilt(local.x) - 4.0,
+            local.y,
+        );
     let shell = local.length() - (LID_OUTER_RADIUS - inset);
     // Keep the shell to the front of the eye so it only forms lids.
     shell.max(EYE_CENTER.z - 2.0 - q.z)

@@ -5,8 +5,9 @@
 //! expressions say (FACE-FACTS "what makes a synthetic face read as a face").
 
 use super::model::{
-    hair_azimuth, hairline_y, lower_lid_y, mouth_slit_y, upper_lid_y, EYE_CENTER, LID_INNER_RADIUS, LID_OUTER_RADIUS,
-    MOUTH_CAVITY_CENTER, MOUTH_CAVITY_RADII, MOUTH_HALF_WIDTH, MOUTH_SLIT_HALF_GAP,
+    hair_azimuth, hairline_y, lower_lid_y, mouth_slit_y, upper_lid_y, EYE_CENTER, LID_INNER_RADIUS,
+    LID_OUTER_RADIUS, MOUTH_CAVITY_CENTER, MOUTH_CAVITY_RADII, MOUTH_HALF_WIDTH,
+    MOUTH_SLIT_HALF_GAP,
 };
 use super::sdf::{ellipsoid, smoothstep};
 use glam::{Vec2, Vec3};
@@ -118,11 +119,21 @@ fn mouth_inside(q: Vec3) -> f32 {
         return 0.0;
     }
     // On the carved cavity's wall (the outer skin is at least 5 mm from it).
-    let wall = 1.0 - smoothstep(0.6, 2.5, ellipsoid(q, MOUTH_CAVITY_CENTER, MOUTH_CAVITY_RADII));
-    let in_slit = (q.y - mouth_slit_y(q.x)).abs() < MOUTH_SLIT_HALF_GAP + 0.6
-        && q.x < MOUTH_HALF_WIDTH + 1.0;
+    let wall = 1.0
+        - smoothstep(
+            0.6,
+            2.5,
+            ellipsoid(q, MOUTH_CAVITY_CENTER, MOUTH_CAVITY_RADII),
+        );
+    let in_slit =
+        (q.y - mouth_slit_y(q.x)).abs() < MOUTH_SLIT_HALF_GAP + 0.6 && q.x < MOUTH_HALF_WIDTH + 1.0;
     let slit = if in_slit {
-        0.35 + 0.65 * smoothstep(MOUTH_CAVITY_CENTER.z + 30.0, MOUTH_CAVITY_CENTER.z + 24.0, q.z)
+        0.35 + 0.65
+            * smoothstep(
+                MOUTH_CAVITY_CENTER.z + 30.0,
+                MOUTH_CAVITY_CENTER.z + 24.0,
+                q.z,
+            )
     } else {
         0.0
     };

@@ -7,10 +7,7 @@
 //! flattened ellipsoid. Every part is closed and faces outward, vertices in first-use order.
 
 use super::mesher::TriMesh;
-use super::model::{
-    DentalArch, EYE_RADIUS, LOWER_ARCH, TONGUE_CENTER, TONGUE_RADII,
-    UPPER_ARCH,
-};
+use super::model::{DentalArch, EYE_RADIUS, LOWER_ARCH, TONGUE_CENTER, TONGUE_RADII, UPPER_ARCH};
 use glam::Vec3;
 
 /// A part mesh with an sRGB colour per vertex.
@@ -177,7 +174,9 @@ fn reorder_colors(positions: &[Vec3], colors: &[[f32; 3]], reordered: &[Vec3]) -
 fn append(a: &mut PaintedMesh, b: PaintedMesh) {
     let base = a.mesh.positions.len() as u32;
     a.mesh.positions.extend(b.mesh.positions);
-    a.mesh.indices.extend(b.mesh.indices.iter().map(|i| i + base));
+    a.mesh
+        .indices
+        .extend(b.mesh.indices.iter().map(|i| i + base));
     a.colors.extend(b.colors);
 }
 
@@ -413,7 +412,9 @@ mod tests {
             assert_eq!(m.indices.len(), 10 * 48 * 3);
             for (k, tris) in m.indices.chunks_exact(48 * 3).enumerate() {
                 let verts = &m.positions[26 * k..26 * (k + 1)];
-                assert!(tris.iter().all(|&i| (26 * k..26 * (k + 1)).contains(&(i as usize))));
+                assert!(tris
+                    .iter()
+                    .all(|&i| (26 * k..26 * (k + 1)).contains(&(i as usize))));
                 let centre = verts.iter().copied().sum::<Vec3>() / 26.0;
                 let shell = TriMesh {
                     positions: m.positions.clone(),
@@ -440,7 +441,10 @@ mod tests {
             m.positions.iter().filter(|p| p.x.abs() < 4.0)
         }
         let edge = front(&up).map(|p| p.y).fold(f32::MAX, f32::min);
-        assert!((slit - 2.5..=slit - 1.0).contains(&edge), "upper edge {edge}, slit {slit}");
+        assert!(
+            (slit - 2.5..=slit - 1.0).contains(&edge),
+            "upper edge {edge}, slit {slit}"
+        );
         let up_z = front(&up).map(|p| p.z).fold(f32::MIN, f32::max);
         let lo_z = front(&lo).map(|p| p.z).fold(f32::MIN, f32::max);
         assert!(lo_z < up_z - 1.0, "lower front {lo_z} vs upper {up_z}");
@@ -452,7 +456,11 @@ mod tests {
     #[test]
     fn teeth_and_tongue_sit_inside_the_mouth_cavity() {
         use super::super::model::{skin, MOUTH_CAVITY_CENTER, MOUTH_CAVITY_RADII};
-        for (name, m) in [("upper", teeth_upper()), ("lower", teeth_lower()), ("tongue", tongue())] {
+        for (name, m) in [
+            ("upper", teeth_upper()),
+            ("lower", teeth_lower()),
+            ("tongue", tongue()),
+        ] {
             for &p in &m.mesh.positions {
                 let d = skin(p);
                 assert!(d > 0.2, "{name}: vertex {p} is inside the skin (sdf {d})");

@@ -6,7 +6,8 @@
 use super::mesher::TriMesh;
 use super::model::{
     self, canthal_tilt, lower_lid_y, mouth_slit_y, upper_lid_y, EYE_CENTER, EYE_INNER_CORNER,
-    EYE_OUTER_CORNER, LID_OUTER_RADIUS, MOUTH_HALF_WIDTH, MOUTH_SLIT_HALF_GAP,
+    EYE_OUTER_CORNER, LID_OUTER_RADIUS, MOUTH_CAVITY_CENTER, MOUTH_CAVITY_RADII, MOUTH_HALF_WIDTH,
+    MOUTH_SLIT_HALF_GAP,
 };
 use super::paint::BROW_LINE;
 use super::sdf::smoothstep;
@@ -29,15 +30,22 @@ pub fn rig_file(parts: &[Part], obj: &str) -> RigFile {
     let mut weights: [Vec<f64>; REGIONS] = std::array::from_fn(|_| Vec::with_capacity(total));
     let mut wrinkles = Vec::with_capacity(total);
     for part in parts {
-        let rigid = part.name.starts_with("eye_");
+        // Eyeballs and upper teeth move only with the head; the lower teeth and the tongue go
+        // with the jaw whole, the rest of the head by position.
+        let rigid = part.name.starts_with("eye_") || part.name == "teeth_upper";
+        let with_jaw = part.name == "teeth_lower" || part.name == "tongue";
         for &p in &part.mesh.positions {
             let m = if rigid {
                 0.0
+            } else if with_jaw {
+                1.0
             } else {
                 round3(deformation_mask(p))
             };
             mask.push(m);
-            let w = if m > 0.0 {
+            let w = if with_jaw {
+                [0.0, 0.0, 1.0, 0.0]
+            } else if m > 0.0 {
                 region_weights(p)
             } else {
                 [1.0, 0.0, 0.0, 0.0]
@@ -101,10 +109,17 @@ pub fn rig_file(parts: &[Part], obj: &str) -> RigFile {
         },
         gloss: GlossFile {
             default: 0.18,
-            groups: [("eye_l", 0.9), ("eye_r", 0.9), ("mouth_cavity", 0.3)]
-                .into_iter()
-                .map(|(k, v)| (k.to_string(), v))
-                .collect(),
+            groups: [
+                ("eye_l", 0.9),
+                ("eye_r", 0.9),
+                ("mouth_cavity", 0.3),
+                ("teeth_upper", 0.6),
+                ("teeth_lower", 0.6),
+                ("tongue", 0.35),
+            ]
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v))
+            .collect(),
         },
     }
 }
@@ -421,14 +436,12 @@ pub fn region_weights(p: Vec3) -> [f64; REGIONS] {
     [upper, lip, jaw, cheek].map(|w| f64::from(w) / 1000.0)
 }
 
-/// Share of the jaw within the lower face: none on the lower lip, all from the chin down; deep
-/// in the mouth the floor goes with the jaw sooner.
+/// Share of the jaw within the lower face: none on the lower lip, all from the chin down, and
+/// all of it inside the mouth past the lips (floor, cavity walls).
 fn jaw_weight(q: Vec3) -> f32 {
     let below = mouth_slit_y(q.x.min(MOUTH_HALF_WIDTH)) - q.y;
     let depth = (LIP_INNER_Z - q.z).max(0.0);
-    let start = (7.0 - 0.5 * depth).max(0.0);
-    let end = (24.0 - 0.8 * depth).max(start + 4.0);
-    smoothstep(start, end, below)
+    smoothstep(7.0, 24.0, below).max(smoothstep(0.0, 10.0, depth))
 }
 
 /// 0 → 1 across a parting line: `s` is the signed distance past the line (> 0 on the far
@@ -447,8 +460,8 @@ fn lower_weight(q: Vec3) -> f32 {
     across(below, 0.6 + 1.4 * beyond + 0.5 * depth)
 }
 
-/// Depth behind which the lip slit gives way to the mouth cavity.
-const LIP_INNER_Z: f32 = 76.0;
+/// Depth behind which the lip slit gives way to the mouth cavity (the carved cavity's front).
+const LIP_INNER_Z: f32 = MOUTH_CAVITY_CENTER.z + MOUTH_CAVITY_RADII.z;
 
 /// Share of the cheek region: the cheek apple and the lower lid, lateral of the nasolabial
 /// line and below the eye's opening (which parts it from the upper lid like the lip slit).
@@ -489,7 +502,7 @@ pub fn wrinkle_lines(p: Vec3) -> f32 {
     let corner = Vec2::new(EYE_CENTER.x + EYE_OUTER_CORNER + 2.0, EYE_CENTER.y);
     let r = Vec2::new(q.x, q.y) - corner;
     let rays = (0.5 + 0.5 * (r.y.atan2(r.x) * 9.0).cos()).powi(4);
-    let crows = rays * band(r.length(), 3.0, 14.0, 3.0) * smoothstep(-2.0, 2.0, r.x);
+    let crows = 0.6 * rays * band(r.length(), 3.0, 14.0, 3.0) * smoothstep(-2.0, 2.0, r.x);
     // The crease a few millimetres under the lower lid.
     let lid_crease =
         lower_lid_y(q.x - EYE_CENTER.x).map_or(0.0, |y| line(q.y - (EYE_CENTER.y + y - 5.5), 1.1));
