@@ -1,11 +1,27 @@
-//! Atomic file writes: write a temporary file beside the target, then rename it into place, so
-//! an interrupted run never leaves a truncated output.
+//! Writing files safely.
+//!
+//! Two policies, one per kind of target:
+//!
+//! - **Files facevo manages** (outputs, manifests, journals and session files inside a
+//!   directory facevo writes): [`write_atomic`] writes a temporary file beside the target, then
+//!   renames it into place, so an interrupted run never leaves a truncated file. It replaces
+//!   only regular files: a symlink, device, FIFO or directory in that place is not facevo's, and
+//!   the write is refused with an error that says what is there.
+//! - **A path the user names with `-o FILE`**: [`output_target`] / [`write_output`]. `-` is
+//!   standard output; a regular file (or a new one) is replaced atomically as above; a
+//!   character or block device, a FIFO or a socket is written through (opened and written,
+//!   never replaced); a symlink is **followed**: the link stays and its target is written by the
+//!   same rules (a link to a regular file replaces that file atomically, a link to
+//!   `/dev/stdout` writes to standard output). A link to nothing and a directory are refused.
+//!
+//! Temporary names are `.NAME.PID.N.tmp` beside `NAME`.
 
-use std::io;
+use std::fs::{File, FileType};
+use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 /// A temporary path in the same directory as `target` (so the rename is atomic), unique per
-/// process and call.
+/// process and call: `.NAME.PID.N.tmp`.
 pub fn temp_path_for(target: &Path) -> PathBuf {
     use std::sync::atomic::{AtomicU64, Ordering};
     static COUNTER: AtomicU64 = AtomicU64::new(0);
@@ -17,18 +33,73 @@ pub fn temp_path_for(target: &Path) -> PathBuf {
     target.with_file_name(format!(".{name}.{}.{n}.tmp", std::process::id()))
 }
 
-/// Writes `bytes` to `target` atomically (temporary file, fsync, rename).
+/// `error` with `path` in front of its message.
+pub fn named(path: &Path, error: io::Error) -> io::Error {
+    io::Error::new(error.kind(), format!("{}: {error}", path.display()))
+}
+
+/// What a file type is, in words: "a symbolic link", "a FIFO", ….
+pub fn kind_of(t: FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_char_device() {
+            return "a character device";
+        }
+        if t.is_block_device() {
+            return "a block device";
+        }
+        if t.is_fifo() {
+            return "a FIFO";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    if t.is_symlink() {
+        "a symbolic link"
+    } else if t.is_dir() {
+        "a directory"
+    } else if t.is_file() {
+        "a regular file"
+    } else {
+        "not a regular file"
+    }
+}
+
+/// Ok when `target` does not exist or is a regular file (not a symlink): the only things
+/// [`write_atomic`] replaces. The error names the path and what is there.
+pub fn check_replaceable(target: &Path) -> io::Result<()> {
+    match std::fs::symlink_metadata(target) {
+        Ok(m) if m.file_type().is_file() => Ok(()),
+        Ok(m) => Err(io::Error::new(
+            io::ErrorKind::AlreadyExists,
+            format!(
+                "{} is {}, not a file facevo wrote; facevo replaces only regular files here \
+                 and leaves it alone (remove it, or write somewhere else)",
+                target.display(),
+                kind_of(m.file_type())
+            ),
+        )),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(named(target, e)),
+    }
+}
+
+/// Writes `bytes` to `target` atomically (temporary file, fsync, rename). Refuses a target
+/// that exists and is not a regular file ([`check_replaceable`]).
 pub fn write_atomic(target: &Path, bytes: &[u8]) -> io::Result<()> {
-    use std::io::Write;
     write_atomic_with(target, |f| f.write_all(bytes))
 }
 
 /// Lets `write` fill a temporary file beside `target`, then fsyncs and renames it into place.
-/// On any error the temporary file is removed and `target` is left as it was.
+/// On any error the temporary file is removed and `target` is left as it was. Refuses a
+/// target that exists and is not a regular file ([`check_replaceable`]).
 pub fn write_atomic_with(
     target: &Path,
     write: impl FnOnce(&mut std::fs::File) -> io::Result<()>,
 ) -> io::Result<()> {
+    check_replaceable(target)?;
     let tmp = temp_path_for(target);
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
@@ -40,6 +111,100 @@ pub fn write_atomic_with(
         let _ = std::fs::remove_file(&tmp);
     }
     result
+}
+
+/// Where a user-named output (`-o FILE`) goes; see the module documentation.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum OutputTarget {
+    /// `-`.
+    Stdout,
+    /// A regular file, or a new one: replaced atomically. The path is the file itself (a
+    /// symlink's resolved target).
+    Replace(PathBuf),
+    /// A device, FIFO or socket (directly or through a symlink): opened and written.
+    Through(PathBuf),
+}
+
+/// Decides how `-o path` is written: `-` is standard output, a regular or new file is
+/// replaced atomically, anything else that can be opened for writing is written through, and
+/// symlinks are followed. A dangling symlink and a directory are errors naming the path.
+pub fn output_target(path: &Path) -> io::Result<OutputTarget> {
+    if path.as_os_str() == "-" {
+        return Ok(OutputTarget::Stdout);
+    }
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_file() => {
+            let is_link = std::fs::symlink_metadata(path).is_ok_and(|l| l.file_type().is_symlink());
+            Ok(OutputTarget::Replace(if is_link {
+                std::fs::canonicalize(path).map_err(|e| named(path, e))?
+            } else {
+                path.to_path_buf()
+            }))
+        }
+        Ok(m) if m.is_dir() => Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!(
+                "{}: is a directory, expected a file to write",
+                path.display()
+            ),
+        )),
+        Ok(_) => Ok(OutputTarget::Through(path.to_path_buf())),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => match std::fs::symlink_metadata(path) {
+            Ok(l) if l.file_type().is_symlink() => {
+                let to = std::fs::read_link(path)
+                    .map(|t| t.display().to_string())
+                    .unwrap_or_default();
+                Err(io::Error::new(
+                    io::ErrorKind::NotFound,
+                    format!(
+                        "{}: is a symbolic link to {to}, which does not exist; facevo \
+                             writes through links but does not create their targets",
+                        path.display()
+                    ),
+                ))
+            }
+            _ => Ok(OutputTarget::Replace(path.to_path_buf())),
+        },
+        Err(e) => Err(named(path, e)),
+    }
+}
+
+/// Opens a [`OutputTarget::Through`] target for writing (no create, no truncate).
+pub fn open_through(path: &Path) -> io::Result<File> {
+    File::options()
+        .write(true)
+        .open(path)
+        .map_err(|e| named(path, e))
+}
+
+/// Writes `bytes` to a user-named output (`-o FILE`) by the rules of [`output_target`]. Errors
+/// name the path.
+pub fn write_output(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    match output_target(path)? {
+        OutputTarget::Stdout => {
+            let mut out = io::stdout().lock();
+            out.write_all(bytes)
+                .and_then(|()| out.flush())
+                .map_err(|e| io::Error::new(e.kind(), format!("standard output: {e}")))
+        }
+        OutputTarget::Replace(p) => write_atomic(&p, bytes).map_err(|e| named(&p, e)),
+        OutputTarget::Through(p) => open_through(&p)?.write_all(bytes).map_err(|e| named(&p, e)),
+    }
+}
+
+/// Whether `a` and `b` name the same existing file (through symlinks; hard links included).
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+            return x.dev() == y.dev() && x.ino() == y.ino();
+        }
+    }
+    matches!(
+        (std::fs::canonicalize(a), std::fs::canonicalize(b)),
+        (Ok(x), Ok(y)) if x == y
+    )
 }
 
 /// Replaces directory `target` by a directory that `fill` populates: `fill` writes into a
@@ -68,10 +233,16 @@ pub fn replace_dir_with(
 mod tests {
     use super::*;
 
+    fn dir(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("facevo-fsutil-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
     #[test]
     fn atomic_write_replaces_and_leaves_no_temporary() {
-        let dir = std::env::temp_dir().join(format!("facevo-fsutil-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = dir("atomic");
         let target = dir.join("a.txt");
         write_atomic(&target, b"one").unwrap();
         write_atomic(&target, b"two").unwrap();
@@ -79,18 +250,42 @@ mod tests {
         let names: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
         assert_eq!(names.len(), 1);
         let failed = write_atomic_with(&target, |f| {
-            use std::io::Write;
             f.write_all(b"partial")?;
             Err(io::Error::other("injected"))
         });
         assert!(failed.is_err());
         assert_eq!(std::fs::read(&target).unwrap(), b"two");
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
-        let seq = dir.join("seq");
-        replace_dir_with(&seq, |d| std::fs::write(d.join("a"), "1")).unwrap();
-        assert!(replace_dir_with(&seq, |_| Err(io::Error::other("no"))).is_err());
-        assert_eq!(std::fs::read(seq.join("a")).unwrap(), b"1");
-        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 2);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn atomic_write_refuses_what_is_not_a_regular_file() {
+        let dir = dir("refuse");
+        let real = dir.join("real");
+        std::fs::write(&real, "mine").unwrap();
+        let link = dir.join("link");
+        std::os::unix::fs::symlink(&real, &link).unwrap();
+        let e = write_atomic(&link, b"x").unwrap_err().to_string();
+        assert!(e.contains("symbolic link"), "{e}");
+        assert_eq!(std::fs::read(&real).unwrap(), b"mine");
+        assert!(write_atomic(&dir, b"x").is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn output_targets() {
+        let dir = dir("targets");
+        assert_eq!(output_target(Path::new("-")).unwrap(), OutputTarget::Stdout);
+        let f = dir.join("f");
+        assert_eq!(output_target(&f).unwrap(), OutputTarget::Replace(f.clone()));
+        assert!(output_target(&dir).is_err());
+        #[cfg(unix)]
+        assert_eq!(
+            output_target(Path::new("/dev/null")).unwrap(),
+            OutputTarget::Through("/dev/null".into())
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -9,7 +9,7 @@ use std::process::ExitCode;
 #[derive(Args)]
 #[command(after_help = "Inspect or create head rigs (*.rig.json).\n\n\
 Examples:\n  facevo rig check default -o check.png\n  facevo rig check default -o check.svg\n  facevo rig check my.rig.json -o check.svg\n  \
-facevo rig template my_head.obj -o my.rig.json\n\n\
+facevo rig template my_head.obj -o my.rig.json\n  facevo rig template my_head.obj --force   # replace my_head.rig.json\n\n\
 `check` validates the rig, prints a summary and draws its frontal projection (mask, P², \
 anchors, numbered key points). `template` writes a starting rig from a bounding-box guess, \
 for you to correct and check.")]
@@ -33,16 +33,19 @@ pub enum RigCommand {
     Template {
         /// The mesh (groups as `o`/`g`; eyeballs named eye_l / eye_r).
         mesh: PathBuf,
-        /// Rig file to write (default: MESH with extension .rig.json).
+        /// Rig file to write (default: MESH with extension .rig.json). Never the mesh itself.
         #[arg(short, long)]
         out: Option<PathBuf>,
+        /// Replace the rig file if it exists (it may hold hand-tuned work).
+        #[arg(long)]
+        force: bool,
     },
 }
 
 pub fn run(args: RigArgs) -> anyhow::Result<ExitCode> {
     match args.command {
         RigCommand::Check { rig, out } => check(&rig, out.as_deref()),
-        RigCommand::Template { mesh, out } => template(&mesh, out),
+        RigCommand::Template { mesh, out, force } => template(&mesh, out, force),
     }
 }
 
@@ -55,12 +58,20 @@ fn check(rig: &str, out: Option<&Path>) -> anyhow::Result<ExitCode> {
     print!("{}", facevo::rig::check::summary(&loaded));
     if let Some(out) = out {
         match out.extension().and_then(|e| e.to_str()) {
-            Some("svg") => std::fs::write(out, facevo::rig::check::svg(&loaded))
-                .with_context(|| format!("cannot write {}", out.display()))?,
-            Some("png") => facevo::rig::overlay::overlay(&loaded, 768)
-                .context("rendering the rig overlay")?
-                .save(out)
-                .with_context(|| format!("cannot write {}", out.display()))?,
+            Some("svg") => {
+                facevo::fsutil::write_output(out, facevo::rig::check::svg(&loaded).as_bytes())
+                    .with_context(|| format!("cannot write {}", out.display()))?
+            }
+            Some("png") => {
+                let image = facevo::rig::overlay::overlay(&loaded, 768)
+                    .context("rendering the rig overlay")?;
+                let mut png = std::io::Cursor::new(Vec::new());
+                image
+                    .write_to(&mut png, image::ImageFormat::Png)
+                    .context("encoding the rig overlay")?;
+                facevo::fsutil::write_output(out, png.get_ref())
+                    .with_context(|| format!("cannot write {}", out.display()))?
+            }
             _ => anyhow::bail!(
                 "{}: the drawing must be .svg (frontal projection) or .png (rendered overlay)",
                 out.display()
@@ -71,12 +82,26 @@ fn check(rig: &str, out: Option<&Path>) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn template(mesh_path: &Path, out: Option<PathBuf>) -> anyhow::Result<ExitCode> {
+fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Result<ExitCode> {
     let bytes =
         std::fs::read(mesh_path).with_context(|| format!("cannot read {}", mesh_path.display()))?;
     let mesh = facevo::rig::obj::parse_obj(&bytes)
         .map_err(|e| anyhow::anyhow!("{}: not a readable OBJ: {e}", mesh_path.display()))?;
     let out = out.unwrap_or_else(|| mesh_path.with_extension("rig.json"));
+    if facevo::fsutil::same_file(&out, mesh_path) {
+        anyhow::bail!(
+            "{}: is the input mesh {}; refusing to write the rig over its input (name another file with -o)",
+            out.display(),
+            mesh_path.display()
+        );
+    }
+    if !force && std::fs::symlink_metadata(&out).is_ok() {
+        anyhow::bail!(
+            "{} already exists (it may be a hand-tuned rig); refusing to replace it: pass --force \
+             to overwrite it, or name another file with -o",
+            out.display()
+        );
+    }
     // The rig names its OBJ relative to its own folder.
     let same_dir = out.parent().map(Path::new).unwrap_or(Path::new(""))
         == mesh_path.parent().unwrap_or(Path::new(""));
@@ -93,7 +118,7 @@ fn template(mesh_path: &Path, out: Option<PathBuf>) -> anyhow::Result<ExitCode> 
     };
     let file = facevo::rig::template::template(&mesh, &obj_ref)
         .ok_or_else(|| anyhow::anyhow!("{}: the mesh has no vertices", mesh_path.display()))?;
-    std::fs::write(&out, facevo::rig::file::to_json(&file))
+    facevo::fsutil::write_output(&out, facevo::rig::file::to_json(&file).as_bytes())
         .with_context(|| format!("cannot write {}", out.display()))?;
     println!(
         "wrote {} (a guess: check it with `facevo rig check {} -o check.svg`)",

@@ -31,6 +31,14 @@ pub struct SheetArgs {
 }
 
 pub fn run(args: SheetArgs) -> anyhow::Result<ExitCode> {
+    if let Some(input) = args.file.as_deref().filter(|f| f.as_os_str() != "-") {
+        anyhow::ensure!(
+            !facevo::fsutil::same_file(input, &args.output),
+            "{}: is the input population {}; refusing to write the sheet over its input",
+            args.output.display(),
+            input.display()
+        );
+    }
     let inds = match &args.file {
         Some(f) => read_file(f)?,
         None => demo_population(),

@@ -40,6 +40,14 @@ pub fn load_archetypes(path: Option<&std::path::Path>) -> anyhow::Result<Archety
 }
 
 pub fn run(args: UsersArgs) -> anyhow::Result<ExitCode> {
+    if let (Some(input), Some(output)) = (&args.archetypes, &args.output) {
+        anyhow::ensure!(
+            !facevo::fsutil::same_file(input, output),
+            "{}: is the input archetype file {}; refusing to write the users over their input",
+            output.display(),
+            input.display()
+        );
+    }
     if let Some(dir) = &args.from {
         let users = facevo::session::Session::open(dir)?.library_users()?;
         anyhow::ensure!(

@@ -1,0 +1,246 @@
+//! Hostile write targets and interrupted runs: what facevo writes, where, and what it never
+//! overwrites or deletes. The static inputs are files in `tests/corpus/writes/` (see its
+//! README); device nodes, FIFOs and symlinks are made at test time in a fresh directory.
+
+#![cfg(unix)]
+#![allow(dead_code, unused_imports)] // helpers of tests that later fixes add
+
+mod common;
+use common::cli::{facevo, fresh_dir, gpu_available};
+
+use std::os::unix::fs::FileTypeExt;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+const SMALL: [&str; 6] = ["--size", "48", "--frame-cap", "3", "--msaa", "1"];
+
+fn corpus(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/corpus/writes")
+        .join(name)
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn ok(o: Output) -> Output {
+    assert!(o.status.success(), "{}", stderr(&o));
+    o
+}
+
+fn render(inputs: &[&Path], out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["render"];
+    args.extend(inputs.iter().map(|p| s(p)));
+    args.extend(["-o", s(out), "-q"]);
+    args.extend(SMALL);
+    args.extend(extra);
+    facevo(&args)
+}
+
+fn mknod(path: &Path, major: u32, minor: u32) {
+    let st = Command::new("mknod")
+        .args([s(path), "c", &major.to_string(), &minor.to_string()])
+        .status()
+        .unwrap();
+    assert!(st.success(), "mknod {}", path.display());
+}
+
+fn is_char_device(path: &Path) -> bool {
+    std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_char_device())
+}
+
+/// A population of `n` random individuals whose ids start with `prefix` (`a-001` …).
+fn population(dir: &Path, name: &str, n: usize, seed: &str, prefix: &str) -> PathBuf {
+    let out = ok(facevo(&["random", "-n", &n.to_string(), "--seed", seed]));
+    let text = String::from_utf8(out.stdout)
+        .unwrap()
+        .replace("\nind-", &format!("\n{prefix}-"));
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn manifest(dir: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(dir.join("manifest.json")).unwrap()).unwrap()
+}
+
+fn names(m: &serde_json::Value) -> Vec<String> {
+    m["individuals"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["name"].as_str().unwrap().to_string())
+        .collect()
+}
+
+fn summary(o: &Output) -> (u64, u64) {
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout)
+        .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&o.stdout)));
+    (
+        v["rendered"].as_u64().unwrap(),
+        v["skipped"].as_u64().unwrap(),
+    )
+}
+
+// ---- item 1: -o writes to devices, FIFOs and through symlinks; replaces regular files only ----
+
+#[test]
+fn output_to_a_character_device_writes_through_it() {
+    let dir = fresh_dir("writes", "chardev");
+    let null = dir.join("null");
+    mknod(&null, 1, 3);
+    ok(facevo(&["random", "-n", "2", "-o", s(&null)]));
+    assert!(is_char_device(&null), "the device node was replaced");
+    ok(facevo(&["users", "--count", "2", "-o", s(&null)]));
+    assert!(is_char_device(&null), "users replaced the device node");
+
+    // /dev/full: the write fails, and the error names the path.
+    let full = dir.join("full");
+    mknod(&full, 1, 7);
+    let o = facevo(&["random", "-n", "50", "-o", s(&full)]);
+    assert!(!o.status.success(), "writing to a full device must fail");
+    let e = stderr(&o);
+    assert!(e.contains(s(&full)), "{e}");
+    assert!(e.contains("No space left"), "{e}");
+    assert!(is_char_device(&full), "the device node was replaced");
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 2, "no leftovers");
+}
+
+#[test]
+fn output_to_a_fifo_writes_through_it() {
+    let dir = fresh_dir("writes", "fifo");
+    let fifo = dir.join("pipe");
+    assert!(Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let reader = Command::new("cat")
+        .arg(&fifo)
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let o = facevo(&["random", "-n", "2", "--seed", "5", "-o", s(&fifo)]);
+    let replaced = !std::fs::symlink_metadata(&fifo)
+        .unwrap()
+        .file_type()
+        .is_fifo();
+    if replaced {
+        // The reader waits on the old FIFO forever: end it before failing.
+        let mut reader = reader;
+        let _ = reader.kill();
+        let _ = reader.wait();
+        panic!("the FIFO was replaced by a regular file");
+    }
+    ok(o);
+    let got = reader.wait_with_output().unwrap().stdout;
+    let expected = ok(facevo(&["random", "-n", "2", "--seed", "5"])).stdout;
+    assert_eq!(got, expected);
+}
+
+#[test]
+fn output_through_a_symlink_follows_it() {
+    let dir = fresh_dir("writes", "symlink");
+    // A link to standard output: the data arrives on stdout and the link stays.
+    let link = dir.join("to-stdout");
+    std::os::unix::fs::symlink("/dev/stdout", &link).unwrap();
+    let o = ok(facevo(&[
+        "random",
+        "-n",
+        "2",
+        "--seed",
+        "5",
+        "-o",
+        s(&link),
+    ]));
+    let expected = ok(facevo(&["random", "-n", "2", "--seed", "5"])).stdout;
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert_eq!(o.stdout, expected, "the data went to the link's target");
+
+    // A link to a regular file: the file gets the data (atomically), the link stays a link.
+    let real = dir.join("real.tsv");
+    std::fs::write(&real, "old").unwrap();
+    let link = dir.join("link.tsv");
+    std::os::unix::fs::symlink(&real, &link).unwrap();
+    ok(facevo(&[
+        "random",
+        "-n",
+        "2",
+        "--seed",
+        "5",
+        "-o",
+        s(&link),
+    ]));
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert_eq!(std::fs::read(&real).unwrap(), expected);
+
+    // A dangling link is refused, naming it.
+    let dangling = dir.join("dangling.tsv");
+    std::os::unix::fs::symlink(dir.join("missing/nowhere.tsv"), &dangling).unwrap();
+    let o = facevo(&["random", "-n", "2", "-o", s(&dangling)]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains(s(&dangling)), "{}", stderr(&o));
+
+    // A directory is refused, naming it.
+    let o = facevo(&["random", "-n", "2", "-o", s(&dir)]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("is a directory"), "{}", stderr(&o));
+}
+
+// ---- item 2: rig template never replaces a rig without --force, never writes over its input ----
+
+#[test]
+fn rig_template_refuses_to_overwrite_without_force_and_never_over_its_input() {
+    let dir = fresh_dir("writes", "template");
+    let obj = dir.join("head.obj");
+    std::fs::write(&obj, facevo::rig::DEFAULT_OBJ).unwrap();
+    let rig = dir.join("head.rig.json");
+    let hand = std::fs::read(corpus("hand-tuned.rig.json")).unwrap();
+    std::fs::write(&rig, &hand).unwrap();
+
+    let o = facevo(&["rig", "template", s(&obj)]);
+    assert!(!o.status.success(), "replaced an existing rig");
+    let e = stderr(&o);
+    assert!(e.contains(s(&rig)) && e.contains("--force"), "{e}");
+    assert_eq!(std::fs::read(&rig).unwrap(), hand);
+
+    for force in [false, true] {
+        let mut args = vec!["rig", "template", s(&obj), "-o", s(&obj)];
+        if force {
+            args.push("--force");
+        }
+        let o = facevo(&args);
+        assert!(!o.status.success(), "wrote over the input mesh");
+        assert!(stderr(&o).contains("input"), "{}", stderr(&o));
+        assert_eq!(std::fs::read(&obj).unwrap(), facevo::rig::DEFAULT_OBJ);
+    }
+    // The same file under another name (a symlink to the input) is the input too.
+    let alias = dir.join("alias.rig.json");
+    std::os::unix::fs::symlink(&obj, &alias).unwrap();
+    let o = facevo(&["rig", "template", s(&obj), "-o", s(&alias), "--force"]);
+    assert!(!o.status.success(), "wrote over the input through a link");
+    assert_eq!(std::fs::read(&obj).unwrap(), facevo::rig::DEFAULT_OBJ);
+
+    // Nor does sheet write its GIF over the population it reads.
+    let pop = population(&dir, "pop.tsv", 2, "1", "ind");
+    let before = std::fs::read(&pop).unwrap();
+    let o = facevo(&["sheet", s(&pop), "-o", s(&pop), "--size", "32"]);
+    assert!(!o.status.success(), "sheet wrote over its input");
+    assert!(stderr(&o).contains("input"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&pop).unwrap(), before);
+
+    ok(facevo(&["rig", "template", s(&obj), "--force"]));
+    assert_ne!(std::fs::read(&rig).unwrap(), hand);
+    ok(facevo(&["rig", "check", s(&rig)]));
+}
