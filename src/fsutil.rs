@@ -207,28 +207,6 @@ pub fn same_file(a: &Path, b: &Path) -> bool {
     )
 }
 
-/// Replaces directory `target` by a directory that `fill` populates: `fill` writes into a
-/// temporary sibling, which then takes `target`'s place (the old one is removed first). On
-/// error the temporary directory is removed and `target` is left as it was.
-pub fn replace_dir_with(
-    target: &Path,
-    fill: impl FnOnce(&Path) -> io::Result<()>,
-) -> io::Result<()> {
-    let tmp = temp_path_for(target);
-    let result = (|| {
-        std::fs::create_dir_all(&tmp)?;
-        fill(&tmp)?;
-        if target.exists() {
-            std::fs::remove_dir_all(target)?;
-        }
-        std::fs::rename(&tmp, target)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_dir_all(&tmp);
-    }
-    result
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

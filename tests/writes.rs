@@ -244,3 +244,70 @@ fn rig_template_refuses_to_overwrite_without_force_and_never_over_its_input() {
     assert_ne!(std::fs::read(&rig).unwrap(), hand);
     ok(facevo(&["rig", "check", s(&rig)]));
 }
+
+#[test]
+fn outputs_are_checked_by_content_and_foreign_files_are_kept() {
+    let dir = fresh_dir("writes", "content");
+    let pop = population(&dir, "pop.tsv", 3, "6", "ind");
+    let out = dir.join("out");
+    let o = render(&[&pop], &out, &["--format", "gif,png"]);
+    if !gpu_available(&o) {
+        return;
+    }
+    ok(o);
+    let gif = out.join("ind-003.gif");
+    let good = std::fs::read(&gif).unwrap();
+    let m = manifest(&out);
+    let rec = &m["individuals"][2]["outputs"][0];
+    assert_eq!(rec["sha256"].as_str().map(str::len), Some(64), "{rec}");
+
+    // Random bytes of the same size are not "up to date".
+    let mut noise = good.clone();
+    for (i, b) in noise.iter_mut().enumerate() {
+        *b = (i as u8).wrapping_mul(131).wrapping_add(7);
+    }
+    std::fs::write(&gif, &noise).unwrap();
+    // A frame of a sequence changed in place, same size.
+    let frame = out.join("ind-002/frame_0000.png");
+    let mut f = std::fs::read(&frame).unwrap();
+    let last = f.len() - 1;
+    f[last] ^= 0xff;
+    std::fs::write(&frame, &f).unwrap();
+    // A user's notes in an output folder.
+    let notes = std::fs::read(corpus("notes.txt")).unwrap();
+    std::fs::write(out.join("ind-001/notes.txt"), &notes).unwrap();
+
+    let o = ok(render(&[&pop], &out, &["--format", "gif,png", "--json"]));
+    assert_eq!(summary(&o), (2, 1), "the damaged outputs are re-rendered");
+    assert_eq!(std::fs::read(&gif).unwrap(), good);
+    assert_eq!(std::fs::read(out.join("ind-001/notes.txt")).unwrap(), notes);
+
+    // Re-rendering a sequence (--force) and switching formats keep the user's file and the
+    // other format's frames.
+    ok(render(&[&pop], &out, &["--format", "gif,png", "--force"]));
+    assert_eq!(std::fs::read(out.join("ind-001/notes.txt")).unwrap(), notes);
+    let pngs = std::fs::read_dir(out.join("ind-001"))
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "png")
+        })
+        .count();
+    ok(render(&[&pop], &out, &["--format", "exr", "--force"]));
+    assert_eq!(std::fs::read(out.join("ind-001/notes.txt")).unwrap(), notes);
+    assert!(out.join("ind-001/frame_0000.exr").exists());
+    let still = std::fs::read_dir(out.join("ind-001"))
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "png")
+        })
+        .count();
+    assert_eq!(still, pngs, "the earlier format's frames were deleted");
+}

@@ -1,15 +1,19 @@
 //! `DIR/manifest.json`: the contract for programs that consume facevo's output.
 //!
-//! Stable schema (version 1, documented in the README). It holds no timestamps or timings, so
-//! the same batch always writes the same manifest, and shard manifests merge into exactly the
-//! unsharded one.
+//! Stable schema (version 2, documented in the README; version 1, without the outputs'
+//! `sha256`, is still read). It holds no timestamps or timings, so the same batch always writes
+//! the same manifest, and shard manifests merge into exactly the unsharded one.
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// Schema version written as `facevo_manifest`.
-pub const MANIFEST_VERSION: u32 = 1;
+/// Schema version written as `facevo_manifest` (2: each output's `sha256`).
+pub const MANIFEST_VERSION: u32 = 2;
+
+/// The oldest schema version still read (1: outputs without `sha256`; they are re-rendered
+/// rather than trusted by size).
+pub const MANIFEST_OLDEST_VERSION: u32 = 1;
 
 /// Settings that shape the pixels; all of them enter each individual's hash.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -82,6 +86,10 @@ pub struct OutputRecord {
     pub fps: u32,
     /// Total bytes written (all files of a sequence).
     pub bytes: u64,
+    /// SHA-256 (hex) of the file; for a sequence, of its frame files' bytes concatenated in
+    /// frame order. Absent in version-1 manifests.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sha256: Option<String>,
 }
 
 /// One individual's entry.
@@ -119,10 +127,40 @@ pub enum ManifestError {
         path: String,
         source: serde_json::Error,
     },
-    #[error("{path}: manifest version {found}, this facevo reads version {MANIFEST_VERSION}")]
+    #[error(
+        "{path}: manifest version {found}, this facevo reads versions {MANIFEST_OLDEST_VERSION} to {MANIFEST_VERSION}"
+    )]
     Version { path: String, found: u32 },
-    #[error("{a} and {b} were rendered with different settings; cannot merge")]
-    Mismatch { a: String, b: String },
+    #[error("{a} and {b} were rendered with different settings ({diff}); cannot merge")]
+    Mismatch { a: String, b: String, diff: String },
+    #[error("{path}:line {line}: {message}")]
+    Journal {
+        path: String,
+        line: usize,
+        message: String,
+    },
+    #[error("{0}")]
+    Shards(String),
+}
+
+/// The settings fields that differ between `a` and `b`, as `field: A vs B` (comma-separated).
+pub fn settings_diff(a: &RenderSettingsRecord, b: &RenderSettingsRecord) -> String {
+    let (serde_json::Value::Object(x), serde_json::Value::Object(y)) = (
+        serde_json::to_value(a).expect("settings serialise"),
+        serde_json::to_value(b).expect("settings serialise"),
+    ) else {
+        return String::new();
+    };
+    x.iter()
+        .filter(|(k, v)| y.get(*k) != Some(*v))
+        .map(|(k, v)| {
+            format!(
+                "{k}: {v} vs {}",
+                y.get(k).unwrap_or(&serde_json::Value::Null)
+            )
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 impl Manifest {
@@ -147,13 +185,17 @@ impl Manifest {
             path: p.clone(),
             source,
         })?;
-        if m.facevo_manifest != MANIFEST_VERSION {
+        if !(MANIFEST_OLDEST_VERSION..=MANIFEST_VERSION).contains(&m.facevo_manifest) {
             return Err(ManifestError::Version {
                 path: p,
                 found: m.facevo_manifest,
             });
         }
-        Ok(Some(m))
+        // Read as the current version: older entries simply lack what was added since.
+        Ok(Some(Manifest {
+            facevo_manifest: MANIFEST_VERSION,
+            ..m
+        }))
     }
 
     /// Pretty JSON with a final newline.
@@ -204,6 +246,7 @@ impl Manifest {
                 return Err(ManifestError::Mismatch {
                     a: first_name.clone(),
                     b: name.clone(),
+                    diff: settings_diff(&first.settings, &m.settings),
                 });
             }
             out.upsert(m.individuals.iter().cloned());

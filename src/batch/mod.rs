@@ -12,8 +12,8 @@ mod sheet;
 pub use animation::{AnimationError, AnimationRenderer};
 pub use hash::{bytes_hash, render_hash, rig_hash, OUTPUT_REVISION};
 pub use manifest::{
-    manifest_file_name, read_manifests, Entry, Manifest, ManifestError, OutputRecord,
-    RenderSettingsRecord, MANIFEST_VERSION,
+    manifest_file_name, read_manifests, settings_diff, Entry, Manifest, ManifestError,
+    OutputRecord, RenderSettingsRecord, MANIFEST_OLDEST_VERSION, MANIFEST_VERSION,
 };
 pub use outputs::{outputs_present, write_outputs, Formats};
 pub use plan::{find_inputs, plan, Job, PlanError, Shard, POPULATION_EXTENSIONS};

@@ -1,9 +1,11 @@
-//! Writing one individual's outputs: each file (or frame folder) atomically, so an interrupted
-//! or failing render never leaves a truncated GIF or a half-written sequence.
+//! Writing one individual's outputs: each file atomically (a sequence's frames are written to a
+//! temporary folder, then renamed into the frame folder one by one), so an interrupted or
+//! failing render never leaves a truncated file; a folder's other files are never touched.
 
 use super::OutputRecord;
 use crate::encode::{exr_bytes, gif_bytes, png_bytes, png_sequence_name, GifOptions};
 use crate::frame::Frame;
+use crate::fsutil::named;
 use std::io::{self, Write};
 use std::path::Path;
 
@@ -51,20 +53,40 @@ impl Formats {
     }
 }
 
+/// SHA-256 (hex) of byte strings concatenated (one file, or a sequence's frames in order).
+fn content_hash<'a>(parts: impl IntoIterator<Item = &'a [u8]>) -> String {
+    use sha2::{Digest, Sha256};
+    let mut h = Sha256::new();
+    for p in parts {
+        h.update(p);
+    }
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// `name/frame_NNNN.ext`.
+fn frame_file(i: usize, ext: &str) -> String {
+    let stem = png_sequence_name(i);
+    format!("{}.{ext}", stem.trim_end_matches(".png"))
+}
+
 /// Writes `frames` under `out_dir` as `name` in every chosen format; returns one record per
-/// format. `inject_failure` makes the write fail half-way (tests of crash safety).
+/// format. `previous` are the outputs the manifest recorded for `name` before (same settings):
+/// frames of a sequence they list beyond the new frame count are removed; nothing else in a
+/// frame folder is ever touched. `inject_failure` makes the write fail half-way (tests of
+/// crash safety). Errors name the file.
 pub fn write_outputs(
     out_dir: &Path,
     name: &str,
     frames: &[Frame],
     formats: Formats,
     fps: u32,
+    previous: &[OutputRecord],
     inject_failure: bool,
 ) -> io::Result<Vec<OutputRecord>> {
     let first = frames
         .first()
         .ok_or_else(|| io::Error::other("no frames to write"))?;
-    let record = |format: &str, path: String, bytes: u64| OutputRecord {
+    let record = |format: &str, path: String, bytes: u64, sha256: String| OutputRecord {
         format: format.into(),
         path,
         frames: frames.len() as u32,
@@ -72,10 +94,11 @@ pub fn write_outputs(
         height: first.height,
         fps,
         bytes,
+        sha256: Some(sha256),
     };
     let target = out_dir.join(name);
     if let Some(parent) = target.parent() {
-        std::fs::create_dir_all(parent)?;
+        std::fs::create_dir_all(parent).map_err(|e| named(parent, e))?;
     }
     let mut records = Vec::new();
     if formats.gif {
@@ -87,60 +110,144 @@ pub fn write_outputs(
                 return Err(io::Error::other("injected failure while writing"));
             }
             f.write_all(&bytes)
-        })?;
-        records.push(record("gif", format!("{name}.gif"), bytes.len() as u64));
+        })
+        .map_err(|e| named(&path, e))?;
+        records.push(record(
+            "gif",
+            format!("{name}.gif"),
+            bytes.len() as u64,
+            content_hash([&bytes[..]]),
+        ));
     }
-    if formats.png || formats.exr {
-        let mut sizes = (0u64, 0u64);
-        crate::fsutil::replace_dir_with(&target, |dir| {
-            for (i, frame) in frames.iter().enumerate() {
-                let stem = png_sequence_name(i);
-                let stem = stem.trim_end_matches(".png");
-                if formats.png {
-                    let b = png_bytes(frame).map_err(io::Error::other)?;
-                    std::fs::write(dir.join(format!("{stem}.png")), &b)?;
-                    sizes.0 += b.len() as u64;
-                }
-                if formats.exr {
-                    let b = exr_bytes(frame).map_err(io::Error::other)?;
-                    std::fs::write(dir.join(format!("{stem}.exr")), &b)?;
-                    sizes.1 += b.len() as u64;
-                }
-                if inject_failure {
-                    return Err(io::Error::other("injected failure while writing frames"));
+    let exts: Vec<&str> = [("png", formats.png), ("exr", formats.exr)]
+        .iter()
+        .filter(|(_, on)| *on)
+        .map(|(e, _)| *e)
+        .collect();
+    if !exts.is_empty() {
+        let hashes = write_sequence(&target, frames, &exts, inject_failure)?;
+        for (ext, (bytes, sha)) in exts.iter().zip(hashes) {
+            records.push(record(ext, format!("{name}/"), bytes, sha));
+        }
+        // Frames this name had before, of a format written now, beyond the new count: they
+        // were facevo's and recorded, and are stale now.
+        for old in previous.iter().filter(|r| r.path.ends_with('/')) {
+            if !exts.contains(&old.format.as_str()) {
+                continue;
+            }
+            for i in frames.len()..old.frames as usize {
+                let p = target.join(frame_file(i, &old.format));
+                if std::fs::symlink_metadata(&p).is_ok_and(|m| m.is_file()) {
+                    std::fs::remove_file(&p).map_err(|e| named(&p, e))?;
                 }
             }
-            Ok(())
-        })?;
-        if formats.png {
-            records.push(record("png", format!("{name}/"), sizes.0));
-        }
-        if formats.exr {
-            records.push(record("exr", format!("{name}/"), sizes.1));
         }
     }
     Ok(records)
 }
 
-/// Whether every recorded output is on disk with its recorded size (a resume may skip it).
+/// Writes a frame sequence into folder `target` (created if missing): all frames go to a
+/// temporary folder beside it first, then each file is renamed into `target`, replacing only
+/// the frame files of the same names. Other files in `target` are kept. Returns per extension
+/// (bytes, SHA-256 of the frames concatenated).
+fn write_sequence(
+    target: &Path,
+    frames: &[Frame],
+    exts: &[&str],
+    inject_failure: bool,
+) -> io::Result<Vec<(u64, String)>> {
+    use sha2::{Digest, Sha256};
+    match std::fs::symlink_metadata(target) {
+        Ok(m) if m.is_dir() => {}
+        Ok(m) => {
+            return Err(io::Error::new(
+                io::ErrorKind::AlreadyExists,
+                format!(
+                    "{} is {}, not a frame folder; facevo leaves it alone",
+                    target.display(),
+                    crate::fsutil::kind_of(m.file_type())
+                ),
+            ))
+        }
+        Err(e) if e.kind() == io::ErrorKind::NotFound => {}
+        Err(e) => return Err(named(target, e)),
+    }
+    let tmp = crate::fsutil::temp_path_for(target);
+    let mut sums: Vec<(u64, Sha256)> = exts.iter().map(|_| (0, Sha256::new())).collect();
+    let mut files = Vec::new();
+    let result = (|| {
+        std::fs::create_dir_all(&tmp).map_err(|e| named(&tmp, e))?;
+        for (i, frame) in frames.iter().enumerate() {
+            for (k, ext) in exts.iter().enumerate() {
+                let b = match *ext {
+                    "png" => png_bytes(frame).map_err(io::Error::other)?,
+                    _ => exr_bytes(frame).map_err(io::Error::other)?,
+                };
+                let file = frame_file(i, ext);
+                let p = tmp.join(&file);
+                let mut f = std::fs::File::create(&p).map_err(|e| named(&p, e))?;
+                f.write_all(&b).map_err(|e| named(&p, e))?;
+                f.sync_data().map_err(|e| named(&p, e))?;
+                sums[k].0 += b.len() as u64;
+                sums[k].1.update(&b);
+                files.push(file);
+            }
+            if inject_failure {
+                return Err(io::Error::other("injected failure while writing frames"));
+            }
+        }
+        std::fs::create_dir_all(target).map_err(|e| named(target, e))?;
+        for file in &files {
+            let dest = target.join(file);
+            crate::fsutil::check_replaceable(&dest)?;
+            std::fs::rename(tmp.join(file), &dest).map_err(|e| named(&dest, e))?;
+        }
+        std::fs::remove_dir(&tmp).map_err(|e| named(&tmp, e))
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
+    result?;
+    Ok(sums
+        .into_iter()
+        .map(|(n, h)| (n, h.finalize().iter().map(|b| format!("{b:02x}")).collect()))
+        .collect())
+}
+
+/// Whether every recorded output is on disk with its recorded size and content hash (a resume
+/// may skip it). Records without a hash (manifest version 1) are never trusted.
 pub fn outputs_present(out_dir: &Path, records: &[OutputRecord]) -> bool {
     !records.is_empty()
         && records.iter().all(|r| {
+            let Some(want) = &r.sha256 else {
+                return false;
+            };
             let path = out_dir.join(&r.path);
+            let mut parts = Vec::new();
             if r.path.ends_with('/') {
-                let ext = r.format.as_str();
-                let total: Option<u64> = std::fs::read_dir(&path).ok().map(|entries| {
-                    entries
-                        .filter_map(|e| e.ok())
-                        .filter(|e| e.path().extension().is_some_and(|x| x == ext))
-                        .filter_map(|e| e.metadata().ok().map(|m| m.len()))
-                        .sum()
-                });
-                total == Some(r.bytes)
+                for i in 0..r.frames as usize {
+                    match read_regular(&path.join(frame_file(i, &r.format))) {
+                        Some(b) => parts.push(b),
+                        None => return false,
+                    }
+                }
             } else {
-                std::fs::metadata(&path).is_ok_and(|m| m.len() == r.bytes)
+                match read_regular(&path) {
+                    Some(b) => parts.push(b),
+                    None => return false,
+                }
             }
+            parts.iter().map(|p| p.len() as u64).sum::<u64>() == r.bytes
+                && content_hash(parts.iter().map(Vec::as_slice)) == *want
         })
+}
+
+/// The bytes of a regular file (not through a symlink), or `None`.
+fn read_regular(path: &Path) -> Option<Vec<u8>> {
+    std::fs::symlink_metadata(path)
+        .ok()
+        .filter(|m| m.is_file())?;
+    std::fs::read(path).ok()
 }
 
 #[cfg(test)]

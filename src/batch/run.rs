@@ -181,7 +181,7 @@ pub fn run_batch(
                 summary.skipped += 1;
                 progress.done(&job.name, &Outcome::Skipped);
             }
-            _ => todo.push((job, hash)),
+            e => todo.push((job, hash, e.map(|e| e.outputs.clone()).unwrap_or_default())),
         }
     }
 
@@ -227,7 +227,9 @@ pub fn run_batch(
             for studio in studios.iter_mut() {
                 let (tx, todo, next, slots) = (tx.clone(), &todo, &next, &slots);
                 workers.spawn(move || {
-                    while let Some((job, hash)) = todo.get(next.fetch_add(1, Ordering::Relaxed)) {
+                    while let Some((job, hash, previous)) =
+                        todo.get(next.fetch_add(1, Ordering::Relaxed))
+                    {
                         slots.acquire();
                         let frames =
                             match studio.render(&job.chromosome, config.frame_cap, config.easing) {
@@ -250,6 +252,7 @@ pub fn run_batch(
                                 &frames,
                                 config.formats,
                                 config.fps,
+                                previous,
                                 inject,
                             )
                             .map(|outputs| {
