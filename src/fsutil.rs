@@ -207,6 +207,26 @@ pub fn same_file(a: &Path, b: &Path) -> bool {
     )
 }
 
+/// Creates `dir` (and its parents) and proves it takes new files by creating and removing a
+/// probe file in it. The error names the directory.
+pub fn check_writable_dir(dir: &Path) -> io::Result<()> {
+    let not_writable = |e: io::Error| {
+        io::Error::new(
+            e.kind(),
+            format!("{}: output directory not writable: {e}", dir.display()),
+        )
+    };
+    std::fs::create_dir_all(dir).map_err(not_writable)?;
+    let probe = temp_path_for(&dir.join(".facevo-probe"));
+    let result = File::options()
+        .write(true)
+        .create_new(true)
+        .open(&probe)
+        .and_then(|mut f| f.write_all(b"probe"));
+    let _ = std::fs::remove_file(&probe);
+    result.map_err(not_writable)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -264,6 +284,20 @@ mod tests {
             output_target(Path::new("/dev/null")).unwrap(),
             OutputTarget::Through("/dev/null".into())
         );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn writable_directories_are_probed() {
+        let dir = dir("probe");
+        check_writable_dir(&dir.join("new/sub")).unwrap();
+        assert_eq!(std::fs::read_dir(dir.join("new/sub")).unwrap().count(), 0);
+        let file = dir.join("file");
+        std::fs::write(&file, "x").unwrap();
+        let e = check_writable_dir(&file.join("out"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not writable") && e.contains("file/out"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

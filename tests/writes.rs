@@ -198,6 +198,32 @@ fn output_through_a_symlink_follows_it() {
     assert!(stderr(&o).contains("is a directory"), "{}", stderr(&o));
 }
 
+#[test]
+fn render_refuses_outputs_that_are_symlinks_or_devices_before_rendering() {
+    let dir = fresh_dir("writes", "render-links");
+    let pop = population(&dir, "pop.tsv", 2, "3", "ind");
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let precious = dir.join("precious.txt");
+    std::fs::write(&precious, "mine").unwrap();
+    std::os::unix::fs::symlink(&precious, out.join("ind-001.gif")).unwrap();
+    let o = render(&[&pop], &out, &[]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("ind-001.gif") && e.contains("symbolic link"),
+        "{e}"
+    );
+    assert_eq!(std::fs::read_to_string(&precious).unwrap(), "mine");
+    assert!(!out.join("ind-002.gif").exists(), "nothing rendered");
+    std::fs::remove_file(out.join("ind-001.gif")).unwrap();
+    mknod(&out.join("manifest.json"), 1, 3);
+    let o = render(&[&pop], &out, &[]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("manifest.json"), "{}", stderr(&o));
+    assert!(is_char_device(&out.join("manifest.json")));
+}
+
 // ---- item 2: rig template never replaces a rig without --force, never writes over its input ----
 
 #[test]
@@ -243,6 +269,59 @@ fn rig_template_refuses_to_overwrite_without_force_and_never_over_its_input() {
     ok(facevo(&["rig", "template", s(&obj), "--force"]));
     assert_ne!(std::fs::read(&rig).unwrap(), hand);
     ok(facevo(&["rig", "check", s(&rig)]));
+}
+
+// ---- item 12: output-name collisions are found in the plan, before anything renders ----
+
+#[test]
+fn output_name_collisions_are_refused_before_rendering() {
+    let dir = fresh_dir("writes", "collisions");
+    let cases: [(Vec<PathBuf>, &str, &str); 3] = [
+        (vec![corpus("id-manifest.json.tsv")], "png", "manifest.json"),
+        (vec![corpus("stems")], "gif", "manifest.json"),
+        (vec![corpus("a-and-a.gif.tsv")], "gif,png", "a.gif"),
+    ];
+    for (i, (inputs, format, needle)) in cases.iter().enumerate() {
+        let out = dir.join(format!("out-{i}"));
+        let refs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
+        let o = render(&refs, &out, &["--format", format]);
+        assert!(!o.status.success(), "case {i} rendered");
+        let e = stderr(&o);
+        assert!(e.contains(needle), "case {i}: {e}");
+        assert!(
+            e.contains("collide") || e.contains("reserved"),
+            "case {i}: {e}"
+        );
+        assert!(!out.exists(), "case {i}: something was written");
+    }
+    // Without the colliding format the same inputs are fine (no GPU needed to know that the
+    // plan passed: the run gets past planning).
+    let out = dir.join("fine");
+    let o = render(&[&corpus("a-and-a.gif.tsv")], &out, &["--format", "gif"]);
+    if gpu_available(&o) {
+        ok(o);
+        assert!(out.join("a.gif").exists() && out.join("a.gif.gif").exists());
+    }
+}
+
+// ---- item 16: an unwritable output directory is found before rendering, by name ----
+
+#[test]
+fn unwritable_output_directory_is_refused_before_rendering() {
+    let dir = fresh_dir("writes", "readonly");
+    let pop = population(&dir, "pop.tsv", 3, "2", "ind");
+    // A path below a regular file can never be created, not even by root; /proc does not
+    // take new files from anyone.
+    let file = dir.join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    for out in [file.join("out"), PathBuf::from("/proc")] {
+        let o = render(&[&pop], &out, &[]);
+        assert!(!o.status.success(), "{}", out.display());
+        let e = stderr(&o);
+        assert!(e.contains(s(&out)), "{e}");
+        assert!(e.contains("not writable"), "{e}");
+        assert!(!e.contains("ind-001"), "it rendered first: {e}");
+    }
 }
 
 #[test]

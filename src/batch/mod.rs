@@ -16,7 +16,10 @@ pub use manifest::{
     OutputRecord, RenderSettingsRecord, MANIFEST_OLDEST_VERSION, MANIFEST_VERSION,
 };
 pub use outputs::{outputs_present, write_outputs, Formats};
-pub use plan::{find_inputs, plan, Job, PlanError, Shard, POPULATION_EXTENSIONS};
+pub use plan::{
+    check_outputs, find_inputs, is_reserved_name, plan, Job, PlanError, Shard,
+    POPULATION_EXTENSIONS,
+};
 pub use run::{
     default_gpu_workers, run_batch, BatchConfig, BatchError, Outcome, Progress, Silent, Summary,
 };

@@ -156,6 +156,117 @@ pub fn plan(inputs: &[PathBuf]) -> Result<Vec<Job>, PlanError> {
     Ok(jobs)
 }
 
+/// Whether a top-level name in an output directory is facevo's own bookkeeping:
+/// `manifest.json`, shard manifests `manifest.*.json` and journals `manifest.*journal`.
+pub fn is_reserved_name(name: &str) -> bool {
+    name == "manifest.json"
+        || (name.starts_with("manifest.")
+            && (name.ends_with(".json") || name.ends_with(".journal")))
+}
+
+/// Checks every output path of `jobs` in `formats` before anything renders: no output may be
+/// a reserved name ([`is_reserved_name`]), no two outputs may be the same path (`a.gif` the GIF
+/// of `a` and `a.gif/` the frame folder of id `a.gif`), and what already exists at an output
+/// path must be what facevo writes there (a regular file for a GIF, a real folder for frames,
+/// a regular file for the manifest): a symlink, device or FIFO is not replaced.
+/// Every problem is listed (up to 50).
+pub fn check_outputs(
+    jobs: &[Job],
+    formats: super::Formats,
+    out_dir: &Path,
+    manifest_name: &str,
+) -> Result<(), PlanError> {
+    use std::collections::HashMap;
+    let mut problems = Vec::new();
+    let mut taken: HashMap<String, String> = HashMap::new();
+    let describe = |path: &str, is_file: bool, job: &Job| -> String {
+        if is_file {
+            format!(
+                "{path} (the GIF of {:?} from {})",
+                job.id,
+                job.source.display()
+            )
+        } else {
+            format!(
+                "{path}/ (the frame folder of {:?} from {})",
+                job.id,
+                job.source.display()
+            )
+        }
+    };
+    for job in jobs {
+        let mut paths = Vec::new();
+        if formats.gif {
+            paths.push((format!("{}.gif", job.name), true));
+        }
+        if formats.png || formats.exr {
+            paths.push((job.name.clone(), false));
+        }
+        for (path, is_file) in paths {
+            let top = path.split('/').next().unwrap_or_default();
+            let what = describe(&path, is_file, job);
+            if is_reserved_name(top) {
+                problems.push(format!(
+                    "{what}: {top:?} is reserved for facevo's own files (manifest, journal, lock); rename the id or file"
+                ));
+            }
+            if let Some(other) = taken.get(&path) {
+                problems.push(format!(
+                    "outputs collide: {other} and {what}; rename one id"
+                ));
+            } else {
+                taken.insert(path.clone(), what.clone());
+            }
+            let on_disk = out_dir.join(&path);
+            if let Ok(m) = std::fs::symlink_metadata(&on_disk) {
+                let fine = if is_file { m.is_file() } else { m.is_dir() };
+                if !fine {
+                    problems.push(format!(
+                        "{} is {}, where facevo would write {}; facevo does not replace it (remove it, or render elsewhere)",
+                        on_disk.display(),
+                        crate::fsutil::kind_of(m.file_type()),
+                        if is_file { "a GIF" } else { "a frame folder" }
+                    ));
+                }
+            }
+        }
+    }
+    let manifest = out_dir.join(manifest_name);
+    for own in [manifest.clone()] {
+        if let Ok(m) = std::fs::symlink_metadata(&own) {
+            if !m.is_file() {
+                problems.push(format!(
+                    "{} is {}, where facevo keeps its {}; facevo does not replace it",
+                    own.display(),
+                    crate::fsutil::kind_of(m.file_type()),
+                    if own == manifest {
+                        "manifest"
+                    } else {
+                        "journal"
+                    }
+                ));
+            }
+        }
+    }
+    if problems.is_empty() {
+        return Ok(());
+    }
+    let n = problems.len();
+    let mut text = format!(
+        "{}: {n} problem{} with output paths (nothing was rendered)",
+        out_dir.display(),
+        if n == 1 { "" } else { "s" }
+    );
+    for p in problems.iter().take(50) {
+        text.push_str("\n  ");
+        text.push_str(p);
+    }
+    if n > 50 {
+        text.push_str(&format!("\n  … and {} more", n - 50));
+    }
+    Err(PlanError::Names(text))
+}
+
 fn file_stem(file: &Path) -> Result<String, PlanError> {
     let stem = file
         .file_stem()

@@ -3,6 +3,7 @@
 
 use super::animation::AnimationRenderer;
 use super::outputs::{outputs_present, write_outputs, Formats};
+use super::plan::check_outputs;
 use super::{
     manifest_file_name, read_manifests, render_hash, Entry, Job, Manifest, RenderSettingsRecord,
     Shard,
@@ -84,6 +85,15 @@ pub enum BatchError {
     },
     #[error(transparent)]
     Manifest(#[from] super::ManifestError),
+    #[error(transparent)]
+    Plan(#[from] super::PlanError),
+}
+
+fn io_error(path: &Path) -> impl Fn(std::io::Error) -> BatchError + '_ {
+    move |source| BatchError::Io {
+        path: path.display().to_string(),
+        source,
+    }
 }
 
 /// Entries of every manifest in `dir` (whole and shard manifests) rendered with `settings`.
@@ -146,10 +156,9 @@ pub fn run_batch(
 ) -> Result<Summary, BatchError> {
     let start = Instant::now();
     let out = &config.out_dir;
-    std::fs::create_dir_all(out).map_err(|source| BatchError::Io {
-        path: out.display().to_string(),
-        source,
-    })?;
+    // Every output path is checked before anything is written or rendered.
+    check_outputs(jobs, config.formats, out, &manifest_file_name(config.shard))?;
+    crate::fsutil::check_writable_dir(out).map_err(io_error(out))?;
     let mine: Vec<&Job> = jobs
         .iter()
         .filter(|j| config.shard.is_none_or(|s| s.contains(&j.name)))

@@ -4,7 +4,10 @@
 use super::common::{demo_population, RenderOpts};
 use super::progress::BatchProgress;
 use anyhow::{bail, Context};
-use facevo::batch::{default_gpu_workers, plan, run_batch, BatchConfig, Formats, Job, Shard};
+use facevo::batch::{
+    check_outputs, default_gpu_workers, manifest_file_name, plan, run_batch, BatchConfig, Formats,
+    Job, Shard,
+};
 use facevo::genome::GENE_COUNT;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -97,6 +100,15 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     } else {
         plan(&args.inputs)?
     };
+    // Every output path, and that the directory takes files, before any renderer starts.
+    check_outputs(
+        &jobs,
+        args.format,
+        &args.output,
+        &manifest_file_name(args.shard),
+    )?;
+    facevo::fsutil::check_writable_dir(&args.output)
+        .with_context(|| format!("cannot render into {}", args.output.display()))?;
     let rig = args.look.load_rig()?;
     let workers = args
         .gpu_workers
