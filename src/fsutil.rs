@@ -14,7 +14,8 @@
 //!   same rules (a link to a regular file replaces that file atomically, a link to
 //!   `/dev/stdout` writes to standard output). A link to nothing and a directory are refused.
 //!
-//! Temporary names are `.NAME.PID.N.tmp` beside `NAME`.
+//! Temporary names are `.NAME.PID.N.tmp` beside `NAME`; [`remove_temporaries`] clears those a
+//! killed run left behind.
 
 use std::fs::{File, FileType};
 use std::io::{self, Write};
@@ -31,6 +32,73 @@ pub fn temp_path_for(target: &Path) -> PathBuf {
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
     target.with_file_name(format!(".{name}.{}.{n}.tmp", std::process::id()))
+}
+
+/// Whether `file_name` is a temporary of `name` made by [`temp_path_for`].
+fn is_temporary_of(file_name: &str, name: &str) -> bool {
+    let Some(rest) = file_name
+        .strip_prefix('.')
+        .and_then(|r| r.strip_prefix(name))
+        .and_then(|r| r.strip_prefix('.'))
+        .and_then(|r| r.strip_suffix(".tmp"))
+    else {
+        return false;
+    };
+    let mut parts = rest.split('.');
+    let digits =
+        |p: Option<&str>| p.is_some_and(|p| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit()));
+    digits(parts.next()) && digits(parts.next()) && parts.next().is_none()
+}
+
+/// Removes the temporaries (`.NAME.PID.N.tmp`, files or folders) that interrupted writes of
+/// `names` left in `dir`, whoever made them: call it only while holding the lock that makes
+/// this process the only writer of those names. Returns how many were removed. A missing
+/// `dir` has none.
+pub fn remove_temporaries<S: AsRef<str>>(dir: &Path, names: &[S]) -> io::Result<usize> {
+    let read = match std::fs::read_dir(dir) {
+        Ok(r) => r,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(0),
+        Err(e) => return Err(named(dir, e)),
+    };
+    let mut removed = 0;
+    for entry in read {
+        let entry = entry.map_err(|e| named(dir, e))?;
+        let file_name = entry.file_name().to_string_lossy().into_owned();
+        if !file_name.starts_with('.') || !file_name.ends_with(".tmp") {
+            continue;
+        }
+        if names
+            .iter()
+            .any(|n| is_temporary_of(&file_name, n.as_ref()))
+        {
+            let path = entry.path();
+            let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
+            let r = if is_dir {
+                std::fs::remove_dir_all(&path)
+            } else {
+                std::fs::remove_file(&path)
+            };
+            match r {
+                Ok(()) => removed += 1,
+                Err(e) if e.kind() == io::ErrorKind::NotFound => {}
+                Err(e) => return Err(named(&path, e)),
+            }
+        }
+    }
+    Ok(removed)
+}
+
+/// Removes the temporaries an interrupted [`write_atomic`] of `target` left beside it (see
+/// [`remove_temporaries`]; the caller must be the only writer of `target`).
+pub fn remove_temporaries_of(target: &Path) -> io::Result<usize> {
+    let Some(name) = target.file_name().map(|n| n.to_string_lossy().into_owned()) else {
+        return Ok(0);
+    };
+    let dir = target
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    remove_temporaries(dir, &[name])
 }
 
 /// `error` with `path` in front of its message.
@@ -227,6 +295,31 @@ pub fn check_writable_dir(dir: &Path) -> io::Result<()> {
     result.map_err(not_writable)
 }
 
+/// An advisory lock on `path` (created if missing): exclusive or shared. When another process
+/// holds it, `waiting` is called once and the call blocks until the lock is free.
+pub fn lock_file(path: &Path, exclusive: bool, waiting: impl FnOnce()) -> io::Result<File> {
+    let f = File::options()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(path)
+        .map_err(|e| named(path, e))?;
+    let tried = if exclusive {
+        f.try_lock()
+    } else {
+        f.try_lock_shared()
+    };
+    match tried {
+        Ok(()) => {}
+        Err(std::fs::TryLockError::WouldBlock) => {
+            waiting();
+            if exclusive { f.lock() } else { f.lock_shared() }.map_err(|e| named(path, e))?;
+        }
+        Err(std::fs::TryLockError::Error(e)) => return Err(named(path, e)),
+    }
+    Ok(f)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -269,6 +362,30 @@ mod tests {
         assert!(e.contains("symbolic link"), "{e}");
         assert_eq!(std::fs::read(&real).unwrap(), b"mine");
         assert!(write_atomic(&dir, b"x").is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn temporaries_of_a_name_are_recognised_and_removed() {
+        assert!(is_temporary_of(".a.gif.123.0.tmp", "a.gif"));
+        assert!(is_temporary_of(".a.9.12.tmp", "a"));
+        assert!(!is_temporary_of(".a.gif.123.0.tmp", "a"));
+        assert!(!is_temporary_of(".a.x.0.tmp", "a"));
+        assert!(!is_temporary_of("a.1.2.tmp", "a"));
+        let dir = dir("temps");
+        std::fs::write(dir.join(".a.gif.1.2.tmp"), "x").unwrap();
+        std::fs::create_dir_all(dir.join(".a.1.3.tmp")).unwrap();
+        std::fs::write(dir.join(".a.1.3.tmp/frame_0000.png"), "x").unwrap();
+        std::fs::write(dir.join(".b.gif.1.2.tmp"), "x").unwrap();
+        std::fs::write(dir.join("notes.txt"), "x").unwrap();
+        assert_eq!(remove_temporaries(&dir, &["a.gif", "a"]).unwrap(), 2);
+        let mut left: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(left, [".b.gif.1.2.tmp", "notes.txt"]);
+        assert_eq!(remove_temporaries_of(&dir.join("b.gif")).unwrap(), 1);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -324,6 +324,99 @@ fn unwritable_output_directory_is_refused_before_rendering() {
     }
 }
 
+// ---- items 3, 4, 5, 6: resume after kill -9, content hashes, foreign files, two runs ----
+
+#[test]
+fn kill_dash_nine_then_resume_renders_only_what_is_missing() {
+    let dir = fresh_dir("writes", "kill");
+    let pop = population(&dir, "pop.tsv", 16, "4", "ind");
+    let out = dir.join("out");
+    let mut args = vec!["render", s(&pop), "-o", s(&out), "-q"];
+    args.extend(SMALL);
+    args.extend(["--gpu-workers", "1", "--jobs", "1"]);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_facevo"))
+        .args(&args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let gifs = |d: &Path| -> usize {
+        std::fs::read_dir(d).map_or(0, |r| {
+            r.filter_map(|e| e.ok())
+                .filter(|e| {
+                    let n = e.file_name().to_string_lossy().into_owned();
+                    n.ends_with(".gif") && !n.starts_with('.')
+                })
+                .count()
+        })
+    };
+    let started = std::time::Instant::now();
+    let mut seen = 0;
+    while started.elapsed().as_secs() < 120 {
+        if let Some(status) = child.try_wait().unwrap() {
+            let mut e = String::new();
+            use std::io::Read;
+            child.stderr.take().unwrap().read_to_string(&mut e).unwrap();
+            if !gpu_available(&Output {
+                status,
+                stdout: vec![],
+                stderr: e.clone().into_bytes(),
+            }) {
+                return;
+            }
+            panic!("the render finished before it could be killed: {e}");
+        }
+        seen = gifs(&out);
+        if seen >= 4 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    assert!(seen >= 4, "only {seen} outputs after two minutes");
+    // What the killed run recorded durably: the journal's complete lines after its header. A
+    // GIF renamed into place a moment before the kill may not have been recorded yet (at most
+    // the one or two in flight).
+    let journaled = std::fs::read_to_string(out.join("manifest.journal"))
+        .map_or(0, |t| t.matches('\n').count().saturating_sub(1));
+    let must_skip = journaled.max(seen - 2) as u64;
+    // Leftovers of dead runs (a PID that cannot exist): a GIF temporary and a frame folder's.
+    std::fs::write(out.join(".ind-009.gif.999999999.0.tmp"), "partial").unwrap();
+    std::fs::create_dir_all(out.join(".ind-010.999999999.1.tmp")).unwrap();
+    std::fs::write(out.join(".ind-010.999999999.1.tmp/frame_0000.png"), "x").unwrap();
+
+    let o = ok(render(&[&pop], &out, &["--json"]));
+    let (rendered, skipped) = summary(&o);
+    assert_eq!(rendered + skipped, 16);
+    assert!(
+        skipped >= must_skip,
+        "{skipped} skipped; {seen} were on disk, {journaled} journaled"
+    );
+    let left: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp") || n.contains("journal"))
+        .collect();
+    assert!(left.is_empty(), "leftovers: {left:?}");
+
+    // The result equals an uninterrupted run, manifest included.
+    let clean = dir.join("clean");
+    ok(render(&[&pop], &clean, &[]));
+    assert_eq!(
+        std::fs::read(out.join("manifest.json")).unwrap(),
+        std::fs::read(clean.join("manifest.json")).unwrap()
+    );
+    for i in 1..=16 {
+        let n = format!("ind-{i:03}.gif");
+        assert_eq!(
+            std::fs::read(out.join(&n)).unwrap(),
+            std::fs::read(clean.join(&n)).unwrap(),
+            "{n}"
+        );
+    }
+}
+
 #[test]
 fn outputs_are_checked_by_content_and_foreign_files_are_kept() {
     let dir = fresh_dir("writes", "content");
@@ -389,4 +482,91 @@ fn outputs_are_checked_by_content_and_foreign_files_are_kept() {
         })
         .count();
     assert_eq!(still, pngs, "the earlier format's frames were deleted");
+}
+
+#[test]
+fn two_renders_into_one_directory_share_one_manifest() {
+    let dir = fresh_dir("writes", "two-runs");
+    let a = population(&dir, "a.tsv", 3, "7", "a");
+    let b = population(&dir, "b.tsv", 3, "8", "b");
+    let c = population(&dir, "c.tsv", 3, "9", "c");
+    let d = population(&dir, "d.tsv", 3, "10", "d");
+    let out = dir.join("out");
+
+    // One after the other.
+    let o = render(&[&a], &out, &[]);
+    if !gpu_available(&o) {
+        return;
+    }
+    ok(o);
+    ok(render(&[&b], &out, &[]));
+    assert_eq!(
+        names(&manifest(&out)),
+        ["a-001", "a-002", "a-003", "b-001", "b-002", "b-003"]
+    );
+
+    // At once.
+    let spawn = |pop: &Path| {
+        let mut args = vec!["render", s(pop), "-o", s(&out), "-q"];
+        args.extend(SMALL);
+        args.extend(["--gpu-workers", "1"]);
+        Command::new(env!("CARGO_BIN_EXE_facevo"))
+            .args(&args)
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let (pc, pd) = (spawn(&c), spawn(&d));
+    ok(pc.wait_with_output().unwrap());
+    ok(pd.wait_with_output().unwrap());
+    let m = manifest(&out);
+    assert_eq!(names(&m).len(), 12, "{:?}", names(&m));
+    for n in names(&m) {
+        assert!(out.join(format!("{n}.gif")).exists(), "{n}");
+    }
+
+    // Other settings into the same directory: refused, naming the conflict.
+    let o = render(&[&a], &out, &["--fps", "10"]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(e.contains("manifest.json") && e.contains("fps"), "{e}");
+}
+
+#[test]
+fn session_next_removes_stale_population_temporaries() {
+    let dir = std::env::temp_dir().join(format!("facevo-writes-session-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = facevo(&[
+        "session",
+        "new",
+        s(&dir),
+        "--seed",
+        "3",
+        "-N",
+        "4",
+        "--size",
+        "32",
+        "--frame-cap",
+        "2",
+    ]);
+    if !gpu_available(&o) {
+        return;
+    }
+    ok(o);
+    let gen2 = dir.join("generations/gen-002");
+    std::fs::create_dir_all(&gen2).unwrap();
+    let stale = gen2.join(".population.tsv.999999999.0.tmp");
+    std::fs::write(&stale, "half a population").unwrap();
+    ok(facevo(&[
+        "session",
+        "rate",
+        s(&dir),
+        "--user",
+        "ann",
+        "--collect",
+        "g001-02",
+    ]));
+    ok(facevo(&["session", "next", s(&dir), "-q"]));
+    assert!(gen2.join("population.tsv").exists());
+    assert!(!stale.exists(), "the stale temporary is still there");
 }

@@ -1,8 +1,10 @@
-//! Batch rendering of population files (issue 6): plan and validate everything first, render
-//! in a pipeline, write each output atomically, record a manifest, resume and shard.
+//! Batch rendering of population files: plan and validate everything first (inputs and every
+//! output path), render in a pipeline, write each output atomically, journal each finished
+//! individual, record a manifest, resume and shard.
 
 mod animation;
 mod hash;
+mod journal;
 mod manifest;
 mod outputs;
 mod plan;
@@ -11,6 +13,7 @@ mod sheet;
 
 pub use animation::{AnimationError, AnimationRenderer};
 pub use hash::{bytes_hash, render_hash, rig_hash, OUTPUT_REVISION};
+pub use journal::{journal_path, JOURNAL_VERSION};
 pub use manifest::{
     manifest_file_name, read_manifests, settings_diff, Entry, Manifest, ManifestError,
     OutputRecord, RenderSettingsRecord, MANIFEST_OLDEST_VERSION, MANIFEST_VERSION,

@@ -157,9 +157,11 @@ pub fn plan(inputs: &[PathBuf]) -> Result<Vec<Job>, PlanError> {
 }
 
 /// Whether a top-level name in an output directory is facevo's own bookkeeping:
-/// `manifest.json`, shard manifests `manifest.*.json` and journals `manifest.*journal`.
+/// `manifest.json`, shard manifests `manifest.*.json`, journals `manifest.*journal`, and the
+/// lock `.facevo.lock`.
 pub fn is_reserved_name(name: &str) -> bool {
     name == "manifest.json"
+        || name == ".facevo.lock"
         || (name.starts_with("manifest.")
             && (name.ends_with(".json") || name.ends_with(".journal")))
 }
@@ -168,7 +170,7 @@ pub fn is_reserved_name(name: &str) -> bool {
 /// a reserved name ([`is_reserved_name`]), no two outputs may be the same path (`a.gif` the GIF
 /// of `a` and `a.gif/` the frame folder of id `a.gif`), and what already exists at an output
 /// path must be what facevo writes there (a regular file for a GIF, a real folder for frames,
-/// a regular file for the manifest): a symlink, device or FIFO is not replaced.
+/// a regular file for the manifest and journal): a symlink, device or FIFO is not replaced.
 /// Every problem is listed (up to 50).
 pub fn check_outputs(
     jobs: &[Job],
@@ -232,7 +234,7 @@ pub fn check_outputs(
         }
     }
     let manifest = out_dir.join(manifest_name);
-    for own in [manifest.clone()] {
+    for own in [manifest.clone(), super::journal::journal_path(&manifest)] {
         if let Ok(m) = std::fs::symlink_metadata(&own) {
             if !m.is_file() {
                 problems.push(format!(

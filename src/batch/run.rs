@@ -2,6 +2,8 @@
 //! pool encodes and writes the previous ones; skip what is up to date; record a manifest.
 
 use super::animation::AnimationRenderer;
+use super::journal::{journal_path, Journal};
+use super::manifest::settings_diff;
 use super::outputs::{outputs_present, write_outputs, Formats};
 use super::plan::check_outputs;
 use super::{
@@ -22,7 +24,8 @@ pub struct BatchConfig {
     pub frame_cap: u32,
     pub easing: Easing,
     pub fps: u32,
-    /// Re-render even outputs whose manifest hash is current.
+    /// Re-render even outputs whose manifest hash is current, and replace a manifest made with
+    /// other settings (its outputs are left in place, no longer recorded).
     pub force: bool,
     pub shard: Option<Shard>,
     /// Encoder threads (the GPU workers run on threads of their own).
@@ -41,6 +44,8 @@ pub enum Outcome {
 
 /// Receives progress; `facevo render` shows a bar or log lines.
 pub trait Progress {
+    /// Another run holds the output directory's lock `lock`; this one waits for it.
+    fn waiting(&mut self, _lock: &Path) {}
     fn start(&mut self, _total: usize) {}
     fn done(&mut self, _name: &str, _outcome: &Outcome) {}
 }
@@ -87,6 +92,12 @@ pub enum BatchError {
     Manifest(#[from] super::ManifestError),
     #[error(transparent)]
     Plan(#[from] super::PlanError),
+    #[error(
+        "{path} was made with other settings ({diff}); facevo merges a run only into a manifest \
+         of the same settings: render into another directory, or pass --force to replace that \
+         manifest (the outputs it lists stay on disk, no longer recorded)"
+    )]
+    Conflict { path: String, diff: String },
 }
 
 fn io_error(path: &Path) -> impl Fn(std::io::Error) -> BatchError + '_ {
@@ -156,16 +167,49 @@ pub fn run_batch(
 ) -> Result<Summary, BatchError> {
     let start = Instant::now();
     let out = &config.out_dir;
+    let manifest_name = manifest_file_name(config.shard);
     // Every output path is checked before anything is written or rendered.
-    check_outputs(jobs, config.formats, out, &manifest_file_name(config.shard))?;
+    check_outputs(jobs, config.formats, out, &manifest_name)?;
     crate::fsutil::check_writable_dir(out).map_err(io_error(out))?;
+    // The directory lock: shared by shards (each writes its own manifest and outputs no other
+    // shard writes), exclusive for an unsharded run; then the journal's exclusive lock on this
+    // run's manifest.
+    let dir_lock_path = out.join(".facevo.lock");
+    let _dir_lock = crate::fsutil::lock_file(&dir_lock_path, config.shard.is_none(), || {
+        progress.waiting(&dir_lock_path)
+    })
+    .map_err(io_error(&dir_lock_path))?;
+    let manifest_path = out.join(&manifest_name);
+    let (mut journal, recovered) =
+        Journal::open(&journal_path(&manifest_path), &mut |p| progress.waiting(p))?;
+    // A run killed before it finished: its journal joins its manifest first.
+    let mut existing = Manifest::read(&manifest_path)?;
+    if let Some(r) = recovered {
+        let mut m = match existing.take() {
+            Some(m) if m.settings == r.settings => m,
+            _ => Manifest::new(r.settings),
+        };
+        m.upsert(r.entries);
+        m.write(&manifest_path)?;
+        existing = Some(m);
+    }
+    let mut manifest = match existing {
+        Some(m) if m.settings == *settings => m,
+        Some(m) if !config.force => {
+            return Err(BatchError::Conflict {
+                path: manifest_path.display().to_string(),
+                diff: settings_diff(&m.settings, settings),
+            })
+        }
+        _ => Manifest::new(settings.clone()),
+    };
     let mine: Vec<&Job> = jobs
         .iter()
         .filter(|j| config.shard.is_none_or(|s| s.contains(&j.name)))
         .collect();
+    remove_stale_temporaries(out, &mine, &manifest_name)?;
     let previous = previous_entries(out, settings)?;
-    let manifest_path = out.join(manifest_file_name(config.shard));
-    let mut manifest = Manifest::new(settings.clone());
+    journal.start(settings)?;
     let mut summary = Summary {
         manifest: manifest_path.clone(),
         ..Default::default()
@@ -208,6 +252,8 @@ pub fn run_batch(
     let mut record = |name: String, result: Result<Entry, String>| -> Result<(), BatchError> {
         let outcome = match result {
             Ok(entry) => {
+                // Durable before it counts: a rerun after a kill skips it.
+                journal.append(&entry)?;
                 summary.rendered += 1;
                 summary.frames += u64::from(entry.frames);
                 let o = Outcome::Rendered {
@@ -288,6 +334,36 @@ pub fn run_batch(
         })
     })?;
     manifest.write(&manifest_path)?;
+    journal.finish()?;
     summary.seconds = start.elapsed().as_secs_f64();
     Ok(summary)
+}
+
+/// Removes what killed runs left half-written (`.NAME.PID.N.tmp` files and folders) for this
+/// run's outputs and manifest. Called under the locks, so no live run is writing them.
+fn remove_stale_temporaries(
+    out: &Path,
+    jobs: &[&Job],
+    manifest_name: &str,
+) -> Result<(), BatchError> {
+    use std::collections::BTreeMap;
+    let mut by_dir: BTreeMap<PathBuf, Vec<String>> = BTreeMap::new();
+    by_dir
+        .entry(out.to_path_buf())
+        .or_default()
+        .push(manifest_name.to_string());
+    for job in jobs {
+        let target = out.join(&job.name);
+        let (Some(dir), Some(base)) = (target.parent(), target.file_name()) else {
+            continue;
+        };
+        let base = base.to_string_lossy().into_owned();
+        let names = by_dir.entry(dir.to_path_buf()).or_default();
+        names.push(format!("{base}.gif"));
+        names.push(base);
+    }
+    for (dir, names) in by_dir {
+        crate::fsutil::remove_temporaries(&dir, &names).map_err(io_error(&dir))?;
+    }
+    Ok(())
 }

@@ -44,6 +44,15 @@ impl Progress for BatchProgress {
         }
     }
 
+    fn waiting(&mut self, lock: &std::path::Path) {
+        if !matches!(self, BatchProgress::Quiet) {
+            eprintln!(
+                "waiting for another facevo run writing into the same directory to finish ({} is locked)",
+                lock.display()
+            );
+        }
+    }
+
     fn done(&mut self, name: &str, outcome: &Outcome) {
         let what = match outcome {
             Outcome::Rendered { frames } => format!("rendered ({frames} frames)"),

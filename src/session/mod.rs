@@ -354,6 +354,7 @@ impl Session {
         );
         population::write_text(&mut text, &inds, &header).expect("write to memory");
         let ppath = self.population_path(g);
+        crate::fsutil::remove_temporaries_of(&ppath).map_err(io_err(&ppath))?;
         crate::fsutil::write_atomic(&ppath, &text).map_err(io_err(&ppath))
     }
 
