@@ -3,7 +3,6 @@
 //! README); device nodes, FIFOs and symlinks are made at test time in a fresh directory.
 
 #![cfg(unix)]
-#![allow(dead_code, unused_imports)] // helpers of tests that later fixes add
 
 mod common;
 use common::cli::{facevo, fresh_dir, gpu_available};
@@ -302,6 +301,59 @@ fn output_name_collisions_are_refused_before_rendering() {
         ok(o);
         assert!(out.join("a.gif").exists() && out.join("a.gif.gif").exists());
     }
+}
+
+// ---- item 15: manifest merge needs every shard of one count and one settings ----
+
+fn merge_copy(case: &str, extra: &[&str]) -> (PathBuf, Output) {
+    let dir = fresh_dir("writes", &format!("merge-{case}"));
+    for e in std::fs::read_dir(corpus("merge").join(case)).unwrap() {
+        let p = e.unwrap().path();
+        std::fs::copy(&p, dir.join(p.file_name().unwrap())).unwrap();
+    }
+    let mut args = vec!["manifest", "merge", s(&dir)];
+    args.extend(extra);
+    let o = facevo(&args);
+    (dir, o)
+}
+
+#[test]
+fn manifest_merge_refuses_partial_and_mixed_shard_sets() {
+    let (dir, o) = merge_copy("partial", &[]);
+    assert!(!o.status.success(), "merged 1 of 2 shards");
+    let e = stderr(&o);
+    assert!(e.contains("2/2") && e.contains("missing"), "{e}");
+    assert!(e.contains("--allow-partial"), "{e}");
+    assert!(!dir.join("manifest.json").exists());
+
+    let (dir, o) = merge_copy("partial", &["--allow-partial"]);
+    ok(o.clone());
+    assert!(stderr(&o).contains("2/2"), "lists what is missing");
+    let m = manifest(&dir);
+    assert_eq!(names(&m), ["ind-001", "ind-003"]);
+
+    for extra in [&[][..], &["--allow-partial"][..]] {
+        let (dir, o) = merge_copy("mixed", extra);
+        assert!(!o.status.success(), "merged shards of 2 with shards of 3");
+        let e = stderr(&o);
+        assert!(
+            e.contains("manifest.shard-1-of-2.json") && e.contains("manifest.shard-2-of-3.json"),
+            "{e}"
+        );
+        assert!(!dir.join("manifest.json").exists());
+    }
+
+    let (dir, o) = merge_copy("mixed-settings", &["--allow-partial"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("settings"), "{}", stderr(&o));
+    assert!(!dir.join("manifest.json").exists());
+
+    // A complete set (written by an older facevo, manifest version 1) merges.
+    let (dir, o) = merge_copy("complete", &[]);
+    ok(o);
+    let m = manifest(&dir);
+    assert_eq!(names(&m), ["ind-001", "ind-002", "ind-003"]);
+    assert_eq!(m["facevo_manifest"], facevo::batch::MANIFEST_VERSION);
 }
 
 // ---- item 16: an unwritable output directory is found before rendering, by name ----

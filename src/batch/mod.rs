@@ -6,6 +6,7 @@ mod animation;
 mod hash;
 mod journal;
 mod manifest;
+mod merge;
 mod outputs;
 mod plan;
 mod run;
@@ -18,6 +19,7 @@ pub use manifest::{
     manifest_file_name, read_manifests, settings_diff, Entry, Manifest, ManifestError,
     OutputRecord, RenderSettingsRecord, MANIFEST_OLDEST_VERSION, MANIFEST_VERSION,
 };
+pub use merge::{merge_shards, MergeReport};
 pub use outputs::{outputs_present, write_outputs, Formats};
 pub use plan::{
     check_outputs, find_inputs, is_reserved_name, plan, Job, PlanError, Shard,

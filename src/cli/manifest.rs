@@ -1,12 +1,12 @@
 //! `facevo manifest merge DIR`: join the manifests of a sharded render into `manifest.json`.
 
-use facevo::batch::{read_manifests, Manifest};
+use facevo::batch::merge_shards;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  facevo render pop.tsv -o out --shard 1/2 && facevo render pop.tsv -o out --shard 2/2\n  facevo manifest merge out        # writes out/manifest.json from out/manifest.shard-*.json"
+    after_help = "Examples:\n  facevo render pop.tsv -o out --shard 1/2 && facevo render pop.tsv -o out --shard 2/2\n  facevo manifest merge out        # writes out/manifest.json from out/manifest.shard-*.json\n  facevo manifest merge out --allow-partial   # some shards are missing: merge the rest"
 )]
 pub struct ManifestArgs {
     #[command(subcommand)]
@@ -15,29 +15,37 @@ pub struct ManifestArgs {
 
 #[derive(clap::Subcommand)]
 pub enum ManifestCommand {
-    /// Merge `DIR/manifest.shard-I-of-N.json` files into `DIR/manifest.json`.
+    /// Merge `DIR/manifest.shard-I-of-N.json` files into `DIR/manifest.json`: all of shards
+    /// 1..N of one N and one set of settings must be there and finished.
     Merge {
         /// The output directory the shards rendered into.
         dir: PathBuf,
+        /// Merge even when shards are missing or unfinished (they are listed).
+        #[arg(long)]
+        allow_partial: bool,
     },
 }
 
 pub fn run(args: ManifestArgs) -> anyhow::Result<ExitCode> {
-    let ManifestCommand::Merge { dir } = args.command;
+    let ManifestCommand::Merge { dir, allow_partial } = args.command;
     if !dir.is_dir() {
         anyhow::bail!("{}: not a directory", dir.display());
     }
-    let parts = read_manifests(&dir, "manifest.shard-")?;
-    let Some(merged) = Manifest::merge(&parts)? else {
+    let Some(report) = merge_shards(&dir, allow_partial)? else {
         anyhow::bail!("{}: no manifest.shard-*.json files to merge", dir.display());
     };
-    let out = dir.join("manifest.json");
-    merged.write(&out)?;
+    if !report.missing.is_empty() {
+        eprintln!(
+            "facevo: warning: partial merge (--allow-partial), missing: {}",
+            report.missing.join(", ")
+        );
+    }
     eprintln!(
-        "merged {} shard manifests ({} individuals) into {}",
-        parts.len(),
-        merged.individuals.len(),
-        out.display()
+        "merged {} of {} shard manifests ({} individuals) into {}",
+        report.merged,
+        report.count,
+        report.manifest.individuals.len(),
+        dir.join("manifest.json").display()
     );
     Ok(ExitCode::SUCCESS)
 }
