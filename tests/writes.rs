@@ -577,11 +577,24 @@ fn two_renders_into_one_directory_share_one_manifest() {
         assert!(out.join(format!("{n}.gif")).exists(), "{n}");
     }
 
-    // Other settings into the same directory: refused, naming the conflict.
+    // Other settings into the same directory, orphaning the other runs' outputs: refused,
+    // naming the conflict and changing nothing.
+    let before = std::fs::read(out.join("manifest.json")).unwrap();
     let o = render(&[&a], &out, &["--fps", "10"]);
     assert!(!o.status.success());
     let e = stderr(&o);
     assert!(e.contains("manifest.json") && e.contains("fps"), "{e}");
+    assert!(e.contains("--force"), "{e}");
+    assert_eq!(std::fs::read(out.join("manifest.json")).unwrap(), before);
+
+    // Other settings for exactly the individuals a manifest lists replace it (nothing is
+    // orphaned): the same population at another frame rate.
+    let solo = dir.join("solo");
+    ok(render(&[&a], &solo, &[]));
+    ok(render(&[&a], &solo, &["--fps", "10"]));
+    let m = manifest(&solo);
+    assert_eq!(m["settings"]["fps"], 10);
+    assert_eq!(names(&m), ["a-001", "a-002", "a-003"]);
 }
 
 #[test]

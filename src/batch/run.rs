@@ -25,7 +25,8 @@ pub struct BatchConfig {
     pub easing: Easing,
     pub fps: u32,
     /// Re-render even outputs whose manifest hash is current, and replace a manifest made with
-    /// other settings (its outputs are left in place, no longer recorded).
+    /// other settings that lists outputs this run does not render (they are left in place, no
+    /// longer recorded).
     pub force: bool,
     pub shard: Option<Shard>,
     /// Encoder threads (the GPU workers run on threads of their own).
@@ -93,11 +94,17 @@ pub enum BatchError {
     #[error(transparent)]
     Plan(#[from] super::PlanError),
     #[error(
-        "{path} was made with other settings ({diff}); facevo merges a run only into a manifest \
-         of the same settings: render into another directory, or pass --force to replace that \
-         manifest (the outputs it lists stay on disk, no longer recorded)"
+        "{path} was made with other settings ({diff}) and lists {others} output(s) this run does \
+         not render (e.g. {example}); facevo merges a run only into a manifest of the same \
+         settings: render into another directory, or pass --force to replace that manifest (the \
+         outputs it lists stay on disk, no longer recorded)"
     )]
-    Conflict { path: String, diff: String },
+    Conflict {
+        path: String,
+        diff: String,
+        others: usize,
+        example: String,
+    },
 }
 
 fn io_error(path: &Path) -> impl Fn(std::io::Error) -> BatchError + '_ {
@@ -193,20 +200,37 @@ pub fn run_batch(
         m.write(&manifest_path)?;
         existing = Some(m);
     }
-    let mut manifest = match existing {
-        Some(m) if m.settings == *settings => m,
-        Some(m) if !config.force => {
-            return Err(BatchError::Conflict {
-                path: manifest_path.display().to_string(),
-                diff: settings_diff(&m.settings, settings),
-            })
-        }
-        _ => Manifest::new(settings.clone()),
-    };
     let mine: Vec<&Job> = jobs
         .iter()
         .filter(|j| config.shard.is_none_or(|s| s.contains(&j.name)))
         .collect();
+    // A manifest of other settings may be replaced only when this run renders everything it
+    // lists (nothing is orphaned: a session's generation re-rendered on another adapter, the
+    // same population in another format), or with --force.
+    let mut manifest = match existing {
+        Some(m) if m.settings == *settings => m,
+        Some(m) if !config.force => {
+            let names: std::collections::HashSet<&str> =
+                mine.iter().map(|j| j.name.as_str()).collect();
+            let others: Vec<&str> = m
+                .individuals
+                .iter()
+                .map(|e| e.name.as_str())
+                .filter(|n| !names.contains(n))
+                .collect();
+            if others.is_empty() {
+                Manifest::new(settings.clone())
+            } else {
+                return Err(BatchError::Conflict {
+                    path: manifest_path.display().to_string(),
+                    diff: settings_diff(&m.settings, settings),
+                    others: others.len(),
+                    example: others[0].to_string(),
+                });
+            }
+        }
+        _ => Manifest::new(settings.clone()),
+    };
     remove_stale_temporaries(out, &mine, &manifest_name)?;
     let previous = previous_entries(out, settings)?;
     journal.start(settings)?;

@@ -22,7 +22,8 @@ use std::process::ExitCode;
 Outputs: out/ID.gif, out/ID/frame_0000.png|exr, out/manifest.json (see README).
 With several input files outputs go to out/STEM/ID.*. A rerun skips up-to-date outputs (checked
 by content hash) and, after an interruption, renders only what is missing (out/manifest.journal).
-Runs into one directory take turns and share its manifest; other settings need --force.")]
+Runs into one directory take turns and share its manifest; a run with other settings that would
+orphan outputs of that manifest needs --force.")]
 pub struct RenderArgs {
     /// Population files, or directories of them (their *.tsv, *.txt, *.jsonl files).
     pub inputs: Vec<PathBuf>,
@@ -50,7 +51,8 @@ pub struct RenderArgs {
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..=64))]
     pub gpu_workers: Option<u16>,
     /// Re-render outputs that are already up to date, and replace a manifest made with other
-    /// settings (its outputs stay on disk, no longer recorded).
+    /// settings even when it lists outputs this run does not render (they stay on disk, no
+    /// longer recorded).
     #[arg(long)]
     pub force: bool,
     /// Render only shard I of N (by id hash); shards never overlap and together make the whole.
