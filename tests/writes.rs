@@ -215,6 +215,25 @@ fn render_refuses_outputs_that_are_symlinks_or_devices_before_rendering() {
     );
     assert_eq!(std::fs::read_to_string(&precious).unwrap(), "mine");
     assert!(!out.join("ind-002.gif").exists(), "nothing rendered");
+    // With several inputs, a symlink where an input's output folder goes is not followed.
+    let runs = dir.join("runs");
+    std::fs::create_dir_all(&runs).unwrap();
+    population(&runs, "p1.tsv", 1, "3", "ind");
+    population(&runs, "p2.tsv", 1, "4", "ind");
+    let elsewhere = dir.join("elsewhere");
+    std::fs::create_dir_all(&elsewhere).unwrap();
+    let out2 = dir.join("out2");
+    std::fs::create_dir_all(&out2).unwrap();
+    std::os::unix::fs::symlink(&elsewhere, out2.join("p1")).unwrap();
+    let o = render(&[&runs], &out2, &[]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("out2/p1 is a symbolic link"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(std::fs::read_dir(&elsewhere).unwrap().count(), 0);
+
     std::fs::remove_file(out.join("ind-001.gif")).unwrap();
     mknod(&out.join("manifest.json"), 1, 3);
     let o = render(&[&pop], &out, &[]);

@@ -219,6 +219,24 @@ pub fn check_outputs(
             } else {
                 taken.insert(path.clone(), what.clone());
             }
+            // A folder an output goes into (`STEM/` with several inputs) must be a real folder:
+            // facevo does not write through a symlink into somewhere else.
+            if let Some((folder, _)) = path.rsplit_once('/') {
+                let f = out_dir.join(folder);
+                if let Ok(m) = std::fs::symlink_metadata(&f) {
+                    if !m.is_dir() {
+                        let p = format!(
+                            "{} is {}, where facevo would make the output folder of {}; facevo does not write through it",
+                            f.display(),
+                            crate::fsutil::kind_of(m.file_type()),
+                            job.source.display()
+                        );
+                        if !problems.contains(&p) {
+                            problems.push(p);
+                        }
+                    }
+                }
+            }
             let on_disk = out_dir.join(&path);
             if let Ok(m) = std::fs::symlink_metadata(&on_disk) {
                 let fine = if is_file { m.is_file() } else { m.is_dir() };
