@@ -5,7 +5,7 @@
 
 mod parse;
 
-pub use parse::parse;
+pub use parse::{parse, parse_genes, strip_bom, MAX_LINE_BYTES};
 
 use crate::genome::Chromosome;
 use std::fmt;
@@ -77,7 +77,8 @@ fn format_problems(file: &str, problems: &[Problem], more: usize) -> String {
     let n = problems.len() + more;
     let mut s = format!("{file}: {n} problem{}", if n == 1 { "" } else { "s" });
     for p in problems {
-        s.push_str(&format!("\n  {file}:{p}"));
+        let sep = if p.line == 0 { " " } else { "" };
+        s.push_str(&format!("\n  {file}:{sep}{p}"));
     }
     if more > 0 {
         s.push_str(&format!("\n  … and {more} more"));

@@ -35,6 +35,8 @@ struct Field<'a> {
 /// by the first non-comment character (`{` → JSON Lines).
 pub fn parse(text: &str, source: &str) -> Result<Vec<Individual>, PopulationError> {
     let mut problems = Problems::default();
+    // A UTF-8 byte order mark (spreadsheets and Windows editors write one) is not content.
+    let text = strip_bom(text);
     let lines: Vec<(usize, &str)> = text
         .lines()
         .enumerate()
@@ -44,6 +46,18 @@ pub fn parse(text: &str, source: &str) -> Result<Vec<Individual>, PopulationErro
     let json = lines.first().is_some_and(|(_, l)| l.starts_with('{'));
     let mut inds = Vec::with_capacity(lines.len());
     for &(n, line) in &lines {
+        if line.len() > MAX_LINE_BYTES {
+            problems.push(
+                n,
+                None,
+                format!(
+                    "line is {} bytes long: expected at most {MAX_LINE_BYTES} bytes (an individual \
+                     needs about 3 000)",
+                    line.len()
+                ),
+            );
+            continue;
+        }
         let parsed = if json {
             parse_json_line(n, line, &mut problems)
         } else {
@@ -70,6 +84,15 @@ pub fn parse(text: &str, source: &str) -> Result<Vec<Individual>, PopulationErro
     }
 }
 
+/// The longest line (after removing its comment) a population file may have, in bytes. 134
+/// genes printed in full take about 3 000 bytes; the rest is room for JSON Lines' extra fields.
+pub const MAX_LINE_BYTES: usize = 65_536;
+
+/// `text` without a leading UTF-8 byte order mark.
+pub fn strip_bom(text: &str) -> &str {
+    text.strip_prefix('\u{feff}').unwrap_or(text)
+}
+
 fn strip_comment(line: &str) -> &str {
     line.split_once('#').map_or(line, |(before, _)| before)
 }
@@ -80,29 +103,28 @@ fn fields(line: &str) -> Vec<Field<'_>> {
     let mut out = Vec::new();
     let mut start: Option<usize> = None;
     let mut pending_comma = false;
-    let chars: Vec<(usize, char)> = line.char_indices().collect();
-    let col_of = |byte: usize| line[..byte].chars().count() + 1;
-    for &(i, c) in &chars {
+    // The 1-based character column of the current character and of the field being read,
+    // counted as we go (counting from the line start for every field is quadratic).
+    let mut start_column = 0;
+    for (column, (i, c)) in (1..).zip(line.char_indices()) {
         let sep = c == ',' || c == ' ' || c == '\t';
         match (sep, start) {
             (false, None) => {
                 start = Some(i);
+                start_column = column;
                 pending_comma = false;
             }
             (true, Some(s)) => {
                 out.push(Field {
                     text: &line[s..i],
-                    column: col_of(s),
+                    column: start_column,
                 });
                 start = None;
                 pending_comma = c == ',';
             }
             (true, None) if c == ',' => {
                 if pending_comma || out.is_empty() {
-                    out.push(Field {
-                        text: "",
-                        column: col_of(i),
-                    });
+                    out.push(Field { text: "", column });
                 }
                 pending_comma = true;
             }
@@ -112,10 +134,54 @@ fn fields(line: &str) -> Vec<Field<'_>> {
     if let Some(s) = start {
         out.push(Field {
             text: &line[s..],
-            column: col_of(s),
+            column: start_column,
         });
     }
     out
+}
+
+/// Parses one chromosome given as exactly 134 numbers on one line (`render --genes`), validated
+/// like a population file line; `source` names it in messages.
+pub fn parse_genes(text: &str, source: &str) -> Result<Chromosome, PopulationError> {
+    let invalid = |message: String| PopulationError::Invalid {
+        file: source.to_string(),
+        problems: vec![Problem {
+            line: 0,
+            column: None,
+            message,
+        }],
+        more: 0,
+    };
+    if text.contains(['\n', '\r', '#']) {
+        return Err(invalid(format!(
+            "expected one line of {GENE_COUNT} numbers (no line breaks or comments)"
+        )));
+    }
+    if text.len() > MAX_LINE_BYTES {
+        return Err(invalid(format!(
+            "{} bytes: expected at most {MAX_LINE_BYTES}",
+            text.len()
+        )));
+    }
+    let count = fields(text.trim()).len();
+    if count != GENE_COUNT {
+        return Err(invalid(format!(
+            "expected {GENE_COUNT} gene values separated by commas, tabs or spaces, found {count}"
+        )));
+    }
+    let mut problems = Problems::default();
+    match parse_text_line(1, text.trim(), &mut problems) {
+        Some(ind) if problems.list.is_empty() => Ok(ind.chromosome),
+        _ => Err(PopulationError::Invalid {
+            file: source.to_string(),
+            problems: problems
+                .list
+                .into_iter()
+                .map(|p| Problem { line: 0, ..p })
+                .collect(),
+            more: problems.more,
+        }),
+    }
 }
 
 fn parse_text_line(n: usize, line: &str, problems: &mut Problems) -> Option<Individual> {
@@ -166,8 +232,8 @@ fn parse_text_line(n: usize, line: &str, problems: &mut Problems) -> Option<Indi
 }
 
 fn parse_json_line(n: usize, line: &str, problems: &mut Problems) -> Option<Individual> {
-    let value: serde_json::Value = match serde_json::from_str(line) {
-        Ok(v) => v,
+    let value: serde_json::Value = match serde_json::from_str::<StrictJson>(line) {
+        Ok(v) => v.0,
         Err(e) => {
             problems.push(n, Some(e.column()), format!("invalid JSON: {e}"));
             return None;
@@ -241,6 +307,73 @@ fn parse_json_line(n: usize, line: &str, problems: &mut Problems) -> Option<Indi
     let mut ind = finish(n, id, values, &[], ok, problems)?;
     ind.extra = obj;
     Some(ind)
+}
+
+/// A JSON value that, unlike `serde_json::Value`, rejects an object with the same key twice
+/// (`Value` silently keeps the last one, so `"genes"` twice would ignore the first).
+struct StrictJson(serde_json::Value);
+
+impl<'de> serde::Deserialize<'de> for StrictJson {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(StrictVisitor).map(StrictJson)
+    }
+}
+
+struct StrictVisitor;
+
+impl<'de> serde::de::Visitor<'de> for StrictVisitor {
+    type Value = serde_json::Value;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a JSON value")
+    }
+    fn visit_bool<E>(self, v: bool) -> Result<Self::Value, E> {
+        Ok(v.into())
+    }
+    fn visit_i64<E>(self, v: i64) -> Result<Self::Value, E> {
+        Ok(v.into())
+    }
+    fn visit_u64<E>(self, v: u64) -> Result<Self::Value, E> {
+        Ok(v.into())
+    }
+    fn visit_f64<E>(self, v: f64) -> Result<Self::Value, E> {
+        Ok(serde_json::Number::from_f64(v).map_or(serde_json::Value::Null, Into::into))
+    }
+    fn visit_str<E>(self, v: &str) -> Result<Self::Value, E> {
+        Ok(v.into())
+    }
+    fn visit_string<E>(self, v: String) -> Result<Self::Value, E> {
+        Ok(v.into())
+    }
+    fn visit_unit<E>(self) -> Result<Self::Value, E> {
+        Ok(serde_json::Value::Null)
+    }
+    fn visit_none<E>(self) -> Result<Self::Value, E> {
+        Ok(serde_json::Value::Null)
+    }
+    fn visit_some<D: serde::Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
+        d.deserialize_any(self)
+    }
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut a: A) -> Result<Self::Value, A::Error> {
+        let mut v = Vec::new();
+        while let Some(StrictJson(x)) = a.next_element()? {
+            v.push(x);
+        }
+        Ok(v.into())
+    }
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut a: A) -> Result<Self::Value, A::Error> {
+        let mut m = serde_json::Map::new();
+        while let Some(key) = a.next_key::<String>()? {
+            if m.contains_key(&key) {
+                return Err(serde::de::Error::custom(format!(
+                    "duplicate key {key:?}: expected each key once"
+                )));
+            }
+            let StrictJson(value) = a.next_value()?;
+            m.insert(key, value);
+        }
+        Ok(m.into())
+    }
 }
 
 /// Range-checks the genes (reporting each bad one) and builds the individual.
@@ -403,6 +536,60 @@ mod tests {
             }
             other => panic!("{other:?}"),
         }
+    }
+
+    #[test]
+    fn fields_are_found_in_linear_time() {
+        // Counting each field's column from the line start took 21 s for this line.
+        let line = "0\t".repeat(320_000);
+        let start = std::time::Instant::now();
+        let f = fields(&line);
+        assert_eq!(f.len(), 320_000);
+        assert_eq!(f[319_999].column, 639_999);
+        assert!(start.elapsed() < std::time::Duration::from_secs(3));
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_not_part_of_the_first_field() {
+        let g = zeros();
+        let inds = parse(&format!("\u{feff}a\t{}", line_of(&g)), "t").unwrap();
+        assert_eq!(inds[0].id, "a");
+        let json = format!("\u{feff}{{\"id\": \"j\", \"genes\": [{}]}}", g.join(","));
+        assert_eq!(parse(&json, "t").unwrap()[0].id, "j");
+    }
+
+    #[test]
+    fn duplicate_json_keys_are_rejected_at_any_depth() {
+        let g = zeros().join(",");
+        let p = problems_of(&format!("{{\"genes\": [{g}], \"genes\": [{g}]}}"));
+        assert!(p[0].message.contains("duplicate key \"genes\""), "{p:?}");
+        let p = problems_of(&format!(
+            "{{\"genes\": [{g}], \"x\": {{\"a\": 1, \"a\": 2}}}}"
+        ));
+        assert!(p[0].message.contains("duplicate key \"a\""), "{p:?}");
+        // Extra fields without duplicates are kept as before.
+        let ok = parse(&format!("{{\"genes\": [{g}], \"x\": {{\"a\": 1.5}}}}"), "t").unwrap();
+        assert_eq!(ok[0].extra["x"]["a"], 1.5);
+    }
+
+    #[test]
+    fn a_line_over_the_cap_is_one_problem_naming_its_length() {
+        let text = format!("# c\n{}", "0,".repeat(40_000));
+        let p = problems_of(&text);
+        assert_eq!(p.len(), 1);
+        assert!(
+            p[0].to_string()
+                .starts_with("line 2: line is 80000 bytes long: expected at most 65536"),
+            "{}",
+            p[0]
+        );
+    }
+
+    #[test]
+    fn genes_on_their_own_are_counted_without_an_id() {
+        let e = parse_genes("1,2,3", "--genes").unwrap_err().to_string();
+        assert!(e.contains("found 3") && !e.contains("id"), "{e}");
+        assert!(parse_genes(&zeros().join(","), "--genes").is_ok());
     }
 
     #[test]
