@@ -105,3 +105,233 @@ fn a_huge_line_is_refused_quickly_with_its_length() {
     let out = facevo_within(&["inspect", s(&pop)], Duration::from_secs(10));
     assert!(fails(&out).contains("found 32000 fields"));
 }
+
+// ---- sessions ---------------------------------------------------------------------------
+
+use facevo::session::{OperatorSettings, Session, SessionRender, SessionSettings, SESSION_VERSION};
+
+fn session(name: &str) -> (Session, PathBuf) {
+    let dir = std::env::temp_dir().join(format!(
+        "facevo-hostile-session-{name}-{}",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    let settings = SessionSettings {
+        facevo_session: SESSION_VERSION,
+        seed: 5,
+        population_size: 6,
+        mutation_rate: 0.2,
+        crossover_rate: 1.0,
+        operator: OperatorSettings {
+            kind: "exclusion".into(),
+            s: 2.0,
+            k: 0.4,
+            f: "cos".into(),
+        },
+        render: SessionRender {
+            width: 32,
+            height: 32,
+            frame_cap: 2,
+            fps: 20,
+            rig: None,
+        },
+    };
+    (Session::create(&dir, settings).unwrap(), dir)
+}
+
+fn ratings_dir(dir: &Path) -> PathBuf {
+    let d = dir.join("generations/gen-001/ratings");
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn a_corrupt_rating_of_another_user_blocks_nobody_and_is_named() {
+    let (_, dir) = session("corrupt");
+    let ratings = ratings_dir(&dir);
+    std::fs::copy(corpus("rating-corrupt.json"), ratings.join("eve.json")).unwrap();
+    let out = ok(facevo(&[
+        "session",
+        "rate",
+        s(&dir),
+        "--user",
+        "ann",
+        "--collect",
+        "g001-01",
+        "--save",
+        "g001-02",
+    ]));
+    drop(out);
+    assert!(ratings.join("ann.json").exists());
+    let library = std::fs::read_to_string(dir.join("users/ann.tsv")).unwrap();
+    assert!(library.contains("g001-02"), "{library}");
+    let out = ok(facevo(&["session", "status", s(&dir)]));
+    let text = stdout(&out);
+    assert!(text.contains("ann (2 collected, 1 saved)"), "{text}");
+    assert!(text.contains("eve.json"), "{text}");
+    // `next` refuses, naming the file.
+    let e = Session::open(&dir)
+        .unwrap()
+        .next(false)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("eve.json"), "{e}");
+}
+
+#[test]
+fn a_rate_that_fails_writes_nothing() {
+    let (session, dir) = session("atomic");
+    ok(facevo(&[
+        "session",
+        "rate",
+        s(&dir),
+        "--user",
+        "ann",
+        "--collect",
+        "g001-01",
+    ]));
+    assert_eq!(session.next(false).unwrap(), 2);
+    // ann's own generation-1 file goes bad: her library cannot be rebuilt, so rating
+    // generation 2 fails, names the file, and writes no generation-2 rating.
+    let own = dir.join("generations/gen-001/ratings/ann.json");
+    std::fs::copy(corpus("rating-corrupt.json"), &own).unwrap();
+    let e = fails(&facevo(&[
+        "session",
+        "rate",
+        s(&dir),
+        "--user",
+        "ann",
+        "--collect",
+        "g002-01",
+    ]));
+    assert!(e.contains("gen-001/ratings/ann.json"), "{e}");
+    assert!(!dir.join("generations/gen-002/ratings/ann.json").exists());
+}
+
+#[test]
+fn rating_files_of_other_uis_are_validated_before_evolving() {
+    let (session, dir) = session("ui-files");
+    let ratings = ratings_dir(&dir);
+    ok(facevo(&[
+        "session",
+        "rate",
+        s(&dir),
+        "--user",
+        "ann",
+        "--collect",
+        "g001-01",
+    ]));
+    std::fs::copy(corpus("rating-unknown-id.json"), ratings.join("ui1.json")).unwrap();
+    std::fs::copy(
+        corpus("rating-wrong-generation.json"),
+        ratings.join("ui2.json"),
+    )
+    .unwrap();
+    std::fs::copy(corpus("rating-other-user.json"), ratings.join("ui3.json")).unwrap();
+    std::fs::copy(corpus("rating-empty.json"), ratings.join("ui4.json")).unwrap();
+    let e = session.next(false).unwrap_err().to_string();
+    for needle in [
+        "ui1.json: \"collect\": \"g001-99\" is not an id of generation 1",
+        "ui2.json: \"generation\" = 7: expected 1",
+        "ui3.json: \"user\" = \"ann\": expected \"ui3\"",
+        "ui4.json: no collects or saves",
+    ] {
+        assert!(e.contains(needle), "{needle}: {e}");
+    }
+    assert_eq!(session.generation(), 1, "nothing evolved");
+    // status lists ann once, and the bad files separately.
+    let out = ok(facevo(&["session", "status", s(&dir)]));
+    let text = stdout(&out);
+    assert_eq!(text.matches("ann (").count(), 1, "{text}");
+    assert!(text.contains("ui3.json"), "{text}");
+}
+
+#[test]
+fn an_empty_rating_needs_none_and_none_is_recorded() {
+    let (session, dir) = session("none");
+    let e = fails(&facevo(&["session", "rate", s(&dir), "--user", "x"]));
+    assert!(e.contains("--none"), "{e}");
+    assert!(!dir.join("generations/gen-001/ratings/x.json").exists());
+    assert!(session.next(false).is_err(), "still unrated");
+    ok(facevo(&[
+        "session",
+        "rate",
+        s(&dir),
+        "--user",
+        "x",
+        "--none",
+    ]));
+    let json = std::fs::read_to_string(dir.join("generations/gen-001/ratings/x.json")).unwrap();
+    assert!(json.contains("\"none\": true"), "{json}");
+    let e = fails(&facevo(&[
+        "session",
+        "rate",
+        s(&dir),
+        "--user",
+        "x",
+        "--none",
+        "--collect",
+        "g001-01",
+    ]));
+    assert!(e.contains("--none"), "{e}");
+    assert_eq!(session.next(false).unwrap(), 2);
+}
+
+#[test]
+fn import_reads_quoted_fields_and_a_bom_and_names_bad_lines() {
+    let (_, dir) = session("import");
+    let ratings = dir.join("generations/gen-001/ratings");
+    let out = ok(facevo(&[
+        "session",
+        "rate",
+        s(&dir),
+        "--import",
+        s(&corpus("ratings-quoted-bom.csv")),
+    ]));
+    drop(out);
+    let ann = std::fs::read_to_string(ratings.join("ann.json")).unwrap();
+    assert!(ann.contains("g001-01"), "{ann}");
+    let bob = std::fs::read_to_string(ratings.join("bob.json")).unwrap();
+    assert!(bob.contains("\"save\": [\n    \"g001-02\""), "{bob}");
+    let cat = std::fs::read_to_string(ratings.join("cat.json")).unwrap();
+    assert!(cat.contains("\"none\": true"), "{cat}");
+    for file in ["ratings-empty.csv", "ratings-header-only.csv"] {
+        let e = fails(&facevo(&[
+            "session",
+            "rate",
+            s(&dir),
+            "--import",
+            s(&corpus(file)),
+        ]));
+        assert!(e.contains("no ratings"), "{file}: {e}");
+    }
+    let e = fails(&facevo(&[
+        "session",
+        "rate",
+        s(&dir),
+        "--import",
+        s(&corpus("ratings-unknown-ids.csv")),
+    ]));
+    assert!(e.contains("line 3: id \"g001-99\""), "{e}");
+    assert!(
+        e.contains("line 4: id \"g002-01\" belongs to generation 2"),
+        "{e}"
+    );
+}
+
+#[test]
+fn importing_many_users_takes_linear_time() {
+    let (_, dir) = session("import-many");
+    let csv = dir.join("many.csv");
+    let text: String = (0..1500)
+        .map(|u| format!("user{u},g001-0{},collect\n", u % 6 + 1))
+        .collect();
+    std::fs::write(&csv, text).unwrap();
+    let start = Instant::now();
+    ok(facevo_within(
+        &["session", "rate", s(&dir), "--import", s(&csv)],
+        Duration::from_secs(60),
+    ));
+    let took = start.elapsed();
+    assert!(took < Duration::from_secs(20), "1500 users took {took:?}");
+}

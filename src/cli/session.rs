@@ -13,6 +13,7 @@ use std::process::ExitCode;
   facevo session new study --seed 7            # generation 1, rendered to study/generations/gen-001/render/
   facevo session rate study --user ann --collect g001-02,g001-05 --save g001-05
   facevo session rate study --user bob --collect g001-05
+  facevo session rate study --user cat --none  # saw generation 1, liked none of it
   facevo session next study                    # breeds and renders generation 2
   facevo session status study
   facevo session rate study --import ratings.csv   # user,id,action lines from another UI")]
@@ -90,8 +91,12 @@ pub struct RateArgs {
     /// Ids the user saved (a save implies a collect).
     #[arg(long, value_delimiter = ',')]
     pub save: Vec<String>,
-    /// Import `user,id,action` lines (action collect or save) instead.
-    #[arg(long, conflicts_with_all = ["user", "collect", "save"])]
+    /// The user saw the generation and liked none of it (a rating with no choices; without
+    /// it a rating needs at least one --collect or --save).
+    #[arg(long, conflicts_with_all = ["collect", "save"])]
+    pub none: bool,
+    /// Import `user,id,action` lines (action collect, save, or none with an empty id) instead.
+    #[arg(long, conflicts_with_all = ["user", "collect", "save", "none"])]
     pub import: Option<PathBuf>,
 }
 
@@ -180,10 +185,15 @@ fn rate(a: RateArgs) -> anyhow::Result<ExitCode> {
     let session = Session::open(&a.dir)?;
     let ratings = match (&a.import, &a.user) {
         (Some(csv), _) => session.import_ratings(csv)?,
+        (None, Some(user)) if a.none => vec![session.rate_none(user)?],
         (None, Some(user)) => vec![session.rate(user, &a.collect, &a.save)?],
         (None, None) => bail!("give --user NAME or --import FILE"),
     };
     for r in ratings {
+        if r.none {
+            eprintln!("generation {}: {} liked none", r.generation, r.user);
+            continue;
+        }
         eprintln!(
             "generation {}: {} collected {}, saved {}",
             r.generation,
@@ -228,7 +238,11 @@ fn status(a: StatusArgs) -> anyhow::Result<ExitCode> {
                     .iter()
                     .map(|(u, c, s)| serde_json::json!({"user": u, "collects": c, "saves": s}))
                     .collect();
-                serde_json::json!({"generation": g.generation, "sim_i": g.sim_i, "ratings": ratings})
+                let mut v = serde_json::json!({"generation": g.generation, "sim_i": g.sim_i, "ratings": ratings});
+                if !g.bad_ratings.is_empty() {
+                    v["bad_ratings"] = g.bad_ratings.clone().into();
+                }
+                v
             })
             .collect();
         println!(
@@ -262,6 +276,9 @@ fn status(a: StatusArgs) -> anyhow::Result<ExitCode> {
                 who.join(", ")
             }
         );
+        for bad in &g.bad_ratings {
+            println!("           unusable rating file: {bad}");
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

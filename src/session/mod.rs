@@ -19,7 +19,7 @@ mod ratings;
 mod render;
 mod settings;
 
-pub use ratings::{fitness, parse_csv, ImportedRating, Rating};
+pub use ratings::{fitness, parse_csv, parse_csv_records, CsvRecord, ImportedRating, Rating};
 pub use render::SHEET_COLUMNS;
 pub use settings::{OperatorSettings, SessionRender, SessionSettings, SESSION_VERSION};
 
@@ -28,6 +28,7 @@ use crate::iga::diversity::DiversityTracker;
 use crate::iga::evolution::{next_generation_carrying_best, population_state};
 use crate::iga::similarity::{population_similarity, SimilarityWeights};
 use crate::population::{self, validate_id, Individual, PopulationError};
+use std::collections::HashSet;
 use std::fs::File;
 use std::path::{Path, PathBuf};
 
@@ -53,6 +54,10 @@ pub enum SessionError {
     Population(#[from] PopulationError),
     #[error("rendering: {0}")]
     Render(String),
+    /// Rating files that cannot be used (corrupt, or not a rating of this generation), each
+    /// named with every problem.
+    #[error("{}", bad_ratings(.0))]
+    BadRatings(Vec<String>),
     #[error("generation {0} has no ratings yet: rate it first (`facevo session rate`), or pass --allow-unrated to evolve with equal fitness")]
     Unrated(usize),
 }
@@ -88,6 +93,18 @@ pub struct GenerationStatus {
     pub sim_i: f64,
     /// (user, collects, saves) per user who rated.
     pub ratings: Vec<(String, usize, usize)>,
+    /// Rating files of this generation that cannot be used: "FILE: problem" each.
+    pub bad_ratings: Vec<String>,
+}
+
+fn bad_ratings(problems: &[String]) -> String {
+    format!(
+        "{} unusable rating file{} (fix or remove {}):\n  {}",
+        problems.len(),
+        if problems.len() == 1 { "" } else { "s" },
+        if problems.len() == 1 { "it" } else { "them" },
+        problems.join("\n  ")
+    )
 }
 
 impl Session {
@@ -185,69 +202,181 @@ impl Session {
         Ok(population::read_file(&self.population_path(g))?)
     }
 
-    /// Every user's rating of generation `g`, sorted by user.
+    /// Every user's rating of generation `g`, sorted by user. Each file is validated (its
+    /// `user` is its name, its `generation` is `g`, its ids are `g`'s, it has a choice or
+    /// `"none": true`); any unusable file is an error listing every one of them.
     pub fn ratings(&self, g: usize) -> Result<Vec<Rating>, SessionError> {
+        let (ratings, bad) = self.ratings_checked(g)?;
+        if bad.is_empty() {
+            Ok(ratings)
+        } else {
+            Err(SessionError::BadRatings(bad))
+        }
+    }
+
+    /// The usable ratings of generation `g` (sorted by user) and, separately, a "FILE: problem"
+    /// line per problem of the unusable files, so one corrupt file does not hide the others.
+    pub fn ratings_checked(&self, g: usize) -> Result<(Vec<Rating>, Vec<String>), SessionError> {
         let dir = self.generation_dir(g).join("ratings");
         let mut out = Vec::new();
+        let mut bad = Vec::new();
         let entries = match std::fs::read_dir(&dir) {
             Ok(e) => e,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(out),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok((out, bad)),
             Err(e) => return Err(io_err(&dir)(e)),
         };
+        let mut paths = Vec::new();
         for entry in entries {
             let path = entry.map_err(io_err(&dir))?.path();
-            if path.extension().is_none_or(|e| e != "json") {
-                continue;
+            if path.extension().is_some_and(|e| e == "json") {
+                paths.push(path);
             }
-            let text = std::fs::read_to_string(&path).map_err(io_err(&path))?;
-            let r: Rating = serde_json::from_str(&text).map_err(|e| SessionError::Settings {
-                path: path.display().to_string(),
-                message: e.to_string(),
-            })?;
-            out.push(r);
+        }
+        paths.sort();
+        let pop = self.population(g)?;
+        let known: HashSet<&str> = pop.iter().map(|i| i.id.as_str()).collect();
+        for path in paths {
+            match self.read_rating(&path, g, &known) {
+                Ok(r) => out.push(r),
+                Err(problems) => bad.extend(
+                    problems
+                        .into_iter()
+                        .map(|p| format!("{}: {p}", path.display())),
+                ),
+            }
         }
         out.sort_by(|a, b| a.user.cmp(&b.user));
-        Ok(out)
+        Ok((out, bad))
+    }
+
+    /// `DIR/generations/gen-NNN/ratings/USER.json`.
+    fn rating_path(&self, g: usize, user: &str) -> PathBuf {
+        self.generation_dir(g)
+            .join("ratings")
+            .join(format!("{user}.json"))
+    }
+
+    /// Reads and validates one rating file of generation `g`.
+    fn read_rating(
+        &self,
+        path: &Path,
+        g: usize,
+        known: &HashSet<&str>,
+    ) -> Result<Rating, Vec<String>> {
+        let text = std::fs::read_to_string(path).map_err(|e| vec![e.to_string()])?;
+        let rating: Rating = serde_json::from_str(population::strip_bom(&text))
+            .map_err(|e| vec![format!("not a rating file: {e}")])?;
+        let stem = path
+            .file_stem()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .into_owned();
+        rating.checked(&stem, g, known)
     }
 
     /// Records `user`'s choices for the current generation, replacing earlier ones, and
-    /// refreshes the user's library. Unknown ids, ids of another generation and bad user
-    /// names are rejected before anything is written.
+    /// refreshes the user's library. At least one choice is required (see
+    /// [`Session::rate_none`] for "liked none"). Unknown ids, ids of another generation and
+    /// bad user names are rejected before anything is written; other users' files are not
+    /// read.
     pub fn rate(
         &self,
         user: &str,
         collect: &[String],
         save: &[String],
     ) -> Result<Rating, SessionError> {
+        if collect.is_empty() && save.is_empty() {
+            return Err(SessionError::BadIds(format!(
+                "user {user:?} chose nothing: give --collect and/or --save ids, or --none if they saw the generation and liked none"
+            )));
+        }
+        self.record(user, collect, save, false)
+    }
+
+    /// Records that `user` saw the current generation and liked none of it (a rating with
+    /// fitness 0 for every individual that counts as rated).
+    pub fn rate_none(&self, user: &str) -> Result<Rating, SessionError> {
+        self.record(user, &[], &[], true)
+    }
+
+    fn record(
+        &self,
+        user: &str,
+        collect: &[String],
+        save: &[String],
+        none: bool,
+    ) -> Result<Rating, SessionError> {
         let _lock = self.lock(false)?;
         validate_id(user).map_err(SessionError::BadUser)?;
         let g = self.generation();
         self.check_ids(g, collect.iter().chain(save))?;
-        let rating = Rating::new(user, g, collect, save);
-        let path = self
-            .generation_dir(g)
-            .join("ratings")
-            .join(format!("{user}.json"));
-        std::fs::create_dir_all(path.parent().unwrap()).map_err(io_err(&path))?;
-        let json = serde_json::to_string_pretty(&rating).expect("rating serialises") + "\n";
-        crate::fsutil::write_atomic(&path, json.as_bytes()).map_err(io_err(&path))?;
-        self.write_library(user)?;
+        let rating = if none {
+            Rating::liked_none(user, g)
+        } else {
+            Rating::new(user, g, collect, save)
+        };
+        let pops = (1..=g)
+            .map(|t| self.population(t))
+            .collect::<Result<Vec<_>, _>>()?;
+        self.write_rating(&rating, &pops)?;
         Ok(rating)
     }
 
-    /// Imports a `user,id,action` CSV for the current generation: all lines are checked first,
-    /// then each user's choices replace theirs.
+    /// Writes `rating` (of the current generation) and then the user's library; the library
+    /// is computed first, from the user's own earlier files only, so a problem writes nothing.
+    /// `pops[t - 1]` is generation t.
+    fn write_rating(&self, rating: &Rating, pops: &[Vec<Individual>]) -> Result<(), SessionError> {
+        let library = self.library_text(rating, pops)?;
+        let path = self.rating_path(rating.generation, &rating.user);
+        std::fs::create_dir_all(path.parent().unwrap()).map_err(io_err(&path))?;
+        let json = serde_json::to_string_pretty(rating).expect("rating serialises") + "\n";
+        crate::fsutil::write_atomic(&path, json.as_bytes()).map_err(io_err(&path))?;
+        let lpath = self.library_path(&rating.user);
+        crate::fsutil::write_atomic(&lpath, &library).map_err(io_err(&lpath))
+    }
+
+    /// Imports a `user,id,action` CSV for the current generation: every line is checked first
+    /// (problems are reported with their line), then each user's choices replace theirs.
     pub fn import_ratings(&self, csv: &Path) -> Result<Vec<Rating>, SessionError> {
         let text = std::fs::read_to_string(csv).map_err(io_err(csv))?;
-        let users = parse_csv(&text, &csv.display().to_string()).map_err(SessionError::BadIds)?;
-        for (user, c, s) in &users {
-            validate_id(user).map_err(SessionError::BadUser)?;
-            self.check_ids(self.generation(), c.iter().chain(s))?;
+        let name = csv.display().to_string();
+        let records = parse_csv_records(&text, &name).map_err(SessionError::BadIds)?;
+        let _lock = self.lock(false)?;
+        let g = self.generation();
+        let pops = (1..=g)
+            .map(|t| self.population(t))
+            .collect::<Result<Vec<_>, _>>()?;
+        let known: HashSet<&str> = pops[g - 1].iter().map(|i| i.id.as_str()).collect();
+        let mut problems = Vec::new();
+        for r in &records {
+            if let Err(e) = validate_id(&r.user) {
+                problems.push(format!("{name}:line {}: user name: {e}", r.line));
+            }
+            if !r.id.is_empty() && !known.contains(r.id.as_str()) {
+                let why = match generation_of_id(&r.id) {
+                    Some(other) if other != g => {
+                        format!("belongs to generation {other}; the current generation is {g}")
+                    }
+                    _ => format!("is not in generation {g}"),
+                };
+                problems.push(format!("{name}:line {}: id {:?} {why}", r.line, r.id));
+            }
         }
-        users
-            .iter()
-            .map(|(user, c, s)| self.rate(user, c, s))
-            .collect()
+        if !problems.is_empty() {
+            return Err(SessionError::BadIds(problems.join("\n")));
+        }
+        let users = ratings::group_records(&records, &name).map_err(SessionError::BadIds)?;
+        let mut out = Vec::with_capacity(users.len());
+        for (user, c, s) in &users {
+            let rating = if c.is_empty() && s.is_empty() {
+                Rating::liked_none(user, g)
+            } else {
+                Rating::new(user, g, c, s)
+            };
+            self.write_rating(&rating, &pops)?;
+            out.push(rating);
+        }
+        Ok(out)
     }
 
     /// Rejects ids that are not in generation `g`, saying which generation they belong to.
@@ -377,14 +506,15 @@ impl Session {
                     .into_iter()
                     .map(|i| i.chromosome)
                     .collect();
+                let (ratings, bad_ratings) = self.ratings_checked(g)?;
                 Ok(GenerationStatus {
                     generation: g,
                     sim_i: population_similarity(&chromosomes, &weights),
-                    ratings: self
-                        .ratings(g)?
+                    ratings: ratings
                         .into_iter()
                         .map(|r| (r.user, r.collect.len(), r.save.len()))
                         .collect(),
+                    bad_ratings,
                 })
             })
             .collect()
@@ -395,16 +525,42 @@ impl Session {
         self.dir.join("users").join(format!("{user}.tsv"))
     }
 
-    /// Rewrites `user`'s library from all their ratings: every saved individual of every
-    /// generation, with its session id (`gNNN-…` names the generation it came from).
-    fn write_library(&self, user: &str) -> Result<(), SessionError> {
+    /// `rating.user`'s library with `rating` as their choice of its generation: every saved
+    /// individual of every generation, with its session id (`gNNN-…` names the generation it
+    /// came from). Earlier generations come from the user's own rating files only.
+    fn library_text(
+        &self,
+        rating: &Rating,
+        pops: &[Vec<Individual>],
+    ) -> Result<Vec<u8>, SessionError> {
+        let user = &rating.user;
         let mut saved = Vec::new();
-        for g in 1..=self.generation() {
-            let Some(r) = self.ratings(g)?.into_iter().find(|r| r.user == user) else {
-                continue;
+        for g in 1..=rating.generation {
+            let own;
+            let r = if g == rating.generation {
+                rating
+            } else {
+                let path = self.rating_path(g, user);
+                if !path.exists() {
+                    continue;
+                }
+                let known: HashSet<&str> = pops[g - 1].iter().map(|i| i.id.as_str()).collect();
+                own = self.read_rating(&path, g, &known).map_err(|problems| {
+                    SessionError::BadRatings(
+                        problems
+                            .into_iter()
+                            .map(|p| format!("{}: {p}", path.display()))
+                            .collect(),
+                    )
+                })?;
+                &own
             };
-            let pop = self.population(g)?;
-            saved.extend(pop.into_iter().filter(|i| r.save.contains(&i.id)));
+            saved.extend(
+                pops[g - 1]
+                    .iter()
+                    .filter(|i| r.save.contains(&i.id))
+                    .cloned(),
+            );
         }
         let mut text = Vec::new();
         let header = format!(
@@ -412,8 +568,7 @@ impl Session {
             self.dir.display()
         );
         population::write_text(&mut text, &saved, &header).expect("write to memory");
-        let path = self.library_path(user);
-        crate::fsutil::write_atomic(&path, &text).map_err(io_err(&path))
+        Ok(text)
     }
 
     /// Every saved individual in every user's library, as simulated users (SPEC §7 decision:

@@ -16,6 +16,10 @@ pub struct Rating {
     pub collect: Vec<String>,
     /// The ids the user saved; sorted, unique, a subset of `collect`.
     pub save: Vec<String>,
+    /// The user saw the generation and liked none of it (`session rate --none`); then
+    /// `collect` and `save` are empty. Written only when true.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub none: bool,
 }
 
 impl Rating {
@@ -29,7 +33,69 @@ impl Rating {
             generation,
             collect: collect.into_iter().collect(),
             save: save.into_iter().collect(),
+            none: false,
         }
+    }
+
+    /// "I saw them and liked none": a rating with no choices that still counts as one.
+    pub fn liked_none(user: &str, generation: usize) -> Self {
+        Rating {
+            none: true,
+            ..Rating::new(user, generation, &[], &[])
+        }
+    }
+
+    /// Checks a rating read from `ratings/FILE_USER.json` of generation `generation` whose
+    /// ids are `known`, and normalises it (sorted, unique, saves among the collects). Every
+    /// problem is returned, each naming the field and what was expected.
+    pub fn checked(
+        self,
+        file_user: &str,
+        generation: usize,
+        known: &std::collections::HashSet<&str>,
+    ) -> Result<Rating, Vec<String>> {
+        let mut problems = Vec::new();
+        if let Err(e) = crate::population::validate_id(&self.user) {
+            problems.push(format!("\"user\": {e}"));
+        }
+        if self.user != file_user {
+            problems.push(format!(
+                "\"user\" = {:?}: expected {file_user:?}, the file's name",
+                self.user
+            ));
+        }
+        if self.generation != generation {
+            problems.push(format!(
+                "\"generation\" = {}: expected {generation}, the generation whose ratings/ folder holds it",
+                self.generation
+            ));
+        }
+        for (field, ids) in [("collect", &self.collect), ("save", &self.save)] {
+            for id in ids {
+                if !known.contains(id.as_str()) {
+                    problems.push(format!(
+                        "\"{field}\": {id:?} is not an id of generation {generation}"
+                    ));
+                }
+            }
+        }
+        let empty = self.collect.is_empty() && self.save.is_empty();
+        if self.none && !empty {
+            problems
+                .push("\"none\" = true with collects or saves: expected one or the other".into());
+        }
+        if !self.none && empty {
+            problems.push(
+                "no collects or saves: expected at least one, or \"none\": true (liked none)"
+                    .into(),
+            );
+        }
+        if !problems.is_empty() {
+            return Err(problems);
+        }
+        let mut rating = Rating::new(file_user, generation, &self.collect, &self.save);
+        rating.none = self.none;
+        Ok(rating)
     }
 }
 
@@ -44,45 +110,196 @@ pub fn fitness(ids: &[String], ratings: &[Rating]) -> Vec<f64> {
         .collect()
 }
 
-/// One user's choices as imported: (user, collects, saves).
+/// One user's choices as imported: (user, collects, saves). Both lists empty means the user
+/// liked none (action `none`).
 pub type ImportedRating = (String, Vec<String>, Vec<String>);
 
-/// Parses a ratings CSV exported by another UI: `user,id,action` lines with action `collect` or
-/// `save` (an optional header line `user,id,action` and `#` comments are skipped). Returns
-/// (user, collects, saves) per user in first-seen order, or every problem with its line.
-pub fn parse_csv(text: &str, file: &str) -> Result<Vec<ImportedRating>, String> {
-    let mut users: Vec<ImportedRating> = Vec::new();
-    let mut problems = Vec::new();
-    for (i, raw) in text.lines().enumerate() {
-        let line = raw.split('#').next().unwrap_or("").trim();
-        if line.is_empty() || (i == 0 && line.replace(' ', "") == "user,id,action") {
-            continue;
+/// One line of a ratings CSV.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CsvRecord {
+    /// 1-based line in the file.
+    pub line: usize,
+    pub user: String,
+    /// Empty for action `none`.
+    pub id: String,
+    /// `collect`, `save` or `none`.
+    pub action: String,
+}
+
+/// Splits one CSV line into fields (RFC 4180 quoting: `"a,b"`, `""` for a quote inside).
+fn csv_fields(line: &str) -> Result<Vec<String>, String> {
+    let mut fields = Vec::new();
+    let mut chars = line.chars().peekable();
+    loop {
+        let mut field = String::new();
+        while chars.peek().is_some_and(|c| *c == ' ' || *c == '\t') {
+            chars.next();
         }
-        let f: Vec<&str> = line.split(',').map(str::trim).collect();
-        let [user, id, action] = f[..] else {
-            problems.push(format!(
-                "{file}:line {}: expected 3 fields user,id,action, found {}",
-                i + 1,
-                f.len()
-            ));
-            continue;
-        };
-        let idx = match users.iter().position(|(u, _, _)| u == user) {
-            Some(k) => k,
-            None => {
-                users.push((user.to_string(), Vec::new(), Vec::new()));
-                users.len() - 1
+        if chars.peek() == Some(&'"') {
+            chars.next();
+            loop {
+                match chars.next() {
+                    Some('"') if chars.peek() == Some(&'"') => {
+                        chars.next();
+                        field.push('"');
+                    }
+                    Some('"') => break,
+                    Some(c) => field.push(c),
+                    None => {
+                        return Err("a quoted field is not closed: expected a closing \"".into())
+                    }
+                }
             }
-        };
-        match action {
-            "collect" => users[idx].1.push(id.to_string()),
-            "save" => users[idx].2.push(id.to_string()),
-            other => problems.push(format!(
-                "{file}:line {}: action {other:?}: expected collect or save",
-                i + 1
-            )),
+            while chars.peek().is_some_and(|c| *c == ' ' || *c == '\t') {
+                chars.next();
+            }
+            match chars.next() {
+                None => {
+                    fields.push(field);
+                    return Ok(fields);
+                }
+                Some(',') => fields.push(field),
+                Some(c) => {
+                    return Err(format!(
+                        "{c:?} after a quoted field: expected a comma or the end of the line"
+                    ))
+                }
+            }
+        } else {
+            loop {
+                match chars.next() {
+                    None => {
+                        fields.push(field.trim().to_string());
+                        return Ok(fields);
+                    }
+                    Some(',') => break,
+                    Some(c) => field.push(c),
+                }
+            }
+            fields.push(field.trim().to_string());
         }
     }
+}
+
+/// Reads a ratings CSV exported by another UI into its lines: `user,id,action` with action
+/// `collect`, `save` or `none` (id empty: the user liked none). A byte order mark, a header line
+/// `user,id,action`, blank lines and `#` comments are skipped; fields may be quoted. Every
+/// problem is reported with its line; a file without any rating is an error.
+pub fn parse_csv_records(text: &str, file: &str) -> Result<Vec<CsvRecord>, String> {
+    let text = crate::population::strip_bom(text);
+    let mut records = Vec::new();
+    let mut problems = Vec::new();
+    let mut first = true;
+    for (i, raw) in text.lines().enumerate() {
+        let n = i + 1;
+        let line = raw.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        if line.len() > crate::population::MAX_LINE_BYTES {
+            problems.push(format!(
+                "{file}:line {n}: {} bytes: expected at most {}",
+                line.len(),
+                crate::population::MAX_LINE_BYTES
+            ));
+            continue;
+        }
+        let f = match csv_fields(line) {
+            Ok(f) => f,
+            Err(e) => {
+                problems.push(format!("{file}:line {n}: {e}"));
+                continue;
+            }
+        };
+        let header = first && f.iter().map(String::as_str).eq(["user", "id", "action"]);
+        first = false;
+        if header {
+            continue;
+        }
+        let [user, id, action]: [String; 3] = match f.try_into() {
+            Ok(three) => three,
+            Err(f) => {
+                problems.push(format!(
+                    "{file}:line {n}: expected 3 fields user,id,action, found {}",
+                    f.len()
+                ));
+                continue;
+            }
+        };
+        match action.as_str() {
+            "collect" | "save" if id.is_empty() => problems.push(format!(
+                "{file}:line {n}: id is empty: expected an id of the current generation for action {action}"
+            )),
+            "none" if !id.is_empty() => problems.push(format!(
+                "{file}:line {n}: id {id:?} with action none: expected an empty id (user,,none)"
+            )),
+            "collect" | "save" | "none" => {}
+            other => problems.push(format!(
+                "{file}:line {n}: action {other:?}: expected collect, save or none"
+            )),
+        }
+        records.push(CsvRecord {
+            line: n,
+            user,
+            id,
+            action,
+        });
+    }
+    if problems.is_empty() && records.is_empty() {
+        problems.push(format!(
+            "{file}: no ratings (the file is empty or has only a header and comments): expected user,id,action lines"
+        ));
+    }
+    if problems.is_empty() {
+        Ok(records)
+    } else {
+        Err(problems.join("\n"))
+    }
+}
+
+/// Parses a ratings CSV (see [`parse_csv_records`]) and groups it by user: (user, collects,
+/// saves) in first-seen order. A user with only a `none` line has no collects and no saves;
+/// `none` together with choices for the same user is an error.
+pub fn parse_csv(text: &str, file: &str) -> Result<Vec<ImportedRating>, String> {
+    let records = parse_csv_records(text, file)?;
+    group_records(&records, file)
+}
+
+/// Groups checked CSV records by user (linear in the number of lines).
+pub(crate) fn group_records(
+    records: &[CsvRecord],
+    file: &str,
+) -> Result<Vec<ImportedRating>, String> {
+    let mut index: std::collections::HashMap<&str, usize> = Default::default();
+    let mut users: Vec<ImportedRating> = Vec::new();
+    // Per user: the line of a `none` and of the first choice, to report a contradiction.
+    let mut lines: Vec<(Option<usize>, Option<usize>)> = Vec::new();
+    for r in records {
+        let k = *index.entry(&r.user).or_insert_with(|| {
+            users.push((r.user.clone(), Vec::new(), Vec::new()));
+            lines.push((None, None));
+            users.len() - 1
+        });
+        match r.action.as_str() {
+            "collect" => users[k].1.push(r.id.clone()),
+            "save" => users[k].2.push(r.id.clone()),
+            _ => {
+                lines[k].0.get_or_insert(r.line);
+                continue;
+            }
+        }
+        lines[k].1.get_or_insert(r.line);
+    }
+    let problems: Vec<String> = users
+        .iter()
+        .zip(&lines)
+        .filter_map(|((user, _, _), l)| match *l {
+            (Some(none), Some(choice)) => Some(format!(
+                "{file}:line {none}: user {user:?} liked none, but chose on line {choice}: expected one or the other"
+            )),
+            _ => None,
+        })
+        .collect();
     if problems.is_empty() {
         Ok(users)
     } else {
