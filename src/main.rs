@@ -12,10 +12,28 @@ fn main() -> std::process::ExitCode {
         // A closed pipe (`facevo inspect … | head`) is a normal end, not an error.
         Err(e) if is_broken_pipe(&e) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("facevo: {e:#}");
+            eprintln!("facevo: {}", message(&e));
             std::process::ExitCode::FAILURE
         }
     }
+}
+
+/// The error and its causes joined by ": ", like `{:#}`, but leaving out a cause whose text
+/// the message already holds (errors that print their source, such as "FILE: No such file or
+/// directory (os error 2)", would otherwise show it twice).
+fn message(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if out.contains(&text) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&text);
+    }
+    out
 }
 
 fn is_broken_pipe(e: &anyhow::Error) -> bool {

@@ -106,6 +106,112 @@ fn a_huge_line_is_refused_quickly_with_its_length() {
     assert!(fails(&out).contains("found 32000 fields"));
 }
 
+#[test]
+fn genes_and_id_on_the_command_line_are_counted_and_checked_on_their_own() {
+    let dir = fresh_dir("hostile", "genes");
+    let o = s(&dir);
+    let e = fails(&facevo(&["render", "--genes", "1,2,3", "-o", o]));
+    assert!(e.contains("found 3") && !e.contains("found 4"), "{e}");
+    let zeros = vec!["0"; 134].join(",");
+    let e = fails(&facevo(&[
+        "render", "--genes", &zeros, "--id", "x 1", "-o", o,
+    ]));
+    assert!(e.contains("--id") && e.contains("bad id \"x 1\""), "{e}");
+    assert!(!e.contains("fields"), "{e}");
+    let e = fails(&facevo(&["render", "--genes", &zeros, "--id", "", "-o", o]));
+    assert!(e.contains("bad id \"\""), "{e}");
+}
+
+#[test]
+fn counts_are_bounded_with_a_clear_error() {
+    for args in [
+        ["random", "-n", "99999999999"],
+        ["users", "--count", "99999999999"],
+        ["random", "-n", "0"],
+        ["users", "--count", "0"],
+    ] {
+        let out = facevo(&args);
+        let e = fails(&out);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {e}");
+        assert!(
+            e.contains("expected a whole number from 1 to 100000"),
+            "{e}"
+        );
+        assert!(!e.contains("memory allocation"), "{e}");
+    }
+}
+
+// ---- command-line messages --------------------------------------------------------------
+
+#[test]
+fn an_os_error_is_printed_once() {
+    let e = fails(&facevo(&["inspect", "/nonexistent/pop.tsv"]));
+    assert_eq!(e.matches("os error 2").count(), 1, "{e}");
+}
+
+#[test]
+fn export_names_the_frame_as_given() {
+    let dir = fresh_dir("hostile", "export");
+    let pop = dir.join("pop.tsv");
+    ok(facevo(&["random", "-n", "1", "-o", s(&pop)]));
+    let e = fails(&facevo(&[
+        "export",
+        s(&pop),
+        "--id",
+        "ind-001",
+        "-o",
+        s(&dir.join("x")),
+        "--frame",
+        "99999",
+    ]));
+    assert!(e.contains("--frame 99999") && !e.contains("Some("), "{e}");
+}
+
+#[test]
+fn bad_render_flags_are_usage_errors() {
+    let dir = fresh_dir("hostile", "flags");
+    let out = facevo(&["render", "--demo", "-o", s(&dir), "--msaa", "3"]);
+    let e = fails(&out);
+    assert_eq!(out.status.code(), Some(2), "{e}");
+    assert!(!e.contains("rig"), "{e}");
+    // GIFs stop at 50 frames per second …
+    let out = facevo(&["render", "--demo", "-o", s(&dir), "--fps", "60"]);
+    let e = fails(&out);
+    assert_eq!(out.status.code(), Some(2), "{e}");
+    assert!(e.contains("GIFs play at most 50"), "{e}");
+    // … streams do not: this one gets past the options to the missing id.
+    let pop = dir.join("pop.tsv");
+    ok(facevo(&["random", "-n", "1", "-o", s(&pop)]));
+    let out = facevo(&["stream", s(&pop), "--id", "nobody", "--fps", "60"]);
+    let e = fails(&out);
+    assert_eq!(out.status.code(), Some(1), "{e}");
+    assert!(e.contains("no individual \"nobody\""), "{e}");
+}
+
+#[test]
+fn stream_refuses_to_write_binary_to_a_terminal() {
+    // `script` gives the command a pseudo-terminal as standard output.
+    if Command::new("script").arg("--version").output().is_err() {
+        eprintln!("SKIPPED: no `script` to make a terminal");
+        return;
+    }
+    let dir = fresh_dir("hostile", "tty");
+    let pop = dir.join("pop.tsv");
+    ok(facevo(&["random", "-n", "1", "-o", s(&pop)]));
+    let cmd = format!(
+        "{} stream {} --id ind-001 --size 16 --frame-cap 1",
+        env!("CARGO_BIN_EXE_facevo"),
+        s(&pop)
+    );
+    let out = Command::new("script")
+        .args(["-qec", &cmd, "/dev/null"])
+        .output()
+        .unwrap();
+    let text = stdout(&out);
+    assert!(text.contains("standard output is a terminal"), "{text}");
+    assert!(!text.contains("YUV4MPEG2"), "{text}");
+}
+
 // ---- sessions ---------------------------------------------------------------------------
 
 use facevo::session::{OperatorSettings, Session, SessionRender, SessionSettings, SESSION_VERSION};

@@ -16,14 +16,15 @@ pub struct RenderOpts {
     /// Frames per process F (SPEC §3).
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub frame_cap: u32,
-    /// Frames per second of GIFs and streams.
-    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=50))]
+    /// Frames per second: 1 to 50 for GIFs (their delays are whole hundredths of a second),
+    /// up to 240 for PNG/EXR sequences and streams.
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=240))]
     pub fps: u32,
     /// Easing of moves.
     #[arg(long, default_value = "smoothstep")]
     pub easing: Easing,
     /// MSAA samples: 1 (off) or 4.
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = 4, value_parser = parse_msaa)]
     pub msaa: u32,
     /// Background colour, `#rrggbb` or `#rrggbbaa` (sRGB).
     #[arg(long, default_value = "#e8eaee", value_parser = parse_colour)]
@@ -34,6 +35,20 @@ pub struct RenderOpts {
     /// Head rig (`*.rig.json`); default: the embedded head.
     #[arg(long)]
     pub rig: Option<PathBuf>,
+}
+
+/// The most individuals or users one command makes (`random -n`, `users --count`): each is a
+/// line of about 3 KB, so the largest file is about 300 MB.
+pub const MAX_COUNT: usize = 100_000;
+
+/// A count of individuals or users: 1 to [`MAX_COUNT`].
+pub fn parse_count(s: &str) -> Result<usize, String> {
+    match s.parse::<u64>() {
+        Ok(n) if (1..=MAX_COUNT as u64).contains(&n) => Ok(n as usize),
+        _ => Err(format!(
+            "{s:?}: expected a whole number from 1 to {MAX_COUNT}"
+        )),
+    }
 }
 
 pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -49,6 +64,14 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
         return Err(bad());
     }
     Ok((w, h))
+}
+
+pub fn parse_msaa(s: &str) -> Result<u32, String> {
+    match s {
+        "1" => Ok(1),
+        "4" => Ok(4),
+        _ => Err(format!("{s:?}: expected 1 (off) or 4")),
+    }
 }
 
 pub fn parse_colour(s: &str) -> Result<[u8; 4], String> {
@@ -74,7 +97,30 @@ pub struct LoadedRig {
     pub hash: String,
 }
 
+/// The fastest GIF: delays are whole hundredths of a second, and players treat less than two
+/// as slow, so 50 frames per second.
+pub const MAX_GIF_FPS: u32 = 50;
+
+/// Ends the process like clap does for a bad option (message on stderr, exit code 2).
+pub fn usage_error(message: String) -> ! {
+    clap::Error::raw(
+        clap::error::ErrorKind::ValueValidation,
+        format!("{message}\n"),
+    )
+    .exit()
+}
+
 impl RenderOpts {
+    /// `--fps` above [`MAX_GIF_FPS`] is a usage error for commands that write GIFs.
+    pub fn check_gif_fps(&self) {
+        if self.fps > MAX_GIF_FPS {
+            usage_error(format!(
+                "invalid value '{}' for '--fps <FPS>': GIFs play at most {MAX_GIF_FPS} frames per second (expected 1..={MAX_GIF_FPS}; PNG/EXR and streams allow up to 240)",
+                self.fps
+            ));
+        }
+    }
+
     /// The rig named by `--rig`, or the embedded default head.
     pub fn load_rig(&self) -> anyhow::Result<LoadedRig> {
         let (rig, label) = match &self.rig {

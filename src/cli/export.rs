@@ -59,8 +59,11 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     let anim = poser.animate(&ind.chromosome.decode(), args.frame_cap, args.easing);
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
-    let written = export_frames(&anim, &ind.id, args.frame, &args.out)
-        .with_context(|| format!("--frame {:?}", args.frame))?;
+    let written = export_frames(&anim, &ind.id, args.frame, &args.out).with_context(|| {
+        args.frame.map_or("exporting every frame".to_string(), |f| {
+            format!("--frame {f}")
+        })
+    })?;
     eprintln!(
         "facevo: wrote {} OBJ file(s) for {} to {}",
         written.len(),

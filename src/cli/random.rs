@@ -11,8 +11,8 @@ use std::process::ExitCode;
     after_help = "Examples:\n  facevo random -n 10 --seed 7 -o pop.tsv\n  facevo random -n 3 --seed 1 | facevo inspect -"
 )]
 pub struct RandomArgs {
-    /// Number of individuals.
-    #[arg(short = 'n', long, default_value_t = 10)]
+    /// Number of individuals (1 to 100000).
+    #[arg(short = 'n', long, default_value_t = 10, value_parser = super::common::parse_count)]
     pub count: usize,
     /// Seed of the generator; the same seed always gives the same population.
     #[arg(long, default_value_t = 1)]

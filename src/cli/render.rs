@@ -5,7 +5,6 @@ use super::common::{demo_population, RenderOpts};
 use super::progress::BatchProgress;
 use anyhow::{bail, Context};
 use facevo::batch::{default_gpu_workers, plan, run_batch, BatchConfig, Formats, Job, Shard};
-use facevo::genome::GENE_COUNT;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -63,22 +62,22 @@ pub struct RenderArgs {
 
 /// One chromosome from `--genes`, validated exactly like a population file line.
 fn genes_job(text: &str, id: &str) -> anyhow::Result<Job> {
-    if text.contains(['\n', '#']) {
-        bail!("--genes: expected one line of {GENE_COUNT} numbers");
-    }
-    let mut inds = facevo::population::parse(&format!("{id}\t{text}"), "--genes")?;
-    let ind = inds.remove(0);
+    facevo::population::validate_id(id).map_err(|e| anyhow::anyhow!("--id: {e}"))?;
+    let chromosome = facevo::population::parse_genes(text, "--genes")?;
     Ok(Job {
         source: PathBuf::from("--genes"),
         line: 0,
-        name: ind.id.clone(),
-        id: ind.id,
-        chromosome: ind.chromosome,
+        name: id.to_string(),
+        id: id.to_string(),
+        chromosome,
     })
 }
 
 /// Validates every input, then renders.
 pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
+    if args.format.gif {
+        args.look.check_gif_fps();
+    }
     let jobs = if let Some(g) = &args.genes {
         vec![genes_job(g, &args.id)?]
     } else if args.demo {

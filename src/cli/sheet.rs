@@ -31,6 +31,7 @@ pub struct SheetArgs {
 }
 
 pub fn run(args: SheetArgs) -> anyhow::Result<ExitCode> {
+    args.look.check_gif_fps();
     let inds = match &args.file {
         Some(f) => read_file(f)?,
         None => demo_population(),

@@ -35,6 +35,17 @@ pub struct StreamArgs {
 }
 
 pub fn run(args: StreamArgs) -> anyhow::Result<ExitCode> {
+    use std::io::IsTerminal;
+    if std::io::stdout().is_terminal() {
+        bail!(
+            "standard output is a terminal: the stream is binary; pipe it into a program \
+             (`| ffmpeg -f yuv4mpegpipe -i - out.mp4`) or redirect it to a file (`> frames.{}`)",
+            match args.format {
+                StreamFormat::Y4m => "y4m",
+                StreamFormat::Rgba => "rgba",
+            }
+        );
+    }
     let inds = read_file(&args.file)?;
     let Some(ind) = inds.iter().find(|i| i.id == args.id) else {
         let ids: Vec<&str> = inds.iter().map(|i| i.id.as_str()).collect();

@@ -14,8 +14,9 @@ the file is in the population format, so any population file can serve as users 
 Examples:\n  facevo users --count 100 --seed 1 -o users.tsv\n  facevo users --from my-session -o real-users.tsv\n  facevo users --archetypes my-archetypes.json --count 40 --seed 3 -o users.tsv"
 )]
 pub struct UsersArgs {
-    /// Number of users (user j follows archetype j mod A, so each archetype gets its share).
-    #[arg(long, default_value_t = 100)]
+    /// Number of users, 1 to 100000 (user j follows archetype j mod A, so each archetype gets
+    /// its share).
+    #[arg(long, default_value_t = 100, value_parser = super::common::parse_count)]
     pub count: usize,
     /// Seed of the noise; the same seed always gives the same users.
     #[arg(long, default_value_t = 1)]
@@ -56,7 +57,6 @@ pub fn run(args: UsersArgs) -> anyhow::Result<ExitCode> {
         out.commit()?;
         return Ok(ExitCode::SUCCESS);
     }
-    anyhow::ensure!(args.count > 0, "--count 0: expected at least one user");
     let set = load_archetypes(args.archetypes.as_deref())?;
     let users = set.draw_users(args.count, &mut facevo::rng::seeded(args.seed));
     let n = &set.noise;

@@ -60,6 +60,26 @@ fn is_gpu(t: wgpu::DeviceType) -> bool {
 }
 
 /// Index of the adapter `choice` picks among `(name, type)` pairs; discrete GPUs rank first.
+/// The message of [`RenderError::NoAdapter`]: with no adapter at all, how to install the CPU
+/// renderer; with adapters that do not match, what there is and which choice would work.
+pub(crate) fn no_adapter_message(wanted: &str, found: &str) -> String {
+    if found == "none" {
+        return format!(
+            "no Vulkan adapter matches --adapter {wanted} (found: none); install Mesa's Vulkan \
+             drivers for the CPU renderer lavapipe (Debian/Ubuntu: `apt install mesa-vulkan-drivers`) \
+             and check with `vulkaninfo --summary`"
+        );
+    }
+    let hint = if wanted == "gpu" {
+        "--adapter gpu needs a hardware GPU with a Vulkan driver; use --adapter cpu (lavapipe, \
+         the same pixels everywhere) or --adapter auto (a GPU when there is one)"
+            .to_string()
+    } else {
+        "pick one of them by a part of its name, or --adapter cpu / auto".to_string()
+    };
+    format!("no Vulkan adapter matches --adapter {wanted} (found: {found}); {hint}")
+}
+
 fn pick(choice: &AdapterChoice, adapters: &[(String, wgpu::DeviceType)]) -> Option<usize> {
     let rank = |t: wgpu::DeviceType| match t {
         wgpu::DeviceType::DiscreteGpu => 0,
@@ -160,6 +180,17 @@ mod tests {
         assert_eq!(pick(&"amd".parse().unwrap(), &list), None);
         assert_eq!(pick(&AdapterChoice::Auto, &list[..1]), Some(0));
         assert_eq!(pick(&AdapterChoice::Gpu, &list[..1]), None);
+    }
+
+    #[test]
+    fn a_gpu_request_on_a_cpu_only_machine_does_not_ask_to_install_lavapipe() {
+        let e = RenderError::NoAdapter {
+            wanted: AdapterChoice::Gpu.to_string(),
+            found: "llvmpipe (LLVM 15.0.6, 256 bits) (Cpu)".into(),
+        }
+        .to_string();
+        assert!(!e.contains("install"), "{e}");
+        assert!(e.contains("--adapter cpu") && e.contains("llvmpipe"), "{e}");
     }
 
     #[test]

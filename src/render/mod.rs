@@ -94,11 +94,7 @@ impl PosedFrame {
 /// Errors of the render stage.
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
-    #[error(
-        "no Vulkan adapter matches --adapter {wanted} (found: {found}); install Mesa's Vulkan \
-         drivers for the CPU renderer lavapipe (Debian/Ubuntu: `apt install mesa-vulkan-drivers`) \
-         and check with `vulkaninfo --summary`"
-    )]
+    #[error("{}", gpu::no_adapter_message(.wanted, .found))]
     NoAdapter {
         wanted: String,
         /// Adapters that were found, comma-separated, or "none".
