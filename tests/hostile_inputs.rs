@@ -212,6 +212,133 @@ fn stream_refuses_to_write_binary_to_a_terminal() {
     assert!(!text.contains("YUV4MPEG2"), "{text}");
 }
 
+// ---- meshes and rigs --------------------------------------------------------------------
+
+#[test]
+fn rig_template_refuses_non_finite_vertices_naming_them() {
+    let dir = fresh_dir("hostile", "nan-obj");
+    let rig = dir.join("nan.rig.json");
+    let e = fails(&facevo(&[
+        "rig",
+        "template",
+        s(&corpus("nan.obj")),
+        "-o",
+        s(&rig),
+    ]));
+    for v in [
+        "vertex[1] = [NaN, 0, 0]",
+        "vertex[2] = [0, inf, 0]",
+        "vertex[3]",
+    ] {
+        assert!(e.contains(v), "{v}: {e}");
+    }
+    assert!(!rig.exists(), "nothing is written");
+    let e = fails(&facevo(&[
+        "rig",
+        "template",
+        s(&corpus("no-faces.obj")),
+        "-o",
+        s(&rig),
+    ]));
+    assert!(e.contains("faces") && !e.contains("no vertices"), "{e}");
+}
+
+#[test]
+fn rig_check_refuses_absurd_numbers_naming_the_field() {
+    let dir = fresh_dir("hostile", "absurd-rig");
+    std::fs::write(dir.join("head.obj"), facevo::rig::DEFAULT_OBJ).unwrap();
+    let mut rig: serde_json::Value = serde_json::from_str(facevo::rig::DEFAULT_RIG_JSON).unwrap();
+    rig["mesh"]["obj"] = "head.obj".into();
+    rig["camera"]["distance"] = 1e308.into();
+    rig["head"]["pivot"][1] = 1e308.into();
+    rig["key_points"][0]["limits"][0] = 1e308.into();
+    let path = dir.join("absurd.rig.json");
+    std::fs::write(&path, serde_json::to_string(&rig).unwrap()).unwrap();
+    let e = fails(&facevo(&["rig", "check", s(&path)]));
+    for field in [
+        "camera.distance = 1e308",
+        "head.pivot[1] = 1e308",
+        "key_points[0].limits[0] = 1e308",
+    ] {
+        assert!(e.contains(field), "{field}: {e}");
+    }
+}
+
+#[test]
+fn rig_template_of_a_one_object_head_finds_the_eyeballs_and_passes_rig_check() {
+    let dir = fresh_dir("hostile", "one-group");
+    let obj = dir.join("head.obj");
+    std::fs::copy(corpus("one-group-head.obj"), &obj).unwrap();
+    let rig = dir.join("head.rig.json");
+    let out = ok(facevo(&["rig", "template", s(&obj), "-o", s(&rig)]));
+    assert!(stdout(&out).contains("eye_l"), "{}", stdout(&out));
+    let out = ok(facevo(&["rig", "check", s(&rig)]));
+    let summary = stdout(&out);
+    assert!(
+        summary.contains("group eye_l") && summary.contains("group eye_r"),
+        "{summary}"
+    );
+    // The eyes are where the corpus put them: left (+x) at x = 31, right at x = -31.
+    let loaded = facevo::rig::Rig::load(&rig).unwrap();
+    assert!(
+        (loaded.eyes[0].center.x - 31.0).abs() < 1.0,
+        "{:?}",
+        loaded.eyes[0].center
+    );
+    assert!(
+        (loaded.eyes[1].center.x + 31.0).abs() < 1.0,
+        "{:?}",
+        loaded.eyes[1].center
+    );
+    facevo::pose::Poser::new(&loaded).unwrap();
+    // The default head with all its parts in one object: the eyes are found where its rig has them.
+    let text = String::from_utf8_lossy(facevo::rig::DEFAULT_OBJ);
+    let mut first = true;
+    let merged: String = text
+        .lines()
+        .filter_map(|l| match l.starts_with("o ") {
+            true if std::mem::take(&mut first) => Some("o Head\n".to_string()),
+            true => None,
+            false => Some(format!("{l}\n")),
+        })
+        .collect();
+    std::fs::write(dir.join("default.obj"), merged).unwrap();
+    let rig = dir.join("default.rig.json");
+    ok(facevo(&[
+        "rig",
+        "template",
+        s(&dir.join("default.obj")),
+        "-o",
+        s(&rig),
+    ]));
+    ok(facevo(&["rig", "check", s(&rig)]));
+    let loaded = facevo::rig::Rig::load(&rig).unwrap();
+    let default = facevo::rig::Rig::default_head();
+    for e in 0..2 {
+        let d = loaded.eyes[e].center - default.eyes[e].center;
+        assert!(d.length() < 0.5, "eye {e}: {:?}", loaded.eyes[e].center);
+        assert!((loaded.eyes[e].radius - default.eyes[e].radius).abs() < 0.5);
+    }
+}
+
+#[test]
+fn rig_template_of_a_head_without_eyeballs_writes_a_rig_without_eyes_that_poses() {
+    let dir = fresh_dir("hostile", "eyeless");
+    let obj = dir.join("head.obj");
+    std::fs::copy(corpus("eyeless-head.obj"), &obj).unwrap();
+    let rig = dir.join("head.rig.json");
+    let out = ok(facevo(&["rig", "template", s(&obj), "-o", s(&rig)]));
+    assert!(stdout(&out).contains("no eyeballs"), "{}", stdout(&out));
+    let out = ok(facevo(&["rig", "check", s(&rig)]));
+    assert!(stdout(&out).contains("eyes: none"), "{}", stdout(&out));
+    let loaded = facevo::rig::Rig::load(&rig).unwrap();
+    let poser = facevo::pose::Poser::new(&loaded).unwrap();
+    let mut rng = facevo::rng::seeded(1);
+    let c = facevo::genome::Chromosome::random(&mut rng);
+    let anim = poser.animate(&c.decode(), 3, Default::default());
+    assert!(anim.frame_count() > 1);
+}
+
 // ---- sessions ---------------------------------------------------------------------------
 
 use facevo::session::{OperatorSettings, Session, SessionRender, SessionSettings, SESSION_VERSION};

@@ -31,7 +31,8 @@ pub enum RigCommand {
     },
     /// Write a starting rig for an OBJ head.
     Template {
-        /// The mesh (groups as `o`/`g`; eyeballs named eye_l / eye_r).
+        /// The mesh (groups as `o`/`g`; eyeballs named eye_l / eye_r, or found as separate
+        /// round parts and written to MESH-STEM.eyes.obj beside the rig).
         mesh: PathBuf,
         /// Rig file to write (default: MESH with extension .rig.json).
         #[arg(short, long)]
@@ -91,10 +92,31 @@ fn template(mesh_path: &Path, out: Option<PathBuf>) -> anyhow::Result<ExitCode> 
             .display()
             .to_string()
     };
-    let file = facevo::rig::template::template(&mesh, &obj_ref)
-        .ok_or_else(|| anyhow::anyhow!("{}: the mesh has no vertices", mesh_path.display()))?;
+    // Used only when the eyeballs have to be split out of another group: next to the rig.
+    let split_path = out.with_file_name(format!(
+        "{}.eyes.obj",
+        mesh_path.file_stem().unwrap_or_default().to_string_lossy()
+    ));
+    let split_ref = split_path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let made = facevo::rig::template::template_for(
+        &mesh,
+        &obj_ref,
+        &split_ref,
+        &mesh_path.display().to_string(),
+    )?;
+    if let Some(text) = &made.split_obj {
+        std::fs::write(&split_path, text)
+            .with_context(|| format!("cannot write {}", split_path.display()))?;
+    }
+    let file = made.file;
     std::fs::write(&out, facevo::rig::file::to_json(&file))
         .with_context(|| format!("cannot write {}", out.display()))?;
+    for note in &made.notes {
+        println!("note: {note}");
+    }
     println!(
         "wrote {} (a guess: check it with `facevo rig check {} -o check.svg`)",
         out.display(),

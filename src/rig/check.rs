@@ -27,7 +27,7 @@ pub fn summary(rig: &Rig) -> String {
         fmt3(hi - lo)
     )
     .unwrap();
-    for g in &m.groups {
+    for g in m.groups.iter().filter(|g| g.name != super::NO_EYES_GROUP) {
         writeln!(
             s,
             "  group {:<14} {:>6} vertices {:>6} triangles",
@@ -59,7 +59,10 @@ pub fn summary(rig: &Rig) -> String {
     )
     .unwrap();
     writeln!(s, "mask: {masked} vertices > 0, {full} at 1").unwrap();
-    for eye in &rig.eyes {
+    if !rig.has_eyes() {
+        writeln!(s, "eyes: none (gaze and lid genes move nothing)").unwrap();
+    }
+    for eye in rig.eyes.iter().filter(|_| rig.has_eyes()) {
         let lid = eye.lid_weights.iter().filter(|&&w| w > 0.0).count();
         writeln!(
             s,

@@ -6,6 +6,7 @@
 
 pub mod check;
 pub mod error;
+pub mod eyes;
 pub mod file;
 pub mod obj;
 pub mod overlay;
@@ -90,6 +91,42 @@ pub struct Rig {
     pub eyes: [EyeRig; 2],
     pub head: HeadRig,
     pub camera: CameraHint,
+}
+
+/// The eye group of a rig without eyeballs (`"eyes": []`): an empty group, so gaze and lid
+/// genes move nothing.
+pub const NO_EYES_GROUP: &str = "no_eyes";
+
+/// Eyes for a rig without eyeballs: both name an empty group [`NO_EYES_GROUP`] (added to `mesh`)
+/// and have no lid vertices, so posing leaves everything where it is.
+pub(crate) fn eyeless(mesh: &mut Mesh) -> [EyeRig; 2] {
+    if mesh.group(NO_EYES_GROUP).is_none() {
+        mesh.groups.push(crate::mesh::Group {
+            name: NO_EYES_GROUP.into(),
+            vertices: 0..0,
+            triangles: 0..0,
+        });
+    }
+    let eye = EyeRig {
+        group: NO_EYES_GROUP.into(),
+        center: Vec3::ZERO,
+        radius: 1.0,
+        gaze: GazeLimits {
+            up_deg: 0.0,
+            down_deg: 0.0,
+            horizontal_deg: 0.0,
+        },
+        lid_angles_deg: [0.0; 3],
+        lid_weights: vec![0.0; mesh.positions.len()],
+    };
+    [eye.clone(), eye]
+}
+
+impl Rig {
+    /// Whether the rig has eyeballs (a rig file with `"eyes": []` has none).
+    pub fn has_eyes(&self) -> bool {
+        self.eyes[0].group != NO_EYES_GROUP
+    }
 }
 
 /// The embedded default head (written by `facevo asset build-head`; see `src/head`).

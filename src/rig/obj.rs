@@ -72,13 +72,28 @@ pub fn mesh_problems(mesh: &Mesh, file: &str) -> Vec<Problem> {
         ));
         return problems;
     }
+    let limit = super::validate::MAX_MAGNITUDE as f32;
+    let mut shown = 0;
     for (i, p) in mesh.positions.iter().enumerate() {
-        if !p.is_finite() {
+        if !p.is_finite() || p.abs().max_element() > limit {
+            if shown == 12 {
+                let rest = (mesh.positions[i..].iter())
+                    .filter(|p| !p.is_finite() || p.abs().max_element() > limit)
+                    .count();
+                problems.push(Problem::new(
+                    file,
+                    "vertices",
+                    format!("{rest} more with bad coordinates"),
+                    "finite coordinates",
+                ));
+                break;
+            }
+            shown += 1;
             problems.push(Problem::new(
                 file,
                 format!("vertex[{i}]"),
                 format!("{p}"),
-                "finite coordinates (no NaN or infinity)",
+                format!("finite coordinates within ±{limit:e} (no NaN, infinity or overflow)"),
             ));
         }
     }

@@ -6,8 +6,9 @@
 //! hair volume needs them moved. Mask and lid weights use the default head's rules in the
 //! stretched space.
 
+use super::eyes::{find_eyeballs, FoundEye};
 use super::file::{KeyPointFile, PointRef, RigFile};
-use super::Rig;
+use super::{Problem, Rig, RigError};
 use crate::head::rigging::{deformation_mask, lid_weight};
 use crate::mesh::Mesh;
 use glam::Vec3;
@@ -48,9 +49,117 @@ fn skin_bounds(mesh: &Mesh) -> Option<(Vec3, Vec3)> {
     }
 }
 
-/// A template rig for `mesh` naming `obj` (relative to where the rig will be written).
-/// `None` for an empty mesh.
+/// A template rig for `mesh` naming `obj` (relative to where the rig will be written), its eyes
+/// the groups `eye_l` / `eye_r` placed where the default head has them. `None` for an empty mesh.
+/// [`template_for`] also handles heads whose eyeballs are not groups, and checks the result.
 pub fn template(mesh: &Mesh, obj: &str) -> Option<RigFile> {
+    template_with(mesh, obj, &Eyes::DefaultGroups)
+}
+
+/// Where a template's eyes come from.
+enum Eyes {
+    /// Groups `eye_l` / `eye_r`, placed as the default head's eyes stretched onto the mesh.
+    DefaultGroups,
+    /// Eyeballs found as components, moved into groups `eye_l` / `eye_r`.
+    Found([FoundEye; 2]),
+    /// No eyeballs: the rig has `"eyes": []`.
+    None,
+}
+
+/// What `facevo rig template` writes.
+#[derive(Clone, Debug)]
+pub struct Template {
+    pub file: RigFile,
+    /// When the eyeballs were found inside another group: the OBJ to write under the rig's
+    /// `mesh.obj` name, the user's mesh with the eyeballs as objects `eye_l` / `eye_r`.
+    pub split_obj: Option<String>,
+    /// What the user should know (how the eyes were found, or that there are none).
+    pub notes: Vec<String>,
+}
+
+/// A template rig for `mesh` (read from `mesh_name`, named `obj` relative to the rig), checked
+/// exactly as `facevo rig check` will check it. Eyes: the groups `eye_l` and `eye_r` when the
+/// mesh has them; else eyeballs found as nearly spherical mirrored components, moved into their
+/// own objects of a new OBJ named `split_obj` (returned in [`Template::split_obj`]); else none.
+/// A mesh without faces, with non-finite or absurd coordinates, or whose template would not
+/// pass the check is an error naming every problem.
+pub fn template_for(
+    mesh: &Mesh,
+    obj: &str,
+    split_obj: &str,
+    mesh_name: &str,
+) -> Result<Template, RigError> {
+    let problems = super::obj::mesh_problems(mesh, mesh_name);
+    if !problems.is_empty() {
+        return Err(RigError::Invalid { problems });
+    }
+    let mut notes = Vec::new();
+    let has_groups = mesh.group("eye_l").is_some() && mesh.group("eye_r").is_some();
+    let (file, rig_mesh, split) = if has_groups {
+        let file = template_with(mesh, obj, &Eyes::DefaultGroups);
+        (file, mesh.clone(), None)
+    } else if let Some(found) = find_eyeballs(mesh) {
+        let text = split_obj_text(mesh, &found, mesh_name);
+        let split_mesh =
+            super::obj::parse_obj(text.as_bytes()).map_err(|message| RigError::Obj {
+                file: split_obj.to_string(),
+                message,
+            })?;
+        notes.push(format!(
+            "no groups eye_l / eye_r in {mesh_name}: found the eyeballs as separate parts \
+             (centres {} and {}, radius {:.3} and {:.3}) and wrote them as objects eye_l / eye_r \
+             of {split_obj}, which the rig uses",
+            fmt3(found[0].center),
+            fmt3(found[1].center),
+            found[0].radius,
+            found[1].radius
+        ));
+        let file = template_with(&split_mesh, split_obj, &Eyes::Found(found));
+        (file, split_mesh, Some(text))
+    } else {
+        notes.push(format!(
+            "no eyeballs found in {mesh_name} (no groups eye_l / eye_r, no pair of separate \
+             round parts): the rig has no eyes, so gaze and lid genes move nothing; put each \
+             eyeball in its own object (`o eye_l`, `o eye_r`) and run rig template again to add them"
+        ));
+        (template_with(mesh, obj, &Eyes::None), mesh.clone(), None)
+    };
+    let file = file.ok_or_else(|| RigError::Invalid {
+        problems: vec![Problem::new(
+            mesh_name,
+            "vertices",
+            "0",
+            "a mesh with vertices and faces (`v`, `f`)",
+        )],
+    })?;
+    let obj_name = if split.is_some() {
+        split_obj
+    } else {
+        mesh_name
+    };
+    super::validate::build_rig(&file, rig_mesh, "the template rig", obj_name)?;
+    Ok(Template {
+        file,
+        split_obj: split,
+        notes,
+    })
+}
+
+fn split_obj_text(mesh: &Mesh, found: &[FoundEye; 2], mesh_name: &str) -> String {
+    super::eyes::split_obj(
+        mesh,
+        found,
+        &format!(
+            "{mesh_name} with its eyeballs as objects eye_l and eye_r (written by facevo rig template)"
+        ),
+    )
+}
+
+fn fmt3(v: Vec3) -> String {
+    format!("({:.3}, {:.3}, {:.3})", v.x, v.y, v.z)
+}
+
+fn template_with(mesh: &Mesh, obj: &str, eyes: &Eyes) -> Option<RigFile> {
     let default = Rig::default_head();
     let (dmin, dmax) = skin_bounds(&default.mesh)?;
     let (min, max) = skin_bounds(mesh)?;
@@ -75,6 +184,7 @@ pub fn template(mesh: &Mesh, obj: &str) -> Option<RigFile> {
             limits: (kp.limits * scale).to_array().map(r3),
         })
         .collect();
+    separate_key_points(&mut file.key_points, &default, &map, mesh);
     file.controls = (default.controls.iter())
         .map(|&p| PointRef {
             vertex: None,
@@ -87,7 +197,10 @@ pub fn template(mesh: &Mesh, obj: &str) -> Option<RigFile> {
             position: pos(map.forward(p)),
         })
         .collect();
-    let eye_groups: Vec<String> = ["eye_l", "eye_r"].map(String::from).to_vec();
+    let eye_groups: Vec<String> = match eyes {
+        Eyes::None => Vec::new(),
+        _ => ["eye_l", "eye_r"].map(String::from).to_vec(),
+    };
     file.mask = (mesh.positions.iter().enumerate())
         .map(|(i, &p)| {
             let rigid = mesh
@@ -102,13 +215,31 @@ pub fn template(mesh: &Mesh, obj: &str) -> Option<RigFile> {
         })
         .collect();
     for (side, eye) in file.eyes.iter_mut().enumerate() {
-        eye.center = pos(map.forward(default.eyes[side].center)).unwrap_or_default();
-        eye.radius = r3(default.eyes[side].radius * scale.min_element());
-        eye.lid_weights = mesh
-            .positions
-            .iter()
-            .map(|&p| r3(lid_weight(map.back(p), side)))
-            .collect();
+        let d = &default.eyes[side];
+        match eyes {
+            Eyes::Found(found) => {
+                // The lid rules of the default eye, carried onto the eye found.
+                let f = &found[side];
+                eye.center = pos(f.center).unwrap_or_default();
+                eye.radius = r3(f.radius);
+                let k = d.radius / f.radius.max(f32::MIN_POSITIVE);
+                eye.lid_weights = (mesh.positions.iter())
+                    .map(|&p| r3(lid_weight(d.center + (p - f.center) * k, side)))
+                    .collect();
+            }
+            _ => {
+                eye.center = pos(map.forward(d.center)).unwrap_or_default();
+                eye.radius = r3(d.radius * scale.min_element());
+                eye.lid_weights = mesh
+                    .positions
+                    .iter()
+                    .map(|&p| r3(lid_weight(map.back(p), side)))
+                    .collect();
+            }
+        }
+    }
+    if let Eyes::None = eyes {
+        file.eyes.clear();
     }
     file.head.pivot = pos(map.forward(default.head.pivot)).unwrap_or_default();
     file.camera.target = pos(map.forward(default.camera.target)).unwrap_or_default();
@@ -117,6 +248,25 @@ pub fn template(mesh: &Mesh, obj: &str) -> Option<RigFile> {
         .groups
         .retain(|name, _| mesh.group(name).is_some());
     Some(file)
+}
+
+/// On a coarse mesh two key points can snap to one vertex, which Sibson coordinates cannot
+/// have: a key point whose vertex an earlier one already took is placed at its stretched
+/// position instead, at the depth of that vertex.
+fn separate_key_points(key_points: &mut [KeyPointFile], default: &Rig, map: &BoxMap, mesh: &Mesh) {
+    let r3 = |v: f32| (v as f64 * 1000.0).round() / 1000.0;
+    for k in 1..key_points.len() {
+        let Some(v) = key_points[k].vertex else {
+            continue;
+        };
+        let taken = key_points[..k].iter().any(|e| e.vertex == Some(v));
+        if taken {
+            let mut p = map.forward(default.key_points[k].position);
+            p.z = mesh.positions[v as usize].z;
+            key_points[k].vertex = None;
+            key_points[k].position = Some(p.to_array().map(r3));
+        }
+    }
 }
 
 /// The vertex nearest to `p` in (x, y) among those near the front-most surface there.

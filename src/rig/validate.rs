@@ -87,11 +87,11 @@ pub fn build_rig(
     }
     let mask = c.per_vertex("mask", &file.mask, n);
     // Eyes.
-    if file.eyes.len() != 2 {
+    if file.eyes.len() != 2 && !file.eyes.is_empty() {
         c.bad(
             "eyes",
             format!("{} entries", file.eyes.len()),
-            "2 (left, right)",
+            "2 (left, right), or none (`[]`: a head without eyeballs)",
         );
     }
     let mut eyes = Vec::new();
@@ -184,6 +184,9 @@ pub fn build_rig(
             problems: c.problems,
         });
     }
+    if file.eyes.is_empty() {
+        eyes = super::eyeless(&mut mesh).into();
+    }
     let key_points = key_points
         .try_into()
         .expect("exactly 10 key points were checked above");
@@ -199,6 +202,10 @@ pub fn build_rig(
         camera,
     })
 }
+
+/// The largest magnitude of a rig coordinate, distance or limit: 10⁶ model units (a kilometre
+/// for a head in millimetres); anything beyond is a mistake, and 1e39 is not even an `f32`.
+pub const MAX_MAGNITUDE: f64 = 1e6;
 
 fn names(mesh: &Mesh) -> String {
     let list: Vec<String> = mesh
@@ -229,14 +236,26 @@ impl Checker<'_> {
             .push(Problem::new(self.rig, field, value, expected));
     }
 
+    /// `v` within [lo, hi]; the open bounds `f64::MIN` / `f64::MAX` stand for ∓[`MAX_MAGNITUDE`]
+    /// (coordinates, distances and limits beyond it overflow `f32` or the renderer's depth).
     fn number(&mut self, field: &str, v: f64, lo: f64, hi: f64) -> f32 {
-        if !v.is_finite() || v < lo || v > hi {
+        let lo_ = if lo == f64::MIN { -MAX_MAGNITUDE } else { lo };
+        let hi_ = if hi == f64::MAX { MAX_MAGNITUDE } else { hi };
+        if !v.is_finite() || v < lo_ || v > hi_ {
             let range = match (lo == f64::MIN, hi == f64::MAX) {
-                (true, true) => "a finite number".to_string(),
-                (false, true) => format!("a finite number ≥ {lo}"),
+                (true, true) => format!(
+                    "a finite number in [-{MAX_MAGNITUDE:e}, {MAX_MAGNITUDE:e}] (model units)"
+                ),
+                (false, true) => format!("a finite number ≥ {lo} and ≤ {MAX_MAGNITUDE:e}"),
                 _ => format!("a number in [{lo}, {hi}]"),
             };
-            self.bad(field, format!("{v}"), range);
+            // 1e308 rather than its 309 digits.
+            let value = if v.is_finite() && v.abs() >= 1e7 {
+                format!("{v:e}")
+            } else {
+                format!("{v}")
+            };
+            self.bad(field, value, range);
         }
         v as f32
     }
