@@ -366,17 +366,28 @@ impl Session {
             return Err(SessionError::BadIds(problems.join("\n")));
         }
         let users = ratings::group_records(&records, &name).map_err(SessionError::BadIds)?;
-        let mut out = Vec::with_capacity(users.len());
-        for (user, c, s) in &users {
-            let rating = if c.is_empty() && s.is_empty() {
-                Rating::liked_none(user, g)
-            } else {
-                Rating::new(user, g, c, s)
-            };
-            self.write_rating(&rating, &pops)?;
-            out.push(rating);
+        // Each user's files are their own, so they are written by several threads: the time
+        // goes into each write's fsync, and overlapping them is several times faster for many
+        // users (the threads wait on the disk, not the CPU).
+        use rayon::prelude::*;
+        let write = || {
+            users
+                .par_iter()
+                .map(|(user, c, s)| {
+                    let rating = if c.is_empty() && s.is_empty() {
+                        Rating::liked_none(user, g)
+                    } else {
+                        Rating::new(user, g, c, s)
+                    };
+                    self.write_rating(&rating, &pops)?;
+                    Ok(rating)
+                })
+                .collect()
+        };
+        match rayon::ThreadPoolBuilder::new().num_threads(8).build() {
+            Ok(pool) => pool.install(write),
+            Err(_) => write(),
         }
-        Ok(out)
     }
 
     /// Rejects ids that are not in generation `g`, saying which generation they belong to.
