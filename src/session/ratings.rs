@@ -327,6 +327,49 @@ mod tests {
     }
 
     #[test]
+    fn csv_fields_follow_rfc_4180_quoting() {
+        let f = |l: &str| csv_fields(l).unwrap();
+        assert_eq!(f("a,b,c"), ["a", "b", "c"]);
+        assert_eq!(
+            f(" \"a\" , \"b,c\",\"say \"\"hi\"\"\""),
+            ["a", "b,c", "say \"hi\""]
+        );
+        assert_eq!(f("ann,,none"), ["ann", "", "none"]);
+        assert_eq!(f("\"a\","), ["a", ""]);
+        assert!(csv_fields("\"open,b").unwrap_err().contains("not closed"));
+        assert!(csv_fields("\"a\"x,b")
+            .unwrap_err()
+            .contains("after a quoted field"));
+    }
+
+    #[test]
+    fn a_rating_file_is_checked_against_its_name_generation_and_ids() {
+        let known: std::collections::HashSet<&str> = ["g001-01", "g001-02"].into();
+        let r = Rating::new("ann", 1, &ids(&["g001-02", "g001-01"]), &ids(&["g001-02"]));
+        assert_eq!(r.clone().checked("ann", 1, &known).unwrap(), r);
+        let e = r.clone().checked("bob", 2, &known).unwrap_err();
+        assert_eq!(e.len(), 2, "{e:?}");
+        let none = Rating::liked_none("ann", 1);
+        assert!(none.clone().checked("ann", 1, &known).unwrap().none);
+        let mut both = none;
+        both.collect = ids(&["g001-01"]);
+        assert!(both.checked("ann", 1, &known).unwrap_err()[0].contains("\"none\" = true"));
+        // A save the other UI did not also list as a collect counts as one.
+        let ui = Rating {
+            user: "ui".into(),
+            generation: 1,
+            collect: vec![],
+            save: ids(&["g001-01", "g001-01"]),
+            none: false,
+        };
+        let fixed = ui.checked("ui", 1, &known).unwrap();
+        assert_eq!(
+            (fixed.collect, fixed.save),
+            (ids(&["g001-01"]), ids(&["g001-01"]))
+        );
+    }
+
+    #[test]
     fn csv_import_groups_by_user_and_reports_bad_lines() {
         let ok = parse_csv(
             "user,id,action\nann,g001-01,collect\nbob,g001-02,save\nann,g001-03,save\n",
