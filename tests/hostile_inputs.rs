@@ -139,6 +139,19 @@ fn counts_are_bounded_with_a_clear_error() {
         );
         assert!(!e.contains("memory allocation"), "{e}");
     }
+    for (args, range) in [
+        (vec!["evolve", "-N", "99999999999"], "from 3 to 1000"),
+        (vec!["evolve", "-G", "99999999999"], "from 1 to 10000"),
+        (
+            vec!["experiment", "operators", "--reps", "99999999999"],
+            "from 1 to 10000",
+        ),
+    ] {
+        let out = facevo_within(&args, Duration::from_secs(30));
+        let e = fails(&out);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {e}");
+        assert!(e.contains(range) && !e.contains("memory allocation"), "{e}");
+    }
 }
 
 // ---- command-line messages --------------------------------------------------------------

@@ -51,6 +51,18 @@ pub fn parse_count(s: &str) -> Result<usize, String> {
     }
 }
 
+/// A parser for a whole number in `lo..=hi` whose error says so (a count with no upper bound
+/// aborted with an allocation failure).
+pub fn count_in(
+    lo: usize,
+    hi: usize,
+) -> impl Fn(&str) -> Result<usize, String> + Clone + Send + Sync + 'static {
+    move |s: &str| match s.parse::<u64>() {
+        Ok(n) if (lo as u64..=hi as u64).contains(&n) => Ok(n as usize),
+        _ => Err(format!("{s:?}: expected a whole number from {lo} to {hi}")),
+    }
+}
+
 pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let bad = || format!("bad size {s:?}: expected W or WxH with 16..=4096, e.g. 256 or 320x240");
     let (w, h) = match s.split_once(['x', 'X']) {

@@ -58,10 +58,12 @@ impl UsersOptions {
 #[derive(clap::Args, Clone, Debug)]
 pub struct LoopOptions {
     /// Population size N.
-    #[arg(short = 'N', long = "population", default_value_t = 10)]
+    #[arg(short = 'N', long = "population", default_value_t = 10,
+          value_parser = super::common::count_in(3, 1000))]
     pub population: usize,
     /// Generations G (generation 1 is the random one).
-    #[arg(short = 'G', long = "generations", default_value_t = 50)]
+    #[arg(short = 'G', long = "generations", default_value_t = 50,
+          value_parser = super::common::count_in(1, 10_000))]
     pub generations: usize,
     /// Crossover probability pc.
     #[arg(long, default_value_t = 1.0)]

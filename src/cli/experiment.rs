@@ -22,8 +22,8 @@ pub struct ExperimentArgs {
     /// Which experiment.
     #[arg(value_parser = ["s-sweep", "k-sweep", "f-sweep", "operators", "all"])]
     pub name: String,
-    /// Repetitions per setting.
-    #[arg(long, default_value_t = 100)]
+    /// Repetitions per setting (1 to 10000).
+    #[arg(long, default_value_t = 100, value_parser = super::common::count_in(1, 10_000))]
     pub reps: usize,
     /// Seed: repetition r of every setting uses stream r of it.
     #[arg(long, default_value_t = 1)]
