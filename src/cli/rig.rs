@@ -31,7 +31,8 @@ pub enum RigCommand {
     },
     /// Write a starting rig for an OBJ head.
     Template {
-        /// The mesh (groups as `o`/`g`; eyeballs named eye_l / eye_r).
+        /// The mesh (groups as `o`/`g`; eyeballs named eye_l / eye_r, or found as separate
+        /// round parts and written to MESH-STEM.eyes.obj beside the rig).
         mesh: PathBuf,
         /// Rig file to write (default: MESH with extension .rig.json). Never the mesh itself.
         #[arg(short, long)]
@@ -116,10 +117,45 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
             .display()
             .to_string()
     };
-    let file = facevo::rig::template::template(&mesh, &obj_ref)
-        .ok_or_else(|| anyhow::anyhow!("{}: the mesh has no vertices", mesh_path.display()))?;
+    // Used only when the eyeballs have to be split out of another group: next to the rig.
+    let split_path = out.with_file_name(format!(
+        "{}.eyes.obj",
+        mesh_path.file_stem().unwrap_or_default().to_string_lossy()
+    ));
+    if facevo::fsutil::same_file(&split_path, mesh_path) {
+        anyhow::bail!(
+            "{}: is the input mesh; refusing to write the split eyeballs over it (name the rig \
+             elsewhere with -o)",
+            split_path.display()
+        );
+    }
+    let split_ref = split_path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let made = facevo::rig::template::template_for(
+        &mesh,
+        &obj_ref,
+        &split_ref,
+        &mesh_path.display().to_string(),
+    )?;
+    if let Some(text) = &made.split_obj {
+        if !force && std::fs::symlink_metadata(&split_path).is_ok() {
+            anyhow::bail!(
+                "{} already exists; refusing to replace it: pass --force to overwrite it, or \
+                 name the rig elsewhere with -o",
+                split_path.display()
+            );
+        }
+        facevo::fsutil::write_output(&split_path, text.as_bytes())
+            .with_context(|| format!("cannot write {}", split_path.display()))?;
+    }
+    let file = made.file;
     facevo::fsutil::write_output(&out, facevo::rig::file::to_json(&file).as_bytes())
         .with_context(|| format!("cannot write {}", out.display()))?;
+    for note in &made.notes {
+        println!("note: {note}");
+    }
     println!(
         "wrote {} (a guess: check it with `facevo rig check {} -o check.svg`)",
         out.display(),

@@ -31,6 +31,7 @@ pub struct SheetArgs {
 }
 
 pub fn run(args: SheetArgs) -> anyhow::Result<ExitCode> {
+    args.look.check_gif_fps();
     if let Some(input) = args.file.as_deref().filter(|f| f.as_os_str() != "-") {
         anyhow::ensure!(
             !facevo::fsutil::same_file(input, &args.output),

@@ -1,0 +1,583 @@
+//! Hostile and malformed inputs (the corpus in tests/corpus/inputs/, plus generated extremes):
+//! each gets a clear error naming the file, line, field and value, or is read correctly — never
+//! a panic, a silent misreading or a partial write. No GPU needed.
+
+mod common;
+use common::cli::{facevo, fresh_dir};
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn corpus(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/corpus/inputs")
+        .join(name)
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn stdout(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn ok(out: Output) -> Output {
+    assert!(out.status.success(), "{}", stderr(&out));
+    out
+}
+
+/// The command failed with a message (exit 1 or 2) and did not panic.
+fn fails(out: &Output) -> String {
+    let e = stderr(out);
+    assert!(!out.status.success(), "expected a failure: {e}");
+    assert!(
+        !e.contains("panicked") && !e.contains("RUST_BACKTRACE"),
+        "a panic: {e}"
+    );
+    e
+}
+
+/// Runs facevo, killing it after `limit` (a quadratic parser took minutes).
+fn facevo_within(args: &[&str], limit: Duration) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_facevo"))
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > limit {
+            child.kill().unwrap();
+            panic!("facevo {args:?} took longer than {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
+}
+
+// ---- population files -------------------------------------------------------------------
+
+#[test]
+fn a_byte_order_mark_does_not_change_what_a_file_means() {
+    let out = ok(facevo(&["inspect", s(&corpus("bom.tsv")), "--json"]));
+    let text = stdout(&out);
+    assert!(text.contains("\"id\":\"a\""), "{text}");
+    assert!(!text.contains("feff"), "{text}");
+    let out = ok(facevo(&["inspect", s(&corpus("bom.jsonl")), "--json"]));
+    assert!(stdout(&out).contains("\"id\":\"a\""));
+}
+
+#[test]
+fn a_json_key_given_twice_is_an_error_naming_the_key_and_line() {
+    for (file, key) in [
+        ("duplicate-id.jsonl", "\"id\""),
+        ("duplicate-genes.jsonl", "\"genes\""),
+    ] {
+        let e = fails(&facevo(&["inspect", s(&corpus(file))]));
+        assert!(
+            e.contains("line 1") && e.contains(&format!("duplicate key {key}")),
+            "{file}: {e}"
+        );
+    }
+}
+
+#[test]
+fn a_huge_line_is_refused_quickly_with_its_length() {
+    let dir = fresh_dir("hostile", "long-line");
+    let pop = dir.join("long.tsv");
+    // 4 MB on one line: 2 million fields.
+    std::fs::write(&pop, "0\t".repeat(2_000_000)).unwrap();
+    let out = facevo_within(&["inspect", s(&pop)], Duration::from_secs(30));
+    let e = fails(&out);
+    assert!(
+        e.contains("long.tsv:line 1") && e.contains("expected at most 65536 bytes"),
+        "{e}"
+    );
+    // Just below the cap (32 000 fields) the field count is reported, also quickly.
+    std::fs::write(&pop, "0,".repeat(32_000)).unwrap();
+    let out = facevo_within(&["inspect", s(&pop)], Duration::from_secs(10));
+    assert!(fails(&out).contains("found 32000 fields"));
+}
+
+#[test]
+fn genes_and_id_on_the_command_line_are_counted_and_checked_on_their_own() {
+    let dir = fresh_dir("hostile", "genes");
+    let o = s(&dir);
+    let e = fails(&facevo(&["render", "--genes", "1,2,3", "-o", o]));
+    assert!(e.contains("found 3") && !e.contains("found 4"), "{e}");
+    let zeros = vec!["0"; 134].join(",");
+    let e = fails(&facevo(&[
+        "render", "--genes", &zeros, "--id", "x 1", "-o", o,
+    ]));
+    assert!(e.contains("--id") && e.contains("bad id \"x 1\""), "{e}");
+    assert!(!e.contains("fields"), "{e}");
+    let e = fails(&facevo(&["render", "--genes", &zeros, "--id", "", "-o", o]));
+    assert!(e.contains("bad id \"\""), "{e}");
+}
+
+#[test]
+fn counts_are_bounded_with_a_clear_error() {
+    for args in [
+        ["random", "-n", "99999999999"],
+        ["users", "--count", "99999999999"],
+        ["random", "-n", "0"],
+        ["users", "--count", "0"],
+    ] {
+        let out = facevo(&args);
+        let e = fails(&out);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {e}");
+        assert!(
+            e.contains("expected a whole number from 1 to 100000"),
+            "{e}"
+        );
+        assert!(!e.contains("memory allocation"), "{e}");
+    }
+    for (args, range) in [
+        (vec!["evolve", "-N", "99999999999"], "from 3 to 1000"),
+        (vec!["evolve", "-G", "99999999999"], "from 1 to 10000"),
+        (
+            vec!["experiment", "operators", "--reps", "99999999999"],
+            "from 1 to 10000",
+        ),
+    ] {
+        let out = facevo_within(&args, Duration::from_secs(30));
+        let e = fails(&out);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {e}");
+        assert!(e.contains(range) && !e.contains("memory allocation"), "{e}");
+    }
+}
+
+// ---- command-line messages --------------------------------------------------------------
+
+#[test]
+fn an_os_error_is_printed_once() {
+    let e = fails(&facevo(&["inspect", "/nonexistent/pop.tsv"]));
+    assert_eq!(e.matches("os error 2").count(), 1, "{e}");
+}
+
+#[test]
+fn export_names_the_frame_as_given() {
+    let dir = fresh_dir("hostile", "export");
+    let pop = dir.join("pop.tsv");
+    ok(facevo(&["random", "-n", "1", "-o", s(&pop)]));
+    let e = fails(&facevo(&[
+        "export",
+        s(&pop),
+        "--id",
+        "ind-001",
+        "-o",
+        s(&dir.join("x")),
+        "--frame",
+        "99999",
+    ]));
+    assert!(e.contains("--frame 99999") && !e.contains("Some("), "{e}");
+}
+
+#[test]
+fn bad_render_flags_are_usage_errors() {
+    let dir = fresh_dir("hostile", "flags");
+    let out = facevo(&["render", "--demo", "-o", s(&dir), "--msaa", "3"]);
+    let e = fails(&out);
+    assert_eq!(out.status.code(), Some(2), "{e}");
+    assert!(!e.contains("rig"), "{e}");
+    // GIFs stop at 50 frames per second …
+    let out = facevo(&["render", "--demo", "-o", s(&dir), "--fps", "60"]);
+    let e = fails(&out);
+    assert_eq!(out.status.code(), Some(2), "{e}");
+    assert!(e.contains("GIFs play at most 50"), "{e}");
+    // … streams do not: this one gets past the options to the missing id.
+    let pop = dir.join("pop.tsv");
+    ok(facevo(&["random", "-n", "1", "-o", s(&pop)]));
+    let out = facevo(&["stream", s(&pop), "--id", "nobody", "--fps", "60"]);
+    let e = fails(&out);
+    assert_eq!(out.status.code(), Some(1), "{e}");
+    assert!(e.contains("no individual \"nobody\""), "{e}");
+}
+
+#[test]
+fn stream_refuses_to_write_binary_to_a_terminal() {
+    // `script` gives the command a pseudo-terminal as standard output.
+    if Command::new("script").arg("--version").output().is_err() {
+        eprintln!("SKIPPED: no `script` to make a terminal");
+        return;
+    }
+    let dir = fresh_dir("hostile", "tty");
+    let pop = dir.join("pop.tsv");
+    ok(facevo(&["random", "-n", "1", "-o", s(&pop)]));
+    let cmd = format!(
+        "{} stream {} --id ind-001 --size 16 --frame-cap 1",
+        env!("CARGO_BIN_EXE_facevo"),
+        s(&pop)
+    );
+    let out = Command::new("script")
+        .args(["-qec", &cmd, "/dev/null"])
+        .output()
+        .unwrap();
+    let text = stdout(&out);
+    assert!(text.contains("standard output is a terminal"), "{text}");
+    assert!(!text.contains("YUV4MPEG2"), "{text}");
+}
+
+// ---- meshes and rigs --------------------------------------------------------------------
+
+#[test]
+fn rig_template_refuses_non_finite_vertices_naming_them() {
+    let dir = fresh_dir("hostile", "nan-obj");
+    let rig = dir.join("nan.rig.json");
+    let e = fails(&facevo(&[
+        "rig",
+        "template",
+        s(&corpus("nan.obj")),
+        "-o",
+        s(&rig),
+    ]));
+    for v in [
+        "vertex[1] = [NaN, 0, 0]",
+        "vertex[2] = [0, inf, 0]",
+        "vertex[3]",
+    ] {
+        assert!(e.contains(v), "{v}: {e}");
+    }
+    assert!(!rig.exists(), "nothing is written");
+    let e = fails(&facevo(&[
+        "rig",
+        "template",
+        s(&corpus("no-faces.obj")),
+        "-o",
+        s(&rig),
+    ]));
+    assert!(e.contains("faces") && !e.contains("no vertices"), "{e}");
+}
+
+#[test]
+fn rig_check_refuses_absurd_numbers_naming_the_field() {
+    let dir = fresh_dir("hostile", "absurd-rig");
+    std::fs::write(dir.join("head.obj"), facevo::rig::DEFAULT_OBJ).unwrap();
+    let mut rig: serde_json::Value = serde_json::from_str(facevo::rig::DEFAULT_RIG_JSON).unwrap();
+    rig["mesh"]["obj"] = "head.obj".into();
+    rig["camera"]["distance"] = 1e308.into();
+    rig["head"]["pivot"][1] = 1e308.into();
+    rig["key_points"][0]["limits"][0] = 1e308.into();
+    let path = dir.join("absurd.rig.json");
+    std::fs::write(&path, serde_json::to_string(&rig).unwrap()).unwrap();
+    let e = fails(&facevo(&["rig", "check", s(&path)]));
+    for field in [
+        "camera.distance = 1e308",
+        "head.pivot[1] = 1e308",
+        "key_points[0].limits[0] = 1e308",
+    ] {
+        assert!(e.contains(field), "{field}: {e}");
+    }
+}
+
+#[test]
+fn rig_template_of_a_one_object_head_finds_the_eyeballs_and_passes_rig_check() {
+    let dir = fresh_dir("hostile", "one-group");
+    let obj = dir.join("head.obj");
+    std::fs::copy(corpus("one-group-head.obj"), &obj).unwrap();
+    let rig = dir.join("head.rig.json");
+    let out = ok(facevo(&["rig", "template", s(&obj), "-o", s(&rig)]));
+    assert!(stdout(&out).contains("eye_l"), "{}", stdout(&out));
+    let out = ok(facevo(&["rig", "check", s(&rig)]));
+    let summary = stdout(&out);
+    assert!(
+        summary.contains("group eye_l") && summary.contains("group eye_r"),
+        "{summary}"
+    );
+    // The eyes are where the corpus put them: left (+x) at x = 31, right at x = -31.
+    let loaded = facevo::rig::Rig::load(&rig).unwrap();
+    assert!(
+        (loaded.eyes[0].center.x - 31.0).abs() < 1.0,
+        "{:?}",
+        loaded.eyes[0].center
+    );
+    assert!(
+        (loaded.eyes[1].center.x + 31.0).abs() < 1.0,
+        "{:?}",
+        loaded.eyes[1].center
+    );
+    facevo::pose::Poser::new(&loaded).unwrap();
+    // The default head with all its parts in one object: the eyes are found where its rig has them.
+    let text = String::from_utf8_lossy(facevo::rig::DEFAULT_OBJ);
+    let mut first = true;
+    let merged: String = text
+        .lines()
+        .filter_map(|l| match l.starts_with("o ") {
+            true if std::mem::take(&mut first) => Some("o Head\n".to_string()),
+            true => None,
+            false => Some(format!("{l}\n")),
+        })
+        .collect();
+    std::fs::write(dir.join("default.obj"), merged).unwrap();
+    let rig = dir.join("default.rig.json");
+    ok(facevo(&[
+        "rig",
+        "template",
+        s(&dir.join("default.obj")),
+        "-o",
+        s(&rig),
+    ]));
+    ok(facevo(&["rig", "check", s(&rig)]));
+    let loaded = facevo::rig::Rig::load(&rig).unwrap();
+    let default = facevo::rig::Rig::default_head();
+    for e in 0..2 {
+        let d = loaded.eyes[e].center - default.eyes[e].center;
+        assert!(d.length() < 0.5, "eye {e}: {:?}", loaded.eyes[e].center);
+        assert!((loaded.eyes[e].radius - default.eyes[e].radius).abs() < 0.5);
+    }
+}
+
+#[test]
+fn rig_template_of_a_head_without_eyeballs_writes_a_rig_without_eyes_that_poses() {
+    let dir = fresh_dir("hostile", "eyeless");
+    let obj = dir.join("head.obj");
+    std::fs::copy(corpus("eyeless-head.obj"), &obj).unwrap();
+    let rig = dir.join("head.rig.json");
+    let out = ok(facevo(&["rig", "template", s(&obj), "-o", s(&rig)]));
+    assert!(stdout(&out).contains("no eyeballs"), "{}", stdout(&out));
+    let out = ok(facevo(&["rig", "check", s(&rig)]));
+    assert!(stdout(&out).contains("eyes: none"), "{}", stdout(&out));
+    let loaded = facevo::rig::Rig::load(&rig).unwrap();
+    let poser = facevo::pose::Poser::new(&loaded).unwrap();
+    let mut rng = facevo::rng::seeded(1);
+    let c = facevo::genome::Chromosome::random(&mut rng);
+    let anim = poser.animate(&c.decode(), 3, Default::default());
+    assert!(anim.frame_count() > 1);
+}
+
+// ---- sessions ---------------------------------------------------------------------------
+
+use facevo::session::{OperatorSettings, Session, SessionRender, SessionSettings, SESSION_VERSION};
+
+fn session(name: &str) -> (Session, PathBuf) {
+    let dir = std::env::temp_dir().join(format!(
+        "facevo-hostile-session-{name}-{}",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    let settings = SessionSettings {
+        facevo_session: SESSION_VERSION,
+        seed: 5,
+        population_size: 6,
+        mutation_rate: 0.2,
+        crossover_rate: 1.0,
+        operator: OperatorSettings {
+            kind: "exclusion".into(),
+            s: 2.0,
+            k: 0.4,
+            f: "cos".into(),
+        },
+        render: SessionRender {
+            width: 32,
+            height: 32,
+            frame_cap: 2,
+            fps: 20,
+            rig: None,
+        },
+    };
+    (Session::create(&dir, settings).unwrap(), dir)
+}
+
+fn ratings_dir(dir: &Path) -> PathBuf {
+    let d = dir.join("generations/gen-001/ratings");
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn a_corrupt_rating_of_another_user_blocks_nobody_and_is_named() {
+    let (_, dir) = session("corrupt");
+    let ratings = ratings_dir(&dir);
+    std::fs::copy(corpus("rating-corrupt.json"), ratings.join("eve.json")).unwrap();
+    let out = ok(facevo(&[
+        "session",
+        "rate",
+        s(&dir),
+        "--user",
+        "ann",
+        "--collect",
+        "g001-01",
+        "--save",
+        "g001-02",
+    ]));
+    drop(out);
+    assert!(ratings.join("ann.json").exists());
+    let library = std::fs::read_to_string(dir.join("users/ann.tsv")).unwrap();
+    assert!(library.contains("g001-02"), "{library}");
+    let out = ok(facevo(&["session", "status", s(&dir)]));
+    let text = stdout(&out);
+    assert!(text.contains("ann (2 collected, 1 saved)"), "{text}");
+    assert!(text.contains("eve.json"), "{text}");
+    // `next` refuses, naming the file.
+    let e = Session::open(&dir)
+        .unwrap()
+        .next(false)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("eve.json"), "{e}");
+}
+
+#[test]
+fn a_rate_that_fails_writes_nothing() {
+    let (session, dir) = session("atomic");
+    ok(facevo(&[
+        "session",
+        "rate",
+        s(&dir),
+        "--user",
+        "ann",
+        "--collect",
+        "g001-01",
+    ]));
+    assert_eq!(session.next(false).unwrap(), 2);
+    // ann's own generation-1 file goes bad: her library cannot be rebuilt, so rating
+    // generation 2 fails, names the file, and writes no generation-2 rating.
+    let own = dir.join("generations/gen-001/ratings/ann.json");
+    std::fs::copy(corpus("rating-corrupt.json"), &own).unwrap();
+    let e = fails(&facevo(&[
+        "session",
+        "rate",
+        s(&dir),
+        "--user",
+        "ann",
+        "--collect",
+        "g002-01",
+    ]));
+    assert!(e.contains("gen-001/ratings/ann.json"), "{e}");
+    assert!(!dir.join("generations/gen-002/ratings/ann.json").exists());
+}
+
+#[test]
+fn rating_files_of_other_uis_are_validated_before_evolving() {
+    let (session, dir) = session("ui-files");
+    let ratings = ratings_dir(&dir);
+    ok(facevo(&[
+        "session",
+        "rate",
+        s(&dir),
+        "--user",
+        "ann",
+        "--collect",
+        "g001-01",
+    ]));
+    std::fs::copy(corpus("rating-unknown-id.json"), ratings.join("ui1.json")).unwrap();
+    std::fs::copy(
+        corpus("rating-wrong-generation.json"),
+        ratings.join("ui2.json"),
+    )
+    .unwrap();
+    std::fs::copy(corpus("rating-other-user.json"), ratings.join("ui3.json")).unwrap();
+    std::fs::copy(corpus("rating-empty.json"), ratings.join("ui4.json")).unwrap();
+    let e = session.next(false).unwrap_err().to_string();
+    for needle in [
+        "ui1.json: \"collect\": \"g001-99\" is not an id of generation 1",
+        "ui2.json: \"generation\" = 7: expected 1",
+        "ui3.json: \"user\" = \"ann\": expected \"ui3\"",
+        "ui4.json: no collects or saves",
+    ] {
+        assert!(e.contains(needle), "{needle}: {e}");
+    }
+    assert_eq!(session.generation(), 1, "nothing evolved");
+    // status lists ann once, and the bad files separately.
+    let out = ok(facevo(&["session", "status", s(&dir)]));
+    let text = stdout(&out);
+    assert_eq!(text.matches("ann (").count(), 1, "{text}");
+    assert!(text.contains("ui3.json"), "{text}");
+}
+
+#[test]
+fn an_empty_rating_needs_none_and_none_is_recorded() {
+    let (session, dir) = session("none");
+    let e = fails(&facevo(&["session", "rate", s(&dir), "--user", "x"]));
+    assert!(e.contains("--none"), "{e}");
+    assert!(!dir.join("generations/gen-001/ratings/x.json").exists());
+    assert!(session.next(false).is_err(), "still unrated");
+    ok(facevo(&[
+        "session",
+        "rate",
+        s(&dir),
+        "--user",
+        "x",
+        "--none",
+    ]));
+    let json = std::fs::read_to_string(dir.join("generations/gen-001/ratings/x.json")).unwrap();
+    assert!(json.contains("\"none\": true"), "{json}");
+    let e = fails(&facevo(&[
+        "session",
+        "rate",
+        s(&dir),
+        "--user",
+        "x",
+        "--none",
+        "--collect",
+        "g001-01",
+    ]));
+    assert!(e.contains("--none"), "{e}");
+    assert_eq!(session.next(false).unwrap(), 2);
+}
+
+#[test]
+fn import_reads_quoted_fields_and_a_bom_and_names_bad_lines() {
+    let (_, dir) = session("import");
+    let ratings = dir.join("generations/gen-001/ratings");
+    let out = ok(facevo(&[
+        "session",
+        "rate",
+        s(&dir),
+        "--import",
+        s(&corpus("ratings-quoted-bom.csv")),
+    ]));
+    drop(out);
+    let ann = std::fs::read_to_string(ratings.join("ann.json")).unwrap();
+    assert!(ann.contains("g001-01"), "{ann}");
+    let bob = std::fs::read_to_string(ratings.join("bob.json")).unwrap();
+    assert!(bob.contains("\"save\": [\n    \"g001-02\""), "{bob}");
+    let cat = std::fs::read_to_string(ratings.join("cat.json")).unwrap();
+    assert!(cat.contains("\"none\": true"), "{cat}");
+    for file in ["ratings-empty.csv", "ratings-header-only.csv"] {
+        let e = fails(&facevo(&[
+            "session",
+            "rate",
+            s(&dir),
+            "--import",
+            s(&corpus(file)),
+        ]));
+        assert!(e.contains("no ratings"), "{file}: {e}");
+    }
+    let e = fails(&facevo(&[
+        "session",
+        "rate",
+        s(&dir),
+        "--import",
+        s(&corpus("ratings-unknown-ids.csv")),
+    ]));
+    assert!(e.contains("line 3: id \"g001-99\""), "{e}");
+    assert!(
+        e.contains("line 4: id \"g002-01\" belongs to generation 2"),
+        "{e}"
+    );
+}
+
+#[test]
+fn importing_many_users_takes_linear_time() {
+    let (_, dir) = session("import-many");
+    let csv = dir.join("many.csv");
+    let text: String = (0..1500)
+        .map(|u| format!("user{u},g001-0{},collect\n", u % 6 + 1))
+        .collect();
+    std::fs::write(&csv, text).unwrap();
+    let start = Instant::now();
+    ok(facevo_within(
+        &["session", "rate", s(&dir), "--import", s(&csv)],
+        Duration::from_secs(60),
+    ));
+    let took = start.elapsed();
+    assert!(took < Duration::from_secs(20), "1500 users took {took:?}");
+}
