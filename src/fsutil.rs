@@ -1,11 +1,28 @@
-//! Atomic file writes: write a temporary file beside the target, then rename it into place, so
-//! an interrupted run never leaves a truncated output.
+//! Writing files safely.
+//!
+//! Two policies, one per kind of target:
+//!
+//! - **Files facevo manages** (outputs, manifests, journals and session files inside a
+//!   directory facevo writes): [`write_atomic`] writes a temporary file beside the target, then
+//!   renames it into place, so an interrupted run never leaves a truncated file. It replaces
+//!   only regular files: a symlink, device, FIFO or directory in that place is not facevo's, and
+//!   the write is refused with an error that says what is there.
+//! - **A path the user names with `-o FILE`**: [`output_target`] / [`write_output`]. `-` is
+//!   standard output; a regular file (or a new one) is replaced atomically as above; a
+//!   character or block device, a FIFO or a socket is written through (opened and written,
+//!   never replaced); a symlink is **followed**: the link stays and its target is written by the
+//!   same rules (a link to a regular file replaces that file atomically, a link to
+//!   `/dev/stdout` writes to standard output). A link to nothing and a directory are refused.
+//!
+//! Temporary names are `.NAME.PID.N.tmp` beside `NAME`; [`remove_temporaries`] clears those a
+//! killed run left behind.
 
-use std::io;
+use std::fs::{File, FileType};
+use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 /// A temporary path in the same directory as `target` (so the rename is atomic), unique per
-/// process and call.
+/// process and call: `.NAME.PID.N.tmp`.
 pub fn temp_path_for(target: &Path) -> PathBuf {
     use std::sync::atomic::{AtomicU64, Ordering};
     static COUNTER: AtomicU64 = AtomicU64::new(0);
@@ -17,18 +34,140 @@ pub fn temp_path_for(target: &Path) -> PathBuf {
     target.with_file_name(format!(".{name}.{}.{n}.tmp", std::process::id()))
 }
 
-/// Writes `bytes` to `target` atomically (temporary file, fsync, rename).
+/// Whether `file_name` is a temporary of `name` made by [`temp_path_for`].
+fn is_temporary_of(file_name: &str, name: &str) -> bool {
+    let Some(rest) = file_name
+        .strip_prefix('.')
+        .and_then(|r| r.strip_prefix(name))
+        .and_then(|r| r.strip_prefix('.'))
+        .and_then(|r| r.strip_suffix(".tmp"))
+    else {
+        return false;
+    };
+    let mut parts = rest.split('.');
+    let digits =
+        |p: Option<&str>| p.is_some_and(|p| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit()));
+    digits(parts.next()) && digits(parts.next()) && parts.next().is_none()
+}
+
+/// Removes the temporaries (`.NAME.PID.N.tmp`, files or folders) that interrupted writes of
+/// `names` left in `dir`, whoever made them: call it only while holding the lock that makes
+/// this process the only writer of those names. Returns how many were removed. A missing
+/// `dir` has none.
+pub fn remove_temporaries<S: AsRef<str>>(dir: &Path, names: &[S]) -> io::Result<usize> {
+    let read = match std::fs::read_dir(dir) {
+        Ok(r) => r,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(0),
+        Err(e) => return Err(named(dir, e)),
+    };
+    let mut removed = 0;
+    for entry in read {
+        let entry = entry.map_err(|e| named(dir, e))?;
+        let file_name = entry.file_name().to_string_lossy().into_owned();
+        if !file_name.starts_with('.') || !file_name.ends_with(".tmp") {
+            continue;
+        }
+        if names
+            .iter()
+            .any(|n| is_temporary_of(&file_name, n.as_ref()))
+        {
+            let path = entry.path();
+            let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
+            let r = if is_dir {
+                std::fs::remove_dir_all(&path)
+            } else {
+                std::fs::remove_file(&path)
+            };
+            match r {
+                Ok(()) => removed += 1,
+                Err(e) if e.kind() == io::ErrorKind::NotFound => {}
+                Err(e) => return Err(named(&path, e)),
+            }
+        }
+    }
+    Ok(removed)
+}
+
+/// Removes the temporaries an interrupted [`write_atomic`] of `target` left beside it (see
+/// [`remove_temporaries`]; the caller must be the only writer of `target`).
+pub fn remove_temporaries_of(target: &Path) -> io::Result<usize> {
+    let Some(name) = target.file_name().map(|n| n.to_string_lossy().into_owned()) else {
+        return Ok(0);
+    };
+    let dir = target
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    remove_temporaries(dir, &[name])
+}
+
+/// `error` with `path` in front of its message.
+pub fn named(path: &Path, error: io::Error) -> io::Error {
+    io::Error::new(error.kind(), format!("{}: {error}", path.display()))
+}
+
+/// What a file type is, in words: "a symbolic link", "a FIFO", ….
+pub fn kind_of(t: FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_char_device() {
+            return "a character device";
+        }
+        if t.is_block_device() {
+            return "a block device";
+        }
+        if t.is_fifo() {
+            return "a FIFO";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    if t.is_symlink() {
+        "a symbolic link"
+    } else if t.is_dir() {
+        "a directory"
+    } else if t.is_file() {
+        "a regular file"
+    } else {
+        "not a regular file"
+    }
+}
+
+/// Ok when `target` does not exist or is a regular file (not a symlink): the only things
+/// [`write_atomic`] replaces. The error names the path and what is there.
+pub fn check_replaceable(target: &Path) -> io::Result<()> {
+    match std::fs::symlink_metadata(target) {
+        Ok(m) if m.file_type().is_file() => Ok(()),
+        Ok(m) => Err(io::Error::new(
+            io::ErrorKind::AlreadyExists,
+            format!(
+                "{} is {}, not a file facevo wrote; facevo replaces only regular files here \
+                 and leaves it alone (remove it, or write somewhere else)",
+                target.display(),
+                kind_of(m.file_type())
+            ),
+        )),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(named(target, e)),
+    }
+}
+
+/// Writes `bytes` to `target` atomically (temporary file, fsync, rename). Refuses a target
+/// that exists and is not a regular file ([`check_replaceable`]).
 pub fn write_atomic(target: &Path, bytes: &[u8]) -> io::Result<()> {
-    use std::io::Write;
     write_atomic_with(target, |f| f.write_all(bytes))
 }
 
 /// Lets `write` fill a temporary file beside `target`, then fsyncs and renames it into place.
-/// On any error the temporary file is removed and `target` is left as it was.
+/// On any error the temporary file is removed and `target` is left as it was. Refuses a
+/// target that exists and is not a regular file ([`check_replaceable`]).
 pub fn write_atomic_with(
     target: &Path,
     write: impl FnOnce(&mut std::fs::File) -> io::Result<()>,
 ) -> io::Result<()> {
+    check_replaceable(target)?;
     let tmp = temp_path_for(target);
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
@@ -42,36 +181,159 @@ pub fn write_atomic_with(
     result
 }
 
-/// Replaces directory `target` by a directory that `fill` populates: `fill` writes into a
-/// temporary sibling, which then takes `target`'s place (the old one is removed first). On
-/// error the temporary directory is removed and `target` is left as it was.
-pub fn replace_dir_with(
-    target: &Path,
-    fill: impl FnOnce(&Path) -> io::Result<()>,
-) -> io::Result<()> {
-    let tmp = temp_path_for(target);
-    let result = (|| {
-        std::fs::create_dir_all(&tmp)?;
-        fill(&tmp)?;
-        if target.exists() {
-            std::fs::remove_dir_all(target)?;
-        }
-        std::fs::rename(&tmp, target)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_dir_all(&tmp);
+/// Where a user-named output (`-o FILE`) goes; see the module documentation.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum OutputTarget {
+    /// `-`.
+    Stdout,
+    /// A regular file, or a new one: replaced atomically. The path is the file itself (a
+    /// symlink's resolved target).
+    Replace(PathBuf),
+    /// A device, FIFO or socket (directly or through a symlink): opened and written.
+    Through(PathBuf),
+}
+
+/// Decides how `-o path` is written: `-` is standard output, a regular or new file is
+/// replaced atomically, anything else that can be opened for writing is written through, and
+/// symlinks are followed. A dangling symlink and a directory are errors naming the path.
+pub fn output_target(path: &Path) -> io::Result<OutputTarget> {
+    if path.as_os_str() == "-" {
+        return Ok(OutputTarget::Stdout);
     }
-    result
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_file() => {
+            let is_link = std::fs::symlink_metadata(path).is_ok_and(|l| l.file_type().is_symlink());
+            Ok(OutputTarget::Replace(if is_link {
+                std::fs::canonicalize(path).map_err(|e| named(path, e))?
+            } else {
+                path.to_path_buf()
+            }))
+        }
+        Ok(m) if m.is_dir() => Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!(
+                "{}: is a directory, expected a file to write",
+                path.display()
+            ),
+        )),
+        Ok(_) => Ok(OutputTarget::Through(path.to_path_buf())),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => match std::fs::symlink_metadata(path) {
+            Ok(l) if l.file_type().is_symlink() => {
+                let to = std::fs::read_link(path)
+                    .map(|t| t.display().to_string())
+                    .unwrap_or_default();
+                Err(io::Error::new(
+                    io::ErrorKind::NotFound,
+                    format!(
+                        "{}: is a symbolic link to {to}, which does not exist; facevo \
+                             writes through links but does not create their targets",
+                        path.display()
+                    ),
+                ))
+            }
+            _ => Ok(OutputTarget::Replace(path.to_path_buf())),
+        },
+        Err(e) => Err(named(path, e)),
+    }
+}
+
+/// Opens a [`OutputTarget::Through`] target for writing (no create, no truncate).
+pub fn open_through(path: &Path) -> io::Result<File> {
+    File::options()
+        .write(true)
+        .open(path)
+        .map_err(|e| named(path, e))
+}
+
+/// Writes `bytes` to a user-named output (`-o FILE`) by the rules of [`output_target`]. Errors
+/// name the path.
+pub fn write_output(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    match output_target(path)? {
+        OutputTarget::Stdout => {
+            let mut out = io::stdout().lock();
+            out.write_all(bytes)
+                .and_then(|()| out.flush())
+                .map_err(|e| io::Error::new(e.kind(), format!("standard output: {e}")))
+        }
+        OutputTarget::Replace(p) => write_atomic(&p, bytes).map_err(|e| named(&p, e)),
+        OutputTarget::Through(p) => open_through(&p)?.write_all(bytes).map_err(|e| named(&p, e)),
+    }
+}
+
+/// Whether `a` and `b` name the same existing file (through symlinks; hard links included).
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+            return x.dev() == y.dev() && x.ino() == y.ino();
+        }
+    }
+    matches!(
+        (std::fs::canonicalize(a), std::fs::canonicalize(b)),
+        (Ok(x), Ok(y)) if x == y
+    )
+}
+
+/// Creates `dir` (and its parents) and proves it takes new files by creating and removing a
+/// probe file in it. The error names the directory.
+pub fn check_writable_dir(dir: &Path) -> io::Result<()> {
+    let not_writable = |e: io::Error| {
+        io::Error::new(
+            e.kind(),
+            format!("{}: output directory not writable: {e}", dir.display()),
+        )
+    };
+    std::fs::create_dir_all(dir).map_err(not_writable)?;
+    let probe = temp_path_for(&dir.join(".facevo-probe"));
+    let result = File::options()
+        .write(true)
+        .create_new(true)
+        .open(&probe)
+        .and_then(|mut f| f.write_all(b"probe"));
+    let _ = std::fs::remove_file(&probe);
+    result.map_err(not_writable)
+}
+
+/// An advisory lock on `path` (created if missing): exclusive or shared. When another process
+/// holds it, `waiting` is called once and the call blocks until the lock is free.
+pub fn lock_file(path: &Path, exclusive: bool, waiting: impl FnOnce()) -> io::Result<File> {
+    let f = File::options()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(path)
+        .map_err(|e| named(path, e))?;
+    let tried = if exclusive {
+        f.try_lock()
+    } else {
+        f.try_lock_shared()
+    };
+    match tried {
+        Ok(()) => {}
+        Err(std::fs::TryLockError::WouldBlock) => {
+            waiting();
+            if exclusive { f.lock() } else { f.lock_shared() }.map_err(|e| named(path, e))?;
+        }
+        Err(std::fs::TryLockError::Error(e)) => return Err(named(path, e)),
+    }
+    Ok(f)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    fn dir(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("facevo-fsutil-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
     #[test]
     fn atomic_write_replaces_and_leaves_no_temporary() {
-        let dir = std::env::temp_dir().join(format!("facevo-fsutil-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let dir = dir("atomic");
         let target = dir.join("a.txt");
         write_atomic(&target, b"one").unwrap();
         write_atomic(&target, b"two").unwrap();
@@ -79,18 +341,80 @@ mod tests {
         let names: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
         assert_eq!(names.len(), 1);
         let failed = write_atomic_with(&target, |f| {
-            use std::io::Write;
             f.write_all(b"partial")?;
             Err(io::Error::other("injected"))
         });
         assert!(failed.is_err());
         assert_eq!(std::fs::read(&target).unwrap(), b"two");
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
-        let seq = dir.join("seq");
-        replace_dir_with(&seq, |d| std::fs::write(d.join("a"), "1")).unwrap();
-        assert!(replace_dir_with(&seq, |_| Err(io::Error::other("no"))).is_err());
-        assert_eq!(std::fs::read(seq.join("a")).unwrap(), b"1");
-        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 2);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn atomic_write_refuses_what_is_not_a_regular_file() {
+        let dir = dir("refuse");
+        let real = dir.join("real");
+        std::fs::write(&real, "mine").unwrap();
+        let link = dir.join("link");
+        std::os::unix::fs::symlink(&real, &link).unwrap();
+        let e = write_atomic(&link, b"x").unwrap_err().to_string();
+        assert!(e.contains("symbolic link"), "{e}");
+        assert_eq!(std::fs::read(&real).unwrap(), b"mine");
+        assert!(write_atomic(&dir, b"x").is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn temporaries_of_a_name_are_recognised_and_removed() {
+        assert!(is_temporary_of(".a.gif.123.0.tmp", "a.gif"));
+        assert!(is_temporary_of(".a.9.12.tmp", "a"));
+        assert!(!is_temporary_of(".a.gif.123.0.tmp", "a"));
+        assert!(!is_temporary_of(".a.x.0.tmp", "a"));
+        assert!(!is_temporary_of("a.1.2.tmp", "a"));
+        let dir = dir("temps");
+        std::fs::write(dir.join(".a.gif.1.2.tmp"), "x").unwrap();
+        std::fs::create_dir_all(dir.join(".a.1.3.tmp")).unwrap();
+        std::fs::write(dir.join(".a.1.3.tmp/frame_0000.png"), "x").unwrap();
+        std::fs::write(dir.join(".b.gif.1.2.tmp"), "x").unwrap();
+        std::fs::write(dir.join("notes.txt"), "x").unwrap();
+        assert_eq!(remove_temporaries(&dir, &["a.gif", "a"]).unwrap(), 2);
+        let mut left: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(left, [".b.gif.1.2.tmp", "notes.txt"]);
+        assert_eq!(remove_temporaries_of(&dir.join("b.gif")).unwrap(), 1);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn output_targets() {
+        let dir = dir("targets");
+        assert_eq!(output_target(Path::new("-")).unwrap(), OutputTarget::Stdout);
+        let f = dir.join("f");
+        assert_eq!(output_target(&f).unwrap(), OutputTarget::Replace(f.clone()));
+        assert!(output_target(&dir).is_err());
+        #[cfg(unix)]
+        assert_eq!(
+            output_target(Path::new("/dev/null")).unwrap(),
+            OutputTarget::Through("/dev/null".into())
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn writable_directories_are_probed() {
+        let dir = dir("probe");
+        check_writable_dir(&dir.join("new/sub")).unwrap();
+        assert_eq!(std::fs::read_dir(dir.join("new/sub")).unwrap().count(), 0);
+        let file = dir.join("file");
+        std::fs::write(&file, "x").unwrap();
+        let e = check_writable_dir(&file.join("out"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not writable") && e.contains("file/out"), "{e}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -1,9 +1,12 @@
-//! Batch rendering of population files (issue 6): plan and validate everything first, render
-//! in a pipeline, write each output atomically, record a manifest, resume and shard.
+//! Batch rendering of population files: plan and validate everything first (inputs and every
+//! output path), render in a pipeline, write each output atomically, journal each finished
+//! individual, record a manifest, resume and shard.
 
 mod animation;
 mod hash;
+mod journal;
 mod manifest;
+mod merge;
 mod outputs;
 mod plan;
 mod run;
@@ -11,12 +14,17 @@ mod sheet;
 
 pub use animation::{AnimationError, AnimationRenderer};
 pub use hash::{bytes_hash, render_hash, rig_hash, OUTPUT_REVISION};
+pub use journal::{journal_path, JOURNAL_VERSION};
 pub use manifest::{
-    manifest_file_name, read_manifests, Entry, Manifest, ManifestError, OutputRecord,
-    RenderSettingsRecord, MANIFEST_VERSION,
+    manifest_file_name, read_manifests, settings_diff, Entry, Manifest, ManifestError,
+    OutputRecord, RenderSettingsRecord, MANIFEST_OLDEST_VERSION, MANIFEST_VERSION,
 };
+pub use merge::{merge_shards, MergeReport};
 pub use outputs::{outputs_present, write_outputs, Formats};
-pub use plan::{find_inputs, plan, Job, PlanError, Shard, POPULATION_EXTENSIONS};
+pub use plan::{
+    check_outputs, find_inputs, is_reserved_name, plan, Job, PlanError, Shard,
+    POPULATION_EXTENSIONS,
+};
 pub use run::{
     default_gpu_workers, run_batch, BatchConfig, BatchError, Outcome, Progress, Silent, Summary,
 };

@@ -4,8 +4,10 @@
 use super::common::{demo_population, RenderOpts};
 use super::progress::BatchProgress;
 use anyhow::{bail, Context};
-use facevo::batch::{default_gpu_workers, plan, run_batch, BatchConfig, Formats, Job, Shard};
-use facevo::genome::GENE_COUNT;
+use facevo::batch::{
+    check_outputs, default_gpu_workers, manifest_file_name, plan, run_batch, BatchConfig, Formats,
+    Job, Shard,
+};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -17,7 +19,10 @@ use std::process::ExitCode;
   facevo render pop.tsv -o out --gpu-workers 1     # one renderer (less memory)
   facevo render --genes \"0.5,0,…(134 values)\" --id mine -o out
 Outputs: out/ID.gif, out/ID/frame_0000.png|exr, out/manifest.json (see README).
-With several input files outputs go to out/STEM/ID.*. A rerun skips up-to-date outputs.")]
+With several input files outputs go to out/STEM/ID.*. A rerun skips up-to-date outputs (checked
+by content hash) and, after an interruption, renders only what is missing (out/manifest.journal).
+Runs into one directory take turns and share its manifest; a run with other settings that would
+orphan outputs of that manifest needs --force.")]
 pub struct RenderArgs {
     /// Population files, or directories of them (their *.tsv, *.txt, *.jsonl files).
     pub inputs: Vec<PathBuf>,
@@ -44,7 +49,9 @@ pub struct RenderArgs {
     /// GPU workers, each with its own renderer (default: one per core, at most 4).
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..=64))]
     pub gpu_workers: Option<u16>,
-    /// Re-render outputs that are already up to date.
+    /// Re-render outputs that are already up to date, and replace a manifest made with other
+    /// settings even when it lists outputs this run does not render (they stay on disk, no
+    /// longer recorded).
     #[arg(long)]
     pub force: bool,
     /// Render only shard I of N (by id hash); shards never overlap and together make the whole.
@@ -63,22 +70,22 @@ pub struct RenderArgs {
 
 /// One chromosome from `--genes`, validated exactly like a population file line.
 fn genes_job(text: &str, id: &str) -> anyhow::Result<Job> {
-    if text.contains(['\n', '#']) {
-        bail!("--genes: expected one line of {GENE_COUNT} numbers");
-    }
-    let mut inds = facevo::population::parse(&format!("{id}\t{text}"), "--genes")?;
-    let ind = inds.remove(0);
+    facevo::population::validate_id(id).map_err(|e| anyhow::anyhow!("--id: {e}"))?;
+    let chromosome = facevo::population::parse_genes(text, "--genes")?;
     Ok(Job {
         source: PathBuf::from("--genes"),
         line: 0,
-        name: ind.id.clone(),
-        id: ind.id,
-        chromosome: ind.chromosome,
+        name: id.to_string(),
+        id: id.to_string(),
+        chromosome,
     })
 }
 
 /// Validates every input, then renders.
 pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
+    if args.format.gif {
+        args.look.check_gif_fps();
+    }
     let jobs = if let Some(g) = &args.genes {
         vec![genes_job(g, &args.id)?]
     } else if args.demo {
@@ -97,6 +104,15 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     } else {
         plan(&args.inputs)?
     };
+    // Every output path, and that the directory takes files, before any renderer starts.
+    check_outputs(
+        &jobs,
+        args.format,
+        &args.output,
+        &manifest_file_name(args.shard),
+    )?;
+    facevo::fsutil::check_writable_dir(&args.output)
+        .with_context(|| format!("cannot render into {}", args.output.display()))?;
     let rig = args.look.load_rig()?;
     let workers = args
         .gpu_workers

@@ -1,0 +1,656 @@
+//! Hostile write targets and interrupted runs: what facevo writes, where, and what it never
+//! overwrites or deletes. The static inputs are files in `tests/corpus/writes/` (see its
+//! README); device nodes, FIFOs and symlinks are made at test time in a fresh directory.
+
+#![cfg(unix)]
+
+mod common;
+use common::cli::{facevo, fresh_dir, gpu_available};
+
+use std::os::unix::fs::FileTypeExt;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+const SMALL: [&str; 6] = ["--size", "48", "--frame-cap", "3", "--msaa", "1"];
+
+fn corpus(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/corpus/writes")
+        .join(name)
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn ok(o: Output) -> Output {
+    assert!(o.status.success(), "{}", stderr(&o));
+    o
+}
+
+fn render(inputs: &[&Path], out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["render"];
+    args.extend(inputs.iter().map(|p| s(p)));
+    args.extend(["-o", s(out), "-q"]);
+    args.extend(SMALL);
+    args.extend(extra);
+    facevo(&args)
+}
+
+fn mknod(path: &Path, major: u32, minor: u32) {
+    let st = Command::new("mknod")
+        .args([s(path), "c", &major.to_string(), &minor.to_string()])
+        .status()
+        .unwrap();
+    assert!(st.success(), "mknod {}", path.display());
+}
+
+fn is_char_device(path: &Path) -> bool {
+    std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_char_device())
+}
+
+/// A population of `n` random individuals whose ids start with `prefix` (`a-001` …).
+fn population(dir: &Path, name: &str, n: usize, seed: &str, prefix: &str) -> PathBuf {
+    let out = ok(facevo(&["random", "-n", &n.to_string(), "--seed", seed]));
+    let text = String::from_utf8(out.stdout)
+        .unwrap()
+        .replace("\nind-", &format!("\n{prefix}-"));
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn manifest(dir: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(dir.join("manifest.json")).unwrap()).unwrap()
+}
+
+fn names(m: &serde_json::Value) -> Vec<String> {
+    m["individuals"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["name"].as_str().unwrap().to_string())
+        .collect()
+}
+
+fn summary(o: &Output) -> (u64, u64) {
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout)
+        .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&o.stdout)));
+    (
+        v["rendered"].as_u64().unwrap(),
+        v["skipped"].as_u64().unwrap(),
+    )
+}
+
+// ---- item 1: -o writes to devices, FIFOs and through symlinks; replaces regular files only ----
+
+#[test]
+fn output_to_a_character_device_writes_through_it() {
+    let dir = fresh_dir("writes", "chardev");
+    let null = dir.join("null");
+    mknod(&null, 1, 3);
+    ok(facevo(&["random", "-n", "2", "-o", s(&null)]));
+    assert!(is_char_device(&null), "the device node was replaced");
+    ok(facevo(&["users", "--count", "2", "-o", s(&null)]));
+    assert!(is_char_device(&null), "users replaced the device node");
+
+    // /dev/full: the write fails, and the error names the path.
+    let full = dir.join("full");
+    mknod(&full, 1, 7);
+    let o = facevo(&["random", "-n", "50", "-o", s(&full)]);
+    assert!(!o.status.success(), "writing to a full device must fail");
+    let e = stderr(&o);
+    assert!(e.contains(s(&full)), "{e}");
+    assert!(e.contains("No space left"), "{e}");
+    assert!(is_char_device(&full), "the device node was replaced");
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 2, "no leftovers");
+}
+
+#[test]
+fn output_to_a_fifo_writes_through_it() {
+    let dir = fresh_dir("writes", "fifo");
+    let fifo = dir.join("pipe");
+    assert!(Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let reader = Command::new("cat")
+        .arg(&fifo)
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let o = facevo(&["random", "-n", "2", "--seed", "5", "-o", s(&fifo)]);
+    let replaced = !std::fs::symlink_metadata(&fifo)
+        .unwrap()
+        .file_type()
+        .is_fifo();
+    if replaced {
+        // The reader waits on the old FIFO forever: end it before failing.
+        let mut reader = reader;
+        let _ = reader.kill();
+        let _ = reader.wait();
+        panic!("the FIFO was replaced by a regular file");
+    }
+    ok(o);
+    let got = reader.wait_with_output().unwrap().stdout;
+    let expected = ok(facevo(&["random", "-n", "2", "--seed", "5"])).stdout;
+    assert_eq!(got, expected);
+}
+
+#[test]
+fn output_through_a_symlink_follows_it() {
+    let dir = fresh_dir("writes", "symlink");
+    // A link to standard output: the data arrives on stdout and the link stays.
+    let link = dir.join("to-stdout");
+    std::os::unix::fs::symlink("/dev/stdout", &link).unwrap();
+    let o = ok(facevo(&[
+        "random",
+        "-n",
+        "2",
+        "--seed",
+        "5",
+        "-o",
+        s(&link),
+    ]));
+    let expected = ok(facevo(&["random", "-n", "2", "--seed", "5"])).stdout;
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert_eq!(o.stdout, expected, "the data went to the link's target");
+
+    // A link to a regular file: the file gets the data (atomically), the link stays a link.
+    let real = dir.join("real.tsv");
+    std::fs::write(&real, "old").unwrap();
+    let link = dir.join("link.tsv");
+    std::os::unix::fs::symlink(&real, &link).unwrap();
+    ok(facevo(&[
+        "random",
+        "-n",
+        "2",
+        "--seed",
+        "5",
+        "-o",
+        s(&link),
+    ]));
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert_eq!(std::fs::read(&real).unwrap(), expected);
+
+    // A dangling link is refused, naming it.
+    let dangling = dir.join("dangling.tsv");
+    std::os::unix::fs::symlink(dir.join("missing/nowhere.tsv"), &dangling).unwrap();
+    let o = facevo(&["random", "-n", "2", "-o", s(&dangling)]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains(s(&dangling)), "{}", stderr(&o));
+
+    // A directory is refused, naming it.
+    let o = facevo(&["random", "-n", "2", "-o", s(&dir)]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("is a directory"), "{}", stderr(&o));
+}
+
+#[test]
+fn render_refuses_outputs_that_are_symlinks_or_devices_before_rendering() {
+    let dir = fresh_dir("writes", "render-links");
+    let pop = population(&dir, "pop.tsv", 2, "3", "ind");
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let precious = dir.join("precious.txt");
+    std::fs::write(&precious, "mine").unwrap();
+    std::os::unix::fs::symlink(&precious, out.join("ind-001.gif")).unwrap();
+    let o = render(&[&pop], &out, &[]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("ind-001.gif") && e.contains("symbolic link"),
+        "{e}"
+    );
+    assert_eq!(std::fs::read_to_string(&precious).unwrap(), "mine");
+    assert!(!out.join("ind-002.gif").exists(), "nothing rendered");
+    // With several inputs, a symlink where an input's output folder goes is not followed.
+    let runs = dir.join("runs");
+    std::fs::create_dir_all(&runs).unwrap();
+    population(&runs, "p1.tsv", 1, "3", "ind");
+    population(&runs, "p2.tsv", 1, "4", "ind");
+    let elsewhere = dir.join("elsewhere");
+    std::fs::create_dir_all(&elsewhere).unwrap();
+    let out2 = dir.join("out2");
+    std::fs::create_dir_all(&out2).unwrap();
+    std::os::unix::fs::symlink(&elsewhere, out2.join("p1")).unwrap();
+    let o = render(&[&runs], &out2, &[]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("out2/p1 is a symbolic link"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(std::fs::read_dir(&elsewhere).unwrap().count(), 0);
+
+    std::fs::remove_file(out.join("ind-001.gif")).unwrap();
+    mknod(&out.join("manifest.json"), 1, 3);
+    let o = render(&[&pop], &out, &[]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("manifest.json"), "{}", stderr(&o));
+    assert!(is_char_device(&out.join("manifest.json")));
+}
+
+// ---- item 2: rig template never replaces a rig without --force, never writes over its input ----
+
+#[test]
+fn rig_template_refuses_to_overwrite_without_force_and_never_over_its_input() {
+    let dir = fresh_dir("writes", "template");
+    let obj = dir.join("head.obj");
+    std::fs::write(&obj, facevo::rig::DEFAULT_OBJ).unwrap();
+    let rig = dir.join("head.rig.json");
+    let hand = std::fs::read(corpus("hand-tuned.rig.json")).unwrap();
+    std::fs::write(&rig, &hand).unwrap();
+
+    let o = facevo(&["rig", "template", s(&obj)]);
+    assert!(!o.status.success(), "replaced an existing rig");
+    let e = stderr(&o);
+    assert!(e.contains(s(&rig)) && e.contains("--force"), "{e}");
+    assert_eq!(std::fs::read(&rig).unwrap(), hand);
+
+    for force in [false, true] {
+        let mut args = vec!["rig", "template", s(&obj), "-o", s(&obj)];
+        if force {
+            args.push("--force");
+        }
+        let o = facevo(&args);
+        assert!(!o.status.success(), "wrote over the input mesh");
+        assert!(stderr(&o).contains("input"), "{}", stderr(&o));
+        assert_eq!(std::fs::read(&obj).unwrap(), facevo::rig::DEFAULT_OBJ);
+    }
+    // The same file under another name (a symlink to the input) is the input too.
+    let alias = dir.join("alias.rig.json");
+    std::os::unix::fs::symlink(&obj, &alias).unwrap();
+    let o = facevo(&["rig", "template", s(&obj), "-o", s(&alias), "--force"]);
+    assert!(!o.status.success(), "wrote over the input through a link");
+    assert_eq!(std::fs::read(&obj).unwrap(), facevo::rig::DEFAULT_OBJ);
+
+    // Nor does sheet write its GIF over the population it reads.
+    let pop = population(&dir, "pop.tsv", 2, "1", "ind");
+    let before = std::fs::read(&pop).unwrap();
+    let o = facevo(&["sheet", s(&pop), "-o", s(&pop), "--size", "32"]);
+    assert!(!o.status.success(), "sheet wrote over its input");
+    assert!(stderr(&o).contains("input"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(&pop).unwrap(), before);
+
+    ok(facevo(&["rig", "template", s(&obj), "--force"]));
+    assert_ne!(std::fs::read(&rig).unwrap(), hand);
+    ok(facevo(&["rig", "check", s(&rig)]));
+}
+
+// ---- item 12: output-name collisions are found in the plan, before anything renders ----
+
+#[test]
+fn output_name_collisions_are_refused_before_rendering() {
+    let dir = fresh_dir("writes", "collisions");
+    let cases: [(Vec<PathBuf>, &str, &str); 3] = [
+        (vec![corpus("id-manifest.json.tsv")], "png", "manifest.json"),
+        (vec![corpus("stems")], "gif", "manifest.json"),
+        (vec![corpus("a-and-a.gif.tsv")], "gif,png", "a.gif"),
+    ];
+    for (i, (inputs, format, needle)) in cases.iter().enumerate() {
+        let out = dir.join(format!("out-{i}"));
+        let refs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
+        let o = render(&refs, &out, &["--format", format]);
+        assert!(!o.status.success(), "case {i} rendered");
+        let e = stderr(&o);
+        assert!(e.contains(needle), "case {i}: {e}");
+        assert!(
+            e.contains("collide") || e.contains("reserved"),
+            "case {i}: {e}"
+        );
+        assert!(!out.exists(), "case {i}: something was written");
+    }
+    // Without the colliding format the same inputs are fine (no GPU needed to know that the
+    // plan passed: the run gets past planning).
+    let out = dir.join("fine");
+    let o = render(&[&corpus("a-and-a.gif.tsv")], &out, &["--format", "gif"]);
+    if gpu_available(&o) {
+        ok(o);
+        assert!(out.join("a.gif").exists() && out.join("a.gif.gif").exists());
+    }
+}
+
+// ---- item 15: manifest merge needs every shard of one count and one settings ----
+
+fn merge_copy(case: &str, extra: &[&str]) -> (PathBuf, Output) {
+    let dir = fresh_dir("writes", &format!("merge-{case}"));
+    for e in std::fs::read_dir(corpus("merge").join(case)).unwrap() {
+        let p = e.unwrap().path();
+        std::fs::copy(&p, dir.join(p.file_name().unwrap())).unwrap();
+    }
+    let mut args = vec!["manifest", "merge", s(&dir)];
+    args.extend(extra);
+    let o = facevo(&args);
+    (dir, o)
+}
+
+#[test]
+fn manifest_merge_refuses_partial_and_mixed_shard_sets() {
+    let (dir, o) = merge_copy("partial", &[]);
+    assert!(!o.status.success(), "merged 1 of 2 shards");
+    let e = stderr(&o);
+    assert!(e.contains("2/2") && e.contains("missing"), "{e}");
+    assert!(e.contains("--allow-partial"), "{e}");
+    assert!(!dir.join("manifest.json").exists());
+
+    let (dir, o) = merge_copy("partial", &["--allow-partial"]);
+    ok(o.clone());
+    assert!(stderr(&o).contains("2/2"), "lists what is missing");
+    let m = manifest(&dir);
+    assert_eq!(names(&m), ["ind-001", "ind-003"]);
+
+    for extra in [&[][..], &["--allow-partial"][..]] {
+        let (dir, o) = merge_copy("mixed", extra);
+        assert!(!o.status.success(), "merged shards of 2 with shards of 3");
+        let e = stderr(&o);
+        assert!(
+            e.contains("manifest.shard-1-of-2.json") && e.contains("manifest.shard-2-of-3.json"),
+            "{e}"
+        );
+        assert!(!dir.join("manifest.json").exists());
+    }
+
+    let (dir, o) = merge_copy("mixed-settings", &["--allow-partial"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("settings"), "{}", stderr(&o));
+    assert!(!dir.join("manifest.json").exists());
+
+    // A complete set (written by an older facevo, manifest version 1) merges.
+    let (dir, o) = merge_copy("complete", &[]);
+    ok(o);
+    let m = manifest(&dir);
+    assert_eq!(names(&m), ["ind-001", "ind-002", "ind-003"]);
+    assert_eq!(m["facevo_manifest"], facevo::batch::MANIFEST_VERSION);
+}
+
+// ---- item 16: an unwritable output directory is found before rendering, by name ----
+
+#[test]
+fn unwritable_output_directory_is_refused_before_rendering() {
+    let dir = fresh_dir("writes", "readonly");
+    let pop = population(&dir, "pop.tsv", 3, "2", "ind");
+    // A path below a regular file can never be created, not even by root; /proc does not
+    // take new files from anyone.
+    let file = dir.join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    for out in [file.join("out"), PathBuf::from("/proc")] {
+        let o = render(&[&pop], &out, &[]);
+        assert!(!o.status.success(), "{}", out.display());
+        let e = stderr(&o);
+        assert!(e.contains(s(&out)), "{e}");
+        assert!(e.contains("not writable"), "{e}");
+        assert!(!e.contains("ind-001"), "it rendered first: {e}");
+    }
+}
+
+// ---- items 3, 4, 5, 6: resume after kill -9, content hashes, foreign files, two runs ----
+
+#[test]
+fn kill_dash_nine_then_resume_renders_only_what_is_missing() {
+    let dir = fresh_dir("writes", "kill");
+    let pop = population(&dir, "pop.tsv", 16, "4", "ind");
+    let out = dir.join("out");
+    let mut args = vec!["render", s(&pop), "-o", s(&out), "-q"];
+    args.extend(SMALL);
+    args.extend(["--gpu-workers", "1", "--jobs", "1"]);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_facevo"))
+        .args(&args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let gifs = |d: &Path| -> usize {
+        std::fs::read_dir(d).map_or(0, |r| {
+            r.filter_map(|e| e.ok())
+                .filter(|e| {
+                    let n = e.file_name().to_string_lossy().into_owned();
+                    n.ends_with(".gif") && !n.starts_with('.')
+                })
+                .count()
+        })
+    };
+    let started = std::time::Instant::now();
+    let mut seen = 0;
+    while started.elapsed().as_secs() < 120 {
+        if let Some(status) = child.try_wait().unwrap() {
+            let mut e = String::new();
+            use std::io::Read;
+            child.stderr.take().unwrap().read_to_string(&mut e).unwrap();
+            if !gpu_available(&Output {
+                status,
+                stdout: vec![],
+                stderr: e.clone().into_bytes(),
+            }) {
+                return;
+            }
+            panic!("the render finished before it could be killed: {e}");
+        }
+        seen = gifs(&out);
+        if seen >= 4 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    assert!(seen >= 4, "only {seen} outputs after two minutes");
+    // What the killed run recorded durably: the journal's complete lines after its header. A
+    // GIF renamed into place a moment before the kill may not have been recorded yet (at most
+    // the one or two in flight).
+    let journaled = std::fs::read_to_string(out.join("manifest.journal"))
+        .map_or(0, |t| t.matches('\n').count().saturating_sub(1));
+    let must_skip = journaled.max(seen - 2) as u64;
+    // Leftovers of dead runs (a PID that cannot exist): a GIF temporary and a frame folder's.
+    std::fs::write(out.join(".ind-009.gif.999999999.0.tmp"), "partial").unwrap();
+    std::fs::create_dir_all(out.join(".ind-010.999999999.1.tmp")).unwrap();
+    std::fs::write(out.join(".ind-010.999999999.1.tmp/frame_0000.png"), "x").unwrap();
+
+    let o = ok(render(&[&pop], &out, &["--json"]));
+    let (rendered, skipped) = summary(&o);
+    assert_eq!(rendered + skipped, 16);
+    assert!(
+        skipped >= must_skip,
+        "{skipped} skipped; {seen} were on disk, {journaled} journaled"
+    );
+    let left: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp") || n.contains("journal"))
+        .collect();
+    assert!(left.is_empty(), "leftovers: {left:?}");
+
+    // The result equals an uninterrupted run, manifest included.
+    let clean = dir.join("clean");
+    ok(render(&[&pop], &clean, &[]));
+    assert_eq!(
+        std::fs::read(out.join("manifest.json")).unwrap(),
+        std::fs::read(clean.join("manifest.json")).unwrap()
+    );
+    for i in 1..=16 {
+        let n = format!("ind-{i:03}.gif");
+        assert_eq!(
+            std::fs::read(out.join(&n)).unwrap(),
+            std::fs::read(clean.join(&n)).unwrap(),
+            "{n}"
+        );
+    }
+}
+
+#[test]
+fn outputs_are_checked_by_content_and_foreign_files_are_kept() {
+    let dir = fresh_dir("writes", "content");
+    let pop = population(&dir, "pop.tsv", 3, "6", "ind");
+    let out = dir.join("out");
+    let o = render(&[&pop], &out, &["--format", "gif,png"]);
+    if !gpu_available(&o) {
+        return;
+    }
+    ok(o);
+    let gif = out.join("ind-003.gif");
+    let good = std::fs::read(&gif).unwrap();
+    let m = manifest(&out);
+    let rec = &m["individuals"][2]["outputs"][0];
+    assert_eq!(rec["sha256"].as_str().map(str::len), Some(64), "{rec}");
+
+    // Random bytes of the same size are not "up to date".
+    let mut noise = good.clone();
+    for (i, b) in noise.iter_mut().enumerate() {
+        *b = (i as u8).wrapping_mul(131).wrapping_add(7);
+    }
+    std::fs::write(&gif, &noise).unwrap();
+    // A frame of a sequence changed in place, same size.
+    let frame = out.join("ind-002/frame_0000.png");
+    let mut f = std::fs::read(&frame).unwrap();
+    let last = f.len() - 1;
+    f[last] ^= 0xff;
+    std::fs::write(&frame, &f).unwrap();
+    // A user's notes in an output folder.
+    let notes = std::fs::read(corpus("notes.txt")).unwrap();
+    std::fs::write(out.join("ind-001/notes.txt"), &notes).unwrap();
+
+    let o = ok(render(&[&pop], &out, &["--format", "gif,png", "--json"]));
+    assert_eq!(summary(&o), (2, 1), "the damaged outputs are re-rendered");
+    assert_eq!(std::fs::read(&gif).unwrap(), good);
+    assert_eq!(std::fs::read(out.join("ind-001/notes.txt")).unwrap(), notes);
+
+    // Re-rendering a sequence (--force) and switching formats keep the user's file and the
+    // other format's frames.
+    ok(render(&[&pop], &out, &["--format", "gif,png", "--force"]));
+    assert_eq!(std::fs::read(out.join("ind-001/notes.txt")).unwrap(), notes);
+    let pngs = std::fs::read_dir(out.join("ind-001"))
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "png")
+        })
+        .count();
+    ok(render(&[&pop], &out, &["--format", "exr", "--force"]));
+    assert_eq!(std::fs::read(out.join("ind-001/notes.txt")).unwrap(), notes);
+    assert!(out.join("ind-001/frame_0000.exr").exists());
+    let still = std::fs::read_dir(out.join("ind-001"))
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "png")
+        })
+        .count();
+    assert_eq!(still, pngs, "the earlier format's frames were deleted");
+}
+
+#[test]
+fn two_renders_into_one_directory_share_one_manifest() {
+    let dir = fresh_dir("writes", "two-runs");
+    let a = population(&dir, "a.tsv", 3, "7", "a");
+    let b = population(&dir, "b.tsv", 3, "8", "b");
+    let c = population(&dir, "c.tsv", 3, "9", "c");
+    let d = population(&dir, "d.tsv", 3, "10", "d");
+    let out = dir.join("out");
+
+    // One after the other.
+    let o = render(&[&a], &out, &[]);
+    if !gpu_available(&o) {
+        return;
+    }
+    ok(o);
+    ok(render(&[&b], &out, &[]));
+    assert_eq!(
+        names(&manifest(&out)),
+        ["a-001", "a-002", "a-003", "b-001", "b-002", "b-003"]
+    );
+
+    // At once.
+    let spawn = |pop: &Path| {
+        let mut args = vec!["render", s(pop), "-o", s(&out), "-q"];
+        args.extend(SMALL);
+        args.extend(["--gpu-workers", "1"]);
+        Command::new(env!("CARGO_BIN_EXE_facevo"))
+            .args(&args)
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let (pc, pd) = (spawn(&c), spawn(&d));
+    ok(pc.wait_with_output().unwrap());
+    ok(pd.wait_with_output().unwrap());
+    let m = manifest(&out);
+    assert_eq!(names(&m).len(), 12, "{:?}", names(&m));
+    for n in names(&m) {
+        assert!(out.join(format!("{n}.gif")).exists(), "{n}");
+    }
+
+    // Other settings into the same directory, orphaning the other runs' outputs: refused,
+    // naming the conflict and changing nothing.
+    let before = std::fs::read(out.join("manifest.json")).unwrap();
+    let o = render(&[&a], &out, &["--fps", "10"]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(e.contains("manifest.json") && e.contains("fps"), "{e}");
+    assert!(e.contains("--force"), "{e}");
+    assert_eq!(std::fs::read(out.join("manifest.json")).unwrap(), before);
+
+    // Other settings for exactly the individuals a manifest lists replace it (nothing is
+    // orphaned): the same population at another frame rate.
+    let solo = dir.join("solo");
+    ok(render(&[&a], &solo, &[]));
+    ok(render(&[&a], &solo, &["--fps", "10"]));
+    let m = manifest(&solo);
+    assert_eq!(m["settings"]["fps"], 10);
+    assert_eq!(names(&m), ["a-001", "a-002", "a-003"]);
+}
+
+#[test]
+fn session_next_removes_stale_population_temporaries() {
+    let dir = std::env::temp_dir().join(format!("facevo-writes-session-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = facevo(&[
+        "session",
+        "new",
+        s(&dir),
+        "--seed",
+        "3",
+        "-N",
+        "4",
+        "--size",
+        "32",
+        "--frame-cap",
+        "2",
+    ]);
+    if !gpu_available(&o) {
+        return;
+    }
+    ok(o);
+    let gen2 = dir.join("generations/gen-002");
+    std::fs::create_dir_all(&gen2).unwrap();
+    let stale = gen2.join(".population.tsv.999999999.0.tmp");
+    std::fs::write(&stale, "half a population").unwrap();
+    ok(facevo(&[
+        "session",
+        "rate",
+        s(&dir),
+        "--user",
+        "ann",
+        "--collect",
+        "g001-02",
+    ]));
+    ok(facevo(&["session", "next", s(&dir), "-q"]));
+    assert!(gen2.join("population.tsv").exists());
+    assert!(!stale.exists(), "the stale temporary is still there");
+}
