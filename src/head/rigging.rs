@@ -437,11 +437,12 @@ pub fn region_weights(p: Vec3) -> [f64; REGIONS] {
 }
 
 /// Share of the jaw within the lower face: none on the lower lip, all from the chin down, and
-/// all of it inside the mouth past the lips (floor, cavity walls).
+/// all of it inside the mouth 16 mm past the lips (floor, cavity walls).
 fn jaw_weight(q: Vec3) -> f32 {
     let below = mouth_slit_y(q.x.min(MOUTH_HALF_WIDTH)) - q.y;
     let depth = (LIP_INNER_Z - q.z).max(0.0);
-    smoothstep(7.0, 24.0, below).max(smoothstep(0.0, 10.0, depth))
+    // Deep enough that the mouth corners (just behind the lips' inner plane) keep none.
+    smoothstep(7.0, 24.0, below).max(smoothstep(6.0, 16.0, depth))
 }
 
 /// 0 → 1 across a parting line: `s` is the signed distance past the line (> 0 on the far
