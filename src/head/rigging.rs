@@ -503,7 +503,7 @@ pub fn wrinkle_lines(p: Vec3) -> f32 {
     let corner = Vec2::new(EYE_CENTER.x + EYE_OUTER_CORNER + 2.0, EYE_CENTER.y);
     let r = Vec2::new(q.x, q.y) - corner;
     let rays = (0.5 + 0.5 * (r.y.atan2(r.x) * 9.0).cos()).powi(4);
-    let crows = 0.6 * rays * band(r.length(), 3.0, 14.0, 3.0) * smoothstep(-2.0, 2.0, r.x);
+    let crows = 0.35 * rays * band(r.length(), 4.0, 14.0, 3.0) * smoothstep(-2.0, 2.0, r.x);
     // The crease a few millimetres under the lower lid.
     let lid_crease =
         lower_lid_y(q.x - EYE_CENTER.x).map_or(0.0, |y| line(q.y - (EYE_CENTER.y + y - 5.5), 1.1));
@@ -516,10 +516,12 @@ pub fn wrinkle_lines(p: Vec3) -> f32 {
     let bridge = (0.5 + 0.5 * (std::f32::consts::TAU * (q.y + 2.0) / 5.0).cos()).powi(4)
         * band(q.y, -8.0, 6.0, 3.0)
         * band(q.x, 3.0, 12.0, 2.0);
-    furrows
+    let lines = furrows
         .max(crows)
         .max(lid_crease)
         .max(nasolabial)
         .max(bridge)
-        .min(1.0)
+        .min(1.0);
+    // Not on the upper lids: closing a lid squeezes the skin it turns, which is not a fold.
+    lines * (1.0 - lid_weight(p, 0).max(lid_weight(p, 1)))
 }
