@@ -8,15 +8,9 @@ use facevo::mesh::compute_normals;
 use facevo::pose::{key_points_of, PoseTargets, Poser};
 use facevo::rig::Rig;
 use glam::Vec3;
-use std::sync::OnceLock;
 
 fn head() -> &'static (Rig, Poser) {
-    static HEAD: OnceLock<(Rig, Poser)> = OnceLock::new();
-    HEAD.get_or_init(|| {
-        let rig = Rig::default_head();
-        let poser = Poser::new(&rig).expect("the default head poses");
-        (rig, poser)
-    })
+    common::default_head()
 }
 
 fn skin_targets(seed: u64) -> PoseTargets {

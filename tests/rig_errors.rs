@@ -1,6 +1,9 @@
 //! Every kind of rig error is reported with the field (and file) it is about (issue 3).
 //! A tiny hand-made rig keeps these fast; each test breaks one thing.
 
+mod common;
+
+use common::assert_names;
 use facevo::rig::{Rig, RigError};
 use serde_json::{json, Value};
 
@@ -72,12 +75,6 @@ fn error(rig: &Value, obj: &str) -> String {
     match load(rig, obj) {
         Ok(_) => panic!("the broken rig loaded"),
         Err(e) => e.to_string(),
-    }
-}
-
-fn assert_names(message: &str, parts: &[&str]) {
-    for p in parts {
-        assert!(message.contains(p), "{p:?} not in:\n{message}");
     }
 }
 

@@ -2,20 +2,17 @@
 //! lip line, the jaw follows the lower lip, the cheeks and lower lids follow the mouth corners,
 //! no edge of the skin tears, and a malformed partition is reported by field.
 
+mod common;
+
+use common::assert_names;
 use facevo::genome::Chromosome;
 use facevo::pose::{PoseTargets, Poser};
 use facevo::rig::{Rig, DEFAULT_OBJ, DEFAULT_RIG_JSON};
 use glam::{Vec2, Vec3};
 use serde_json::Value;
-use std::sync::OnceLock;
 
 fn head() -> &'static (Rig, Poser) {
-    static HEAD: OnceLock<(Rig, Poser)> = OnceLock::new();
-    HEAD.get_or_init(|| {
-        let rig = Rig::default_head();
-        let poser = Poser::new(&rig).expect("the default head poses");
-        (rig, poser)
-    })
+    common::default_head()
 }
 
 fn displacements(t: &PoseTargets) -> Vec<Vec3> {
@@ -189,12 +186,6 @@ fn error(rig: &Value) -> String {
     match Rig::from_sources(&rig.to_string(), DEFAULT_OBJ, "head.rig.json", "head.obj") {
         Ok(_) => panic!("the broken rig loaded"),
         Err(e) => e.to_string(),
-    }
-}
-
-fn assert_names(message: &str, parts: &[&str]) {
-    for p in parts {
-        assert!(message.contains(p), "{p:?} not in:\n{message}");
     }
 }
 

@@ -316,3 +316,21 @@ impl Comparison {
         );
     }
 }
+
+/// The embedded default head and its poser, built once per test binary.
+pub fn default_head() -> &'static (facevo::rig::Rig, facevo::pose::Poser) {
+    static HEAD: std::sync::OnceLock<(facevo::rig::Rig, facevo::pose::Poser)> =
+        std::sync::OnceLock::new();
+    HEAD.get_or_init(|| {
+        let rig = facevo::rig::Rig::default_head();
+        let poser = facevo::pose::Poser::new(&rig).expect("the default head poses");
+        (rig, poser)
+    })
+}
+
+/// Asserts that an error message names every one of `parts`.
+pub fn assert_names(message: &str, parts: &[&str]) {
+    for p in parts {
+        assert!(message.contains(p), "{p:?} not in:\n{message}");
+    }
+}
