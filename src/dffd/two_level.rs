@@ -458,13 +458,16 @@ mod tests {
     use super::*;
 
     /// Ten key points in a ring, two controls, a square of anchors and a grid of vertices.
-    fn scene() -> (
+    /// Key points, controls, anchors, vertices, mask.
+    type Scene = (
         [Vec3; KEY_POINTS],
         Vec<Vec3>,
         Vec<Vec3>,
         Vec<Vec3>,
         Vec<f32>,
-    ) {
+    );
+
+    fn scene() -> Scene {
         let keys = std::array::from_fn(|k| {
             let a = k as f32 / KEY_POINTS as f32 * std::f32::consts::TAU;
             Vec3::new(30.0 * a.cos(), 30.0 * a.sin(), 0.0)
