@@ -3,33 +3,18 @@
 //! a panic, a silent misreading or a partial write. No GPU needed.
 
 mod common;
-use common::cli::{facevo, fresh_dir};
+use common::cli::{arg as s, corpus_file, facevo, fresh_dir, ok, stderr};
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 fn corpus(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/corpus/inputs")
-        .join(name)
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
+    corpus_file("inputs", name)
 }
 
 fn stdout(out: &Output) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn ok(out: Output) -> Output {
-    assert!(out.status.success(), "{}", stderr(&out));
-    out
 }
 
 /// The command failed with a message (exit 1 or 2) and did not panic.

@@ -5,7 +5,7 @@
 #![cfg(unix)]
 
 mod common;
-use common::cli::{facevo, fresh_dir, gpu_available};
+use common::cli::{arg as s, corpus_file, facevo, fresh_dir, gpu_available, ok, stderr};
 
 use std::os::unix::fs::FileTypeExt;
 use std::path::{Path, PathBuf};
@@ -14,22 +14,7 @@ use std::process::{Command, Output, Stdio};
 const SMALL: [&str; 6] = ["--size", "48", "--frame-cap", "3", "--msaa", "1"];
 
 fn corpus(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/corpus/writes")
-        .join(name)
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn ok(o: Output) -> Output {
-    assert!(o.status.success(), "{}", stderr(&o));
-    o
+    corpus_file("writes", name)
 }
 
 fn render(inputs: &[&Path], out: &Path, extra: &[&str]) -> Output {

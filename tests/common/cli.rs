@@ -33,3 +33,26 @@ pub fn gpu_available(out: &Output) -> bool {
     }
     true
 }
+
+/// A file of the hostile-input corpus: `tests/corpus/AREA/NAME`.
+pub fn corpus_file(area: &str, name: &str) -> PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/corpus")
+        .join(area)
+        .join(name)
+}
+
+/// A path as a command-line argument.
+pub fn arg(p: &std::path::Path) -> &str {
+    p.to_str().expect("test paths are UTF-8")
+}
+
+pub fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// `out`, after asserting the command succeeded (its stderr as the message otherwise).
+pub fn ok(out: Output) -> Output {
+    assert!(out.status.success(), "{}", stderr(&out));
+    out
+}
