@@ -1,4 +1,4 @@
-//! The batch pipeline on a fixed workload (issue 6): `facevo random -n 10 --seed 1`, 256×256,
+//! The batch pipeline on a fixed workload: `facevo random -n 10 --seed 1`, 256×256,
 //! frame cap 10, the default head, GIF output into a temporary directory.
 //!
 //! Reports total frames; frames/s of the whole pipeline ([`run_batch`]: decode → pose → render

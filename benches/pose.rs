@@ -1,4 +1,4 @@
-//! Per-frame posing cost (issue 4 target: < 0.5 ms per frame on one core for a ~20k-triangle
+//! Per-frame posing cost (target: < 0.5 ms per frame on one core for a ~20k-triangle
 //! head). Prints a table and, last, one JSON line.
 //!
 //! Run: `cargo bench --bench pose` (release), or on a busy machine

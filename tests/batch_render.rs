@@ -1,4 +1,4 @@
-//! `facevo render` over population files (issue 6), end to end on lavapipe: manifest, atomic
+//! `facevo render` over population files, end to end on lavapipe: manifest, atomic
 //! outputs under an injected failure, resume, shards, and input rejected before any output.
 
 mod common;

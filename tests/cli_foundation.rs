@@ -1,4 +1,4 @@
-//! The foundation's CLI contract (issue 2): `random` and `inspect`, and population errors.
+//! The foundation's CLI contract: `random` and `inspect`, and population errors.
 
 use std::process::{Command, Output};
 

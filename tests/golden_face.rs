@@ -1,4 +1,4 @@
-//! Face goldens (issue 5, "Golden-image tests"): the default head at 256² with the default
+//! Face goldens (docs/golden.md): the default head at 256² with the default
 //! [`RenderSettings`] (MSAA 4, shadows) on lavapipe. `golden/face/<case>.png` holds one part at
 //! a strong value each, plus seeded random individuals at their middle frame;
 //! `golden/face-gif/frame-NN.png` holds the rendered frames of one whole animation, checked

@@ -1,4 +1,4 @@
-//! Issue 7's commands: `users`, `evolve`, `experiment`.
+//! The IGA commands: `users`, `evolve`, `experiment`.
 
 mod common;
 use common::cli::facevo;

@@ -1,4 +1,4 @@
-//! Issue 7: a whole experiment is reproducible from its seed whatever the thread count.
+//! A whole experiment is reproducible from its seed whatever the thread count.
 
 use facevo::iga::archetypes::ArchetypeSet;
 use facevo::iga::evolution::{evolve_with_simulated_users, EvolutionConfig};

@@ -1,4 +1,4 @@
-//! The pose invariants of issue 4 on the embedded default head (`Rig::default_head()`).
+//! The pose invariants on the embedded default head (`Rig::default_head()`).
 
 mod common;
 

@@ -1,4 +1,4 @@
-//! Deformation invariants of the two-level DFFD on the synthetic rig (issue 4).
+//! Deformation invariants of the two-level DFFD on the synthetic rig.
 
 mod common;
 

@@ -1,4 +1,4 @@
-//! OBJ export round trip through `tobj` (issue 4: output must open in mesh tools).
+//! OBJ export round trip through `tobj` (output must open in mesh tools).
 
 mod common;
 

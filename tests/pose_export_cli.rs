@@ -1,4 +1,4 @@
-//! `facevo export` on the default head (issue 4): files per frame that `tobj` reads back.
+//! `facevo export` on the default head: files per frame that `tobj` reads back.
 
 mod common;
 use common::cli::facevo;

@@ -1,4 +1,4 @@
-//! Eyes, lids and head (SPEC §5) on the synthetic rig (issue 4).
+//! Eyes, lids and head (SPEC §5) on the synthetic rig.
 
 mod common;
 

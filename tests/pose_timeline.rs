@@ -1,4 +1,4 @@
-//! Posing over a whole animation: timeline states → targets → meshes (issue 4).
+//! Posing over a whole animation: timeline states → targets → meshes.
 
 mod common;
 

@@ -1,4 +1,4 @@
-//! Every kind of rig error is reported with the field (and file) it is about (issue 3).
+//! Every kind of rig error is reported with the field (and file) it is about.
 //! A tiny hand-made rig keeps these fast; each test breaks one thing.
 
 mod common;

@@ -1,4 +1,4 @@
-//! Issue 8 end to end on lavapipe: new → two users rate → next, libraries, concurrent rates,
+//! Sessions end to end on lavapipe: new → two users rate → next, libraries, concurrent rates,
 //! an interrupted `next`, and bad input that changes nothing.
 
 mod common;

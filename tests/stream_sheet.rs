@@ -1,4 +1,4 @@
-//! `facevo stream` and `facevo sheet` (issue 6): frames for other programs, contact sheets.
+//! `facevo stream` and `facevo sheet`: frames for other programs, contact sheets.
 
 mod common;
 use common::cli::{facevo, gpu_available};

@@ -1,4 +1,4 @@
-//! `facevo session …`: evolution driven by real people's ratings (issue 8).
+//! `facevo session …`: evolution driven by real people's ratings.
 
 use super::common::parse_size;
 use super::progress::BatchProgress;

@@ -1,4 +1,4 @@
-//! Encoders from rendered [`Frame`]s to files (issue 5): animated GIF, PNG sequences and EXR.
+//! Encoders from rendered [`Frame`]s to files: animated GIF, PNG sequences and EXR.
 //!
 //! Encoders know frames, never meshes. Each writes into any [`std::io::Write`] (or returns
 //! bytes), so the batch stage can write a temporary file and rename it into place.

@@ -1,4 +1,4 @@
-//! The default head: a generated, rigged human head that facevo ships (issue 3).
+//! The default head: a generated, rigged human head that facevo ships.
 //!
 //! The paper deforms FaceGen's proprietary standard head; facevo generates its own so that it is
 //! ours, reproducible and changeable. [`build`] models the skin as a signed-distance function

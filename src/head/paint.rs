@@ -1,7 +1,7 @@
 //! Vertex colours of the default head, as functions of rest position (sRGB, 0–1).
 //!
 //! Colour is painted on the skin's own vertices, so brows, lash lines and lips move with every
-//! deformation (issue 3). The brows are strong and dark because brow motion is half of what the
+//! deformation. The brows are strong and dark because brow motion is half of what the
 //! expressions say (FACE-FACTS "what makes a synthetic face read as a face").
 
 use super::model::{

@@ -1,4 +1,4 @@
-//! The IGA loop (SPEC §7), split so people can drive it too (issue 8).
+//! The IGA loop (SPEC §7), split so people can drive it too (sessions).
 //!
 //! Breeding ([`breed`], [`next_generation_carrying_best`]) needs only the parents, their
 //! fitness and the population state (simI, div) — however the fitness was obtained.

@@ -81,7 +81,7 @@ pub struct SimulatedUsers {
 }
 
 impl SimulatedUsers {
-    /// Users whose preferences are these individuals (any population file; issue 8 passes a
+    /// Users whose preferences are these individuals (any population file; sessions pass a
     /// person's saved library here).
     pub fn from_individuals(individuals: &[Individual]) -> Result<Self, UsersError> {
         if individuals.is_empty() {
@@ -146,7 +146,7 @@ impl SimulatedUsers {
     }
 }
 
-/// Users from individuals people saved (issue 8's `users --from SESSION_DIR` hook): each
+/// Users from individuals people saved (the `users --from SESSION_DIR` hook): each
 /// saved individual becomes one simulated user with the same chromosome, renamed
 /// `user-001-<saved id>` (cut to the 64-character id limit) so a users file stays unique.
 pub fn users_from_saved(saved: &[Individual]) -> Vec<Individual> {

@@ -1,4 +1,4 @@
-//! Offscreen rendering of posed meshes into RGBA frames (issue 5), headless on wgpu's Vulkan
+//! Offscreen rendering of posed meshes into RGBA frames, headless on wgpu's Vulkan
 //! backend. By default it runs on Mesa's lavapipe (llvmpipe) so every machine renders the same
 //! pixels; a real GPU is opt-in via [`AdapterChoice`].
 //!

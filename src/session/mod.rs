@@ -1,4 +1,4 @@
-//! Evolution with real people (issue 8, SPEC §7 "with real users"): a session directory that
+//! Evolution with real people (SPEC §7 "with real users"): a session directory that
 //! people rate generation by generation, and that a UI can drive through its files.
 //!
 //! Layout (all JSON/TSV, documented in the README):
