@@ -126,7 +126,7 @@ fn previous_entries(dir: &Path, settings: &RenderSettingsRecord) -> Result<Manif
 }
 
 /// GPU workers when the user names none: one per core, at most 4. On two cores two workers
-/// render the issue-6 workload about 1.4× faster than one (README, Benchmarks).
+/// render the benchmark workload about 1.4× faster than one (README, Benchmarks).
 pub fn default_gpu_workers() -> usize {
     std::thread::available_parallelism()
         .map_or(1, |n| n.get())
