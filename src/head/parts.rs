@@ -208,9 +208,10 @@ pub fn mouth_cavity_ellipsoid() -> (Vec3, Vec3) {
     (CAVITY_PART_CENTER, CAVITY_PART_RADII)
 }
 
-// Warm: the mouth is lit mostly by the cool fill light.
-const ENAMEL: [f32; 3] = [0.97, 0.93, 0.80];
-const ENAMEL_GAP: [f32; 3] = [0.64, 0.58, 0.48];
+// Near-neutral white: warmer enamel turns greenish grey under the cool fill light that lights
+// the inside of the mouth.
+const ENAMEL: [f32; 3] = [1.0, 0.98, 0.94];
+const ENAMEL_GAP: [f32; 3] = [0.72, 0.68, 0.62];
 const GUM: [f32; 3] = [0.80, 0.45, 0.45];
 const TONGUE_TOP: [f32; 3] = [0.78, 0.40, 0.40];
 const TONGUE_UNDER: [f32; 3] = [0.48, 0.19, 0.21];
