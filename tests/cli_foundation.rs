@@ -59,6 +59,36 @@ fn random_writes_a_file_with_output() {
     assert_eq!(facevo::population::read_file(&path).unwrap().len(), 2);
 }
 
+#[test]
+fn random_writes_json_lines_for_a_jsonl_name() {
+    let dir = tmpdir("random-jsonl");
+    let (jsonl, tsv) = (dir.join("pop.jsonl"), dir.join("pop.tsv"));
+    for path in [&jsonl, &tsv] {
+        let args = [
+            "random",
+            "-n",
+            "3",
+            "--seed",
+            "4",
+            "-o",
+            path.to_str().unwrap(),
+        ];
+        assert!(facevo(&args, None).status.success());
+    }
+    let text = std::fs::read_to_string(&jsonl).unwrap();
+    assert_eq!(text.lines().count(), 3);
+    for line in text.lines() {
+        let v: serde_json::Value = serde_json::from_str(line).expect("each line is JSON");
+        assert_eq!(v["genes"].as_array().unwrap().len(), 134);
+    }
+    let read = |p: &std::path::Path| facevo::population::read_file(p).unwrap();
+    let (a, b) = (read(&jsonl), read(&tsv));
+    assert_eq!(a.len(), 3);
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!((&x.id, x.chromosome.genes()), (&y.id, y.chromosome.genes()));
+    }
+}
+
 /// A chromosome line with the given (gene number, value) settings, everything else 0.
 fn line(id: &str, set: &[(usize, f64)]) -> String {
     let mut g = vec![0.0; 134];

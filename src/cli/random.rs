@@ -2,13 +2,13 @@
 
 use super::output::Output;
 use facevo::genome::Chromosome;
-use facevo::population::{write_text, Individual};
+use facevo::population::{write_jsonl, write_text, Individual};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  facevo random -n 10 --seed 7 -o pop.tsv\n  facevo random -n 3 --seed 1 | facevo inspect -"
+    after_help = "Examples:\n  facevo random -n 10 --seed 7 -o pop.tsv\n  facevo random -n 10 --seed 7 -o pop.jsonl    # JSON Lines, by the extension\n  facevo random -n 3 --seed 1 | facevo inspect -"
 )]
 pub struct RandomArgs {
     /// Number of individuals (1 to 100000).
@@ -17,7 +17,7 @@ pub struct RandomArgs {
     /// Seed of the generator; the same seed always gives the same population.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Output file (default: standard output).
+    /// Output file (default: standard output, text). A name ending in `.jsonl` gets JSON Lines.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
 }
@@ -28,8 +28,15 @@ pub fn run(args: RandomArgs) -> anyhow::Result<ExitCode> {
         .map(|i| Individual::new(format!("ind-{i:03}"), Chromosome::random(&mut rng)))
         .collect();
     let header = format!("facevo random -n {} --seed {}", args.count, args.seed);
+    let jsonl = (args.output.as_deref())
+        .and_then(|p| p.extension())
+        .is_some_and(|e| e.eq_ignore_ascii_case("jsonl"));
     let mut out = Output::create(args.output.as_deref())?;
-    write_text(&mut out, &inds, &header)?;
+    if jsonl {
+        write_jsonl(&mut out, &inds)?;
+    } else {
+        write_text(&mut out, &inds, &header)?;
+    }
     out.commit()?;
     Ok(ExitCode::SUCCESS)
 }
