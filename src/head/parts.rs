@@ -48,66 +48,31 @@ const EYE_SEGMENTS: u32 = 40;
 
 /// An eyeball of radius `EYE_RADIUS` centred at `center`, looking down +z.
 pub fn eyeball(center: Vec3) -> PaintedMesh {
-    let mut positions = Vec::new();
-    let mut colors = Vec::new();
-    // Pole vertex, then one ring of EYE_SEGMENTS vertices per inner ring, then the back pole.
-    let last = EYE_RINGS.len() - 1;
-    for (i, &(polar_deg, color)) in EYE_RINGS.iter().enumerate() {
-        let polar = polar_deg.to_radians();
-        let ring = if i == 0 || i == last { 1 } else { EYE_SEGMENTS };
-        for s in 0..ring {
-            let azimuth = s as f32 / EYE_SEGMENTS as f32 * std::f32::consts::TAU;
-            let dir = Vec3::new(
-                polar.sin() * azimuth.cos(),
-                polar.sin() * azimuth.sin(),
-                polar.cos(),
-            );
-            positions.push(center + dir * EYE_RADIUS);
-            colors.push(color);
-        }
-    }
-    let ring_start = |i: usize| {
-        if i == 0 {
-            0
-        } else {
-            1 + (i as u32 - 1) * EYE_SEGMENTS
-        }
-    };
-    let mut indices = Vec::new();
-    let n = EYE_SEGMENTS;
-    for s in 0..n {
-        // Front cap: pole, ring 1. Counter-clockwise seen from +z.
-        indices.extend([0, 1 + s, 1 + (s + 1) % n]);
-    }
-    for i in 1..last - 1 {
-        let (a, b) = (ring_start(i), ring_start(i + 1));
-        for s in 0..n {
-            let s1 = (s + 1) % n;
-            indices.extend([a + s, b + s, b + s1]);
-            indices.extend([a + s, b + s1, a + s1]);
-        }
-    }
-    let back = ring_start(last);
-    let a = ring_start(last - 1);
-    for s in 0..n {
-        indices.extend([a + s, back, a + (s + 1) % n]);
-    }
-    PaintedMesh {
-        mesh: TriMesh { positions, indices },
-        colors,
-    }
+    let polars: Vec<f32> = EYE_RINGS.iter().map(|r| r.0).collect();
+    lat_long(&polars, EYE_SEGMENTS, false, |ring, polar, azimuth| {
+        (center + unit_dir(polar, azimuth) * EYE_RADIUS, EYE_RINGS[ring].1)
+    })
+}
+
+/// The unit sphere's direction at polar angle `polar` from +z and `azimuth` about it.
+fn unit_dir(polar: f32, azimuth: f32) -> Vec3 {
+    Vec3::new(
+        polar.sin() * azimuth.cos(),
+        polar.sin() * azimuth.sin(),
+        polar.cos(),
+    )
 }
 
 /// Closed latitude–longitude shell: a pole at polar angle 0, one ring of `segments` vertices
-/// per inner polar angle, a pole at the last. `at(polar, azimuth)` places a vertex and gives its
-/// colour. Faces wind counter-clockwise seen from outside when `at` maps the unit sphere's
+/// per inner polar angle, a pole at the last. `at(ring, polar, azimuth)` places a vertex of
+/// ring `ring` (the index into `polars_deg`) and gives its colour. Faces wind counter-clockwise seen from outside when `at` maps the unit sphere's
 /// directions (sin p cos a, sin p sin a, cos p) through a right-handed frame; `flip` reverses
 /// them for a left-handed one.
 fn lat_long(
     polars_deg: &[f32],
     segments: u32,
     flip: bool,
-    mut at: impl FnMut(f32, f32) -> (Vec3, [f32; 3]),
+    mut at: impl FnMut(usize, f32, f32) -> (Vec3, [f32; 3]),
 ) -> PaintedMesh {
     let mut positions = Vec::new();
     let mut colors = Vec::new();
@@ -116,7 +81,7 @@ fn lat_long(
         let ring = if i == 0 || i == last { 1 } else { segments };
         for s in 0..ring {
             let azimuth = s as f32 / segments as f32 * std::f32::consts::TAU;
-            let (p, c) = at(polar_deg.to_radians(), azimuth);
+            let (p, c) = at(i, polar_deg.to_radians(), azimuth);
             positions.push(p);
             colors.push(c);
         }
@@ -192,12 +157,8 @@ const CAVITY_PART_RADII: Vec3 = Vec3::new(22.0, 16.0, 15.0);
 /// mouth always shows a dark interior, never the inside of the head.
 pub fn mouth_cavity() -> PaintedMesh {
     let polars: Vec<f32> = (0..=12).map(|i| i as f32 * 15.0).collect();
-    lat_long(&polars, 24, false, |polar, azimuth| {
-        let dir = Vec3::new(
-            polar.sin() * azimuth.cos(),
-            polar.sin() * azimuth.sin(),
-            polar.cos(),
-        );
+    lat_long(&polars, 24, false, |_, polar, azimuth| {
+        let dir = unit_dir(polar, azimuth);
         (CAVITY_PART_CENTER + dir * CAVITY_PART_RADII, MOUTH_BACK)
     })
 }
@@ -327,7 +288,7 @@ fn one_tooth(arch: &DentalArch, theta: f32, t: &Tooth, up: f32) -> PaintedMesh {
         &[0.0, 35.0, 90.0, 130.0, 155.0, 180.0],
         6,
         flip,
-        |polar, azimuth| {
+        |_, polar, azimuth| {
             let u = boxy(polar.sin() * azimuth.cos());
             let v = boxy(polar.sin() * azimuth.sin());
             let a = -boxy(polar.cos()); // −1 at the edge, +1 at the root
@@ -352,12 +313,8 @@ fn one_tooth(arch: &DentalArch, theta: f32, t: &Tooth, up: f32) -> PaintedMesh {
 /// median groove, pink-red on top and darker underneath.
 pub fn tongue() -> PaintedMesh {
     let polars: Vec<f32> = (0..=8).map(|i| i as f32 * 22.5).collect();
-    lat_long(&polars, 12, false, |polar, azimuth| {
-        let dir = Vec3::new(
-            polar.sin() * azimuth.cos(),
-            polar.sin() * azimuth.sin(),
-            polar.cos(),
-        );
+    lat_long(&polars, 12, false, |_, polar, azimuth| {
+        let dir = unit_dir(polar, azimuth);
         let mut p = dir * TONGUE_RADII;
         if p.y > 0.0 {
             p.y *= 0.75;
