@@ -202,19 +202,8 @@ fn sync_dir(path: &Path) -> io::Result<()> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::manifest::tests::entry;
     use super::*;
-
-    fn entry(name: &str) -> Entry {
-        Entry {
-            id: name.into(),
-            name: name.into(),
-            source: "p.tsv".into(),
-            line: 1,
-            hash: "h".into(),
-            frames: 3,
-            outputs: vec![],
-        }
-    }
 
     #[test]
     fn a_journal_survives_a_torn_last_line_and_names_bad_ones() {

@@ -310,7 +310,8 @@ pub(crate) mod tests {
         }
     }
 
-    fn entry(name: &str) -> Entry {
+    /// A manifest entry named `name` (shared with the journal's tests).
+    pub(crate) fn entry(name: &str) -> Entry {
         Entry {
             id: name.into(),
             name: name.into(),

@@ -50,7 +50,10 @@ const EYE_SEGMENTS: u32 = 40;
 pub fn eyeball(center: Vec3) -> PaintedMesh {
     let polars: Vec<f32> = EYE_RINGS.iter().map(|r| r.0).collect();
     lat_long(&polars, EYE_SEGMENTS, false, |ring, polar, azimuth| {
-        (center + unit_dir(polar, azimuth) * EYE_RADIUS, EYE_RINGS[ring].1)
+        (
+            center + unit_dir(polar, azimuth) * EYE_RADIUS,
+            EYE_RINGS[ring].1,
+        )
     })
 }
 
