@@ -133,7 +133,7 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let made = facevo::rig::template::template_for(
+    let made = facevo::head::template::template_for(
         &mesh,
         &obj_ref,
         &split_ref,

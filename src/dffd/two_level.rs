@@ -8,15 +8,14 @@
 //! the whole rig is one region of weight 1: exactly the paper's DFFD.
 
 use super::sibson::{ControlLabel, ControlSet, SibsonError, SparseCoordinates};
-use crate::genome::KEY_POINTS;
 use glam::{DVec2, DVec3, Vec3};
 
 /// The rest geometry a [`TwoLevelDffd`] is built from; all positions in model units, projected
 /// to the frontal (x, y) plane for the coordinates.
 #[derive(Clone, Copy, Debug)]
-pub struct DffdSetup<'a> {
-    /// P¹: key points 1–10 at rest.
-    pub key_points: &'a [Vec3; KEY_POINTS],
+pub struct DffdSetup<'a, const K: usize> {
+    /// P¹: the K key points at rest (the paper's 10; the deformer does not depend on the count).
+    pub key_points: &'a [Vec3; K],
     /// P² minus the key points.
     pub controls: &'a [Vec3],
     /// Fixed points (displacement 0) enclosing the face.
@@ -92,14 +91,14 @@ pub enum DffdError {
     },
 }
 
-/// Precomputed two-level DFFD of one rig: its regions and their composed, blended map.
-pub struct TwoLevelDffd {
-    regions: Vec<RegionDffd>,
+/// Precomputed two-level DFFD of one rig with K key points: its regions and their composed, blended map.
+pub struct TwoLevelDffd<const K: usize> {
+    regions: Vec<RegionDffd<K>>,
     /// Vertices some region moves, ascending: the rows of `map`.
     moving: Vec<u32>,
     /// Composed map: per moving vertex, Σ over regions of mask × region weight × (weight of
     /// each key point's displacement).
-    map: Vec<[f32; KEY_POINTS]>,
+    map: Vec<[f32; K]>,
 }
 
 /// The two levels of one region (SPEC §4) over its own control sets.
@@ -107,7 +106,7 @@ pub struct TwoLevelDffd {
 /// Column order of both levels' coordinates: the region's key points (in [`Self::key_points`]
 /// order), then (level 2 only) its controls, then its anchors. Anchors never move, so their
 /// columns drop out of the map.
-pub struct RegionDffd {
+pub struct RegionDffd<const K: usize> {
     keys: Vec<usize>,
     level1: SparseCoordinates,
     level2: SparseCoordinates,
@@ -123,11 +122,11 @@ fn frontal(p: Vec3) -> DVec2 {
     DVec2::new(f64::from(p.x), f64::from(p.y))
 }
 
-impl TwoLevelDffd {
+impl<const K: usize> TwoLevelDffd<K> {
     /// Builds every region's two levels and composes them. Errors if a control or a vertex
     /// with mask > 0 is outside its region's hull, if two controls coincide in the frontal
     /// projection, or if a region's indices or weights are malformed.
-    pub fn new(setup: DffdSetup<'_>) -> Result<Self, DffdError> {
+    pub fn new(setup: DffdSetup<'_, K>) -> Result<Self, DffdError> {
         let DffdSetup {
             key_points: _,
             controls,
@@ -156,8 +155,8 @@ impl TwoLevelDffd {
                 });
             }
         }
-        let built: Vec<RegionDffd> = if regions.is_empty() {
-            let all_keys: Vec<usize> = (0..KEY_POINTS).collect();
+        let built: Vec<RegionDffd<K>> = if regions.is_empty() {
+            let all_keys: Vec<usize> = (0..K).collect();
             let all_controls: Vec<usize> = (0..controls.len()).collect();
             let all_anchors: Vec<usize> = (0..anchors.len()).collect();
             let weights = vec![1.0; vertices.len()];
@@ -189,7 +188,7 @@ impl TwoLevelDffd {
 
     /// Adds the DFFD displacement for these key-point displacements to `positions` (rest
     /// positions in, deformed out). The per-frame path: one pass over the moving vertices.
-    pub fn apply(&self, key_displacements: &[Vec3; KEY_POINTS], positions: &mut [Vec3]) {
+    pub fn apply(&self, key_displacements: &[Vec3; K], positions: &mut [Vec3]) {
         for (&v, w) in self.moving.iter().zip(&self.map) {
             let mut d = Vec3::ZERO;
             for (k, &wk) in w.iter().enumerate() {
@@ -200,7 +199,7 @@ impl TwoLevelDffd {
     }
 
     /// The regions, in the rig's order (one region holding everything when the rig has none).
-    pub fn regions(&self) -> &[RegionDffd] {
+    pub fn regions(&self) -> &[RegionDffd<K>] {
         &self.regions
     }
 
@@ -209,16 +208,20 @@ impl TwoLevelDffd {
         &self.moving
     }
 
-    /// The composed map: row i = weights of the 10 key-point displacements for
+    /// The composed map: row i = weights of the K key-point displacements for
     /// `moving_vertices()[i]`, mask and region weights included.
-    pub fn composed(&self) -> &[[f32; KEY_POINTS]] {
+    pub fn composed(&self) -> &[[f32; K]] {
         &self.map
     }
 }
 
-fn check_region(r: usize, region: &DffdRegion<'_>, setup: &DffdSetup<'_>) -> Result<(), DffdError> {
+fn check_region<const K: usize>(
+    r: usize,
+    region: &DffdRegion<'_>,
+    setup: &DffdSetup<'_, K>,
+) -> Result<(), DffdError> {
     let lists = [
-        ("key point", region.key_points, KEY_POINTS),
+        ("key point", region.key_points, K),
         ("control", region.controls, setup.controls.len()),
         ("anchor", region.anchors, setup.anchors.len()),
     ];
@@ -250,16 +253,19 @@ fn check_region(r: usize, region: &DffdRegion<'_>, setup: &DffdSetup<'_>) -> Res
 }
 
 /// Sums the regions' composed rows per vertex (in f64, rounded once).
-fn compose(regions: &[RegionDffd], vertex_count: usize) -> (Vec<u32>, Vec<[f32; KEY_POINTS]>) {
+fn compose<const K: usize>(
+    regions: &[RegionDffd<K>],
+    vertex_count: usize,
+) -> (Vec<u32>, Vec<[f32; K]>) {
     if let [only] = regions {
         let rows = only.compose();
         let map = rows.iter().map(|r| r.map(|a| a as f32)).collect();
         return (only.moving.clone(), map);
     }
-    let mut acc: Vec<Option<[f64; KEY_POINTS]>> = vec![None; vertex_count];
+    let mut acc: Vec<Option<[f64; K]>> = vec![None; vertex_count];
     for region in regions {
         for (&v, row) in region.moving.iter().zip(region.compose()) {
-            let slot = acc[v as usize].get_or_insert([0.0; KEY_POINTS]);
+            let slot = acc[v as usize].get_or_insert([0.0; K]);
             for (a, r) in slot.iter_mut().zip(row) {
                 *a += r;
             }
@@ -276,8 +282,8 @@ fn compose(regions: &[RegionDffd], vertex_count: usize) -> (Vec<u32>, Vec<[f32; 
     (moving, map)
 }
 
-impl RegionDffd {
-    fn new(setup: &DffdSetup<'_>, region: &DffdRegion<'_>) -> Result<Self, DffdError> {
+impl<const K: usize> RegionDffd<K> {
+    fn new(setup: &DffdSetup<'_, K>, region: &DffdRegion<'_>) -> Result<Self, DffdError> {
         let keys = region
             .key_points
             .iter()
@@ -341,22 +347,22 @@ impl RegionDffd {
         })
     }
 
-    /// The region's key points (indices 0..10), in column order.
+    /// The region's key points (indices 0..K), in column order.
     pub fn key_points(&self) -> &[usize] {
         &self.keys
     }
 
-    /// Level 1 as a matrix: row j of P² (key point or control) → weights on the 10 key points.
-    fn p2_rows(&self) -> Vec<[f64; KEY_POINTS]> {
+    /// Level 1 as a matrix: row j of P² (key point or control) → weights on the K key points.
+    fn p2_rows(&self) -> Vec<[f64; K]> {
         let n = self.keys.len();
         let mut rows = Vec::with_capacity(n + self.control_count);
         for &k in &self.keys {
-            let mut r = [0.0; KEY_POINTS];
+            let mut r = [0.0; K];
             r[k] = 1.0; // P² contains the key points: they move exactly as the genes say.
             rows.push(r);
         }
         for c in 0..self.control_count {
-            let mut r = [0.0; KEY_POINTS];
+            let mut r = [0.0; K];
             for &(j, w) in self.level1.row(c) {
                 if (j as usize) < n {
                     r[self.keys[j as usize]] += w;
@@ -368,11 +374,11 @@ impl RegionDffd {
     }
 
     /// Level 2 after level 1: vertex row = mask × weight × Σⱼ x²ⱼ · (level-1 row of P² point j).
-    fn compose(&self) -> Vec<[f64; KEY_POINTS]> {
+    fn compose(&self) -> Vec<[f64; K]> {
         let p2 = self.p2_rows();
         (0..self.moving.len())
             .map(|i| {
-                let mut acc = [0.0f64; KEY_POINTS];
+                let mut acc = [0.0f64; K];
                 for &(j, w) in self.level2.row(i) {
                     if let Some(row) = p2.get(j as usize) {
                         for (a, r) in acc.iter_mut().zip(row) {
@@ -388,7 +394,7 @@ impl RegionDffd {
 
     /// Level 1 on its own: displacements of the region's P² (its key points first, in
     /// [`Self::key_points`] order, then its controls).
-    pub fn p2_displacements(&self, key_displacements: &[Vec3; KEY_POINTS]) -> Vec<Vec3> {
+    pub fn p2_displacements(&self, key_displacements: &[Vec3; K]) -> Vec<Vec3> {
         let keys = key_displacements.map(|d| d.as_dvec3());
         self.p2_rows()
             .iter()
@@ -427,7 +433,7 @@ impl RegionDffd {
     pub fn displacement_at(
         &self,
         point: Vec3,
-        key_displacements: &[Vec3; KEY_POINTS],
+        key_displacements: &[Vec3; K],
     ) -> Result<Vec3, SibsonError> {
         let p2 = self.p2_displacements(key_displacements);
         let w = self.level2_set.coordinates_of(frontal(point))?;
@@ -456,6 +462,9 @@ impl RegionDffd {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The paper's key point count.
+    const KEY_POINTS: usize = 10;
 
     /// Ten key points in a ring, two controls, a square of anchors and a grid of vertices.
     /// Key points, controls, anchors, vertices, mask.
@@ -491,7 +500,7 @@ mod tests {
         (keys, controls, anchors, vertices, mask)
     }
 
-    fn build(regions: &[DffdRegion<'_>]) -> TwoLevelDffd {
+    fn build(regions: &[DffdRegion<'_>]) -> TwoLevelDffd<KEY_POINTS> {
         let (keys, controls, anchors, vertices, mask) = scene();
         TwoLevelDffd::new(DffdSetup {
             key_points: &keys,

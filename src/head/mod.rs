@@ -4,7 +4,8 @@
 //! ours, reproducible and changeable. [`build`] models the skin as a signed-distance function
 //! ([`model`]), meshes and decimates it ([`mesher`]), paints it ([`paint`]), adds eyeballs and a
 //! mouth cavity ([`parts`]) and rigs it ([`rigging`]); [`obj`] writes the committed
-//! `assets/head.obj` and `assets/head.rig.json`. Everything is deterministic: the same code gives
+//! `assets/head.obj` and `assets/head.rig.json`; [`template`] carries the rig's rules onto a
+//! user's mesh (`facevo rig template`). Everything is deterministic: the same code gives
 //! the same bytes, which a test checks against the committed files.
 
 pub mod mesher;
@@ -14,6 +15,7 @@ pub mod paint;
 pub mod parts;
 pub mod rigging;
 pub mod sdf;
+pub mod template;
 
 use glam::Vec3;
 use mesher::TriMesh;

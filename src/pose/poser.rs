@@ -65,7 +65,7 @@ struct EyePart {
 /// then costs the same whatever the rig's control density.
 pub struct Poser {
     rig: Rig,
-    dffd: TwoLevelDffd,
+    dffd: TwoLevelDffd<KEY_POINTS>,
     eyes: [EyePart; 2],
     normals: NormalPlan,
 }
@@ -234,7 +234,7 @@ impl Poser {
     }
 
     /// The precomputed DFFD.
-    pub fn dffd(&self) -> &TwoLevelDffd {
+    pub fn dffd(&self) -> &TwoLevelDffd<KEY_POINTS> {
         &self.dffd
     }
 

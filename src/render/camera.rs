@@ -3,8 +3,17 @@
 //! Conventions follow the rig (`src/rig/mod.rs`): the face looks toward +z and +y is up, so the
 //! default camera sits on +z looking back at the face.
 
-use crate::rig::CameraHint;
 use glam::{Mat4, Vec3};
+
+/// Where a camera should look so that every head fills the frame the same way (a rig file's
+/// `camera`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraHint {
+    pub target: Vec3,
+    /// Distance from target to camera along +z (the face looks down +z).
+    pub distance: f32,
+    pub fov_y_deg: f32,
+}
 
 /// A perspective camera looking from `eye` at `target`.
 #[derive(Clone, Copy, Debug, PartialEq)]

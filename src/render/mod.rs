@@ -18,7 +18,7 @@ mod readback;
 mod stream;
 mod topology;
 
-pub use camera::Camera;
+pub use camera::{Camera, CameraHint};
 pub use gpu::AdapterChoice;
 pub use stream::FrameStream;
 

@@ -10,9 +10,10 @@ pub mod eyes;
 pub mod file;
 pub mod obj;
 pub mod overlay;
-pub mod template;
 pub mod validate;
 
+/// The rig file's `camera`: the renderer's type, so that the renderer need not know rigs.
+pub use crate::render::CameraHint;
 pub use error::{Problem, RigError};
 
 use crate::genome::KEY_POINTS;
@@ -63,15 +64,6 @@ pub struct HeadRig {
     pub pivot: Vec3,
     /// Pitch, yaw, roll in degrees for gene amplitude ±1.
     pub limits_deg: [f32; 3],
-}
-
-/// Where a camera should look so that every head fills the frame the same way.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CameraHint {
-    pub target: Vec3,
-    /// Distance from target to camera along +z (the face looks down +z).
-    pub distance: f32,
-    pub fov_y_deg: f32,
 }
 
 /// One region of the rig's partition of the face (docs/head.md "Regions"): a complete two-level

@@ -6,11 +6,11 @@
 //! hair volume needs them moved. Mask and lid weights use the default head's rules in the
 //! stretched space.
 
-use super::eyes::{find_eyeballs, FoundEye};
-use super::file::{KeyPointFile, PointRef, RigFile};
-use super::{Problem, Rig, RigError};
-use crate::head::rigging::{deformation_mask, lid_weight, region_weights, wrinkle_lines};
+use super::rigging::{deformation_mask, lid_weight, region_weights, wrinkle_lines};
 use crate::mesh::Mesh;
+use crate::rig::eyes::{find_eyeballs, FoundEye};
+use crate::rig::file::{KeyPointFile, PointRef, RigFile};
+use crate::rig::{Problem, Rig, RigError};
 use glam::Vec3;
 
 /// Maps the default head's space onto `mesh`'s bounding box.
@@ -89,7 +89,7 @@ pub fn template_for(
     split_obj: &str,
     mesh_name: &str,
 ) -> Result<Template, RigError> {
-    let problems = super::obj::mesh_problems(mesh, mesh_name);
+    let problems = crate::rig::obj::mesh_problems(mesh, mesh_name);
     if !problems.is_empty() {
         return Err(RigError::Invalid { problems });
     }
@@ -101,7 +101,7 @@ pub fn template_for(
     } else if let Some(found) = find_eyeballs(mesh) {
         let text = split_obj_text(mesh, &found, mesh_name);
         let split_mesh =
-            super::obj::parse_obj(text.as_bytes()).map_err(|message| RigError::Obj {
+            crate::rig::obj::parse_obj(text.as_bytes()).map_err(|message| RigError::Obj {
                 file: split_obj.to_string(),
                 message,
             })?;
@@ -137,7 +137,7 @@ pub fn template_for(
     } else {
         mesh_name
     };
-    super::validate::build_rig(&file, rig_mesh, "the template rig", obj_name)?;
+    crate::rig::validate::build_rig(&file, rig_mesh, "the template rig", obj_name)?;
     Ok(Template {
         file,
         split_obj: split,
@@ -146,7 +146,7 @@ pub fn template_for(
 }
 
 fn split_obj_text(mesh: &Mesh, found: &[FoundEye; 2], mesh_name: &str) -> String {
-    super::eyes::split_obj(
+    crate::rig::eyes::split_obj(
         mesh,
         found,
         &format!(
