@@ -248,15 +248,26 @@ pub fn open_through(path: &Path) -> io::Result<File> {
 /// Writes `bytes` to a user-named output (`-o FILE`) by the rules of [`output_target`]. Errors
 /// name the path.
 pub fn write_output(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    write_output_with(path, |w| w.write_all(bytes))
+}
+
+/// [`write_output`] for output made while it is written (a population of 100 000 lines need not
+/// be held in memory): `write` fills a buffered writer on standard output, the temporary file of
+/// an atomic replacement, or the device written through. Errors name the path.
+pub fn write_output_with(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> io::Result<()> {
+    let through = |w: &mut dyn Write| -> io::Result<()> {
+        let mut w = io::BufWriter::new(w);
+        write(&mut w)?;
+        w.flush()
+    };
     match output_target(path)? {
-        OutputTarget::Stdout => {
-            let mut out = io::stdout().lock();
-            out.write_all(bytes)
-                .and_then(|()| out.flush())
-                .map_err(|e| io::Error::new(e.kind(), format!("standard output: {e}")))
-        }
-        OutputTarget::Replace(p) => write_atomic(&p, bytes).map_err(|e| named(&p, e)),
-        OutputTarget::Through(p) => open_through(&p)?.write_all(bytes).map_err(|e| named(&p, e)),
+        OutputTarget::Stdout => through(&mut io::stdout().lock())
+            .map_err(|e| io::Error::new(e.kind(), format!("standard output: {e}"))),
+        OutputTarget::Replace(p) => write_atomic_with(&p, |f| through(f)).map_err(|e| named(&p, e)),
+        OutputTarget::Through(p) => through(&mut open_through(&p)?).map_err(|e| named(&p, e)),
     }
 }
 

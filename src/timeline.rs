@@ -49,6 +49,64 @@ impl std::str::FromStr for Easing {
     }
 }
 
+/// How an animation is timed: the frame cap F of SPEC §3, the easing of moves and the playback
+/// rate. One value travels from the command line (or a session's settings) to the timeline, the
+/// manifest and the encoder, so the hash and the pixels cannot disagree.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct AnimationSettings {
+    /// Frames per process F: a timing gene x lasts `round(x·F)` steps.
+    pub frame_cap: u32,
+    pub easing: Easing,
+    /// Frames per second of the written animation.
+    pub fps: u32,
+}
+
+impl AnimationSettings {
+    /// The frame caps accepted (F = 1000 already makes animations of up to 4001 frames).
+    pub const FRAME_CAP: std::ops::RangeInclusive<u32> = 1..=1000;
+    /// Frames per second for PNG/EXR sequences and streams.
+    pub const FPS: std::ops::RangeInclusive<u32> = 1..=240;
+    /// Frames per second when a GIF is written: its delays are whole hundredths of a second,
+    /// and players treat less than two as slow, so at most 50.
+    pub const GIF_FPS: std::ops::RangeInclusive<u32> = 1..=50;
+
+    /// Checks both ranges (the GIF range when `gif`), naming the field and the range expected.
+    pub fn validate(&self, gif: bool) -> Result<(), AnimationSettingsError> {
+        if !Self::FRAME_CAP.contains(&self.frame_cap) {
+            return Err(AnimationSettingsError::FrameCap(self.frame_cap));
+        }
+        let fps = if gif { Self::GIF_FPS } else { Self::FPS };
+        if !fps.contains(&self.fps) {
+            return Err(AnimationSettingsError::Fps {
+                fps: self.fps,
+                max: *fps.end(),
+                gif,
+            });
+        }
+        Ok(())
+    }
+}
+
+impl Default for AnimationSettings {
+    /// F = 10, smoothstep, 20 frames per second.
+    fn default() -> Self {
+        AnimationSettings {
+            frame_cap: 10,
+            easing: Easing::Smoothstep,
+            fps: 20,
+        }
+    }
+}
+
+/// An [`AnimationSettings`] value out of range.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum AnimationSettingsError {
+    #[error("frame cap {0}: expected 1..=1000")]
+    FrameCap(u32),
+    #[error("{fps} frames per second: expected 1..={max}{}", if *gif { " (GIFs play at most 50 frames per second; PNG/EXR and streams allow up to 240)" } else { "" })]
+    Fps { fps: u32, max: u32, gif: bool },
+}
+
 /// A pure expression state a part can be in or between.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Expr {
@@ -253,6 +311,23 @@ impl Timeline {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn animation_settings_ranges() {
+        let ok = AnimationSettings::default();
+        assert_eq!(ok.validate(true), Ok(()));
+        let fast = AnimationSettings { fps: 60, ..ok };
+        assert_eq!(fast.validate(false), Ok(()));
+        assert!(matches!(
+            fast.validate(true),
+            Err(AnimationSettingsError::Fps { max: 50, .. })
+        ));
+        for frame_cap in [0, 1001] {
+            let e = AnimationSettings { frame_cap, ..ok }.validate(false);
+            assert_eq!(e, Err(AnimationSettingsError::FrameCap(frame_cap)));
+        }
+        assert!(AnimationSettings { fps: 0, ..ok }.validate(false).is_err());
+    }
 
     #[test]
     fn easing_names_parse_back() {

@@ -201,7 +201,13 @@ fn every_crate_import_is_allowed_by_the_architecture_document() {
     let mut violations = Vec::new();
     for file in &files {
         let rel = file.strip_prefix(&src).unwrap();
-        let first = rel.components().next().unwrap().as_os_str().to_str().unwrap();
+        let first = rel
+            .components()
+            .next()
+            .unwrap()
+            .as_os_str()
+            .to_str()
+            .unwrap();
         let module = first.trim_end_matches(".rs");
         if ["lib", "main", "cli"].contains(&module) {
             continue;

@@ -15,7 +15,8 @@ pub const MANIFEST_VERSION: u32 = 2;
 /// rather than trusted by size).
 pub const MANIFEST_OLDEST_VERSION: u32 = 1;
 
-/// Settings that shape the pixels; all of them enter each individual's hash.
+/// Settings that shape the pixels; all of them enter each individual's hash. Made by
+/// [`BatchRequest::record`](super::BatchRequest::record).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RenderSettingsRecord {
     pub width: u32,
@@ -35,41 +36,6 @@ pub struct RenderSettingsRecord {
     pub rig_hash: String,
     /// The Vulkan adapter that rendered (output differs between adapters).
     pub adapter: String,
-}
-
-impl RenderSettingsRecord {
-    /// The record of a render with `settings` (size, MSAA, background) and the other knobs.
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(
-        settings: &crate::render::RenderSettings,
-        frame_cap: u32,
-        easing: crate::timeline::Easing,
-        fps: u32,
-        formats: Vec<String>,
-        rig: &str,
-        rig_hash: &str,
-        adapter: &str,
-    ) -> Self {
-        let [r, g, b, a] = settings.background;
-        RenderSettingsRecord {
-            width: settings.width,
-            height: settings.height,
-            frame_cap,
-            easing: easing.name().into(),
-            fps,
-            msaa: settings.msaa,
-            shadows: settings.shadows,
-            background: if a == 255 {
-                format!("#{r:02x}{g:02x}{b:02x}")
-            } else {
-                format!("#{r:02x}{g:02x}{b:02x}{a:02x}")
-            },
-            formats,
-            rig: rig.into(),
-            rig_hash: rig_hash.into(),
-            adapter: adapter.into(),
-        }
-    }
 }
 
 /// One output file of an individual.

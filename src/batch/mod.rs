@@ -9,6 +9,7 @@ mod manifest;
 mod merge;
 mod outputs;
 mod plan;
+mod request;
 mod run;
 mod sheet;
 
@@ -25,7 +26,6 @@ pub use plan::{
     check_outputs, find_inputs, is_reserved_name, plan, Job, PlanError, Shard,
     POPULATION_EXTENSIONS,
 };
-pub use run::{
-    default_gpu_workers, run_batch, BatchConfig, BatchError, Outcome, Progress, Silent, Summary,
-};
+pub use request::BatchRequest;
+pub use run::{default_gpu_workers, run_batch, BatchError, Outcome, Progress, Silent, Summary};
 pub use sheet::{contact_sheet, LABEL_HEIGHT};

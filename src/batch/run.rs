@@ -4,36 +4,16 @@
 use super::animation::AnimationRenderer;
 use super::journal::{journal_path, Journal};
 use super::manifest::settings_diff;
-use super::outputs::{outputs_present, write_outputs, Formats};
+use super::outputs::{outputs_present, write_outputs};
 use super::plan::check_outputs;
+use super::request::BatchRequest;
 use super::{
     manifest_file_name, read_manifests, render_hash, Entry, Job, Manifest, RenderSettingsRecord,
-    Shard,
 };
-use crate::timeline::Easing;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{mpsc, Condvar, Mutex};
 use std::time::{Duration, Instant};
-
-/// What a batch writes and how.
-#[derive(Clone, Debug)]
-pub struct BatchConfig {
-    pub out_dir: PathBuf,
-    pub formats: Formats,
-    pub frame_cap: u32,
-    pub easing: Easing,
-    pub fps: u32,
-    /// Re-render even outputs whose manifest hash is current, and replace a manifest made with
-    /// other settings that lists outputs this run does not render (they are left in place, no
-    /// longer recorded).
-    pub force: bool,
-    pub shard: Option<Shard>,
-    /// Encoder threads (the GPU workers run on threads of their own).
-    pub jobs: usize,
-    /// Names (or ids) whose writing fails on purpose, for crash-safety tests.
-    pub inject_failures: Vec<String>,
-}
 
 /// How one individual ended.
 #[derive(Clone, Debug, PartialEq)]
@@ -93,6 +73,8 @@ pub enum BatchError {
     Manifest(#[from] super::ManifestError),
     #[error(transparent)]
     Plan(#[from] super::PlanError),
+    #[error("no renderer to render with")]
+    NoRenderer,
     #[error(
         "{path} was made with other settings ({diff}) and lists {others} output(s) this run does \
          not render (e.g. {example}); facevo merges a run only into a manifest of the same \
@@ -161,22 +143,28 @@ impl Slots {
     }
 }
 
-/// Renders `jobs` (already planned and validated) into `config.out_dir`, one GPU worker per
+/// Renders `jobs` (already planned and validated) into the request's directory, one GPU worker per
 /// renderer in `studios` (each its own device: lavapipe's per-device vertex and set-up work
 /// is single-threaded, so two workers keep two cores busy where one leaves them waiting).
 /// Outputs do not depend on which worker rendered them.
 pub fn run_batch(
     jobs: &[Job],
     studios: &mut [AnimationRenderer],
-    settings: &RenderSettingsRecord,
-    config: &BatchConfig,
+    config: &BatchRequest,
     progress: &mut dyn Progress,
 ) -> Result<Summary, BatchError> {
     let start = Instant::now();
-    let out = &config.out_dir;
+    let adapter = studios
+        .first()
+        .ok_or(BatchError::NoRenderer)?
+        .adapter_description();
+    let settings = &config.record(&adapter);
+    let animation = *config.animation();
+    let formats = config.formats();
+    let out = config.out_dir();
     let manifest_name = manifest_file_name(config.shard);
     // Every output path is checked before anything is written or rendered.
-    check_outputs(jobs, config.formats, out, &manifest_name)?;
+    check_outputs(jobs, formats, out, &manifest_name)?;
     crate::fsutil::check_writable_dir(out).map_err(io_error(out))?;
     // The directory lock: shared by shards (each writes its own manifest and outputs no other
     // shard writes), exclusive for an unsharded run; then the journal's exclusive lock on this
@@ -310,15 +298,18 @@ pub fn run_batch(
                         todo.get(next.fetch_add(1, Ordering::Relaxed))
                     {
                         slots.acquire();
-                        let frames =
-                            match studio.render(&job.chromosome, config.frame_cap, config.easing) {
-                                Ok(f) => f,
-                                Err(e) => {
-                                    slots.release();
-                                    let _ = tx.send((job.name.clone(), Err(e.to_string())));
-                                    continue;
-                                }
-                            };
+                        let frames = match studio.render(
+                            &job.chromosome,
+                            animation.frame_cap,
+                            animation.easing,
+                        ) {
+                            Ok(f) => f,
+                            Err(e) => {
+                                slots.release();
+                                let _ = tx.send((job.name.clone(), Err(e.to_string())));
+                                continue;
+                            }
+                        };
                         let inject = config
                             .inject_failures
                             .iter()
@@ -329,8 +320,8 @@ pub fn run_batch(
                                 out,
                                 &job.name,
                                 &frames,
-                                config.formats,
-                                config.fps,
+                                formats,
+                                animation.fps,
                                 previous,
                                 inject,
                             )

@@ -1,40 +1,380 @@
-//! Options shared by every command that renders (render, sheet, stream, session).
+//! Options shared by several commands, each declared once as a flattened clap group, and the
+//! helpers the commands share (rendering a batch, finding an individual, writing files).
 
+use super::progress::BatchProgress;
 use anyhow::Context;
-use facevo::batch::{rig_hash, AnimationRenderer, RenderSettingsRecord};
+use facevo::batch::{run_batch, BatchRequest, Job};
+use facevo::iga::evolution::{BreedingConfig, EvolutionConfig};
+use facevo::iga::mutation::{MutationOperator, ZoneShape};
+use facevo::iga::similarity::SimilarityWeights;
+use facevo::iga::users::SimulatedUsers;
+use facevo::population::Individual;
 use facevo::render::{AdapterChoice, RenderSettings};
 use facevo::rig::Rig;
-use facevo::timeline::Easing;
-use std::path::PathBuf;
+use facevo::timeline::{AnimationSettings, Easing};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 
-/// How animations look and are timed.
+/// `--frame-cap` (SPEC §3).
 #[derive(clap::Args, Clone, Debug)]
-pub struct RenderOpts {
-    /// Image size: `W` (square) or `WxH`.
+pub struct FrameCapOpt {
+    /// Frames per process F (SPEC §3): a timing gene x lasts round(x·F) steps; 1 to 1000.
+    #[arg(long, default_value_t = AnimationSettings::default().frame_cap,
+          value_parser = clap::value_parser!(u32).range(*AnimationSettings::FRAME_CAP.start() as i64..=*AnimationSettings::FRAME_CAP.end() as i64))]
+    pub frame_cap: u32,
+}
+
+/// `--easing`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct EasingOpt {
+    /// Easing of moves: smoothstep or linear.
+    #[arg(long, default_value = "smoothstep", value_parser = ["smoothstep", "linear"])]
+    pub easing: String,
+}
+
+impl EasingOpt {
+    pub fn easing(&self) -> Easing {
+        self.easing
+            .parse()
+            .expect("the value parser lists the easings")
+    }
+}
+
+/// `--fps`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct FpsOpt {
+    /// Frames per second: 1 to 50 when a GIF is written (its delays are whole hundredths of a
+    /// second), up to 240 for PNG/EXR sequences and streams.
+    #[arg(long, default_value_t = AnimationSettings::default().fps,
+          value_parser = clap::value_parser!(u32).range(*AnimationSettings::FPS.start() as i64..=*AnimationSettings::FPS.end() as i64))]
+    pub fps: u32,
+}
+
+impl FpsOpt {
+    /// `--fps` above the GIF range is a usage error for commands that write GIFs.
+    pub fn check_gif(&self) {
+        if !AnimationSettings::GIF_FPS.contains(&self.fps) {
+            let max = AnimationSettings::GIF_FPS.end();
+            usage_error(format!(
+                "invalid value '{}' for '--fps <FPS>': GIFs play at most {max} frames per second (expected 1..={max}; PNG/EXR and streams allow up to 240)",
+                self.fps
+            ));
+        }
+    }
+}
+
+/// How an animation is timed: `--frame-cap`, `--easing`, `--fps`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct AnimationOpts {
+    #[command(flatten)]
+    pub frame_cap: FrameCapOpt,
+    #[command(flatten)]
+    pub easing: EasingOpt,
+    #[command(flatten)]
+    pub fps: FpsOpt,
+}
+
+impl AnimationOpts {
+    pub fn settings(&self) -> AnimationSettings {
+        AnimationSettings {
+            frame_cap: self.frame_cap.frame_cap,
+            easing: self.easing.easing(),
+            fps: self.fps.fps,
+        }
+    }
+}
+
+/// `--size`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct SizeOpt {
+    /// Image size: `W` (square) or `WxH`, 16 to 4096 each.
     #[arg(long, default_value = "256", value_parser = parse_size)]
     pub size: (u32, u32),
-    /// Frames per process F (SPEC §3).
-    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1000))]
-    pub frame_cap: u32,
-    /// Frames per second: 1 to 50 for GIFs (their delays are whole hundredths of a second),
-    /// up to 240 for PNG/EXR sequences and streams.
-    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=240))]
-    pub fps: u32,
-    /// Easing of moves.
-    #[arg(long, default_value = "smoothstep")]
-    pub easing: Easing,
+}
+
+/// `--adapter`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct AdapterOpt {
+    /// Vulkan adapter: `cpu` (lavapipe, reproducible; default), `gpu`, `auto`, or a name substring.
+    #[arg(long, default_value = "cpu", value_parser = parse_adapter)]
+    pub adapter: AdapterChoice,
+}
+
+/// How frames look: size, MSAA, background, adapter.
+#[derive(clap::Args, Clone, Debug)]
+pub struct RenderOpts {
+    #[command(flatten)]
+    pub size: SizeOpt,
     /// MSAA samples: 1 (off) or 4.
     #[arg(long, default_value_t = 4, value_parser = parse_msaa)]
     pub msaa: u32,
     /// Background colour, `#rrggbb` or `#rrggbbaa` (sRGB).
     #[arg(long, default_value = "#e8eaee", value_parser = parse_colour)]
     pub background: [u8; 4],
-    /// Vulkan adapter: `cpu` (lavapipe, reproducible; default), `gpu`, `auto`, or a name substring.
-    #[arg(long, default_value = "cpu")]
-    pub adapter: String,
-    /// Head rig (`*.rig.json`); default: the embedded head.
-    #[arg(long)]
+    #[command(flatten)]
+    pub adapter: AdapterOpt,
+}
+
+impl RenderOpts {
+    /// Renderer settings (depth off; a batch request turns it on for EXR).
+    pub fn settings(&self) -> RenderSettings {
+        RenderSettings {
+            width: self.size.size.0,
+            height: self.size.size.1,
+            msaa: self.msaa,
+            background: self.background,
+            adapter: self.adapter.adapter.clone(),
+            ..RenderSettings::default()
+        }
+    }
+}
+
+/// `--rig`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct RigOpt {
+    /// Head rig (`*.rig.json`); default: the embedded head (also `--rig default`).
+    #[arg(long, value_name = "FILE.rig.json")]
     pub rig: Option<PathBuf>,
+}
+
+/// A loaded rig with the label the manifest records.
+pub struct LoadedRig {
+    pub rig: Rig,
+    pub label: String,
+}
+
+impl RigOpt {
+    /// The rig named by `--rig`, or the embedded default head.
+    pub fn load(&self) -> anyhow::Result<LoadedRig> {
+        let (rig, label) = Rig::load_or_default(self.rig.as_deref())?;
+        Ok(LoadedRig { rig, label })
+    }
+}
+
+/// `-j/--jobs` (`--threads` is its old spelling on `experiment`).
+#[derive(clap::Args, Clone, Debug)]
+pub struct JobsOpt {
+    /// Worker threads, 1 to 256 (default: all cores); results never depend on it.
+    #[arg(short, long, alias = "threads", value_parser = clap::value_parser!(u16).range(1..=256))]
+    pub jobs: Option<u16>,
+}
+
+impl JobsOpt {
+    pub fn threads(&self) -> usize {
+        self.jobs.map_or_else(
+            || std::thread::available_parallelism().map_or(1, |n| n.get()),
+            usize::from,
+        )
+    }
+}
+
+/// `-q/--quiet`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct QuietOpt {
+    /// No progress output on stderr.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// `--json`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct JsonOpt {
+    /// Machine-readable output on stdout instead of text: JSON, one object per line.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The mutation operator and its exclusion-zone parameters (SPEC §6).
+#[derive(clap::Args, Clone, Debug)]
+pub struct OperatorOpts {
+    /// Mutation operator (SPEC §6).
+    #[arg(long, default_value = "exclusion", value_parser = MutationOperator::NAMES)]
+    pub operator: String,
+    /// Exclusion zones: exponent s on simI (eq 8).
+    #[arg(long, default_value_t = 2.0)]
+    pub s: f64,
+    /// Exclusion zones: div threshold k (eq 9).
+    #[arg(long, default_value_t = 0.4)]
+    pub k: f64,
+    /// Exclusion zones: shape f (eq 9).
+    #[arg(long, default_value = "cos", value_parser = ZoneShape::NAMES)]
+    pub f: String,
+}
+
+impl OperatorOpts {
+    /// The operator the options describe (s, k, f only matter for exclusion zones).
+    pub fn operator(&self) -> anyhow::Result<MutationOperator> {
+        Ok(MutationOperator::from_name(
+            &self.operator,
+            self.s,
+            self.k,
+            &self.f,
+        )?)
+    }
+}
+
+/// N, pc, pm (SPEC §8 defaults).
+#[derive(clap::Args, Clone, Debug)]
+pub struct BreedingOpts {
+    /// Population size N, 3 to 1000.
+    #[arg(short = 'N', long = "population", default_value_t = 10,
+          value_parser = count_in(*facevo::iga::evolution::POPULATION_SIZE.start(), *facevo::iga::evolution::POPULATION_SIZE.end()))]
+    pub population: usize,
+    /// Crossover probability pc.
+    #[arg(long, default_value_t = 1.0)]
+    pub pc: f64,
+    /// Per-gene mutation probability pm.
+    #[arg(long, default_value_t = 0.2)]
+    pub pm: f64,
+}
+
+/// N, G, pc, pm of an evolution with simulated users.
+#[derive(clap::Args, Clone, Debug)]
+pub struct LoopOptions {
+    #[command(flatten)]
+    pub breeding: BreedingOpts,
+    /// Generations G (generation 1 is the random one).
+    #[arg(short = 'G', long = "generations", default_value_t = 50,
+          value_parser = count_in(1, 10_000))]
+    pub generations: usize,
+}
+
+impl LoopOptions {
+    pub fn config(&self, operator: MutationOperator) -> anyhow::Result<EvolutionConfig> {
+        let config = EvolutionConfig {
+            population_size: self.breeding.population,
+            generations: self.generations,
+            breeding: BreedingConfig {
+                crossover_rate: self.breeding.pc,
+                mutation_rate: self.breeding.pm,
+                operator,
+            },
+            weights: SimilarityWeights::paper(),
+        };
+        config.validate()?;
+        Ok(config)
+    }
+}
+
+/// Where the simulated users come from.
+#[derive(clap::Args, Clone, Debug)]
+pub struct UsersOptions {
+    /// Users file in the population format (`facevo users`, or any population / saved
+    /// library). Default: 100 users drawn from the built-in archetypes with --users-seed.
+    #[arg(long)]
+    pub users: Option<PathBuf>,
+    /// Seed for the default users (ignored with --users).
+    #[arg(long, default_value_t = 1)]
+    pub users_seed: u64,
+}
+
+impl UsersOptions {
+    pub fn load(&self) -> anyhow::Result<(SimulatedUsers, String)> {
+        let (inds, source) = match &self.users {
+            Some(p) => (facevo::population::read_file(p)?, p.display().to_string()),
+            None => (
+                facevo::iga::archetypes::ArchetypeSet::builtin()
+                    .draw_users(100, &mut facevo::rng::seeded(self.users_seed)),
+                format!("100 built-in archetype users, seed {}", self.users_seed),
+            ),
+        };
+        let users = SimulatedUsers::from_individuals(&inds)
+            .with_context(|| format!("users from {source}"))?;
+        Ok((users, source))
+    }
+}
+
+/// Renders `jobs` as `request` asks with `gpu_workers` renderers of `rig`: the whole of
+/// `facevo render` after its options are read, shared by `evolve --render`. Progress and the
+/// summary go to stderr (none with `quiet`), the summary also to stdout as JSON with `json`.
+pub fn run_render(
+    jobs: &[Job],
+    request: &BatchRequest,
+    rig: &LoadedRig,
+    gpu_workers: usize,
+    quiet: bool,
+    json: bool,
+) -> anyhow::Result<ExitCode> {
+    let out = request.out_dir();
+    // Every output path, and that the directory takes files, before any renderer starts.
+    facevo::batch::check_outputs(
+        jobs,
+        request.formats(),
+        out,
+        &facevo::batch::manifest_file_name(request.shard),
+    )?;
+    facevo::fsutil::check_writable_dir(out)
+        .with_context(|| format!("cannot render into {}", out.display()))?;
+    let mut studios = request
+        .open_renderers(&rig.rig, gpu_workers)
+        .with_context(|| format!("cannot set up rendering of rig {}", rig.label))?;
+    let mut progress = BatchProgress::new(quiet);
+    let summary = run_batch(jobs, &mut studios, request, &mut progress)
+        .with_context(|| format!("rendering into {}", out.display()))?;
+    progress.finish();
+    if !quiet {
+        eprintln!(
+            "{} rendered, {} skipped, {} failed; {} frames in {:.1} s ({:.1} frames/s); manifest {}",
+            summary.rendered,
+            summary.skipped,
+            summary.failed.len(),
+            summary.frames,
+            summary.seconds,
+            summary.frames_per_second(),
+            summary.manifest.display()
+        );
+    }
+    for (name, e) in &summary.failed {
+        eprintln!("facevo: {name}: {e}");
+    }
+    if json {
+        let failed: Vec<_> = summary
+            .failed
+            .iter()
+            .map(|(n, e)| serde_json::json!({"name": n, "error": e}))
+            .collect();
+        println!(
+            "{}",
+            serde_json::json!({
+                "rendered": summary.rendered, "skipped": summary.skipped, "failed": failed,
+                "frames": summary.frames, "seconds": summary.seconds,
+                "frames_per_second": summary.frames_per_second(),
+                "manifest": summary.manifest.display().to_string(),
+            })
+        );
+    }
+    Ok(if summary.failed.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
+
+/// The individual `id` of `file`'s population, or an error listing the ids there are.
+pub fn find_individual<'a>(
+    inds: &'a [Individual],
+    id: &str,
+    file: &Path,
+) -> anyhow::Result<&'a Individual> {
+    inds.iter().find(|i| i.id == id).with_context(|| {
+        let ids: Vec<&str> = inds.iter().take(20).map(|i| i.id.as_str()).collect();
+        format!(
+            "{}: no individual {id:?} (ids: {}{})",
+            file.display(),
+            ids.join(", "),
+            if inds.len() > 20 { ", …" } else { "" }
+        )
+    })
+}
+
+pub fn create_dir(dir: &Path) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create directory {}", dir.display()))
+}
+
+pub fn write_file(path: &Path, bytes: impl AsRef<[u8]>) -> anyhow::Result<()> {
+    facevo::fsutil::write_atomic(path, bytes.as_ref())
+        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// The most individuals or users one command makes (`random -n`, `users --count`): each is a
@@ -78,6 +418,17 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
+/// `cpu`, `gpu`, `auto` or a name substring.
+pub fn parse_adapter(s: &str) -> Result<AdapterChoice, String> {
+    match s.parse::<AdapterChoice>() {
+        Ok(AdapterChoice::Name(n)) if n.is_empty() => {
+            Err("expected cpu, gpu, auto or a name substring".into())
+        }
+        Ok(a) => Ok(a),
+        Err(never) => match never {},
+    }
+}
+
 pub fn parse_msaa(s: &str) -> Result<u32, String> {
     match s {
         "1" => Ok(1),
@@ -102,17 +453,6 @@ pub fn parse_colour(s: &str) -> Result<[u8; 4], String> {
     ])
 }
 
-/// A loaded rig with the label and hash the manifest records.
-pub struct LoadedRig {
-    pub rig: Rig,
-    pub label: String,
-    pub hash: String,
-}
-
-/// The fastest GIF: delays are whole hundredths of a second, and players treat less than two
-/// as slow, so 50 frames per second.
-pub const MAX_GIF_FPS: u32 = 50;
-
 /// Ends the process like clap does for a bad option (message on stderr, exit code 2).
 pub fn usage_error(message: String) -> ! {
     clap::Error::raw(
@@ -120,79 +460,6 @@ pub fn usage_error(message: String) -> ! {
         format!("{message}\n"),
     )
     .exit()
-}
-
-impl RenderOpts {
-    /// `--fps` above [`MAX_GIF_FPS`] is a usage error for commands that write GIFs.
-    pub fn check_gif_fps(&self) {
-        if self.fps > MAX_GIF_FPS {
-            usage_error(format!(
-                "invalid value '{}' for '--fps <FPS>': GIFs play at most {MAX_GIF_FPS} frames per second (expected 1..={MAX_GIF_FPS}; PNG/EXR and streams allow up to 240)",
-                self.fps
-            ));
-        }
-    }
-
-    /// The rig named by `--rig`, or the embedded default head.
-    pub fn load_rig(&self) -> anyhow::Result<LoadedRig> {
-        let (rig, label) = match &self.rig {
-            Some(p) => (Rig::load(p)?, p.display().to_string()),
-            None => (Rig::default_head(), "default".to_string()),
-        };
-        let hash = rig_hash(&rig);
-        Ok(LoadedRig { rig, label, hash })
-    }
-
-    /// Renderer settings (with depth when EXR is written).
-    pub fn render_settings(&self, depth: bool) -> RenderSettings {
-        let adapter: AdapterChoice = self.adapter.parse().expect("infallible");
-        RenderSettings {
-            width: self.size.0,
-            height: self.size.1,
-            msaa: self.msaa,
-            background: self.background,
-            adapter,
-            depth,
-            ..RenderSettings::default()
-        }
-    }
-
-    /// Opens `n` renderers for `rig` (parallel GPU workers of a batch).
-    pub fn studios(
-        &self,
-        rig: &LoadedRig,
-        depth: bool,
-        n: usize,
-    ) -> anyhow::Result<Vec<AnimationRenderer>> {
-        AnimationRenderer::open_many(&rig.rig, &self.render_settings(depth), n)
-            .with_context(|| format!("cannot set up rendering of rig {}", rig.label))
-    }
-
-    /// Opens the renderer for `rig`.
-    pub fn studio(&self, rig: &LoadedRig, depth: bool) -> anyhow::Result<AnimationRenderer> {
-        AnimationRenderer::new(&rig.rig, self.render_settings(depth))
-            .with_context(|| format!("cannot set up rendering of rig {}", rig.label))
-    }
-
-    /// The settings as the manifest records them.
-    pub fn record(
-        &self,
-        rig: &LoadedRig,
-        formats: Vec<String>,
-        adapter: String,
-    ) -> RenderSettingsRecord {
-        let settings = self.render_settings(false);
-        RenderSettingsRecord::new(
-            &settings,
-            self.frame_cap,
-            self.easing,
-            self.fps,
-            formats,
-            &rig.label,
-            &rig.hash,
-            &adapter,
-        )
-    }
 }
 
 /// The built-in demo population: the designed individuals of `assets/demo.json`.

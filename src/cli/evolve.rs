@@ -1,94 +1,15 @@
 //! `facevo evolve`: one evolution with simulated users, every generation written out.
 
-use anyhow::Context;
-use facevo::iga::evolution::{evolve_with_simulated_users, BreedingConfig, EvolutionConfig};
-use facevo::iga::mutation::{ExclusionZones, MutationOperator, ZoneShape};
-use facevo::iga::similarity::SimilarityWeights;
-use facevo::iga::users::SimulatedUsers;
-use facevo::population::{read_file, write_text, Individual};
+use super::common::{
+    create_dir, run_render, write_file, AnimationOpts, JobsOpt, LoopOptions, OperatorOpts,
+    QuietOpt, RenderOpts, RigOpt, UsersOptions,
+};
+use facevo::batch::{default_gpu_workers, plan, BatchRequest, Formats};
+use facevo::iga::evolution::evolve_with_simulated_users;
+use facevo::population::{write_text, Individual};
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
-
-/// The operator names of the command line.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum OperatorName {
-    Uniform,
-    Exclusion,
-    Shared,
-}
-
-/// eq 9's f.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum ShapeName {
-    Cos,
-    Sin,
-    Linear,
-}
-
-/// Where the simulated users come from.
-#[derive(clap::Args, Clone, Debug)]
-pub struct UsersOptions {
-    /// Users file in the population format (`facevo users`, or any population / saved
-    /// library). Default: 100 users drawn from the built-in archetypes with --users-seed.
-    #[arg(long)]
-    pub users: Option<PathBuf>,
-    /// Seed for the default users (ignored with --users).
-    #[arg(long, default_value_t = 1)]
-    pub users_seed: u64,
-}
-
-impl UsersOptions {
-    pub fn load(&self) -> anyhow::Result<(SimulatedUsers, String)> {
-        let (inds, source) = match &self.users {
-            Some(p) => (read_file(p)?, p.display().to_string()),
-            None => (
-                facevo::iga::archetypes::ArchetypeSet::builtin()
-                    .draw_users(100, &mut facevo::rng::seeded(self.users_seed)),
-                format!("100 built-in archetype users, seed {}", self.users_seed),
-            ),
-        };
-        let users = SimulatedUsers::from_individuals(&inds)
-            .with_context(|| format!("users from {source}"))?;
-        Ok((users, source))
-    }
-}
-
-/// N, G, pc, pm (SPEC §8 defaults).
-#[derive(clap::Args, Clone, Debug)]
-pub struct LoopOptions {
-    /// Population size N.
-    #[arg(short = 'N', long = "population", default_value_t = 10,
-          value_parser = super::common::count_in(3, 1000))]
-    pub population: usize,
-    /// Generations G (generation 1 is the random one).
-    #[arg(short = 'G', long = "generations", default_value_t = 50,
-          value_parser = super::common::count_in(1, 10_000))]
-    pub generations: usize,
-    /// Crossover probability pc.
-    #[arg(long, default_value_t = 1.0)]
-    pub pc: f64,
-    /// Per-gene mutation probability pm.
-    #[arg(long, default_value_t = 0.2)]
-    pub pm: f64,
-}
-
-impl LoopOptions {
-    pub fn config(&self, operator: MutationOperator) -> anyhow::Result<EvolutionConfig> {
-        let config = EvolutionConfig {
-            population_size: self.population,
-            generations: self.generations,
-            breeding: BreedingConfig {
-                crossover_rate: self.pc,
-                mutation_rate: self.pm,
-                operator,
-            },
-            weights: SimilarityWeights::paper(),
-        };
-        config.validate()?;
-        Ok(config)
-    }
-}
 
 #[derive(clap::Args)]
 #[command(
@@ -102,18 +23,8 @@ facevo evolve --operator exclusion -G 10 --seed 2 -o run-2 --render --size 128"
 pub struct EvolveArgs {
     #[command(flatten)]
     pub users: UsersOptions,
-    /// Mutation operator (SPEC §6).
-    #[arg(long, value_enum, default_value_t = OperatorName::Exclusion)]
-    pub operator: OperatorName,
-    /// Exclusion zones: exponent s on simI (eq 8).
-    #[arg(long, default_value_t = 2.0)]
-    pub s: f64,
-    /// Exclusion zones: div threshold k (eq 9).
-    #[arg(long, default_value_t = 0.4)]
-    pub k: f64,
-    /// Exclusion zones: shape f (eq 9).
-    #[arg(long, value_enum, default_value_t = ShapeName::Cos)]
-    pub f: ShapeName,
+    #[command(flatten)]
+    pub operator: OperatorOpts,
     #[command(flatten)]
     pub run: LoopOptions,
     /// Seed of the run (generation 1 and every operator draw).
@@ -126,42 +37,22 @@ pub struct EvolveArgs {
     #[arg(long)]
     pub render: bool,
     #[command(flatten)]
-    pub look: super::common::RenderOpts,
-}
-
-/// The operator the options describe (s, k, f only matter for exclusion zones).
-pub fn operator(
-    name: OperatorName,
-    s: f64,
-    k: f64,
-    f: ShapeName,
-) -> anyhow::Result<MutationOperator> {
-    Ok(match name {
-        OperatorName::Uniform => MutationOperator::Uniform,
-        OperatorName::Shared => MutationOperator::SharedPoints,
-        OperatorName::Exclusion => {
-            let shape = match f {
-                ShapeName::Cos => ZoneShape::Cos,
-                ShapeName::Sin => ZoneShape::Sin,
-                ShapeName::Linear => ZoneShape::Linear,
-            };
-            MutationOperator::ExclusionZones(ExclusionZones::new(s, k, shape)?)
-        }
-    })
-}
-
-pub fn create_dir(dir: &Path) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("cannot create directory {}", dir.display()))
-}
-
-pub fn write_file(path: &Path, bytes: impl AsRef<[u8]>) -> anyhow::Result<()> {
-    facevo::fsutil::write_atomic(path, bytes.as_ref())
-        .with_context(|| format!("cannot write {}", path.display()))
+    pub animation: AnimationOpts,
+    #[command(flatten)]
+    pub look: RenderOpts,
+    #[command(flatten)]
+    pub rig: RigOpt,
+    #[command(flatten)]
+    pub jobs: JobsOpt,
+    #[command(flatten)]
+    pub quiet: QuietOpt,
 }
 
 pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
-    let op = operator(args.operator, args.s, args.k, args.f)?;
+    if args.render {
+        args.animation.fps.check_gif();
+    }
+    let op = args.operator.operator()?;
     let config = args.run.config(op)?;
     let (users, source) = args.users.load()?;
     create_dir(&args.output)?;
@@ -215,7 +106,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
         );
     }
     write_file(&args.output.join("metrics.csv"), &csv)?;
-    if let Some(last) = metrics.last() {
+    if let Some(last) = metrics.last().filter(|_| !args.quiet.quiet) {
         eprintln!(
             "facevo evolve: {} generations in {}; last: mean F {:.1}, max F {}, simI {:.3}, saves {}",
             metrics.len(),
@@ -227,22 +118,19 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
         );
     }
     if args.render {
-        return super::render::run(super::render::RenderArgs {
-            inputs: vec![args.output.clone()],
-            output: args.output.join("render"),
-            genes: None,
-            id: "genes".into(),
-            demo: false,
-            format: facevo::batch::Formats::parse("gif").expect("gif"),
-            look: args.look,
-            jobs: None,
-            gpu_workers: None,
-            force: false,
-            shard: None,
-            quiet: false,
-            json: false,
-            inject_failure: Vec::new(),
-        });
+        let rig = args.rig.load()?;
+        let jobs = plan(&[args.output.clone()])?;
+        let mut request = BatchRequest::new(
+            &args.output.join("render"),
+            Formats::parse("gif").expect("gif"),
+            args.animation.settings(),
+            args.look.settings(),
+            &rig.rig,
+            &rig.label,
+        )?;
+        request.jobs = args.jobs.threads();
+        let workers = default_gpu_workers();
+        return run_render(&jobs, &request, &rig, workers, args.quiet.quiet, false);
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -1,6 +1,6 @@
 //! `facevo experiment`: the paper's simulated-user experiments (SPEC §8), CSV and SVG out.
 
-use super::evolve::{create_dir, write_file, LoopOptions, UsersOptions};
+use super::common::{create_dir, write_file, JobsOpt, LoopOptions, QuietOpt, UsersOptions};
 use facevo::iga::experiment::{experiment, run_experiment, ExperimentRuns, EXPERIMENT_NAMES};
 use facevo::iga::mutation::MutationOperator;
 use facevo::iga::plots::{runs_above_svg, trend_figure_svg};
@@ -13,10 +13,10 @@ use std::time::Instant;
     after_help = "NAME: s-sweep (Fig 12), k-sweep (Fig 13), f-sweep (Fig 14), operators (Fig 15-17, Table 4), all.\n\
 Writes DIR/NAME.csv and DIR/NAME.svg per experiment, DIR/runs_above.csv for all of them, and for\n\
 operators DIR/table4.csv, DIR/operators-runs-above-0.50.svg (Fig 16), DIR/operators-runs-above-0.60.svg (Fig 17).\n\
-Results depend only on the seed, never on --threads.\n\n\
+Results depend only on the seed, never on --jobs.\n\n\
 Examples:\n  facevo experiment operators --reps 100 --seed 1 -o results\n  \
 facevo experiment all --reps 100 --seed 1 --users users.tsv -o results\n  \
-facevo experiment k-sweep --reps 20 -G 30 --threads 1 -o quick"
+facevo experiment k-sweep --reps 20 -G 30 --jobs 1 -o quick"
 )]
 pub struct ExperimentArgs {
     /// Which experiment.
@@ -32,9 +32,10 @@ pub struct ExperimentArgs {
     pub users: UsersOptions,
     #[command(flatten)]
     pub run: LoopOptions,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
-    pub threads: Option<usize>,
+    #[command(flatten)]
+    pub jobs: JobsOpt,
+    #[command(flatten)]
+    pub quiet: QuietOpt,
     /// Output directory (created if missing).
     #[arg(short, long)]
     pub output: PathBuf,
@@ -50,32 +51,38 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
     } else {
         vec![args.name.as_str()]
     };
-    let mut pool = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = args.threads {
-        anyhow::ensure!(t > 0, "--threads 0: expected at least one thread");
-        pool = pool.num_threads(t);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.jobs.threads())
+        .build()?;
+    let quiet = args.quiet.quiet;
+    if !quiet {
+        eprintln!(
+            "facevo experiment: {} repetitions per setting, seed {}, users: {source}",
+            args.reps, args.seed
+        );
     }
-    let pool = pool.build()?;
-    eprintln!(
-        "facevo experiment: {} repetitions per setting, seed {}, users: {source}",
-        args.reps, args.seed
-    );
     let mut runs_above =
         String::from("experiment,generation,setting,runs_sim_i_above_0.50,runs_sim_i_above_0.60\n");
     for name in names {
         let exp = experiment(name, &base).expect("names come from the value parser");
         let total = (exp.settings.len() * args.reps) as u64;
-        let bar = indicatif::ProgressBar::new(total).with_message(name.to_string());
+        let bar = if quiet {
+            indicatif::ProgressBar::hidden()
+        } else {
+            indicatif::ProgressBar::new(total).with_message(name.to_string())
+        };
         let started = Instant::now();
         let runs =
             pool.install(|| run_experiment(&exp, &users, args.reps, args.seed, &|| bar.inc(1)))?;
         bar.finish_and_clear();
-        eprintln!(
-            "{name} ({}): {} runs in {:.2} s",
-            exp.figure,
-            total,
-            started.elapsed().as_secs_f64()
-        );
+        if !quiet {
+            eprintln!(
+                "{name} ({}): {} runs in {:.2} s",
+                exp.figure,
+                total,
+                started.elapsed().as_secs_f64()
+            );
+        }
         write_file(&args.output.join(format!("{name}.csv")), runs.summary_csv())?;
         write_file(
             &args.output.join(format!("{name}.svg")),

@@ -1,10 +1,9 @@
 //! `facevo export`: an individual's posed mesh per frame as OBJ, for Blender and other tools.
 
+use super::common::{find_individual, EasingOpt, FrameCapOpt, RigOpt};
 use anyhow::Context;
 use facevo::pose::{export_frames, Poser};
-use facevo::rig::Rig;
-use facevo::timeline::Easing;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
@@ -24,42 +23,32 @@ pub struct ExportArgs {
     #[arg(long)]
     pub id: String,
     /// Output folder (created if missing).
-    #[arg(short = 'o', long = "out")]
-    pub out: PathBuf,
+    #[arg(short, long, alias = "out")]
+    pub output: PathBuf,
     /// Only this frame (0 = the neutral face); default: every frame.
     #[arg(long)]
     pub frame: Option<u32>,
-    /// Rig file (`*.rig.json`), or `default` for the embedded default head.
-    #[arg(long, default_value = "default")]
-    pub rig: String,
-    /// Frames per process F (SPEC §3: a segment lasts round(gene × F) frames).
-    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1000))]
-    pub frame_cap: u32,
-    /// Easing of moves: smoothstep or linear.
-    #[arg(long, default_value = "smoothstep")]
-    pub easing: Easing,
+    #[command(flatten)]
+    pub rig: RigOpt,
+    #[command(flatten)]
+    pub frame_cap: FrameCapOpt,
+    #[command(flatten)]
+    pub easing: EasingOpt,
 }
 
 pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     let inds = facevo::population::read_file(&args.file)?;
-    let ind = inds.iter().find(|i| i.id == args.id).with_context(|| {
-        format!(
-            "{}: no individual with id {:?} (the file has {} individuals)",
-            args.file.display(),
-            args.id,
-            inds.len()
-        )
-    })?;
-    let rig = if args.rig == "default" {
-        Rig::default_head()
-    } else {
-        Rig::load(Path::new(&args.rig))?
-    };
-    let poser = Poser::new(&rig).with_context(|| format!("rig {}", args.rig))?;
-    let anim = poser.animate(&ind.chromosome.decode(), args.frame_cap, args.easing);
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create {}", args.out.display()))?;
-    let written = export_frames(&anim, &ind.id, args.frame, &args.out).with_context(|| {
+    let ind = find_individual(&inds, &args.id, &args.file)?;
+    let rig = args.rig.load()?;
+    let poser = Poser::new(&rig.rig).with_context(|| format!("rig {}", rig.label))?;
+    let anim = poser.animate(
+        &ind.chromosome.decode(),
+        args.frame_cap.frame_cap,
+        args.easing.easing(),
+    );
+    std::fs::create_dir_all(&args.output)
+        .with_context(|| format!("cannot create {}", args.output.display()))?;
+    let written = export_frames(&anim, &ind.id, args.frame, &args.output).with_context(|| {
         args.frame.map_or("exporting every frame".to_string(), |f| {
             format!("--frame {f}")
         })
@@ -68,7 +57,7 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
         "facevo: wrote {} OBJ file(s) for {} to {}",
         written.len(),
         ind.id,
-        args.out.display()
+        args.output.display()
     );
     Ok(ExitCode::SUCCESS)
 }

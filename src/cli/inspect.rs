@@ -1,5 +1,6 @@
 //! `facevo inspect`: decoded genes and frame counts of every individual of a population file.
 
+use super::common::{FrameCapOpt, JsonOpt};
 use facevo::genome::{layout, Part};
 use facevo::population::{read_file, Individual};
 use facevo::timeline::{Easing, SegmentLengths, Timeline};
@@ -15,20 +16,22 @@ use std::process::ExitCode;
 pub struct InspectArgs {
     /// Population file (`-` for standard input).
     pub file: PathBuf,
-    /// One JSON object per individual and line, instead of text.
-    #[arg(long)]
-    pub json: bool,
-    /// Frames per process F (SPEC §3: a segment lasts round(gene × F) frames).
-    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1000))]
-    pub frame_cap: u32,
+    #[command(flatten)]
+    pub json: JsonOpt,
+    #[command(flatten)]
+    pub frame_cap: FrameCapOpt,
 }
 
 pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
     let inds = read_file(&args.file)?;
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     for ind in &inds {
-        let timeline = Timeline::new(&ind.chromosome.decode(), args.frame_cap, Easing::default());
-        if args.json {
+        let timeline = Timeline::new(
+            &ind.chromosome.decode(),
+            args.frame_cap.frame_cap,
+            Easing::default(),
+        );
+        if args.json.json {
             writeln!(out, "{}", to_json(ind, &timeline))?;
         } else {
             write_text(&mut out, ind, &timeline)?;

@@ -1,6 +1,6 @@
 //! `facevo random`: a random population (SPEC §7 generation 1).
 
-use super::output::Output;
+use super::output::write_output;
 use facevo::genome::Chromosome;
 use facevo::population::{write_jsonl, write_text, Individual};
 use std::path::PathBuf;
@@ -31,12 +31,12 @@ pub fn run(args: RandomArgs) -> anyhow::Result<ExitCode> {
     let jsonl = (args.output.as_deref())
         .and_then(|p| p.extension())
         .is_some_and(|e| e.eq_ignore_ascii_case("jsonl"));
-    let mut out = Output::create(args.output.as_deref())?;
-    if jsonl {
-        write_jsonl(&mut out, &inds)?;
-    } else {
-        write_text(&mut out, &inds, &header)?;
-    }
-    out.commit()?;
+    write_output(args.output.as_deref(), |mut out| {
+        if jsonl {
+            write_jsonl(&mut out, &inds)
+        } else {
+            write_text(&mut out, &inds, &header)
+        }
+    })?;
     Ok(ExitCode::SUCCESS)
 }

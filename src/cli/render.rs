@@ -1,13 +1,11 @@
 //! `facevo render`: population files (or one chromosome) → GIF / PNG / EXR, in parallel,
 //! resumable and shardable, with a manifest.
 
-use super::common::{demo_population, RenderOpts};
-use super::progress::BatchProgress;
-use anyhow::{bail, Context};
-use facevo::batch::{
-    check_outputs, default_gpu_workers, manifest_file_name, plan, run_batch, BatchConfig, Formats,
-    Job, Shard,
+use super::common::{
+    demo_population, run_render, AnimationOpts, JobsOpt, JsonOpt, QuietOpt, RenderOpts, RigOpt,
 };
+use anyhow::bail;
+use facevo::batch::{default_gpu_workers, plan, BatchRequest, Formats, Job, Shard};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -42,10 +40,13 @@ pub struct RenderArgs {
     #[arg(long, default_value = "gif", value_parser = Formats::parse)]
     pub format: Formats,
     #[command(flatten)]
+    pub animation: AnimationOpts,
+    #[command(flatten)]
     pub look: RenderOpts,
-    /// Encoder threads (default: all cores).
-    #[arg(short, long, value_parser = clap::value_parser!(u16).range(1..=256))]
-    pub jobs: Option<u16>,
+    #[command(flatten)]
+    pub rig: RigOpt,
+    #[command(flatten)]
+    pub jobs: JobsOpt,
     /// GPU workers, each with its own renderer (default: one per core, at most 4).
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..=64))]
     pub gpu_workers: Option<u16>,
@@ -57,12 +58,10 @@ pub struct RenderArgs {
     /// Render only shard I of N (by id hash); shards never overlap and together make the whole.
     #[arg(long, value_parser = Shard::parse)]
     pub shard: Option<Shard>,
-    /// No progress output.
-    #[arg(short, long)]
-    pub quiet: bool,
-    /// Print the final summary as one JSON object on stdout.
-    #[arg(long)]
-    pub json: bool,
+    #[command(flatten)]
+    pub quiet: QuietOpt,
+    #[command(flatten)]
+    pub json: JsonOpt,
     /// Make writing these ids fail (crash-safety testing).
     #[arg(long, hide = true, value_delimiter = ',')]
     pub inject_failure: Vec<String>,
@@ -84,7 +83,7 @@ fn genes_job(text: &str, id: &str) -> anyhow::Result<Job> {
 /// Validates every input, then renders.
 pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     if args.format.gif {
-        args.look.check_gif_fps();
+        args.animation.fps.check_gif();
     }
     let jobs = if let Some(g) = &args.genes {
         vec![genes_job(g, &args.id)?]
@@ -104,76 +103,28 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     } else {
         plan(&args.inputs)?
     };
-    // Every output path, and that the directory takes files, before any renderer starts.
-    check_outputs(
-        &jobs,
-        args.format,
+    let rig = args.rig.load()?;
+    let mut request = BatchRequest::new(
         &args.output,
-        &manifest_file_name(args.shard),
+        args.format,
+        args.animation.settings(),
+        args.look.settings(),
+        &rig.rig,
+        &rig.label,
     )?;
-    facevo::fsutil::check_writable_dir(&args.output)
-        .with_context(|| format!("cannot render into {}", args.output.display()))?;
-    let rig = args.look.load_rig()?;
+    request.force = args.force;
+    request.shard = args.shard;
+    request.jobs = args.jobs.threads();
+    request.inject_failures = args.inject_failure.clone();
     let workers = args
         .gpu_workers
         .map_or_else(default_gpu_workers, usize::from);
-    let mut studios = args.look.studios(&rig, args.format.exr, workers)?;
-    let settings = args
-        .look
-        .record(&rig, args.format.names(), studios[0].adapter_description());
-    let config = BatchConfig {
-        out_dir: args.output.clone(),
-        formats: args.format,
-        frame_cap: args.look.frame_cap,
-        easing: args.look.easing,
-        fps: args.look.fps,
-        force: args.force,
-        shard: args.shard,
-        jobs: args.jobs.map_or_else(
-            || std::thread::available_parallelism().map_or(1, |n| n.get()),
-            usize::from,
-        ),
-        inject_failures: args.inject_failure.clone(),
-    };
-    let mut progress = BatchProgress::new(args.quiet);
-    let summary = run_batch(&jobs, &mut studios, &settings, &config, &mut progress)
-        .with_context(|| format!("rendering into {}", args.output.display()))?;
-    progress.finish();
-    let line = format!(
-        "{} rendered, {} skipped, {} failed; {} frames in {:.1} s ({:.1} frames/s); manifest {}",
-        summary.rendered,
-        summary.skipped,
-        summary.failed.len(),
-        summary.frames,
-        summary.seconds,
-        summary.frames_per_second(),
-        summary.manifest.display()
-    );
-    if !args.quiet {
-        eprintln!("{line}");
-    }
-    for (name, e) in &summary.failed {
-        eprintln!("facevo: {name}: {e}");
-    }
-    if args.json {
-        let failed: Vec<_> = summary
-            .failed
-            .iter()
-            .map(|(n, e)| serde_json::json!({"name": n, "error": e}))
-            .collect();
-        println!(
-            "{}",
-            serde_json::json!({
-                "rendered": summary.rendered, "skipped": summary.skipped, "failed": failed,
-                "frames": summary.frames, "seconds": summary.seconds,
-                "frames_per_second": summary.frames_per_second(),
-                "manifest": summary.manifest.display().to_string(),
-            })
-        );
-    }
-    Ok(if summary.failed.is_empty() {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::FAILURE
-    })
+    run_render(
+        &jobs,
+        &request,
+        &rig,
+        workers,
+        args.quiet.quiet,
+        args.json.json,
+    )
 }

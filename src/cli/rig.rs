@@ -51,11 +51,7 @@ pub fn run(args: RigArgs) -> anyhow::Result<ExitCode> {
 }
 
 fn check(rig: &str, out: Option<&Path>) -> anyhow::Result<ExitCode> {
-    let loaded = if rig == "default" {
-        Rig::default_head()
-    } else {
-        Rig::load(Path::new(rig))?
-    };
+    let (loaded, _) = Rig::load_or_default(Some(Path::new(rig)))?;
     print!("{}", facevo::rig::check::summary(&loaded));
     if let Some(out) = out {
         match out.extension().and_then(|e| e.to_str()) {

@@ -1,11 +1,14 @@
 //! `facevo session …`: evolution driven by real people's ratings.
 
-use super::common::parse_size;
+use super::common::{
+    AdapterOpt, BreedingOpts, FpsOpt, FrameCapOpt, JobsOpt, JsonOpt, OperatorOpts, QuietOpt,
+    RigOpt, SizeOpt,
+};
 use super::progress::BatchProgress;
 use anyhow::bail;
 use facevo::render::AdapterChoice;
 use facevo::session::{OperatorSettings, Session, SessionRender, SessionSettings, SESSION_VERSION};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
@@ -38,45 +41,29 @@ pub enum SessionCommand {
 pub struct NewArgs {
     /// The session directory to create (must not exist or be empty).
     pub dir: PathBuf,
-    /// Mutation operator: uniform, exclusion or shared.
-    #[arg(long, default_value = "exclusion")]
-    pub operator: String,
-    /// Population size N.
-    #[arg(short = 'N', long = "population", default_value_t = 10)]
-    pub population: usize,
-    /// Per-gene mutation probability pm.
-    #[arg(long, default_value_t = 0.2)]
-    pub pm: f64,
-    /// Crossover probability pc.
-    #[arg(long, default_value_t = 1.0)]
-    pub pc: f64,
-    /// Exclusion zones: s (eq 8).
-    #[arg(long, default_value_t = 2.0)]
-    pub s: f64,
-    /// Exclusion zones: k (eq 9).
-    #[arg(long, default_value_t = 0.4)]
-    pub k: f64,
-    /// Exclusion zones: f = cos, sin or linear (eq 9).
-    #[arg(long, default_value = "cos")]
-    pub f: String,
-    /// Head rig (`*.rig.json`); default: the embedded head.
-    #[arg(long)]
-    pub rig: Option<PathBuf>,
-    /// Image size: W or WxH.
-    #[arg(long, default_value = "256", value_parser = parse_size)]
-    pub size: (u32, u32),
-    /// Frames per process F.
-    #[arg(long, default_value_t = 10)]
-    pub frame_cap: u32,
-    /// GIF frames per second.
-    #[arg(long, default_value_t = 20)]
-    pub fps: u32,
+    #[command(flatten)]
+    pub operator: OperatorOpts,
+    #[command(flatten)]
+    pub breeding: BreedingOpts,
+    #[command(flatten)]
+    pub rig: RigOpt,
+    #[command(flatten)]
+    pub size: SizeOpt,
+    #[command(flatten)]
+    pub frame_cap: FrameCapOpt,
+    #[command(flatten)]
+    pub fps: FpsOpt,
     /// Seed of the session's generator.
     #[arg(long)]
     pub seed: u64,
-    /// Vulkan adapter (cpu, gpu, auto or a name substring).
-    #[arg(long, default_value = "cpu")]
-    pub adapter: String,
+    #[command(flatten)]
+    pub adapter: AdapterOpt,
+    #[command(flatten)]
+    pub jobs: JobsOpt,
+    #[command(flatten)]
+    pub quiet: QuietOpt,
+    #[command(flatten)]
+    pub json: JsonOpt,
 }
 
 #[derive(clap::Args)]
@@ -98,6 +85,10 @@ pub struct RateArgs {
     /// Import `user,id,action` lines (action collect, save, or none with an empty id) instead.
     #[arg(long, conflicts_with_all = ["user", "collect", "save", "none"])]
     pub import: Option<PathBuf>,
+    #[command(flatten)]
+    pub quiet: QuietOpt,
+    #[command(flatten)]
+    pub json: JsonOpt,
 }
 
 #[derive(clap::Args)]
@@ -106,20 +97,21 @@ pub struct NextArgs {
     /// Evolve even when nobody rated the current generation (all fitness equal).
     #[arg(long)]
     pub allow_unrated: bool,
-    /// Vulkan adapter (cpu, gpu, auto or a name substring).
-    #[arg(long, default_value = "cpu")]
-    pub adapter: String,
-    /// No progress output.
-    #[arg(short, long)]
-    pub quiet: bool,
+    #[command(flatten)]
+    pub adapter: AdapterOpt,
+    #[command(flatten)]
+    pub jobs: JobsOpt,
+    #[command(flatten)]
+    pub quiet: QuietOpt,
+    #[command(flatten)]
+    pub json: JsonOpt,
 }
 
 #[derive(clap::Args)]
 pub struct StatusArgs {
     pub dir: PathBuf,
-    /// One JSON object instead of text.
-    #[arg(long)]
-    pub json: bool,
+    #[command(flatten)]
+    pub json: JsonOpt,
 }
 
 pub fn run(args: SessionArgs) -> anyhow::Result<ExitCode> {
@@ -131,12 +123,14 @@ pub fn run(args: SessionArgs) -> anyhow::Result<ExitCode> {
     }
 }
 
-fn adapter(s: &str) -> AdapterChoice {
-    s.parse().expect("infallible")
-}
-
 fn new(a: NewArgs) -> anyhow::Result<ExitCode> {
-    let rig = match &a.rig {
+    a.fps.check_gif();
+    let rig = match a
+        .rig
+        .rig
+        .as_deref()
+        .filter(|p| *p != Path::new(facevo::rig::DEFAULT_LABEL))
+    {
         // Stored absolute so the session does not depend on the current directory.
         Some(p) => Some(
             std::fs::canonicalize(p).map_err(|e| anyhow::anyhow!("--rig {}: {e}", p.display()))?,
@@ -146,37 +140,52 @@ fn new(a: NewArgs) -> anyhow::Result<ExitCode> {
     let settings = SessionSettings {
         facevo_session: SESSION_VERSION,
         seed: a.seed,
-        population_size: a.population,
-        mutation_rate: a.pm,
-        crossover_rate: a.pc,
+        population_size: a.breeding.population,
+        mutation_rate: a.breeding.pm,
+        crossover_rate: a.breeding.pc,
         operator: OperatorSettings {
-            kind: a.operator,
-            s: a.s,
-            k: a.k,
-            f: a.f,
+            kind: a.operator.operator,
+            s: a.operator.s,
+            k: a.operator.k,
+            f: a.operator.f,
         },
         render: SessionRender {
-            width: a.size.0,
-            height: a.size.1,
-            frame_cap: a.frame_cap,
-            fps: a.fps,
+            width: a.size.size.0,
+            height: a.size.size.1,
+            frame_cap: a.frame_cap.frame_cap,
+            fps: a.fps.fps,
             rig: rig.map(|p| p.display().to_string()),
         },
     };
     let session = Session::create(&a.dir, settings)?;
-    render_current(&session, &a.adapter, false)?;
-    eprintln!(
-        "session {} created: generation 1 is in {}",
-        a.dir.display(),
-        session.render_dir(1).display()
-    );
+    let jobs = a.jobs.threads();
+    render_current(&session, &a.adapter.adapter, jobs, a.quiet.quiet)?;
+    let render_dir = session.render_dir(1);
+    if a.json.json {
+        println!(
+            "{}",
+            serde_json::json!({"generation": 1, "render_dir": render_dir.display().to_string()})
+        );
+    }
+    if !a.quiet.quiet {
+        eprintln!(
+            "session {} created: generation 1 is in {}",
+            a.dir.display(),
+            render_dir.display()
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }
 
-fn render_current(session: &Session, adapter_name: &str, quiet: bool) -> anyhow::Result<()> {
+fn render_current(
+    session: &Session,
+    adapter: &AdapterChoice,
+    jobs: usize,
+    quiet: bool,
+) -> anyhow::Result<()> {
     let g = session.generation();
     let mut progress = BatchProgress::new(quiet);
-    session.render_generation(g, adapter(adapter_name), &mut progress)?;
+    session.render_generation(g, adapter.clone(), jobs, &mut progress)?;
     progress.finish();
     Ok(())
 }
@@ -189,7 +198,10 @@ fn rate(a: RateArgs) -> anyhow::Result<ExitCode> {
         (None, Some(user)) => vec![session.rate(user, &a.collect, &a.save)?],
         (None, None) => bail!("give --user NAME or --import FILE"),
     };
-    for r in ratings {
+    if a.json.json {
+        println!("{}", serde_json::json!({ "ratings": ratings }));
+    }
+    for r in ratings.iter().filter(|_| !a.quiet.quiet) {
         if r.none {
             eprintln!("generation {}: {} liked none", r.generation, r.user);
             continue;
@@ -208,28 +220,51 @@ fn rate(a: RateArgs) -> anyhow::Result<ExitCode> {
 fn next(a: NextArgs) -> anyhow::Result<ExitCode> {
     let session = Session::open(&a.dir)?;
     let g = session.generation();
-    if !session.is_rendered(g)? {
+    let (jobs, quiet) = (a.jobs.threads(), a.quiet.quiet);
+    let finished_unrendered = !session.is_rendered(g)?;
+    let shown = if finished_unrendered {
         // A crash left the current generation unrendered: finish it, do not evolve again.
-        render_current(&session, &a.adapter, a.quiet)?;
-        eprintln!(
-            "generation {g} was not fully rendered (interrupted?); rendered it now in {}. Rate it, then run next.",
-            session.render_dir(g).display()
+        render_current(&session, &a.adapter.adapter, jobs, quiet)?;
+        g
+    } else {
+        let allow = a.allow_unrated;
+        let new = session.next(allow).map_err(|e| match e {
+            facevo::session::SessionError::Unrated(g) => anyhow::anyhow!(
+                "generation {g} has no ratings yet: rate it first (`facevo session rate`), or \
+                 pass --allow-unrated to evolve with equal fitness"
+            ),
+            e => e.into(),
+        })?;
+        render_current(&session, &a.adapter.adapter, jobs, quiet)?;
+        new
+    };
+    let dir = session.render_dir(shown);
+    if a.json.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "generation": shown, "render_dir": dir.display().to_string(),
+                "bred": !finished_unrendered,
+            })
         );
-        return Ok(ExitCode::SUCCESS);
     }
-    let new = session.next(a.allow_unrated)?;
-    render_current(&session, &a.adapter, a.quiet)?;
-    eprintln!(
-        "generation {new} is in {}",
-        session.render_dir(new).display()
-    );
+    if !quiet {
+        if finished_unrendered {
+            eprintln!(
+                "generation {g} was not fully rendered (interrupted?); rendered it now in {}. Rate it, then run next.",
+                dir.display()
+            );
+        } else {
+            eprintln!("generation {shown} is in {}", dir.display());
+        }
+    }
     Ok(ExitCode::SUCCESS)
 }
 
 fn status(a: StatusArgs) -> anyhow::Result<ExitCode> {
     let session = Session::open(&a.dir)?;
     let gens = session.status()?;
-    if a.json {
+    if a.json.json {
         let list: Vec<_> = gens
             .iter()
             .map(|g| {

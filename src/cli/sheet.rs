@@ -1,10 +1,12 @@
 //! `facevo sheet`: one animated contact sheet of a population, each cell labelled with its id.
 
-use super::common::{demo_population, RenderOpts};
-use super::output::Output;
+use super::common::{demo_population, AnimationOpts, QuietOpt, RenderOpts, RigOpt};
+use super::output::write_output;
+use super::progress::BatchProgress;
 use anyhow::Context;
 use facevo::batch::contact_sheet;
-use facevo::encode::{encode_gif, GifOptions};
+use facevo::batch::{Outcome, Progress};
+use facevo::encode::{gif_bytes, GifOptions};
 use facevo::population::read_file;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -27,11 +29,17 @@ pub struct SheetArgs {
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=100))]
     pub columns: u32,
     #[command(flatten)]
+    pub animation: AnimationOpts,
+    #[command(flatten)]
     pub look: RenderOpts,
+    #[command(flatten)]
+    pub rig: RigOpt,
+    #[command(flatten)]
+    pub quiet: QuietOpt,
 }
 
 pub fn run(args: SheetArgs) -> anyhow::Result<ExitCode> {
-    args.look.check_gif_fps();
+    args.animation.fps.check_gif();
     if let Some(input) = args.file.as_deref().filter(|f| f.as_os_str() != "-") {
         anyhow::ensure!(
             !facevo::fsutil::same_file(input, &args.output),
@@ -44,32 +52,39 @@ pub fn run(args: SheetArgs) -> anyhow::Result<ExitCode> {
         Some(f) => read_file(f)?,
         None => demo_population(),
     };
-    let rig = args.look.load_rig()?;
-    let mut studio = args.look.studio(&rig, false)?;
+    let rig = args.rig.load()?;
+    let mut studio = facevo::batch::AnimationRenderer::new(&rig.rig, args.look.settings())
+        .with_context(|| format!("cannot set up rendering of rig {}", rig.label))?;
+    let animation = args.animation.settings();
+    let mut progress = BatchProgress::new(args.quiet.quiet);
+    progress.start(inds.len());
     let mut cells = Vec::with_capacity(inds.len());
     for ind in &inds {
         let frames = studio
-            .render(&ind.chromosome, args.look.frame_cap, args.look.easing)
+            .render(&ind.chromosome, animation.frame_cap, animation.easing)
             .with_context(|| format!("rendering {}", ind.id))?;
+        let outcome = Outcome::Rendered {
+            frames: frames.len() as u32,
+        };
+        progress.done(&ind.id, &outcome);
         cells.push((ind.id.clone(), frames));
     }
+    progress.finish();
     let sheet = contact_sheet(&cells, args.columns, args.look.background);
-    let mut out = Output::create(Some(&args.output))?;
-    encode_gif(
-        &sheet,
-        &GifOptions {
-            fps: args.look.fps as f32,
-        },
-        &mut out,
-    )?;
-    out.commit()?;
-    eprintln!(
-        "{}: {} cells, {} frames, {}x{}",
-        args.output.display(),
-        cells.len(),
-        sheet.len(),
-        sheet[0].width,
-        sheet[0].height
-    );
+    let options = GifOptions {
+        fps: animation.fps as f32,
+    };
+    let bytes = gif_bytes(&sheet, &options)?;
+    write_output(Some(&args.output), |out| out.write_all(&bytes))?;
+    if !args.quiet.quiet {
+        eprintln!(
+            "{}: {} cells, {} frames, {}x{}",
+            args.output.display(),
+            cells.len(),
+            sheet.len(),
+            sheet[0].width,
+            sheet[0].height
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }

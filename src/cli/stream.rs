@@ -1,6 +1,6 @@
 //! `facevo stream`: one individual's frames on stdout, for other programs.
 
-use super::common::RenderOpts;
+use super::common::{find_individual, AnimationOpts, RenderOpts, RigOpt};
 use anyhow::{bail, Context};
 use facevo::encode::Y4mWriter;
 use facevo::population::read_file;
@@ -31,7 +31,11 @@ pub struct StreamArgs {
     #[arg(long, value_enum, default_value = "y4m")]
     pub format: StreamFormat,
     #[command(flatten)]
+    pub animation: AnimationOpts,
+    #[command(flatten)]
     pub look: RenderOpts,
+    #[command(flatten)]
+    pub rig: RigOpt,
 }
 
 pub fn run(args: StreamArgs) -> anyhow::Result<ExitCode> {
@@ -47,24 +51,18 @@ pub fn run(args: StreamArgs) -> anyhow::Result<ExitCode> {
         );
     }
     let inds = read_file(&args.file)?;
-    let Some(ind) = inds.iter().find(|i| i.id == args.id) else {
-        let ids: Vec<&str> = inds.iter().map(|i| i.id.as_str()).collect();
-        bail!(
-            "{}: no individual {:?} (ids: {})",
-            args.file.display(),
-            args.id,
-            ids.join(", ")
-        );
-    };
-    let rig = args.look.load_rig()?;
-    let mut studio = args.look.studio(&rig, false)?;
-    let (w, h) = args.look.size;
-    let count = studio.frame_count(&ind.chromosome, args.look.frame_cap);
-    eprintln!("facevo-stream: {w} {h} {count} {}", args.look.fps);
+    let ind = find_individual(&inds, &args.id, &args.file)?;
+    let rig = args.rig.load()?;
+    let mut studio = facevo::batch::AnimationRenderer::new(&rig.rig, args.look.settings())
+        .with_context(|| format!("cannot set up rendering of rig {}", rig.label))?;
+    let animation = args.animation.settings();
+    let (w, h) = args.look.size.size;
+    let count = studio.frame_count(&ind.chromosome, animation.frame_cap);
+    eprintln!("facevo-stream: {w} {h} {count} {}", animation.fps);
     let stdout = std::io::stdout().lock();
-    let mut y4m = Y4mWriter::new(std::io::BufWriter::new(stdout), w, h, args.look.fps);
+    let mut y4m = Y4mWriter::new(std::io::BufWriter::new(stdout), w, h, animation.fps);
     let mut raw = std::io::BufWriter::new(std::io::stdout().lock());
-    for frame in studio.frames(&ind.chromosome, args.look.frame_cap, args.look.easing)? {
+    for frame in studio.frames(&ind.chromosome, animation.frame_cap, animation.easing)? {
         let frame = frame.with_context(|| format!("rendering {}", ind.id))?;
         match args.format {
             StreamFormat::Y4m => y4m.write_frame(&frame)?,

@@ -1,6 +1,6 @@
 //! `facevo users`: simulated users drawn from the designed archetypes (SPEC §7 decision).
 
-use super::output::Output;
+use super::output::write_output;
 use anyhow::Context;
 use facevo::iga::archetypes::ArchetypeSet;
 use facevo::population::write_text;
@@ -60,9 +60,9 @@ pub fn run(args: UsersArgs) -> anyhow::Result<ExitCode> {
             "facevo users --from {}: one user per saved animation (id USER.SESSION-ID)",
             dir.display()
         );
-        let mut out = Output::create(args.output.as_deref())?;
-        write_text(&mut out, &users, &header)?;
-        out.commit()?;
+        write_output(args.output.as_deref(), |mut out| {
+            write_text(&mut out, &users, &header)
+        })?;
         return Ok(ExitCode::SUCCESS);
     }
     let set = load_archetypes(args.archetypes.as_deref())?;
@@ -79,8 +79,8 @@ pub fn run(args: UsersArgs) -> anyhow::Result<ExitCode> {
          noise: intensity U[{}, {}] on expression genes, Gaussian sd {} (expression) / {} (timing), flags flip with p = {}",
         args.count, args.seed, n.intensity_min, n.intensity_max, n.expression_sd, n.timing_sd, n.flag_flip
     );
-    let mut out = Output::create(args.output.as_deref())?;
-    write_text(&mut out, &users, &header)?;
-    out.commit()?;
+    write_output(args.output.as_deref(), |mut out| {
+        write_text(&mut out, &users, &header)
+    })?;
     Ok(ExitCode::SUCCESS)
 }

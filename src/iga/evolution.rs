@@ -22,6 +22,10 @@ pub struct BreedingConfig {
     pub operator: MutationOperator,
 }
 
+/// The population sizes N accepted: elitism carries 2, so at least 3; at most 1000 (each
+/// generation compares every pair, SPEC §6).
+pub const POPULATION_SIZE: std::ops::RangeInclusive<usize> = 3..=1000;
+
 /// One simulated evolution run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EvolutionConfig {
@@ -51,7 +55,7 @@ impl EvolutionConfig {
 
     /// Checks the numbers the loop relies on.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        if self.population_size < 3 {
+        if !POPULATION_SIZE.contains(&self.population_size) {
             return Err(ConfigError::PopulationSize(self.population_size));
         }
         if self.generations < 1 {
@@ -72,7 +76,7 @@ impl EvolutionConfig {
 /// Settings the loop cannot run with.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ConfigError {
-    #[error("population size N = {0}: expected at least 3 (elitism carries 2)")]
+    #[error("population size N = {0}: expected 3..=1000 (elitism carries 2)")]
     PopulationSize(usize),
     #[error("generations G = 0: expected at least 1")]
     Generations,

@@ -27,6 +27,37 @@ impl MutationOperator {
             MutationOperator::SharedPoints => "shared",
         }
     }
+
+    /// The operator named `name` (`uniform`, `exclusion` or `shared`; [`Self::NAMES`]); s, k
+    /// and the shape f (`cos`, `sin`, `linear`; [`ZoneShape::NAMES`]) matter only for exclusion
+    /// zones. The one mapping of names to operators.
+    pub fn from_name(name: &str, s: f64, k: f64, f: &str) -> Result<Self, OperatorNameError> {
+        match name {
+            "uniform" => Ok(MutationOperator::Uniform),
+            "shared" => Ok(MutationOperator::SharedPoints),
+            "exclusion" => {
+                let shape = f.parse().map_err(OperatorNameError::Shape)?;
+                Ok(MutationOperator::ExclusionZones(ExclusionZones::new(
+                    s, k, shape,
+                )?))
+            }
+            other => Err(OperatorNameError::Name(other.to_string())),
+        }
+    }
+
+    /// The operator names [`Self::from_name`] takes.
+    pub const NAMES: [&'static str; 3] = ["uniform", "exclusion", "shared"];
+}
+
+/// A mutation operator that cannot be made from its name and parameters.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum OperatorNameError {
+    #[error("operator {0:?}: expected uniform, exclusion or shared")]
+    Name(String),
+    #[error("{0}")]
+    Shape(String),
+    #[error(transparent)]
+    Zone(#[from] ZoneParamError),
 }
 
 /// The shape f of eq 9: how d shrinks as div(t) grows toward k.
@@ -40,7 +71,23 @@ pub enum ZoneShape {
     Linear,
 }
 
+impl std::str::FromStr for ZoneShape {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "cos" => Ok(ZoneShape::Cos),
+            "sin" => Ok(ZoneShape::Sin),
+            "linear" => Ok(ZoneShape::Linear),
+            other => Err(format!("shape {other:?}: expected cos, sin or linear")),
+        }
+    }
+}
+
 impl ZoneShape {
+    /// The names of eq 9's shapes, as the command line and session files spell them.
+    pub const NAMES: [&'static str; 3] = ["cos", "sin", "linear"];
+
     /// f(div) of eq 9, for div in [0, k]; 0 from div = k on (no zone, eq 8's rule).
     pub fn apply(self, div: f64, k: f64) -> f64 {
         if div >= k {

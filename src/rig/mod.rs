@@ -143,6 +143,9 @@ impl Rig {
     }
 }
 
+/// The name of the embedded default head wherever a rig file could be named.
+pub const DEFAULT_LABEL: &str = "default";
+
 /// The embedded default head (written by `facevo asset build-head`; see `src/head`).
 pub const DEFAULT_RIG_JSON: &str = include_str!("../../assets/head.rig.json");
 pub const DEFAULT_OBJ: &[u8] = include_bytes!("../../assets/head.obj");
@@ -178,6 +181,16 @@ impl Rig {
     ) -> Result<Rig, RigError> {
         let file = parse_file(rig_json, rig_name)?;
         from_file(&file, obj, rig_name, obj_name)
+    }
+
+    /// What a rig argument names, with the label the manifest records: nothing or `default` is
+    /// the embedded default head (label `default`), anything else a rig file (label: the path
+    /// as given).
+    pub fn load_or_default(path: Option<&std::path::Path>) -> Result<(Rig, String), RigError> {
+        match path.filter(|p| *p != std::path::Path::new(DEFAULT_LABEL)) {
+            None => Ok((Rig::default_head(), DEFAULT_LABEL.to_string())),
+            Some(p) => Ok((Rig::load(p)?, p.display().to_string())),
+        }
     }
 
     /// The default head, parsed from the assets embedded in the binary (no files needed).

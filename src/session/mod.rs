@@ -58,7 +58,7 @@ pub enum SessionError {
     /// named with every problem.
     #[error("{}", bad_ratings(.0))]
     BadRatings(Vec<String>),
-    #[error("generation {0} has no ratings yet: rate it first (`facevo session rate`), or pass --allow-unrated to evolve with equal fitness")]
+    #[error("generation {0} has no ratings yet: rate it first, or evolve it with equal fitness")]
     Unrated(usize),
 }
 

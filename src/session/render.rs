@@ -3,13 +3,12 @@
 
 use super::{Session, SessionError};
 use crate::batch::{
-    contact_sheet, default_gpu_workers, plan, rig_hash, run_batch, AnimationRenderer, BatchConfig,
-    Formats, Manifest, Progress, RenderSettingsRecord, Summary,
+    contact_sheet, default_gpu_workers, plan, run_batch, BatchRequest, Formats, Manifest, Progress,
+    Summary,
 };
 use crate::encode::{decode_gif, gif_bytes, GifOptions};
 use crate::render::{AdapterChoice, RenderSettings};
 use crate::rig::Rig;
-use crate::timeline::Easing;
 
 /// Columns of a generation's contact sheet.
 pub const SHEET_COLUMNS: u32 = 5;
@@ -21,13 +20,11 @@ fn render_err(e: impl std::fmt::Display) -> SessionError {
 impl Session {
     /// The session's rig: the default head, or its `render.rig` (relative to the session).
     pub fn rig(&self) -> Result<(Rig, String), SessionError> {
-        match &self.settings.render.rig {
-            None => Ok((Rig::default_head(), "default".into())),
-            Some(p) => {
-                let path = self.dir.join(p);
-                Ok((Rig::load(&path).map_err(render_err)?, p.clone()))
-            }
-        }
+        let stored = self.settings.render.rig.as_ref();
+        let path = stored.map(|p| self.dir.join(p));
+        let (rig, label) = Rig::load_or_default(path.as_deref()).map_err(render_err)?;
+        // The label is the path as stored, not as joined to the session directory.
+        Ok((rig, stored.cloned().unwrap_or(label)))
     }
 
     /// Whether generation `g` has every GIF of its manifest on disk and its sheet.
@@ -44,11 +41,13 @@ impl Session {
             }))
     }
 
-    /// Renders generation `g` (resuming: up-to-date GIFs are kept), then its contact sheet.
+    /// Renders generation `g` (resuming: up-to-date GIFs are kept) with `jobs` encoder threads,
+    /// then its contact sheet.
     pub fn render_generation(
         &self,
         g: usize,
         adapter: AdapterChoice,
+        jobs: usize,
         progress: &mut dyn Progress,
     ) -> Result<Summary, SessionError> {
         let r = &self.settings.render;
@@ -59,33 +58,16 @@ impl Session {
             adapter,
             ..RenderSettings::default()
         };
-        let mut studios = AnimationRenderer::open_many(&rig, &settings, default_gpu_workers())
-            .map_err(render_err)?;
-        let record = RenderSettingsRecord::new(
-            &settings,
-            r.frame_cap,
-            Easing::default(),
-            r.fps,
-            vec!["gif".into()],
-            &rig_label,
-            &rig_hash(&rig),
-            &studios[0].adapter_description(),
-        );
-        let jobs = plan(&[self.population_path(g)]).map_err(render_err)?;
         let dir = self.render_dir(g);
-        let config = BatchConfig {
-            out_dir: dir.clone(),
-            formats: Formats::parse("gif").expect("gif"),
-            frame_cap: r.frame_cap,
-            easing: Easing::default(),
-            fps: r.fps,
-            force: false,
-            shard: None,
-            jobs: std::thread::available_parallelism().map_or(1, |n| n.get()),
-            inject_failures: Vec::new(),
-        };
-        let summary =
-            run_batch(&jobs, &mut studios, &record, &config, progress).map_err(render_err)?;
+        let gif = Formats::parse("gif").expect("gif");
+        let mut request = BatchRequest::new(&dir, gif, r.animation(), settings, &rig, &rig_label)
+            .map_err(render_err)?;
+        request.jobs = jobs;
+        let mut studios = request
+            .open_renderers(&rig, default_gpu_workers())
+            .map_err(render_err)?;
+        let jobs = plan(&[self.population_path(g)]).map_err(render_err)?;
+        let summary = run_batch(&jobs, &mut studios, &request, progress).map_err(render_err)?;
         if let Some((name, e)) = summary.failed.first() {
             return Err(SessionError::Render(format!("{name}: {e}")));
         }
@@ -101,7 +83,7 @@ impl Session {
                 decode_gif(&bytes).map_err(render_err)?.frames,
             ));
         }
-        let sheet = contact_sheet(&cells, SHEET_COLUMNS, settings.background);
+        let sheet = contact_sheet(&cells, SHEET_COLUMNS, request.render_settings().background);
         let bytes = gif_bytes(&sheet, &GifOptions { fps: r.fps as f32 }).map_err(render_err)?;
         let path = dir.join("sheet.gif");
         crate::fsutil::write_atomic(&path, &bytes).map_err(|source| SessionError::Io {

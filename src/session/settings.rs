@@ -1,7 +1,8 @@
 //! `DIR/session.json`: a session's fixed settings, written once by `session new`.
 
 use crate::iga::evolution::BreedingConfig;
-use crate::iga::mutation::{ExclusionZones, MutationOperator, ZoneShape};
+use crate::iga::mutation::{MutationOperator, OperatorNameError};
+use crate::timeline::{AnimationSettings, Easing};
 use serde::{Deserialize, Serialize};
 
 /// Schema version of `session.json`.
@@ -22,28 +23,11 @@ pub struct OperatorSettings {
 impl OperatorSettings {
     /// The operator these settings describe, or what is wrong with them.
     pub fn operator(&self) -> Result<MutationOperator, String> {
-        match self.kind.as_str() {
-            "uniform" => Ok(MutationOperator::Uniform),
-            "shared" => Ok(MutationOperator::SharedPoints),
-            "exclusion" => {
-                let shape = match self.f.as_str() {
-                    "cos" => ZoneShape::Cos,
-                    "sin" => ZoneShape::Sin,
-                    "linear" => ZoneShape::Linear,
-                    other => {
-                        return Err(format!(
-                            "operator.f = {other:?}: expected cos, sin or linear"
-                        ))
-                    }
-                };
-                ExclusionZones::new(self.s, self.k, shape)
-                    .map(MutationOperator::ExclusionZones)
-                    .map_err(|e| e.to_string())
-            }
-            other => Err(format!(
-                "operator.kind = {other:?}: expected uniform, exclusion or shared"
-            )),
-        }
+        MutationOperator::from_name(&self.kind, self.s, self.k, &self.f).map_err(|e| match e {
+            OperatorNameError::Name(_) => format!("operator.kind: {e}"),
+            OperatorNameError::Shape(_) => format!("operator.f: {e}"),
+            OperatorNameError::Zone(e) => e.to_string(),
+        })
     }
 }
 
@@ -57,6 +41,17 @@ pub struct SessionRender {
     pub fps: u32,
     /// Rig file (absolute, or relative to the session directory); `None` = the default head.
     pub rig: Option<String>,
+}
+
+impl SessionRender {
+    /// The timing of every generation's GIFs (moves eased by smoothstep).
+    pub fn animation(&self) -> AnimationSettings {
+        AnimationSettings {
+            frame_cap: self.frame_cap,
+            easing: Easing::Smoothstep,
+            fps: self.fps,
+        }
+    }
 }
 
 /// Everything fixed for a session's life.
@@ -84,9 +79,9 @@ impl SessionSettings {
                 self.facevo_session
             ));
         }
-        if !(3..=999).contains(&self.population_size) {
+        if !crate::iga::evolution::POPULATION_SIZE.contains(&self.population_size) {
             return Err(format!(
-                "population_size = {}: expected 3..=999 (two are carried each generation)",
+                "population_size = {}: expected 3..=1000 (two are carried each generation)",
                 self.population_size
             ));
         }
@@ -106,13 +101,12 @@ impl SessionSettings {
                 r.width, r.height
             ));
         }
-        if !(1..=1000).contains(&r.frame_cap) || !(1..=100).contains(&r.fps) {
-            return Err(format!(
-                "render.frame_cap = {}, render.fps = {}: expected 1..=1000 and 1..=100",
+        r.animation().validate(true).map_err(|e| {
+            format!(
+                "render.frame_cap = {}, render.fps = {}: {e}",
                 r.frame_cap, r.fps
-            ));
-        }
-        Ok(())
+            )
+        })
     }
 
     /// The breeding configuration of SPEC §7 for this session.
