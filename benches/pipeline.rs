@@ -11,17 +11,15 @@
 //!
 //! `cargo bench --bench pipeline`. Prints a table, then one JSON line.
 
-use facevo::batch::{
-    default_gpu_workers, run_batch, AnimationRenderer, BatchConfig, Formats, Job, Silent,
-};
-use facevo::batch::{RenderSettingsRecord, Summary};
+use facevo::batch::{default_gpu_workers, run_batch, AnimationRenderer, Formats, Job, Silent};
+use facevo::batch::{BatchRequest, Summary};
 use facevo::encode::{gif_bytes, GifOptions};
 use facevo::frame::Frame;
 use facevo::genome::Chromosome;
 use facevo::pose::Poser;
 use facevo::render::{Camera, PosedFrame, RenderSettings, Renderer};
 use facevo::rig::Rig;
-use facevo::timeline::Easing;
+use facevo::timeline::{AnimationSettings, Easing};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
@@ -253,39 +251,24 @@ fn main() {
     // The whole pipeline, as `facevo render pop.tsv -o DIR` runs it.
     let mut studios =
         AnimationRenderer::open_many(&rig, &settings, workers).unwrap_or_else(|e| panic!("{e}"));
-    let record = RenderSettingsRecord::new(
-        &settings,
-        FRAME_CAP,
-        Easing::Smoothstep,
-        FPS,
-        vec!["gif".into()],
-        "default",
-        "bench",
-        &adapter,
-    );
     let out = std::env::temp_dir().join(format!("facevo-bench-pipeline-{}", std::process::id()));
-    let config = BatchConfig {
-        out_dir: out.clone(),
-        formats: Formats {
-            gif: true,
-            png: false,
-            exr: false,
-        },
+    let animation = AnimationSettings {
         frame_cap: FRAME_CAP,
         easing: Easing::default(),
         fps: FPS,
-        force: true,
-        shard: None,
-        jobs: threads,
-        inject_failures: Vec::new(),
     };
+    let gif = Formats::parse("gif").expect("gif");
+    let mut config = BatchRequest::new(&out, gif, animation, settings.clone(), &rig, "default")
+        .expect("valid settings");
+    config.force = true;
+    config.jobs = threads;
     for studio in &mut studios {
         studio
             .render(&jobs[0].chromosome, 1, Easing::default())
             .expect("warm-up");
     }
     let pipeline = best_of(rounds, || -> Summary {
-        run_batch(&jobs, &mut studios, &record, &config, &mut Silent).expect("batch")
+        run_batch(&jobs, &mut studios, &config, &mut Silent).expect("batch")
     });
     let summary = &pipeline.value;
     assert_eq!(

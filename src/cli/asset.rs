@@ -19,7 +19,7 @@ pub enum AssetCommand {
     /// Write the default head (head.obj, head.rig.json) into a folder.
     BuildHead {
         /// Output folder (created if missing).
-        #[arg(short, long, default_value = "assets")]
+        #[arg(short, long = "output", alias = "out", default_value = "assets")]
         out: PathBuf,
     },
 }

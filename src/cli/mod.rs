@@ -78,3 +78,155 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Session(a) => session::run(a),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Cli;
+    use clap::CommandFactory;
+    use std::collections::BTreeMap;
+
+    /// Flags whose text differs by command on purpose (a file or a folder, whose seed); only
+    /// their short form must agree.
+    const PER_COMMAND: [&str; 10] = [
+        "output", "seed", "id", "force", "users", "demo", "count", "format", "help", "version",
+    ];
+
+    /// What a flag means: short letter, help, defaults, accepted values, aliases.
+    fn meaning(arg: &clap::Arg) -> String {
+        format!(
+            "-{:?} help={:?} default={:?} values={:?} aliases={:?}",
+            arg.get_short(),
+            arg.get_help().map(|h| h.to_string()),
+            arg.get_default_values(),
+            arg.get_possible_values()
+                .iter()
+                .map(|v| v.get_name().to_string())
+                .collect::<Vec<_>>(),
+            arg.get_all_aliases(),
+        )
+    }
+
+    fn walk(cmd: &mut clap::Command, path: String, out: &mut Vec<(String, clap::Arg)>) {
+        // Renders the help exactly as `--help` prints it: a broken declaration fails here.
+        let help = cmd.render_long_help().to_string();
+        assert!(!help.is_empty(), "{path}: empty help");
+        for arg in cmd.get_arguments() {
+            if arg.get_long().is_some() && !arg.is_hide_set() {
+                out.push((path.clone(), arg.clone()));
+            }
+        }
+        for sub in cmd.get_subcommands_mut() {
+            let name = format!("{path} {}", sub.get_name());
+            walk(sub, name, out);
+        }
+    }
+
+    #[test]
+    fn every_help_builds_and_shared_flags_mean_the_same_everywhere() {
+        let mut cmd = Cli::command();
+        cmd.build();
+        let mut args = Vec::new();
+        walk(&mut cmd, "facevo".into(), &mut args);
+        let mut by_flag: BTreeMap<String, BTreeMap<String, Vec<String>>> = BTreeMap::new();
+        for (path, arg) in &args {
+            let long = arg.get_long().unwrap().to_string();
+            assert!(
+                !["out", "threads"].contains(&long.as_str()),
+                "{path}: --{long} is an old spelling, kept only as a hidden alias"
+            );
+            let m = if PER_COMMAND.contains(&long.as_str()) {
+                format!("-{:?}", arg.get_short())
+            } else {
+                meaning(arg)
+            };
+            by_flag
+                .entry(long)
+                .or_default()
+                .entry(m)
+                .or_default()
+                .push(path.clone());
+        }
+        let differing: Vec<_> = by_flag.iter().filter(|(_, m)| m.len() > 1).collect();
+        assert!(
+            differing.is_empty(),
+            "flags that mean different things in different commands: {differing:#?}"
+        );
+        let short = |flag: &str| meanings_short(&by_flag, flag);
+        assert_eq!(short("output"), "-Some('o')");
+        assert!(short("jobs").starts_with("-Some('j')"));
+        assert!(short("quiet").starts_with("-Some('q')"));
+        for (path, arg) in &args {
+            if arg.get_long() == Some("jobs") {
+                assert!(
+                    arg.get_all_aliases()
+                        .is_some_and(|a| a.contains(&"threads")),
+                    "{path}"
+                );
+            }
+        }
+        // The commands that must offer each convention.
+        let has = |cmd: &str, flag: &str| by_flag[flag].values().flatten().any(|p| p == cmd);
+        for cmd in [
+            "render",
+            "sheet",
+            "session next",
+            "session new",
+            "session rate",
+        ] {
+            assert!(has(&format!("facevo {cmd}"), "quiet"), "{cmd} -q");
+        }
+        for cmd in [
+            "render",
+            "inspect",
+            "session rate",
+            "session next",
+            "session status",
+        ] {
+            assert!(has(&format!("facevo {cmd}"), "json"), "{cmd} --json");
+        }
+        for cmd in [
+            "render",
+            "experiment",
+            "evolve",
+            "session new",
+            "session next",
+        ] {
+            assert!(has(&format!("facevo {cmd}"), "jobs"), "{cmd} --jobs");
+        }
+        for cmd in [
+            "random",
+            "users",
+            "render",
+            "sheet",
+            "export",
+            "evolve",
+            "experiment",
+            "asset build-head",
+            "rig check",
+            "rig template",
+        ] {
+            assert!(has(&format!("facevo {cmd}"), "output"), "{cmd} -o");
+        }
+    }
+
+    fn meanings_short(
+        by_flag: &BTreeMap<String, BTreeMap<String, Vec<String>>>,
+        flag: &str,
+    ) -> String {
+        by_flag[flag].keys().next().unwrap().clone()
+    }
+
+    #[test]
+    fn old_spellings_still_parse() {
+        use clap::Parser;
+        for argv in [
+            "facevo export p.tsv --id a --out d",
+            "facevo experiment all --threads 2 -o d",
+            "facevo rig check default --out c.svg",
+            "facevo asset build-head --out a",
+        ] {
+            let r = Cli::try_parse_from(argv.split(' '));
+            assert!(r.is_ok(), "{argv}: {}", r.err().unwrap());
+        }
+    }
+}

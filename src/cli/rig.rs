@@ -26,7 +26,7 @@ pub enum RigCommand {
         rig: String,
         /// Drawing to write: .png (rendered rest pose with the rig over it) or .svg (frontal
         /// projection).
-        #[arg(short, long)]
+        #[arg(short, long = "output", alias = "out")]
         out: Option<PathBuf>,
     },
     /// Write a starting rig for an OBJ head.
@@ -35,7 +35,7 @@ pub enum RigCommand {
         /// round parts and written to MESH-STEM.eyes.obj beside the rig).
         mesh: PathBuf,
         /// Rig file to write (default: MESH with extension .rig.json). Never the mesh itself.
-        #[arg(short, long)]
+        #[arg(short, long = "output", alias = "out")]
         out: Option<PathBuf>,
         /// Replace the rig file if it exists (it may hold hand-tuned work).
         #[arg(long)]

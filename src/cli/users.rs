@@ -16,7 +16,7 @@ Examples:\n  facevo users --count 100 --seed 1 -o users.tsv\n  facevo users --fr
 pub struct UsersArgs {
     /// Number of users, 1 to 100000 (user j follows archetype j mod A, so each archetype gets
     /// its share).
-    #[arg(long, default_value_t = 100, value_parser = super::common::parse_count)]
+    #[arg(short = 'n', long, default_value_t = 100, value_parser = super::common::parse_count)]
     pub count: usize,
     /// Seed of the noise; the same seed always gives the same users.
     #[arg(long, default_value_t = 1)]
