@@ -169,9 +169,10 @@ mod tests {
         for cmd in [
             "render",
             "sheet",
-            "session next",
+            "evolve",
+            "experiment",
             "session new",
-            "session rate",
+            "session next",
         ] {
             assert!(has(&format!("facevo {cmd}"), "quiet"), "{cmd} -q");
         }

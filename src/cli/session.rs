@@ -86,8 +86,6 @@ pub struct RateArgs {
     #[arg(long, conflicts_with_all = ["user", "collect", "save", "none"])]
     pub import: Option<PathBuf>,
     #[command(flatten)]
-    pub quiet: QuietOpt,
-    #[command(flatten)]
     pub json: JsonOpt,
 }
 
@@ -167,13 +165,11 @@ fn new(a: NewArgs) -> anyhow::Result<ExitCode> {
             serde_json::json!({"generation": 1, "render_dir": render_dir.display().to_string()})
         );
     }
-    if !a.quiet.quiet {
-        eprintln!(
-            "session {} created: generation 1 is in {}",
-            a.dir.display(),
-            render_dir.display()
-        );
-    }
+    eprintln!(
+        "session {} created: generation 1 is in {}",
+        a.dir.display(),
+        render_dir.display()
+    );
     Ok(ExitCode::SUCCESS)
 }
 
@@ -201,7 +197,7 @@ fn rate(a: RateArgs) -> anyhow::Result<ExitCode> {
     if a.json.json {
         println!("{}", serde_json::json!({ "ratings": ratings }));
     }
-    for r in ratings.iter().filter(|_| !a.quiet.quiet) {
+    for r in &ratings {
         if r.none {
             eprintln!("generation {}: {} liked none", r.generation, r.user);
             continue;
@@ -248,15 +244,13 @@ fn next(a: NextArgs) -> anyhow::Result<ExitCode> {
             })
         );
     }
-    if !quiet {
-        if finished_unrendered {
-            eprintln!(
-                "generation {g} was not fully rendered (interrupted?); rendered it now in {}. Rate it, then run next.",
-                dir.display()
-            );
-        } else {
-            eprintln!("generation {shown} is in {}", dir.display());
-        }
+    if finished_unrendered {
+        eprintln!(
+            "generation {g} was not fully rendered (interrupted?); rendered it now in {}. Rate it, then run next.",
+            dir.display()
+        );
+    } else {
+        eprintln!("generation {shown} is in {}", dir.display());
     }
     Ok(ExitCode::SUCCESS)
 }
