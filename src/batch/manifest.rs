@@ -107,6 +107,9 @@ pub enum ManifestError {
     },
     #[error("{0}")]
     Shards(String),
+    /// Some shards are missing or unfinished; merging the rest is allowed on request.
+    #[error("{0}")]
+    IncompleteShards(String),
 }
 
 /// The settings fields that differ between `a` and `b`, as `field: A vs B` (comma-separated).

@@ -135,8 +135,8 @@ pub fn merge_shards(dir: &Path, allow_partial: bool) -> Result<Option<MergeRepor
         }
     }
     if !missing.is_empty() && !allow_partial {
-        return Err(ManifestError::Shards(format!(
-            "{}: incomplete set of {count} shards, missing: {}; render them, or merge what is there with --allow-partial",
+        return Err(ManifestError::IncompleteShards(format!(
+            "{}: incomplete set of {count} shards, missing: {}; render them, or merge what is there as a partial set",
             dir.display(),
             missing.join(", ")
         )));

@@ -78,7 +78,7 @@ pub enum BatchError {
     #[error(
         "{path} was made with other settings ({diff}) and lists {others} output(s) this run does \
          not render (e.g. {example}); facevo merges a run only into a manifest of the same \
-         settings: render into another directory, or pass --force to replace that manifest (the \
+         settings: render into another directory, or force the replacement of that manifest (the \
          outputs it lists stay on disk, no longer recorded)"
     )]
     Conflict {

@@ -3,7 +3,7 @@
 
 use super::progress::BatchProgress;
 use anyhow::Context;
-use facevo::batch::{run_batch, BatchRequest, Job};
+use facevo::batch::{run_batch, BatchError, BatchRequest, Job};
 use facevo::iga::evolution::{BreedingConfig, EvolutionConfig};
 use facevo::iga::mutation::{MutationOperator, ZoneShape};
 use facevo::iga::similarity::SimilarityWeights;
@@ -310,6 +310,10 @@ pub fn run_render(
         .with_context(|| format!("cannot set up rendering of rig {}", rig.label))?;
     let mut progress = BatchProgress::new(quiet);
     let summary = run_batch(jobs, &mut studios, request, &mut progress)
+        .map_err(|e| match e {
+            BatchError::Conflict { .. } => anyhow::anyhow!("{e} (--force)"),
+            e => e.into(),
+        })
         .with_context(|| format!("rendering into {}", out.display()))?;
     progress.finish();
     if !quiet {

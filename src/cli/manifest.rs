@@ -31,7 +31,13 @@ pub fn run(args: ManifestArgs) -> anyhow::Result<ExitCode> {
     if !dir.is_dir() {
         anyhow::bail!("{}: not a directory", dir.display());
     }
-    let Some(report) = merge_shards(&dir, allow_partial)? else {
+    let merged = merge_shards(&dir, allow_partial).map_err(|e| match e {
+        facevo::batch::ManifestError::IncompleteShards(m) => {
+            anyhow::anyhow!("{m} (--allow-partial)")
+        }
+        e => e.into(),
+    });
+    let Some(report) = merged? else {
         anyhow::bail!("{}: no manifest.shard-*.json files to merge", dir.display());
     };
     if !report.missing.is_empty() {

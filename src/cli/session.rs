@@ -191,6 +191,9 @@ fn rate(a: RateArgs) -> anyhow::Result<ExitCode> {
     let ratings = match (&a.import, &a.user) {
         (Some(csv), _) => session.import_ratings(csv)?,
         (None, Some(user)) if a.none => vec![session.rate_none(user)?],
+        (None, Some(user)) if a.collect.is_empty() && a.save.is_empty() => bail!(
+            "user {user:?} chose nothing: give --collect and/or --save ids, or --none if they saw the generation and liked none"
+        ),
         (None, Some(user)) => vec![session.rate(user, &a.collect, &a.save)?],
         (None, None) => bail!("give --user NAME or --import FILE"),
     };

@@ -37,41 +37,7 @@ pub fn build_rig(
             );
         }
     }
-    // Key points.
-    if file.key_points.len() != KEY_POINT_NAMES.len() {
-        c.bad(
-            "key_points",
-            format!("{} entries", file.key_points.len()),
-            "exactly 10 (paper Fig. 1 order)",
-        );
-    }
-    let mut key_points = Vec::new();
-    for (k, kp) in file
-        .key_points
-        .iter()
-        .enumerate()
-        .take(KEY_POINT_NAMES.len())
-    {
-        let field = format!("key_points[{k}]");
-        if kp.name != KEY_POINT_NAMES[k] {
-            c.bad(
-                format!("{field}.name"),
-                format!("{:?}", kp.name),
-                format!("{:?}", KEY_POINT_NAMES[k]),
-            );
-        }
-        let reference = PointRef {
-            vertex: kp.vertex,
-            position: kp.position,
-        };
-        let position = c.point(&field, &reference, &mesh);
-        let limits = c.vec3(&format!("{field}.limits"), kp.limits, 0.0, f64::MAX);
-        key_points.push(KeyPoint {
-            name: kp.name.clone(),
-            position,
-            limits,
-        });
-    }
+    let key_points = c.key_points(file, &mesh);
     let controls: Vec<Vec3> = (file.controls.iter().enumerate())
         .map(|(i, p)| c.point(&format!("controls[{i}]"), p, &mesh))
         .collect();
@@ -92,60 +58,7 @@ pub fn build_rig(
     } else {
         c.per_vertex("wrinkles", &file.wrinkles, n)
     };
-    // Eyes.
-    if file.eyes.len() != 2 && !file.eyes.is_empty() {
-        c.bad(
-            "eyes",
-            format!("{} entries", file.eyes.len()),
-            "2 (left, right), or none (`[]`: a head without eyeballs)",
-        );
-    }
-    let mut eyes = Vec::new();
-    for (e, eye) in file.eyes.iter().enumerate().take(2) {
-        let field = format!("eyes[{e}]");
-        if mesh.group(&eye.group).is_none() {
-            c.bad(
-                format!("{field}.group"),
-                format!("{:?}", eye.group),
-                format!("a group of {obj_name}; it has {}", names(&mesh)),
-            );
-        }
-        let center = c.vec3(&format!("{field}.center"), eye.center, f64::MIN, f64::MAX);
-        let radius = c.number(&format!("{field}.radius"), eye.radius, 1e-9, f64::MAX);
-        let g = &eye.gaze_deg;
-        let gaze = GazeLimits {
-            up_deg: c.number(&format!("{field}.gaze_deg.up"), g.up, 0.0, 90.0),
-            down_deg: c.number(&format!("{field}.gaze_deg.down"), g.down, 0.0, 90.0),
-            horizontal_deg: c.number(
-                &format!("{field}.gaze_deg.horizontal"),
-                g.horizontal,
-                0.0,
-                90.0,
-            ),
-        };
-        let angles = eye.lid_angles_deg.map(|a| a as f32);
-        for (k, &a) in eye.lid_angles_deg.iter().enumerate() {
-            c.number(&format!("{field}.lid_angles_deg[{k}]"), a, -90.0, 90.0);
-        }
-        if !(eye.lid_angles_deg[0] <= eye.lid_angles_deg[1]
-            && eye.lid_angles_deg[1] <= eye.lid_angles_deg[2])
-        {
-            c.bad(
-                format!("{field}.lid_angles_deg"),
-                format!("{:?}", eye.lid_angles_deg),
-                "non-decreasing angles for closure −1, 0, +1",
-            );
-        }
-        let lid_weights = c.per_vertex(&format!("{field}.lid_weights"), &eye.lid_weights, n);
-        eyes.push(EyeRig {
-            group: eye.group.clone(),
-            center,
-            radius,
-            gaze,
-            lid_angles_deg: angles,
-            lid_weights,
-        });
-    }
+    let mut eyes = c.eyes(file, &mesh, obj_name);
     let head = HeadRig {
         pivot: c.vec3("head.pivot", file.head.pivot, f64::MIN, f64::MAX),
         limits_deg: c
@@ -157,38 +70,10 @@ pub fn build_rig(
         distance: c.number("camera.distance", file.camera.distance, 1e-9, f64::MAX),
         fov_y_deg: c.number("camera.fov_y_deg", file.camera.fov_y_deg, 1.0, 170.0),
     };
-    // Gloss.
-    let default_gloss = c.number("gloss.default", file.gloss.default, 0.0, 1.0);
-    mesh.gloss = vec![default_gloss; n];
-    for (name, &g) in &file.gloss.groups {
-        let g = c.number(&format!("gloss.groups.{name}"), g, 0.0, 1.0);
-        match mesh.group(name) {
-            Some(group) => {
-                let range = group.vertices.start as usize..group.vertices.end as usize;
-                mesh.gloss[range].iter_mut().for_each(|v| *v = g);
-            }
-            None => c.bad(
-                format!("gloss.groups.{name}"),
-                format!("{name:?}"),
-                format!("a group of {obj_name}; it has {}", names(&mesh)),
-            ),
-        }
-    }
+    c.gloss(file, &mut mesh, obj_name);
     if c.problems.is_empty() {
-        let mut p2: Vec<(String, Vec3)> = key_points
-            .iter()
-            .enumerate()
-            .map(|(k, kp)| (format!("key_points[{k}]"), kp.position))
-            .collect();
-        p2.extend((controls.iter().enumerate()).map(|(i, &p)| (format!("controls[{i}]"), p)));
-        p2.extend((anchors.iter().enumerate()).map(|(i, &p)| (format!("anchors[{i}]"), p)));
-        c.distinct(&p2);
-        if regions.is_empty() {
-            c.mask_inside_hull("mask", &p2, &mesh, &mask);
-        }
-        for (r, region) in regions.iter().enumerate() {
-            c.region_hulls(r, region, &key_points, &controls, &anchors, &mesh, &mask);
-        }
+        // Only well-formed points can be checked against the hulls.
+        c.hulls(&key_points, &controls, &anchors, &regions, &mesh, &mask);
     }
     if !c.problems.is_empty() {
         return Err(RigError::Invalid {
@@ -239,6 +124,154 @@ struct Checker<'a> {
 }
 
 impl Checker<'_> {
+    /// The 10 key points, named in the paper's Fig. 1 order, each on the mesh.
+    fn key_points(&mut self, file: &RigFile, mesh: &Mesh) -> Vec<KeyPoint> {
+        if file.key_points.len() != KEY_POINT_NAMES.len() {
+            self.bad(
+                "key_points",
+                format!("{} entries", file.key_points.len()),
+                "exactly 10 (paper Fig. 1 order)",
+            );
+        }
+        let mut key_points = Vec::new();
+        for (k, kp) in file
+            .key_points
+            .iter()
+            .enumerate()
+            .take(KEY_POINT_NAMES.len())
+        {
+            let field = format!("key_points[{k}]");
+            if kp.name != KEY_POINT_NAMES[k] {
+                self.bad(
+                    format!("{field}.name"),
+                    format!("{:?}", kp.name),
+                    format!("{:?}", KEY_POINT_NAMES[k]),
+                );
+            }
+            let reference = PointRef {
+                vertex: kp.vertex,
+                position: kp.position,
+            };
+            let position = self.point(&field, &reference, mesh);
+            let limits = self.vec3(&format!("{field}.limits"), kp.limits, 0.0, f64::MAX);
+            key_points.push(KeyPoint {
+                name: kp.name.clone(),
+                position,
+                limits,
+            });
+        }
+        key_points
+    }
+
+    /// Two eyes (left, right) or none, each a group of the mesh with gaze and lid limits.
+    fn eyes(&mut self, file: &RigFile, mesh: &Mesh, obj_name: &str) -> Vec<EyeRig> {
+        if file.eyes.len() != 2 && !file.eyes.is_empty() {
+            self.bad(
+                "eyes",
+                format!("{} entries", file.eyes.len()),
+                "2 (left, right), or none (`[]`: a head without eyeballs)",
+            );
+        }
+        let mut eyes = Vec::new();
+        for (e, eye) in file.eyes.iter().enumerate().take(2) {
+            let field = format!("eyes[{e}]");
+            if mesh.group(&eye.group).is_none() {
+                self.bad(
+                    format!("{field}.group"),
+                    format!("{:?}", eye.group),
+                    format!("a group of {obj_name}; it has {}", names(mesh)),
+                );
+            }
+            let center = self.vec3(&format!("{field}.center"), eye.center, f64::MIN, f64::MAX);
+            let radius = self.number(&format!("{field}.radius"), eye.radius, 1e-9, f64::MAX);
+            let g = &eye.gaze_deg;
+            let gaze = GazeLimits {
+                up_deg: self.number(&format!("{field}.gaze_deg.up"), g.up, 0.0, 90.0),
+                down_deg: self.number(&format!("{field}.gaze_deg.down"), g.down, 0.0, 90.0),
+                horizontal_deg: self.number(
+                    &format!("{field}.gaze_deg.horizontal"),
+                    g.horizontal,
+                    0.0,
+                    90.0,
+                ),
+            };
+            let angles = eye.lid_angles_deg.map(|a| a as f32);
+            for (k, &a) in eye.lid_angles_deg.iter().enumerate() {
+                self.number(&format!("{field}.lid_angles_deg[{k}]"), a, -90.0, 90.0);
+            }
+            if !(eye.lid_angles_deg[0] <= eye.lid_angles_deg[1]
+                && eye.lid_angles_deg[1] <= eye.lid_angles_deg[2])
+            {
+                self.bad(
+                    format!("{field}.lid_angles_deg"),
+                    format!("{:?}", eye.lid_angles_deg),
+                    "non-decreasing angles for closure −1, 0, +1",
+                );
+            }
+            let lid_weights = self.per_vertex(
+                &format!("{field}.lid_weights"),
+                &eye.lid_weights,
+                mesh.positions.len(),
+            );
+            eyes.push(EyeRig {
+                group: eye.group.clone(),
+                center,
+                radius,
+                gaze,
+                lid_angles_deg: angles,
+                lid_weights,
+            });
+        }
+        eyes
+    }
+
+    /// Per-vertex gloss: the default, then each named group's value.
+    fn gloss(&mut self, file: &RigFile, mesh: &mut Mesh, obj_name: &str) {
+        let default_gloss = self.number("gloss.default", file.gloss.default, 0.0, 1.0);
+        mesh.gloss = vec![default_gloss; mesh.positions.len()];
+        for (name, &g) in &file.gloss.groups {
+            let g = self.number(&format!("gloss.groups.{name}"), g, 0.0, 1.0);
+            match mesh.group(name) {
+                Some(group) => {
+                    let range = group.vertices.start as usize..group.vertices.end as usize;
+                    mesh.gloss[range].iter_mut().for_each(|v| *v = g);
+                }
+                None => self.bad(
+                    format!("gloss.groups.{name}"),
+                    format!("{name:?}"),
+                    format!("a group of {obj_name}; it has {}", names(mesh)),
+                ),
+            }
+        }
+    }
+
+    /// P² points pairwise distinct, and every deformed vertex inside the hull of its controls
+    /// (the whole rig's, or each region's).
+    fn hulls(
+        &mut self,
+        key_points: &[KeyPoint],
+        controls: &[Vec3],
+        anchors: &[Vec3],
+        regions: &[Region],
+        mesh: &Mesh,
+        mask: &[f32],
+    ) {
+        let mut p2: Vec<(String, Vec3)> = key_points
+            .iter()
+            .enumerate()
+            .map(|(k, kp)| (format!("key_points[{k}]"), kp.position))
+            .collect();
+        p2.extend((controls.iter().enumerate()).map(|(i, &p)| (format!("controls[{i}]"), p)));
+        p2.extend((anchors.iter().enumerate()).map(|(i, &p)| (format!("anchors[{i}]"), p)));
+        self.distinct(&p2);
+        if regions.is_empty() {
+            self.mask_inside_hull("mask", &p2, mesh, mask);
+        }
+        for (r, region) in regions.iter().enumerate() {
+            self.region_hulls(r, region, &key_points, &controls, &anchors, mesh, mask);
+        }
+    }
+
     fn bad(
         &mut self,
         field: impl Into<String>,

@@ -287,7 +287,7 @@ impl Session {
     ) -> Result<Rating, SessionError> {
         if collect.is_empty() && save.is_empty() {
             return Err(SessionError::BadIds(format!(
-                "user {user:?} chose nothing: give --collect and/or --save ids, or --none if they saw the generation and liked none"
+                "user {user:?} chose nothing: give the ids collected and/or saved, or rate the generation as liked-none if they saw it and liked none"
             )));
         }
         self.record(user, collect, save, false)
