@@ -198,3 +198,45 @@ fn bad_ratings_change_nothing() {
     let out = facevo(&["session", "new", s(&dir), "--seed", "1"]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("already exists"));
 }
+
+#[test]
+fn rate_and_next_answer_in_json() {
+    let Some(dir) = new_session("json") else {
+        return;
+    };
+    let json = |out: Output| -> serde_json::Value {
+        serde_json::from_slice(&ok(out).stdout).expect("one JSON object on stdout")
+    };
+    let rated = json(facevo(&[
+        "session",
+        "rate",
+        s(&dir),
+        "--user",
+        "ann",
+        "--save",
+        "g001-02",
+        "--json",
+    ]));
+    let r = &rated["ratings"][0];
+    assert_eq!(r["user"], "ann");
+    assert_eq!(r["generation"], 1);
+    assert_eq!(r["save"], serde_json::json!(["g001-02"]));
+    assert_eq!(
+        r["collect"],
+        serde_json::json!(["g001-02"]),
+        "a save is a collect"
+    );
+    let next = json(facevo(&["session", "next", s(&dir), "--json", "-q"]));
+    assert_eq!(next["generation"], 2);
+    assert_eq!(next["bred"], true);
+    let render_dir = PathBuf::from(next["render_dir"].as_str().unwrap());
+    assert!(render_dir.join("sheet.gif").exists());
+    // The library's message carries no flag; the CLI names it.
+    let unrated = facevo(&["session", "next", s(&dir)]);
+    assert!(!unrated.status.success());
+    let e = String::from_utf8_lossy(&unrated.stderr);
+    assert!(
+        e.contains("no ratings yet") && e.contains("--allow-unrated"),
+        "{e}"
+    );
+}

@@ -73,6 +73,12 @@ fn sheet_is_one_gif_with_a_cell_per_individual() {
         return;
     }
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    // Progress on stderr, one line per individual (stderr is no terminal here).
+    let progress = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        progress.contains("[1/3]") && progress.contains("[3/3]"),
+        "{progress}"
+    );
     let mut decoder = gif::DecodeOptions::new();
     decoder.set_color_output(gif::ColorOutput::RGBA);
     let mut d = decoder
@@ -86,4 +92,22 @@ fn sheet_is_one_gif_with_a_cell_per_individual() {
         frames += 1;
     }
     assert!(frames >= 1);
+    // -q: no progress and no summary.
+    let quiet = facevo(&[
+        "sheet",
+        pop.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "32",
+        "--frame-cap",
+        "2",
+        "-q",
+    ]);
+    assert!(quiet.status.success());
+    assert!(
+        quiet.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&quiet.stderr)
+    );
 }
