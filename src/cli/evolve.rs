@@ -119,7 +119,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     }
     if args.render {
         let rig = args.rig.load()?;
-        let jobs = plan(&[args.output.clone()])?;
+        let jobs = plan(std::slice::from_ref(&args.output))?;
         let mut request = BatchRequest::new(
             &args.output.join("render"),
             Formats::parse("gif").expect("gif"),

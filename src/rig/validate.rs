@@ -268,7 +268,7 @@ impl Checker<'_> {
             self.mask_inside_hull("mask", &p2, mesh, mask);
         }
         for (r, region) in regions.iter().enumerate() {
-            self.region_hulls(r, region, &key_points, &controls, &anchors, mesh, mask);
+            self.region_hulls(r, region, key_points, controls, anchors, mesh, mask);
         }
     }
 
