@@ -3,7 +3,7 @@
 
 use super::progress::BatchProgress;
 use anyhow::Context;
-use facevo::batch::{run_batch, BatchError, BatchRequest, Job};
+use facevo::batch::{run_batch, AnimationRenderer, BatchError, BatchRequest, Job};
 use facevo::iga::evolution::{BreedingConfig, EvolutionConfig};
 use facevo::iga::mutation::{MutationOperator, ZoneShape};
 use facevo::iga::similarity::SimilarityWeights;
@@ -102,7 +102,7 @@ pub struct AdapterOpt {
 
 /// How frames look: size, MSAA, background, adapter.
 #[derive(clap::Args, Clone, Debug)]
-pub struct RenderOpts {
+pub struct LookOpts {
     #[command(flatten)]
     pub size: SizeOpt,
     /// MSAA samples: 1 (off) or 4.
@@ -115,7 +115,7 @@ pub struct RenderOpts {
     pub adapter: AdapterOpt,
 }
 
-impl RenderOpts {
+impl LookOpts {
     /// Renderer settings (depth off; a batch request turns it on for EXR).
     pub fn settings(&self) -> RenderSettings {
         RenderSettings {
@@ -126,6 +126,28 @@ impl RenderOpts {
             adapter: self.adapter.adapter.clone(),
             ..RenderSettings::default()
         }
+    }
+}
+
+/// The render options group of every rendering command: timing, look and rig.
+#[derive(clap::Args, Clone, Debug)]
+pub struct RenderOpts {
+    #[command(flatten)]
+    pub animation: AnimationOpts,
+    #[command(flatten)]
+    pub look: LookOpts,
+    #[command(flatten)]
+    pub rig: RigOpt,
+}
+
+impl RenderOpts {
+    /// The rig and one renderer of it with these settings (for sheets and streams; batches
+    /// open theirs through a [`BatchRequest`]).
+    pub fn open_renderer(&self) -> anyhow::Result<(LoadedRig, AnimationRenderer)> {
+        let rig = self.rig.load()?;
+        let renderer = AnimationRenderer::new(&rig.rig, self.look.settings())
+            .with_context(|| format!("cannot set up rendering of rig {}", rig.label))?;
+        Ok((rig, renderer))
     }
 }
 

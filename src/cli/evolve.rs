@@ -1,8 +1,8 @@
 //! `facevo evolve`: one evolution with simulated users, every generation written out.
 
 use super::common::{
-    create_dir, run_render, write_file, AnimationOpts, JobsOpt, LoopOptions, OperatorOpts,
-    QuietOpt, RenderOpts, RigOpt, UsersOptions,
+    create_dir, run_render, write_file, JobsOpt, LoopOptions, OperatorOpts, QuietOpt, RenderOpts,
+    UsersOptions,
 };
 use facevo::batch::{default_gpu_workers, plan, BatchRequest, Formats};
 use facevo::iga::evolution::evolve_with_simulated_users;
@@ -37,11 +37,7 @@ pub struct EvolveArgs {
     #[arg(long)]
     pub render: bool,
     #[command(flatten)]
-    pub animation: AnimationOpts,
-    #[command(flatten)]
-    pub look: RenderOpts,
-    #[command(flatten)]
-    pub rig: RigOpt,
+    pub rendering: RenderOpts,
     #[command(flatten)]
     pub jobs: JobsOpt,
     #[command(flatten)]
@@ -50,7 +46,7 @@ pub struct EvolveArgs {
 
 pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     if args.render {
-        args.animation.fps.check_gif();
+        args.rendering.animation.fps.check_gif();
     }
     let op = args.operator.operator()?;
     let config = args.run.config(op)?;
@@ -118,13 +114,13 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
         );
     }
     if args.render {
-        let rig = args.rig.load()?;
+        let rig = args.rendering.rig.load()?;
         let jobs = plan(std::slice::from_ref(&args.output))?;
         let mut request = BatchRequest::new(
             &args.output.join("render"),
             Formats::parse("gif").expect("gif"),
-            args.animation.settings(),
-            args.look.settings(),
+            args.rendering.animation.settings(),
+            args.rendering.look.settings(),
             &rig.rig,
             &rig.label,
         )?;

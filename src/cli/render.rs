@@ -1,9 +1,7 @@
 //! `facevo render`: population files (or one chromosome) → GIF / PNG / EXR, in parallel,
 //! resumable and shardable, with a manifest.
 
-use super::common::{
-    demo_population, run_render, AnimationOpts, JobsOpt, JsonOpt, QuietOpt, RenderOpts, RigOpt,
-};
+use super::common::{demo_population, run_render, JobsOpt, JsonOpt, QuietOpt, RenderOpts};
 use anyhow::bail;
 use facevo::batch::{default_gpu_workers, plan, BatchRequest, Formats, Job, Shard};
 use std::path::PathBuf;
@@ -40,11 +38,7 @@ pub struct RenderArgs {
     #[arg(long, default_value = "gif", value_parser = Formats::parse)]
     pub format: Formats,
     #[command(flatten)]
-    pub animation: AnimationOpts,
-    #[command(flatten)]
-    pub look: RenderOpts,
-    #[command(flatten)]
-    pub rig: RigOpt,
+    pub rendering: RenderOpts,
     #[command(flatten)]
     pub jobs: JobsOpt,
     /// GPU workers, each with its own renderer (default: one per core, at most 4).
@@ -83,7 +77,7 @@ fn genes_job(text: &str, id: &str) -> anyhow::Result<Job> {
 /// Validates every input, then renders.
 pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     if args.format.gif {
-        args.animation.fps.check_gif();
+        args.rendering.animation.fps.check_gif();
     }
     let jobs = if let Some(g) = &args.genes {
         vec![genes_job(g, &args.id)?]
@@ -103,12 +97,12 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     } else {
         plan(&args.inputs)?
     };
-    let rig = args.rig.load()?;
+    let rig = args.rendering.rig.load()?;
     let mut request = BatchRequest::new(
         &args.output,
         args.format,
-        args.animation.settings(),
-        args.look.settings(),
+        args.rendering.animation.settings(),
+        args.rendering.look.settings(),
         &rig.rig,
         &rig.label,
     )?;

@@ -6,7 +6,6 @@ use super::common::{
 };
 use super::progress::BatchProgress;
 use anyhow::bail;
-use facevo::render::AdapterChoice;
 use facevo::session::{OperatorSettings, Session, SessionRender, SessionSettings, SESSION_VERSION};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -37,6 +36,30 @@ pub enum SessionCommand {
     Status(StatusArgs),
 }
 
+/// How `new` and `next` render a generation and report.
+#[derive(clap::Args)]
+pub struct RunOpts {
+    #[command(flatten)]
+    pub adapter: AdapterOpt,
+    #[command(flatten)]
+    pub jobs: JobsOpt,
+    #[command(flatten)]
+    pub quiet: QuietOpt,
+    #[command(flatten)]
+    pub json: JsonOpt,
+}
+
+impl RunOpts {
+    /// Renders the session's current generation.
+    fn render_current(&self, session: &Session) -> anyhow::Result<()> {
+        let mut progress = BatchProgress::new(self.quiet.quiet);
+        let (g, jobs) = (session.generation(), self.jobs.threads());
+        session.render_generation(g, self.adapter.adapter.clone(), jobs, &mut progress)?;
+        progress.finish();
+        Ok(())
+    }
+}
+
 #[derive(clap::Args)]
 pub struct NewArgs {
     /// The session directory to create (must not exist or be empty).
@@ -57,13 +80,7 @@ pub struct NewArgs {
     #[arg(long)]
     pub seed: u64,
     #[command(flatten)]
-    pub adapter: AdapterOpt,
-    #[command(flatten)]
-    pub jobs: JobsOpt,
-    #[command(flatten)]
-    pub quiet: QuietOpt,
-    #[command(flatten)]
-    pub json: JsonOpt,
+    pub run: RunOpts,
 }
 
 #[derive(clap::Args)]
@@ -96,13 +113,7 @@ pub struct NextArgs {
     #[arg(long)]
     pub allow_unrated: bool,
     #[command(flatten)]
-    pub adapter: AdapterOpt,
-    #[command(flatten)]
-    pub jobs: JobsOpt,
-    #[command(flatten)]
-    pub quiet: QuietOpt,
-    #[command(flatten)]
-    pub json: JsonOpt,
+    pub run: RunOpts,
 }
 
 #[derive(clap::Args)]
@@ -156,10 +167,9 @@ fn new(a: NewArgs) -> anyhow::Result<ExitCode> {
         },
     };
     let session = Session::create(&a.dir, settings)?;
-    let jobs = a.jobs.threads();
-    render_current(&session, &a.adapter.adapter, jobs, a.quiet.quiet)?;
+    a.run.render_current(&session)?;
     let render_dir = session.render_dir(1);
-    if a.json.json {
+    if a.run.json.json {
         println!(
             "{}",
             serde_json::json!({"generation": 1, "render_dir": render_dir.display().to_string()})
@@ -171,19 +181,6 @@ fn new(a: NewArgs) -> anyhow::Result<ExitCode> {
         render_dir.display()
     );
     Ok(ExitCode::SUCCESS)
-}
-
-fn render_current(
-    session: &Session,
-    adapter: &AdapterChoice,
-    jobs: usize,
-    quiet: bool,
-) -> anyhow::Result<()> {
-    let g = session.generation();
-    let mut progress = BatchProgress::new(quiet);
-    session.render_generation(g, adapter.clone(), jobs, &mut progress)?;
-    progress.finish();
-    Ok(())
 }
 
 fn rate(a: RateArgs) -> anyhow::Result<ExitCode> {
@@ -219,11 +216,10 @@ fn rate(a: RateArgs) -> anyhow::Result<ExitCode> {
 fn next(a: NextArgs) -> anyhow::Result<ExitCode> {
     let session = Session::open(&a.dir)?;
     let g = session.generation();
-    let (jobs, quiet) = (a.jobs.threads(), a.quiet.quiet);
     let finished_unrendered = !session.is_rendered(g)?;
     let shown = if finished_unrendered {
         // A crash left the current generation unrendered: finish it, do not evolve again.
-        render_current(&session, &a.adapter.adapter, jobs, quiet)?;
+        a.run.render_current(&session)?;
         g
     } else {
         let allow = a.allow_unrated;
@@ -234,11 +230,11 @@ fn next(a: NextArgs) -> anyhow::Result<ExitCode> {
             ),
             e => e.into(),
         })?;
-        render_current(&session, &a.adapter.adapter, jobs, quiet)?;
+        a.run.render_current(&session)?;
         new
     };
     let dir = session.render_dir(shown);
-    if a.json.json {
+    if a.run.json.json {
         println!(
             "{}",
             serde_json::json!({

@@ -1,6 +1,6 @@
 //! `facevo sheet`: one animated contact sheet of a population, each cell labelled with its id.
 
-use super::common::{demo_population, AnimationOpts, QuietOpt, RenderOpts, RigOpt};
+use super::common::{demo_population, QuietOpt, RenderOpts};
 use super::output::write_output;
 use super::progress::BatchProgress;
 use anyhow::Context;
@@ -29,17 +29,13 @@ pub struct SheetArgs {
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=100))]
     pub columns: u32,
     #[command(flatten)]
-    pub animation: AnimationOpts,
-    #[command(flatten)]
-    pub look: RenderOpts,
-    #[command(flatten)]
-    pub rig: RigOpt,
+    pub rendering: RenderOpts,
     #[command(flatten)]
     pub quiet: QuietOpt,
 }
 
 pub fn run(args: SheetArgs) -> anyhow::Result<ExitCode> {
-    args.animation.fps.check_gif();
+    args.rendering.animation.fps.check_gif();
     if let Some(input) = args.file.as_deref().filter(|f| f.as_os_str() != "-") {
         anyhow::ensure!(
             !facevo::fsutil::same_file(input, &args.output),
@@ -52,10 +48,8 @@ pub fn run(args: SheetArgs) -> anyhow::Result<ExitCode> {
         Some(f) => read_file(f)?,
         None => demo_population(),
     };
-    let rig = args.rig.load()?;
-    let mut studio = facevo::batch::AnimationRenderer::new(&rig.rig, args.look.settings())
-        .with_context(|| format!("cannot set up rendering of rig {}", rig.label))?;
-    let animation = args.animation.settings();
+    let (_, mut studio) = args.rendering.open_renderer()?;
+    let animation = args.rendering.animation.settings();
     let mut progress = BatchProgress::new(args.quiet.quiet);
     progress.start(inds.len());
     let mut cells = Vec::with_capacity(inds.len());
@@ -70,7 +64,7 @@ pub fn run(args: SheetArgs) -> anyhow::Result<ExitCode> {
         cells.push((ind.id.clone(), frames));
     }
     progress.finish();
-    let sheet = contact_sheet(&cells, args.columns, args.look.background);
+    let sheet = contact_sheet(&cells, args.columns, args.rendering.look.background);
     let options = GifOptions {
         fps: animation.fps as f32,
     };

@@ -1,6 +1,6 @@
 //! `facevo stream`: one individual's frames on stdout, for other programs.
 
-use super::common::{find_individual, AnimationOpts, RenderOpts, RigOpt};
+use super::common::{find_individual, RenderOpts};
 use anyhow::{bail, Context};
 use facevo::encode::Y4mWriter;
 use facevo::population::read_file;
@@ -31,11 +31,7 @@ pub struct StreamArgs {
     #[arg(long, value_enum, default_value = "y4m")]
     pub format: StreamFormat,
     #[command(flatten)]
-    pub animation: AnimationOpts,
-    #[command(flatten)]
-    pub look: RenderOpts,
-    #[command(flatten)]
-    pub rig: RigOpt,
+    pub rendering: RenderOpts,
 }
 
 pub fn run(args: StreamArgs) -> anyhow::Result<ExitCode> {
@@ -52,11 +48,9 @@ pub fn run(args: StreamArgs) -> anyhow::Result<ExitCode> {
     }
     let inds = read_file(&args.file)?;
     let ind = find_individual(&inds, &args.id, &args.file)?;
-    let rig = args.rig.load()?;
-    let mut studio = facevo::batch::AnimationRenderer::new(&rig.rig, args.look.settings())
-        .with_context(|| format!("cannot set up rendering of rig {}", rig.label))?;
-    let animation = args.animation.settings();
-    let (w, h) = args.look.size.size;
+    let (_, mut studio) = args.rendering.open_renderer()?;
+    let animation = args.rendering.animation.settings();
+    let (w, h) = args.rendering.look.size.size;
     let count = studio.frame_count(&ind.chromosome, animation.frame_cap);
     eprintln!("facevo-stream: {w} {h} {count} {}", animation.fps);
     let stdout = std::io::stdout().lock();
