@@ -11,8 +11,8 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// The first column (and, with `rules`, the second) of the markdown table that follows the
-/// heading `heading` in the document: module → the modules it may import.
+/// The markdown table of the document whose first header cell is `header_cell`: first column →
+/// the comma-separated names of the second (for the import rules: module → what it may import).
 fn table(doc: &str, header_cell: &str) -> BTreeMap<String, BTreeSet<String>> {
     let mut rows = BTreeMap::new();
     let mut inside = false;

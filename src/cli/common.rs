@@ -27,7 +27,7 @@ pub struct FrameCapOpt {
 /// `--easing`.
 #[derive(clap::Args, Clone, Debug)]
 pub struct EasingOpt {
-    /// Easing of moves: smoothstep or linear.
+    /// Easing of moves.
     #[arg(long, default_value = "smoothstep", value_parser = ["smoothstep", "linear"])]
     pub easing: String,
 }

@@ -185,3 +185,34 @@ fn an_interrupted_next_recovers() {
     assert_eq!(reopened.generation(), 2);
     assert_eq!(reopened.population(2).unwrap().len(), 6);
 }
+
+#[test]
+fn settings_ranges_are_the_command_lines() {
+    assert_eq!(settings(1).validate(), Ok(()));
+    let with = |f: &dyn Fn(&mut SessionSettings)| {
+        let mut s = settings(1);
+        f(&mut s);
+        s.validate()
+    };
+    // A session writes GIFs: at most 50 frames per second, as `--fps` allows for GIFs.
+    let e = with(&|s| s.render.fps = 60).unwrap_err();
+    assert!(e.contains("render.fps = 60") && e.contains("1..=50"), "{e}");
+    assert!(with(&|s| s.render.fps = 50).is_ok());
+    let e = with(&|s| s.render.frame_cap = 1001).unwrap_err();
+    assert!(
+        e.contains("frame_cap = 1001") && e.contains("1..=1000"),
+        "{e}"
+    );
+    assert!(with(&|s| s.population_size = 1000).is_ok());
+    assert!(with(&|s| s.population_size = 1001).is_err());
+    let e = with(&|s| s.operator.kind = "swap".into()).unwrap_err();
+    assert!(e.starts_with("operator.kind") && e.contains("swap"), "{e}");
+    let e = with(&|s| s.operator.f = "tan".into()).unwrap_err();
+    assert!(e.starts_with("operator.f") && e.contains("tan"), "{e}");
+    // f matters only for exclusion zones.
+    assert!(with(&|s| {
+        s.operator.kind = "uniform".into();
+        s.operator.f = "tan".into();
+    })
+    .is_ok());
+}
