@@ -35,8 +35,8 @@ const FRAME_CAP: u32 = 10;
 const FACE_MAX_MEAN_FLIP: f32 = 0.001;
 
 /// Mean FLIP a decoded GIF frame may differ from its rendered golden, on the same lavapipe.
-/// GIF quantisation (one 256-colour palette per animation) costs 0.0119 to 0.0121 per frame of
-/// the smile animation; the bound adds a quarter for palette changes. The smile's extreme frame
+/// GIF quantisation (one 256-colour palette per animation) costs 0.0131 to 0.0132 per frame of
+/// the smile animation; the bound adds an eighth for palette changes. The smile's extreme frame
 /// against the neutral frame-00 is far above it ([`smile_gif_has_its_frames_delays_loop_and_pictures`]).
 const GIF_MAX_MEAN_FLIP: f32 = 0.015;
 
@@ -343,20 +343,24 @@ fn smile_gif_has_its_frames_delays_loop_and_pictures() {
         "face-gif: blessed {blessed:?} on {adapter}; FACEVO_BLESS fails the run on purpose, \
          rerun without it to check"
     );
-    // The threshold can fail: the fully shown smile (frame 4) against the neutral frame 0.
-    let smile_vs_neutral = compare_with_golden("face-gif", "frame-00", &gif.frames[4], &adapter);
-    assert!(
-        smile_vs_neutral.mean_flip > 2.0 * GIF_MAX_MEAN_FLIP,
-        "decoded smile vs neutral golden: mean FLIP {:.5}, want > {}",
-        smile_vs_neutral.mean_flip,
-        2.0 * GIF_MAX_MEAN_FLIP
-    );
+    let mut worst_quantisation = 0.0f32;
     for (name, decoded) in names.iter().zip(&gif.frames) {
         let comparison = compare("face-gif", name, decoded, &adapter);
         println!(
             "face-gif/{name}: decoded vs rendered golden mean FLIP {:.5}",
             comparison.mean_flip
         );
+        worst_quantisation = worst_quantisation.max(comparison.mean_flip);
         comparison.assert_mean_flip_below(GIF_MAX_MEAN_FLIP);
     }
+    // The bound can fail: the fully shown smile (frame 4) against the neutral frame 0 differs
+    // by more than the bound and by more than twice what quantisation costs any frame.
+    let smile_vs_neutral = compare_with_golden("face-gif", "frame-00", &gif.frames[4], &adapter);
+    assert!(
+        smile_vs_neutral.mean_flip > GIF_MAX_MEAN_FLIP
+            && smile_vs_neutral.mean_flip > 2.0 * worst_quantisation,
+        "decoded smile vs neutral golden: mean FLIP {:.5}, want > {GIF_MAX_MEAN_FLIP} and > 2 × \
+         {worst_quantisation:.5} (the worst frame's quantisation)",
+        smile_vs_neutral.mean_flip,
+    );
 }

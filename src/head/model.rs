@@ -145,7 +145,7 @@ pub fn skin(p: Vec3) -> f32 {
     let q = Vec3::new(p.x.abs(), p.y, p.z);
     let mut d = cranium(q);
     d = smin(d, lower_face(q), 14.0);
-    d = smin(d, cheekbones(q), 18.0);
+    d = smin(d, cheekbones(q), 22.0);
     d = smin(d, jaw(q), 20.0);
     d = smin(d, cheeks(q), 16.0);
     d = smin(d, neck(q), 7.0);
@@ -260,38 +260,50 @@ fn hair(q: Vec3) -> f32 {
 }
 
 fn temple(q: Vec3) -> f32 {
-    ellipsoid(q, Vec3::new(80.0, 18.0, 46.0), Vec3::new(14.0, 26.0, 26.0))
+    ellipsoid(q, Vec3::new(80.0, 20.0, 42.0), Vec3::new(11.0, 22.0, 22.0))
 }
 
 fn lower_face(q: Vec3) -> f32 {
     let midface = ellipsoid(q, Vec3::new(0.0, -28.0, 38.0), Vec3::new(56.0, 44.0, 47.0));
     // The mandible narrows toward the chin: an ellipsoid sampled in x-stretched space.
-    let taper = 1.0 - 0.33 * smoothstep(-60.0, -112.0, q.y);
+    let taper = 1.0 - 0.22 * smoothstep(-50.0, -110.0, q.y);
     let squeezed = Vec3::new(q.x / taper, q.y, q.z);
     let mandible = ellipsoid(
         squeezed,
         Vec3::new(0.0, -70.0, 26.0),
-        Vec3::new(53.0, 38.0, 53.0),
+        Vec3::new(50.0, 38.0, 53.0),
     ) * taper;
     smin(midface, mandible, 26.0)
 }
 
 fn cheekbones(q: Vec3) -> f32 {
-    ellipsoid_rotated(
+    let body = ellipsoid_rotated(
         q,
         Vec3::new(46.0, -8.0, 50.0),
-        Vec3::new(22.0, 11.0, 20.0),
+        Vec3::new(22.0, 13.0, 20.0),
         0.15,
         0.55,
-    )
+    );
+    // The zygomatic arch runs back to the ear, filling the hollow between cheekbone and ramus.
+    let arch = tapered_capsule(
+        q,
+        Vec3::new(54.0, -8.0, 38.0),
+        Vec3::new(64.0, -12.0, 6.0),
+        8.0,
+        6.0,
+    );
+    // Soft tissue under the arch, in front of the ramus: without it the side of the face
+    // shows a dark hollow in three-quarter view.
+    let filler = ellipsoid(q, Vec3::new(58.0, -20.0, 22.0), Vec3::new(9.0, 16.0, 18.0));
+    smin(smin(body, arch, 10.0), filler, 10.0)
 }
 
 /// Soft cheeks below the cheekbones and beside the mouth (not gaunt).
 fn cheeks(q: Vec3) -> f32 {
     let buccal = ellipsoid_rotated(
         q,
-        Vec3::new(38.0, -38.0, 57.0),
-        Vec3::new(18.0, 20.0, 18.0),
+        Vec3::new(39.0, -36.0, 52.0),
+        Vec3::new(18.0, 20.0, 17.0),
         0.0,
         0.45,
     );
@@ -314,9 +326,21 @@ fn shoulders(q: Vec3) -> f32 {
 
 fn jaw(q: Vec3) -> f32 {
     // The ramus rises from the jaw angle to below the ear; the mandible body is in
-    // `lower_face`.
-    let gonion = Vec3::new(50.0, -83.0, 10.0);
-    capsule(q, Vec3::new(56.0, -30.0, -4.0), gonion, 8.5)
+    // `lower_face`. The lower border is one smooth line from the jaw angle to the chin, so the
+    // jaw reads as one bone in three-quarter view (no jowl or step between angle and chin).
+    let gonion = Vec3::new(50.0, -84.0, 8.0);
+    let ramus = capsule(q, Vec3::new(56.0, -30.0, -4.0), gonion, 8.5);
+    let border = polyline(
+        q,
+        &[
+            gonion,
+            Vec3::new(38.0, -96.0, 40.0),
+            Vec3::new(15.0, -104.0, 67.0),
+            Vec3::new(0.0, -105.0, 74.0),
+        ],
+        &[8.5, 8.0, 7.5, 7.5],
+    );
+    smin(ramus, border, 8.0)
 }
 
 fn chin(q: Vec3) -> f32 {

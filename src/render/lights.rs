@@ -51,9 +51,10 @@ const KEY: StudioLight = StudioLight {
     color: [1.5, 1.38, 1.25],
     wrap: 0.15,
 };
+/// The fill keeps the far side of a turned face readable (key : fill ≈ 4.5 : 1).
 const FILL: StudioLight = StudioLight {
     dir: Vec3::new(0.75, 0.05, 0.66),
-    color: [0.14, 0.16, 0.21],
+    color: [0.32, 0.34, 0.40],
     wrap: 0.5,
 };
 const RIM: StudioLight = StudioLight {
