@@ -7,8 +7,9 @@
 //! input frames and options: identical input gives identical bytes. Alpha is not encoded (GIF
 //! has 1-bit transparency, used here for deltas); use PNG or EXR for transparency.
 
+use super::anim::{changed_rect, check_fps, check_frames, frame_ticks, Rect};
 use super::palette::Palette;
-use super::{check_frame, EncodeError};
+use super::EncodeError;
 use crate::frame::Frame;
 use std::borrow::Cow;
 use std::io::Write;
@@ -29,26 +30,7 @@ impl Default for GifOptions {
 
 /// Delay of frame `k` in centiseconds.
 fn delay_cs(k: usize, fps: f32) -> u16 {
-    let at = |k: usize| (100.0 * k as f64 / fps as f64).round() as i64;
-    (at(k + 1) - at(k)).clamp(1, u16::MAX as i64) as u16
-}
-
-/// Smallest rectangle `(left, top, width, height)` holding every index that differs.
-fn changed_rect(prev: &[u8], cur: &[u8], width: usize) -> Option<(usize, usize, usize, usize)> {
-    let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
-    for (i, _) in prev
-        .iter()
-        .zip(cur)
-        .enumerate()
-        .filter(|(_, (a, b))| a != b)
-    {
-        let (x, y) = (i % width, i / width);
-        x0 = x0.min(x);
-        x1 = x1.max(x);
-        y0 = y0.min(y);
-        y1 = y1.max(y);
-    }
-    (x0 != usize::MAX).then(|| (x0, y0, x1 - x0 + 1, y1 - y0 + 1))
+    frame_ticks(k, fps, 100).min(u16::MAX as u32) as u16
 }
 
 /// Encodes `frames` (all the same size) as a looping GIF into `out`.
@@ -57,26 +39,13 @@ pub fn encode_gif<W: Write>(
     options: &GifOptions,
     out: W,
 ) -> Result<(), EncodeError> {
-    let bad = |problem: String| EncodeError::Input {
-        format: "GIF",
-        problem,
-    };
-    let first = frames.first().ok_or_else(|| bad("no frames".into()))?;
-    if !(options.fps > 0.0 && options.fps <= 50.0) {
-        return Err(bad(format!("fps {} is outside (0, 50]", options.fps)));
-    }
-    let (w, h) = (first.width, first.height);
+    let (w, h) = check_frames("GIF", frames)?;
+    check_fps("GIF", options.fps, 50.0)?;
     if w > u16::MAX as u32 || h > u16::MAX as u32 {
-        return Err(bad(format!("{w}x{h} exceeds GIF's 65535 pixels a side")));
-    }
-    for (i, f) in frames.iter().enumerate() {
-        check_frame("GIF", i, f)?;
-        if (f.width, f.height) != (w, h) {
-            return Err(bad(format!(
-                "frame {i} is {}x{}, frame 0 is {w}x{h}",
-                f.width, f.height
-            )));
-        }
+        return Err(EncodeError::Input {
+            format: "GIF",
+            problem: format!("{w}x{h} exceeds GIF's 65535 pixels a side"),
+        });
     }
     let palette = Palette::of_frames(frames);
     let transparent = palette.rgb.len() as u8;
@@ -106,7 +75,12 @@ pub fn encode_gif<W: Write>(
         } else {
             match changed_rect(&shown, &cur, width) {
                 None => unchanged(&mut frame, transparent),
-                Some((left, top, rw, rh)) => {
+                Some(Rect {
+                    left,
+                    top,
+                    width: rw,
+                    height: rh,
+                }) => {
                     let mut buffer = Vec::with_capacity(rw * rh);
                     for y in top..top + rh {
                         let row = y * width + left..y * width + left + rw;
@@ -150,29 +124,8 @@ pub fn gif_bytes(frames: &[Frame], options: &GifOptions) -> Result<Vec<u8>, Enco
 
 #[cfg(test)]
 mod tests {
+    use super::super::anim::tests::square_at;
     use super::*;
-
-    /// A 16×12 frame with a 3×3 red square at (x, y) on grey.
-    fn square_at(x: u32, y: u32) -> Frame {
-        let (w, h) = (16, 12);
-        let mut rgba = Vec::new();
-        for py in 0..h {
-            for px in 0..w {
-                let inside = (x..x + 3).contains(&px) && (y..y + 3).contains(&py);
-                rgba.extend(if inside {
-                    [220, 20, 20, 255]
-                } else {
-                    [90, 90, 90, 255]
-                });
-            }
-        }
-        Frame {
-            width: w,
-            height: h,
-            rgba,
-            depth: None,
-        }
-    }
 
     #[test]
     fn decoded_frames_equal_the_input_with_delays_and_endless_loop() {
@@ -198,23 +151,6 @@ mod tests {
         let a = gif_bytes(&input, &GifOptions { fps: 12.5 }).unwrap();
         let b = gif_bytes(&input, &GifOptions { fps: 12.5 }).unwrap();
         assert_eq!(a, b);
-    }
-
-    #[test]
-    fn delays_sum_to_the_exact_duration() {
-        let total: u32 = (0..30).map(|k| delay_cs(k, 30.0) as u32).sum();
-        assert_eq!(total, 100);
-        assert!((0..30).all(|k| (3..=4).contains(&delay_cs(k, 30.0))));
-    }
-
-    #[test]
-    fn the_changed_rectangle_is_tight() {
-        let prev = vec![0u8; 20];
-        let mut cur = prev.clone();
-        cur[6] = 1; // (1, 1) in a 5-wide image
-        cur[13] = 1; // (3, 2)
-        assert_eq!(changed_rect(&prev, &cur, 5), Some((1, 1, 3, 2)));
-        assert_eq!(changed_rect(&prev, &prev, 5), None);
     }
 
     #[test]

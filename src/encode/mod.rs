@@ -1,19 +1,25 @@
-//! Encoders from rendered [`Frame`]s to files: animated GIF, PNG sequences and EXR.
+//! Encoders from rendered [`Frame`]s to files: animated GIF, APNG and WebP, PNG sequences and
+//! EXR.
 //!
 //! Encoders know frames, never meshes. Each writes into any [`std::io::Write`] (or returns
 //! bytes), so the batch stage can write a temporary file and rename it into place.
 
+mod anim;
+mod apng;
 mod exr;
 mod gif;
 mod gif_decode;
 mod palette;
 mod png;
+mod webp;
 mod y4m;
 
+pub use self::apng::{apng_bytes, encode_apng, APNG_MAX_FPS};
 pub use self::exr::{encode_exr, exr_bytes};
 pub use self::gif::{encode_gif, gif_bytes, GifOptions};
 pub use self::gif_decode::{decode_gif, DecodedGif};
 pub use self::png::{encode_png, png_bytes, png_sequence_name};
+pub use self::webp::{encode_webp, webp_bytes, WEBP_MAX_FPS};
 pub use self::y4m::{rgb_to_ycbcr, Y4mWriter};
 
 use crate::frame::Frame;
@@ -28,6 +34,10 @@ pub enum EncodeError {
     },
     #[error("GIF encoding failed: {0}")]
     Gif(#[from] ::gif::EncodingError),
+    #[error("APNG encoding failed: {0}")]
+    Apng(#[from] ::png::EncodingError),
+    #[error("WebP encoding failed: {0}")]
+    Webp(#[from] image_webp::EncodingError),
     #[error("PNG encoding failed: {0}")]
     Png(#[from] image::ImageError),
     #[error("EXR encoding failed: {0}")]
