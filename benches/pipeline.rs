@@ -268,8 +268,7 @@ fn main() {
         out_dir: out.clone(),
         formats: Formats {
             gif: true,
-            png: false,
-            exr: false,
+            ..Formats::NONE
         },
         frame_cap: FRAME_CAP,
         easing: Easing::default(),

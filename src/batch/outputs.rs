@@ -3,7 +3,9 @@
 //! failing render never leaves a truncated file; a folder's other files are never touched.
 
 use super::OutputRecord;
-use crate::encode::{exr_bytes, gif_bytes, png_bytes, png_sequence_name, GifOptions};
+use crate::encode::{
+    apng_bytes, exr_bytes, gif_bytes, png_bytes, png_sequence_name, webp_bytes, GifOptions,
+};
 use crate::frame::Frame;
 use crate::fsutil::named;
 use std::io::{self, Write};
@@ -14,6 +16,10 @@ use std::path::Path;
 pub struct Formats {
     /// `NAME.gif`.
     pub gif: bool,
+    /// `NAME.apng` (animated PNG, true colour with alpha, lossless).
+    pub apng: bool,
+    /// `NAME.webp` (animated WebP, lossless).
+    pub webp: bool,
     /// `NAME/frame_0000.png` …
     pub png: bool,
     /// `NAME/frame_0000.exr` … (linear RGBA f16 + Z f32, one multi-layer file per frame).
@@ -23,35 +29,61 @@ pub struct Formats {
 impl Formats {
     /// Parses a comma list such as `gif,png,exr`.
     pub fn parse(s: &str) -> Result<Self, String> {
-        let mut f = Formats {
-            gif: false,
-            png: false,
-            exr: false,
-        };
+        let mut f = Formats::NONE;
         for part in s.split(',').map(str::trim) {
             match part {
                 "gif" => f.gif = true,
+                "apng" => f.apng = true,
+                "webp" => f.webp = true,
                 "png" => f.png = true,
                 "exr" => f.exr = true,
                 other => {
                     return Err(format!(
-                        "unknown format {other:?}: expected a comma list of gif, png, exr"
-                    ))
+                    "unknown format {other:?}: expected a comma list of gif, apng, webp, png, exr"
+                ))
                 }
             }
         }
         Ok(f)
     }
 
+    /// No format chosen (start here and switch formats on).
+    pub const NONE: Formats = Formats {
+        gif: false,
+        apng: false,
+        webp: false,
+        png: false,
+        exr: false,
+    };
+
     /// The chosen formats' names, in a fixed order.
     pub fn names(&self) -> Vec<String> {
-        [("gif", self.gif), ("png", self.png), ("exr", self.exr)]
-            .iter()
-            .filter(|(_, on)| *on)
-            .map(|(n, _)| n.to_string())
+        let mut names = self.animations();
+        names.extend(self.sequences());
+        names.into_iter().map(String::from).collect()
+    }
+
+    /// The chosen one-file animations (`NAME.gif`, `NAME.apng`, `NAME.webp`); each name is
+    /// also the file's extension.
+    pub fn animations(&self) -> Vec<&'static str> {
+        [("gif", self.gif), ("apng", self.apng), ("webp", self.webp)]
+            .into_iter()
+            .filter_map(|(n, on)| on.then_some(n))
+            .collect()
+    }
+
+    /// The chosen frame sequences (`NAME/frame_0000.png`, `.exr`); each name is also the
+    /// frames' extension.
+    pub fn sequences(&self) -> Vec<&'static str> {
+        [("png", self.png), ("exr", self.exr)]
+            .into_iter()
+            .filter_map(|(n, on)| on.then_some(n))
             .collect()
     }
 }
+
+/// Every one-file animation format, for cleaning up temporaries whatever was chosen.
+pub(super) const ANIMATION_FORMATS: [&str; 3] = ["gif", "apng", "webp"];
 
 /// SHA-256 (hex) of byte strings concatenated (one file, or a sequence's frames in order).
 fn content_hash<'a>(parts: impl IntoIterator<Item = &'a [u8]>) -> String {
@@ -101,9 +133,15 @@ pub fn write_outputs(
         std::fs::create_dir_all(parent).map_err(|e| named(parent, e))?;
     }
     let mut records = Vec::new();
-    if formats.gif {
-        let bytes = gif_bytes(frames, &GifOptions { fps: fps as f32 }).map_err(io::Error::other)?;
-        let path = out_dir.join(format!("{name}.gif"));
+    for format in formats.animations() {
+        let bytes = match format {
+            "gif" => gif_bytes(frames, &GifOptions { fps: fps as f32 }),
+            "apng" => apng_bytes(frames, fps as f32),
+            _ => webp_bytes(frames, fps as f32),
+        }
+        .map_err(io::Error::other)?;
+        let file = format!("{name}.{format}");
+        let path = out_dir.join(&file);
         crate::fsutil::write_atomic_with(&path, |f| {
             if inject_failure {
                 f.write_all(&bytes[..bytes.len() / 2])?;
@@ -113,17 +151,13 @@ pub fn write_outputs(
         })
         .map_err(|e| named(&path, e))?;
         records.push(record(
-            "gif",
-            format!("{name}.gif"),
+            format,
+            file,
             bytes.len() as u64,
             content_hash([&bytes[..]]),
         ));
     }
-    let exts: Vec<&str> = [("png", formats.png), ("exr", formats.exr)]
-        .iter()
-        .filter(|(_, on)| *on)
-        .map(|(e, _)| *e)
-        .collect();
+    let exts = formats.sequences();
     if !exts.is_empty() {
         let hashes = write_sequence(&target, frames, &exts, inject_failure)?;
         for (ext, (bytes, sha)) in exts.iter().zip(hashes) {
@@ -258,6 +292,9 @@ mod tests {
     fn format_lists() {
         let f = Formats::parse("gif, exr").unwrap();
         assert_eq!(f.names(), ["gif", "exr"]);
+        let f = Formats::parse("png,webp,apng").unwrap();
+        assert_eq!(f.names(), ["apng", "webp", "png"]);
+        assert_eq!(f.animations(), ["apng", "webp"]);
         assert!(Formats::parse("gif,mp4").unwrap_err().contains("\"mp4\""));
     }
 }

@@ -169,8 +169,9 @@ pub fn is_reserved_name(name: &str) -> bool {
 /// Checks every output path of `jobs` in `formats` before anything renders: no output may be
 /// a reserved name ([`is_reserved_name`]), no two outputs may be the same path (`a.gif` the GIF
 /// of `a` and `a.gif/` the frame folder of id `a.gif`), and what already exists at an output
-/// path must be what facevo writes there (a regular file for a GIF, a real folder for frames,
-/// a regular file for the manifest and journal): a symlink, device or FIFO is not replaced.
+/// path must be what facevo writes there (a regular file for an animation file, a real folder
+/// for frames, a regular file for the manifest and journal): a symlink, device or FIFO is not
+/// replaced.
 /// Every problem is listed (up to 50).
 pub fn check_outputs(
     jobs: &[Job],
@@ -183,8 +184,10 @@ pub fn check_outputs(
     let mut taken: HashMap<String, String> = HashMap::new();
     let describe = |path: &str, is_file: bool, job: &Job| -> String {
         if is_file {
+            let ext = path.rsplit('.').next().unwrap_or_default();
             format!(
-                "{path} (the GIF of {:?} from {})",
+                "{path} (the {} of {:?} from {})",
+                ext.to_uppercase(),
                 job.id,
                 job.source.display()
             )
@@ -198,10 +201,10 @@ pub fn check_outputs(
     };
     for job in jobs {
         let mut paths = Vec::new();
-        if formats.gif {
-            paths.push((format!("{}.gif", job.name), true));
+        for ext in formats.animations() {
+            paths.push((format!("{}.{ext}", job.name), true));
         }
-        if formats.png || formats.exr {
+        if !formats.sequences().is_empty() {
             paths.push((job.name.clone(), false));
         }
         for (path, is_file) in paths {
@@ -245,7 +248,7 @@ pub fn check_outputs(
                         "{} is {}, where facevo would write {}; facevo does not replace it (remove it, or render elsewhere)",
                         on_disk.display(),
                         crate::fsutil::kind_of(m.file_type()),
-                        if is_file { "a GIF" } else { "a frame folder" }
+                        if is_file { "an animation file" } else { "a frame folder" }
                     ));
                 }
             }

@@ -383,7 +383,9 @@ fn remove_stale_temporaries(
         };
         let base = base.to_string_lossy().into_owned();
         let names = by_dir.entry(dir.to_path_buf()).or_default();
-        names.push(format!("{base}.gif"));
+        for ext in super::outputs::ANIMATION_FORMATS {
+            names.push(format!("{base}.{ext}"));
+        }
         names.push(base);
     }
     for (dir, names) in by_dir {

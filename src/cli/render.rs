@@ -1,5 +1,5 @@
-//! `facevo render`: population files (or one chromosome) → GIF / PNG / EXR, in parallel,
-//! resumable and shardable, with a manifest.
+//! `facevo render`: population files (or one chromosome) → GIF / APNG / WebP / PNG / EXR, in
+//! parallel, resumable and shardable, with a manifest.
 
 use super::common::{demo_population, RenderOpts};
 use super::progress::BatchProgress;
@@ -15,10 +15,11 @@ use std::process::ExitCode;
 #[command(after_help = "Examples:
   facevo render --demo -o out                     # the built-in archetype expressions
   facevo render pop.tsv -o out --format gif,png
+  facevo render pop.tsv -o out --format webp,apng  # true-colour animations
   facevo render runs/ -o out --jobs 2 --shard 3/8  # a directory of population files, shard 3 of 8
   facevo render pop.tsv -o out --gpu-workers 1     # one renderer (less memory)
   facevo render --genes \"0.5,0,…(134 values)\" --id mine -o out
-Outputs: out/ID.gif, out/ID/frame_0000.png|exr, out/manifest.json (see README).
+Outputs: out/ID.gif|apng|webp, out/ID/frame_0000.png|exr, out/manifest.json (see README).
 With several input files outputs go to out/STEM/ID.*. A rerun skips up-to-date outputs (checked
 by content hash) and, after an interruption, renders only what is missing (out/manifest.journal).
 Runs into one directory take turns and share its manifest; a run with other settings that would
@@ -38,7 +39,8 @@ pub struct RenderArgs {
     /// Render the built-in demo population (one archetype expression each).
     #[arg(long, conflicts_with = "inputs")]
     pub demo: bool,
-    /// Output formats, comma-separated: gif, png, exr.
+    /// Output formats, comma-separated: gif, apng, webp (animations, one file each), png, exr
+    /// (frame sequences).
     #[arg(long, default_value = "gif", value_parser = Formats::parse)]
     pub format: Formats,
     #[command(flatten)]
