@@ -23,6 +23,19 @@ pub fn srgb_to_linear(c: f32) -> f32 {
     }
 }
 
+/// Linear light (0–1, clamped) → sRGB-encoded value (IEC 61966-2-1), the inverse of
+/// [`srgb_to_linear`].
+/// Computed in `f64`, so 1 maps to exactly 1.
+pub fn linear_to_srgb(c: f32) -> f32 {
+    let c = f64::from(c.clamp(0.0, 1.0));
+    let s = if c <= 0.0031308 {
+        c * 12.92
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    };
+    s as f32
+}
+
 /// 8-bit sRGB → linear light.
 pub fn srgb8_to_linear(c: u8) -> f32 {
     srgb_to_linear(f32::from(c) / 255.0)

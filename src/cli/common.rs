@@ -17,7 +17,7 @@ pub struct RenderOpts {
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub frame_cap: u32,
     /// Frames per second: 1 to 50 for GIFs (their delays are whole hundredths of a second),
-    /// up to 240 for PNG/EXR sequences and streams.
+    /// up to 240 for APNG, WebP, PNG/EXR sequences and streams.
     #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=240))]
     pub fps: u32,
     /// Easing of moves.
@@ -127,7 +127,7 @@ impl RenderOpts {
     pub fn check_gif_fps(&self) {
         if self.fps > MAX_GIF_FPS {
             usage_error(format!(
-                "invalid value '{}' for '--fps <FPS>': GIFs play at most {MAX_GIF_FPS} frames per second (expected 1..={MAX_GIF_FPS}; PNG/EXR and streams allow up to 240)",
+                "invalid value '{}' for '--fps <FPS>': GIFs play at most {MAX_GIF_FPS} frames per second (expected 1..={MAX_GIF_FPS}; APNG, WebP, PNG/EXR and streams allow up to 240)",
                 self.fps
             ));
         }

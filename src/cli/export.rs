@@ -1,32 +1,52 @@
-//! `facevo export`: an individual's posed mesh per frame as OBJ, for Blender and other tools.
+//! `facevo export`: individuals' animations for Blender, three.js and other tools: one glTF
+//! binary per individual, or the posed mesh per frame as OBJ.
 
 use anyhow::Context;
-use facevo::pose::{export_frames, Poser};
+use facevo::pose::{export_frames, export_glb, Poser};
 use facevo::rig::Rig;
 use facevo::timeline::Easing;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+/// What `export` writes.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExportFormat {
+    /// DIR/ID_NNNN.obj per frame: `v x y z r g b` (sRGB colours), normals, one `o` per group.
+    Obj,
+    /// DIR/ID.glb per individual: rest mesh, vertex colours, morph targets and a weights
+    /// animation, head and eyeball rotations, at --fps.
+    Glb,
+}
+
 #[derive(clap::Args)]
 #[command(
-    long_about = "Write the posed mesh of every frame of one individual (or one frame) \
-as Wavefront OBJ files DIR/ID_NNNN.obj.\n\n\
-Vertex order and groups are those of the rig's mesh: vertex i is OBJ vertex i+1 in every file \
-and each group (skin, eye_l, eye_r, ...) is an `o` object, so the frames can drive shape keys \
-or a mesh cache in Blender.",
-    after_help = "Examples:\n  facevo export pop.tsv --id ind-003 -o frames/\n  \
+    long_about = "Write individuals' animations for 3D tools.\n\n\
+--format glb (glTF 2.0 binary): DIR/ID.glb per individual with the rest mesh, its vertex \
+colours (COLOR_0), one morph target per distinct posed face with a weights animation, and the \
+head and eyeballs as nodes whose rotations are animated, at --fps: Blender (File > Import > \
+glTF 2.0), three.js and glTF viewers play it.\n\n\
+--format obj (default): the posed mesh of every frame (or one frame) as DIR/ID_NNNN.obj. \
+Vertex order and groups are those of the rig's mesh: vertex i is OBJ vertex i+1 in every file, \
+each vertex carries its sRGB colour (`v x y z r g b`) and each group (skin, eye_l, eye_r, ...) \
+is an `o` object, so the frames can drive shape keys or a mesh cache in Blender.",
+    after_help = "Examples:\n  facevo export pop.tsv --format glb -o anims/            # every individual\n  \
+facevo export pop.tsv --id ind-003 --format glb --fps 30 -o anims/\n  \
+facevo export pop.tsv --id ind-003 -o frames/\n  \
 facevo export pop.tsv --id ind-003 -o frames/ --frame 12 --rig my.rig.json"
 )]
 pub struct ExportArgs {
     /// Population file (`-` for standard input).
     pub file: PathBuf,
-    /// Id of the individual to export.
+    /// Id of the individual to export (default: every individual in the file).
     #[arg(long)]
-    pub id: String,
+    pub id: Option<String>,
     /// Output folder (created if missing).
     #[arg(short = 'o', long = "out")]
     pub out: PathBuf,
-    /// Only this frame (0 = the neutral face); default: every frame.
+    /// File format.
+    #[arg(long, value_enum, default_value_t = ExportFormat::Obj)]
+    pub format: ExportFormat,
+    /// Only this frame (0 = the neutral face); default: every frame. OBJ only.
     #[arg(long)]
     pub frame: Option<u32>,
     /// Rig file (`*.rig.json`), or `default` for the embedded default head.
@@ -35,39 +55,63 @@ pub struct ExportArgs {
     /// Frames per process F (SPEC §3: a segment lasts round(gene × F) frames).
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub frame_cap: u32,
+    /// Frames per second of the glTF animation (frame k plays at k / fps seconds).
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=240))]
+    pub fps: u32,
     /// Easing of moves: smoothstep or linear.
     #[arg(long, default_value = "smoothstep")]
     pub easing: Easing,
 }
 
 pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
+    if args.frame.is_some() && args.format == ExportFormat::Glb {
+        anyhow::bail!("--frame applies to --format obj; a .glb holds the whole animation");
+    }
     let inds = facevo::population::read_file(&args.file)?;
-    let ind = inds.iter().find(|i| i.id == args.id).with_context(|| {
-        format!(
-            "{}: no individual with id {:?} (the file has {} individuals)",
-            args.file.display(),
-            args.id,
-            inds.len()
-        )
-    })?;
+    let chosen: Vec<_> = match &args.id {
+        Some(id) => vec![inds.iter().find(|i| &i.id == id).with_context(|| {
+            format!(
+                "{}: no individual with id {id:?} (the file has {} individuals)",
+                args.file.display(),
+                inds.len()
+            )
+        })?],
+        None => inds.iter().collect(),
+    };
     let rig = if args.rig == "default" {
         Rig::default_head()
     } else {
         Rig::load(Path::new(&args.rig))?
     };
     let poser = Poser::new(&rig).with_context(|| format!("rig {}", args.rig))?;
-    let anim = poser.animate(&ind.chromosome.decode(), args.frame_cap, args.easing);
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
-    let written = export_frames(&anim, &ind.id, args.frame, &args.out).with_context(|| {
-        args.frame.map_or("exporting every frame".to_string(), |f| {
-            format!("--frame {f}")
-        })
-    })?;
+    let mut files = 0;
+    for ind in &chosen {
+        let anim = poser.animate(&ind.chromosome.decode(), args.frame_cap, args.easing);
+        files += match args.format {
+            ExportFormat::Glb => {
+                export_glb(&anim, &ind.id, args.fps as f32, &args.out)
+                    .with_context(|| format!("exporting {} as glTF", ind.id))?;
+                1
+            }
+            ExportFormat::Obj => export_frames(&anim, &ind.id, args.frame, &args.out)
+                .with_context(|| {
+                    args.frame
+                        .map_or(format!("exporting every frame of {}", ind.id), |f| {
+                            format!("{}: --frame {f}", ind.id)
+                        })
+                })?
+                .len(),
+        };
+    }
     eprintln!(
-        "facevo: wrote {} OBJ file(s) for {} to {}",
-        written.len(),
-        ind.id,
+        "facevo: wrote {files} {} file(s) for {} individual(s) to {}",
+        match args.format {
+            ExportFormat::Glb => "glTF",
+            ExportFormat::Obj => "OBJ",
+        },
+        chosen.len(),
         args.out.display()
     );
     Ok(ExitCode::SUCCESS)

@@ -48,6 +48,11 @@ impl<'a> Animation<'a> {
         self.timeline.frame_count()
     }
 
+    /// The poser this animation poses with (and through it the rig).
+    pub fn poser(&self) -> &'a Poser {
+        self.poser
+    }
+
     pub fn timeline(&self) -> &Timeline {
         &self.timeline
     }

@@ -2,8 +2,10 @@
 //!
 //! Vertex order is the rig's: all `v`/`vn` lines come first in mesh order, so vertex `i` of
 //! every frame is OBJ vertex `i + 1`. Each mesh group becomes an `o` object holding its faces;
-//! triangles outside every group go under `o ungrouped`. Numbers are written with Rust's
-//! shortest round-trip formatting, so reading the file back gives the same `f32`s.
+//! triangles outside every group go under `o ungrouped`. Vertex colours are written as sRGB
+//! after the position (`v x y z r g b`, as the head asset and [`crate::rig`] read them).
+//! Positions are written with Rust's shortest round-trip formatting, so reading the file back
+//! gives the same `f32`s.
 
 use super::animation::Animation;
 use crate::mesh::Mesh;
@@ -17,6 +19,19 @@ pub enum ExportError {
     FrameOutOfRange { frame: u32, last: u32 },
     #[error("cannot write {}: {source}", path.display())]
     Io { path: PathBuf, source: io::Error },
+    #[error("fps {fps}: expected a finite number above 0")]
+    Fps { fps: f32 },
+    #[error("rig: eye group {group:?} is not in the mesh")]
+    MissingGroup { group: String },
+    #[error(
+        "rig: triangle {triangle} of part {part:?} uses vertex {vertex} of another part; \
+         glTF export keeps the eyeballs and the face apart (each eyeball turns as one node)"
+    )]
+    MixedTriangle {
+        triangle: usize,
+        vertex: u32,
+        part: String,
+    },
 }
 
 /// File name of one exported frame: `{id}_{frame:04}.obj`.
@@ -62,8 +77,14 @@ pub fn write_obj(mesh: &Mesh, comment: &[String], out: &mut impl Write) -> io::R
     for line in comment {
         writeln!(out, "# {line}")?;
     }
-    for p in &mesh.positions {
-        writeln!(out, "v {} {} {}", p.x, p.y, p.z)?;
+    let with_colors = mesh.colors.len() == mesh.positions.len();
+    for (i, p) in mesh.positions.iter().enumerate() {
+        if with_colors {
+            let [r, g, b] = mesh.colors[i].map(crate::frame::linear_to_srgb);
+            writeln!(out, "v {} {} {} {r} {g} {b}", p.x, p.y, p.z)?;
+        } else {
+            writeln!(out, "v {} {} {}", p.x, p.y, p.z)?;
+        }
     }
     let with_normals = mesh.normals.len() == mesh.positions.len();
     if with_normals {
@@ -121,5 +142,37 @@ mod tests {
         assert!(text.starts_with("# frame 0\nv 0 0 0\n"), "{text}");
         assert!(text.contains("v 0.1 0.2 0.3\n"));
         assert!(text.contains("o skin\nf 1//1 2//2 3//3\no ungrouped\nf 2//2 4//4 3//3\n"));
+    }
+
+    #[test]
+    fn colours_are_written_as_srgb_and_read_back_by_the_rig_loader() {
+        let linear = [[0.0, 0.5, 1.0], [0.2, 0.02, 0.8], [1.0, 1.0, 1.0]];
+        let mut m = Mesh {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+            colors: linear.to_vec(),
+            indices: vec![0, 1, 2],
+            ..Default::default()
+        };
+        m.recompute_normals();
+        let mut text = Vec::new();
+        write_obj(&m, &[], &mut text).unwrap();
+        let text = String::from_utf8(text).unwrap();
+        assert!(text.starts_with("v 0 0 0 0 0.735357 1\n"), "{text}");
+        let (models, _) =
+            tobj::load_obj_buf(&mut text.as_bytes(), &tobj::LoadOptions::default(), |_| {
+                Err(tobj::LoadError::OpenFileFailed)
+            })
+            .unwrap();
+        let c = &models[0].mesh.vertex_color;
+        for (v, want) in linear.iter().enumerate() {
+            for k in 0..3 {
+                let back = crate::frame::srgb_to_linear(c[3 * v + k]);
+                assert!(
+                    (back - want[k]).abs() < 1e-5,
+                    "vertex {v}: {back} vs {}",
+                    want[k]
+                );
+            }
+        }
     }
 }
