@@ -1,4 +1,5 @@
-//! `facevo export` on the default head: files per frame that `tobj` reads back.
+//! `facevo export` on the default head: OBJ files per frame that `tobj` reads back (with the
+//! rig's colours), and one glTF binary per individual.
 
 mod common;
 use common::cli::facevo;
@@ -54,6 +55,14 @@ fn export_writes_one_obj_per_frame_with_the_rig_groups() {
     let text = std::fs::read_to_string(&file).unwrap();
     let vertices = text.lines().filter(|l| l.starts_with("v ")).count();
     assert_eq!(vertices, rig.mesh.positions.len());
+    // Colours: tobj reads `v x y z r g b` as sRGB, which is what the rig's colours encode to.
+    let colours: Vec<f32> = models
+        .iter()
+        .flat_map(|m| m.mesh.vertex_color.clone())
+        .collect();
+    assert_eq!(colours.len(), 3 * vertices);
+    let first = rig.mesh.colors[0].map(facevo::frame::linear_to_srgb);
+    assert_eq!(colours[0..3], first);
 
     let out = run(&["--frame", "999"]);
     assert!(!out.status.success());
@@ -63,5 +72,51 @@ fn export_writes_one_obj_per_frame_with_the_rig_groups() {
     let out = facevo(&["export", pop.to_str().unwrap(), "--id", "nobody", "-o", "x"]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("\"nobody\""));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn export_glb_writes_one_file_per_individual() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("export_glb_cli");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let pop = dir.join("pop.tsv");
+    let p = pop.to_str().unwrap();
+    assert!(facevo(&["random", "-n", "3", "--seed", "2", "-o", p])
+        .status
+        .success());
+    let out = dir.join("glb");
+    let o = out.to_str().unwrap();
+    let r = facevo(&[
+        "export",
+        p,
+        "--format",
+        "glb",
+        "-o",
+        o,
+        "--frame-cap",
+        "2",
+        "--fps",
+        "30",
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("3 glTF file(s) for 3 individual(s)"));
+    for id in ["ind-001", "ind-002", "ind-003"] {
+        let bytes = std::fs::read(out.join(format!("{id}.glb"))).unwrap();
+        let g = gltf::Gltf::from_slice(&bytes).unwrap();
+        let a = g.document.animations().next().unwrap();
+        let times = a.channels().next().unwrap().sampler().input();
+        let last = times.max().unwrap()[0].as_f64().unwrap();
+        // frame k at k / 30 s: the last time is (frames - 1) / 30.
+        let frames = times.count() as f64;
+        assert!((last - (frames - 1.0) / 30.0).abs() < 1e-6, "{id}: {last}");
+    }
+    // --frame is an OBJ option; an unknown id is named.
+    let r = facevo(&["export", p, "--format", "glb", "-o", o, "--frame", "1"]);
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("--frame applies to --format obj"));
+    let r = facevo(&["export", p, "--format", "glb", "-o", o, "--id", "nobody"]);
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("\"nobody\""));
     std::fs::remove_dir_all(&dir).unwrap();
 }
