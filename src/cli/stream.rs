@@ -18,8 +18,10 @@ pub enum StreamFormat {
 
 #[derive(clap::Args)]
 #[command(after_help = "Examples:
-  facevo stream pop.tsv --id ind-003 --format y4m | ffmpeg -f yuv4mpegpipe -i - out.mp4
+  facevo stream pop.tsv --id ind-003 --format y4m | ffmpeg -f yuv4mpegpipe -i - -c:v libx264 -pix_fmt yuv420p -crf 18 -movflags +faststart out.mp4
   facevo stream pop.tsv --id ind-003 --format rgba --size 320x240 | my-ui --width 320 --height 240
+(-pix_fmt yuv420p: the stream is 4:4:4, which H.264 keeps unless told, and most players refuse
+4:4:4 H.264; 4:2:0 needs an even width and height.)
 RGBA frames are exactly W*H*4 bytes each (default 256x256: 262144 bytes); the frame count is
 printed on stderr first as `facevo-stream: W H FRAMES FPS`.")]
 pub struct StreamArgs {
@@ -39,7 +41,7 @@ pub fn run(args: StreamArgs) -> anyhow::Result<ExitCode> {
     if std::io::stdout().is_terminal() {
         bail!(
             "standard output is a terminal: the stream is binary; pipe it into a program \
-             (`| ffmpeg -f yuv4mpegpipe -i - out.mp4`) or redirect it to a file (`> frames.{}`)",
+             (`| ffmpeg -f yuv4mpegpipe -i - -pix_fmt yuv420p out.mp4`) or redirect it to a file (`> frames.{}`)",
             match args.format {
                 StreamFormat::Y4m => "y4m",
                 StreamFormat::Rgba => "rgba",

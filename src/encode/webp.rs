@@ -35,15 +35,21 @@ fn u24(v: u32) -> [u8; 3] {
     [b[0], b[1], b[2]]
 }
 
-/// The `VP8L` payload of `rgba` (`width` × `height`) compressed losslessly.
-fn vp8l(rgba: &[u8], width: u32, height: u32) -> Result<Vec<u8>, EncodeError> {
+/// The `VP8L` payload of `rgba` (`width` × `height`) compressed losslessly; without `alpha`
+/// as RGB, so the bitstream does not claim alpha the `VP8X` header does not announce (libwebp's
+/// `webpinfo` rejects that).
+fn vp8l(rgba: &[u8], width: u32, height: u32, alpha: bool) -> Result<Vec<u8>, EncodeError> {
     let mut still = Vec::new();
-    image_webp::WebPEncoder::new(&mut still).encode(
-        rgba,
-        width,
-        height,
-        image_webp::ColorType::Rgba8,
-    )?;
+    let encoder = image_webp::WebPEncoder::new(&mut still);
+    if alpha {
+        encoder.encode(rgba, width, height, image_webp::ColorType::Rgba8)?;
+    } else {
+        let rgb: Vec<u8> = rgba
+            .chunks_exact(4)
+            .flat_map(|p| [p[0], p[1], p[2]])
+            .collect();
+        encoder.encode(&rgb, width, height, image_webp::ColorType::Rgb8)?;
+    }
     // The encoder writes the simple container: "RIFF" size "WEBP" "VP8L" size payload.
     match still.get(12..16) {
         Some(b"VP8L") => {
@@ -105,7 +111,12 @@ pub fn encode_webp<W: Write>(frames: &[Frame], fps: f32, mut out: W) -> Result<(
                 },
             }
         };
-        let data = vp8l(&crop_rgba(f, rect), rect.width as u32, rect.height as u32)?;
+        let data = vp8l(
+            &crop_rgba(f, rect),
+            rect.width as u32,
+            rect.height as u32,
+            alpha,
+        )?;
         let mut anmf = Vec::with_capacity(24 + data.len());
         anmf.extend(u24(rect.left as u32 / 2));
         anmf.extend(u24(rect.top as u32 / 2));

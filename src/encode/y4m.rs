@@ -1,5 +1,5 @@
 //! YUV4MPEG2 (`.y4m`) stream writer, for piping frames into video tools
-//! (`facevo stream … --format y4m | ffmpeg -f yuv4mpegpipe -i - out.mp4`).
+//! (`facevo stream … --format y4m | ffmpeg -f yuv4mpegpipe -i - -pix_fmt yuv420p out.mp4`).
 //!
 //! 4:4:4 chroma (exact at any size, no subsampling), BT.601 limited range; alpha is dropped
 //! (frames are already composited over the render background).
