@@ -136,7 +136,7 @@ fn main() -> Result<()> {
         inds.len(),
         tally[0].frames
     );
-    println!("| format | bytes/frame | vs PNG frames | mean FLIP | max FLIP (a frame) | encode ms/frame |");
+    println!("| format | bytes/frame | vs PNG frames | mean FLIP | worst frame (mean FLIP) | encode ms/frame (one thread) |");
     println!("|---|---|---|---|---|---|");
     for (name, t) in names.iter().zip(&tally) {
         let per = t.bytes as f64 / t.frames as f64;

@@ -138,8 +138,7 @@ impl Builder {
         name: String,
         bytes: &[u8],
         count: usize,
-        component: json::accessor::ComponentType,
-        type_: json::accessor::Type,
+        (component, type_): (json::accessor::ComponentType, json::accessor::Type),
         target: Option<json::buffer::Target>,
         bounds: Option<(Vec<f32>, Vec<f32>)>,
     ) -> json::Index<json::Accessor> {
@@ -177,8 +176,10 @@ impl Builder {
             name,
             bytemuck::cast_slice(data),
             data.len(),
-            json::accessor::ComponentType::F32,
-            json::accessor::Type::Vec3,
+            (
+                json::accessor::ComponentType::F32,
+                json::accessor::Type::Vec3,
+            ),
             Some(json::buffer::Target::ArrayBuffer),
             bounds,
         )
@@ -206,8 +207,7 @@ impl Builder {
             name,
             bytemuck::cast_slice(data),
             data.len() / per,
-            json::accessor::ComponentType::F32,
-            type_,
+            (json::accessor::ComponentType::F32, type_),
             None,
             bounds,
         )
@@ -272,8 +272,8 @@ pub fn glb_bytes(anim: &Animation<'_>, id: &str, fps: f32) -> Result<Vec<u8>, Ex
     for f in 0..frames {
         let t = anim.targets(f as u32);
         head.push(head_rotation(&rig.head, t.head));
-        for e in 0..2 {
-            gaze[e].push(gaze_rotation(&rig.eyes[e], &t.eyes[e]));
+        for ((g, eye), target) in gaze.iter_mut().zip(&rig.eyes).zip(&t.eyes) {
+            g.push(gaze_rotation(eye, target));
         }
         poser.pose_into(
             &PoseTargets {
@@ -348,8 +348,10 @@ pub fn glb_bytes(anim: &Animation<'_>, id: &str, fps: f32) -> Result<Vec<u8>, Ex
             format!("{} indices", part.name),
             bytemuck::cast_slice(&part.indices),
             part.indices.len(),
-            json::accessor::ComponentType::U32,
-            json::accessor::Type::Scalar,
+            (
+                json::accessor::ComponentType::U32,
+                json::accessor::Type::Scalar,
+            ),
             Some(json::buffer::Target::ElementArrayBuffer),
             None,
         );
