@@ -18,17 +18,20 @@ pub enum ExportFormat {
     Glb,
 }
 
-#[derive(clap::Args)]
-#[command(
-    long_about = "Write individuals' animations for 3D tools.\n\n\
+/// `facevo export --help`: what the files hold (set on the subcommand, whose doc comment would
+/// otherwise stand in for it).
+pub const LONG_ABOUT: &str = "Write individuals' animations for 3D tools.\n\n\
 --format glb (glTF 2.0 binary): DIR/ID.glb per individual with the rest mesh, its vertex \
 colours (COLOR_0), one morph target per distinct posed face with a weights animation, and the \
-head and eyeballs as nodes whose rotations are animated, at --fps: Blender (File > Import > \
-glTF 2.0), three.js and glTF viewers play it.\n\n\
+head and eyeballs as nodes whose rotations are animated, at --fps, for Blender (File > Import > \
+glTF 2.0), three.js and other glTF viewers.\n\n\
 --format obj (default): the posed mesh of every frame (or one frame) as DIR/ID_NNNN.obj. \
 Vertex order and groups are those of the rig's mesh: vertex i is OBJ vertex i+1 in every file, \
 each vertex carries its sRGB colour (`v x y z r g b`) and each group (skin, eye_l, eye_r, ...) \
-is an `o` object, so the frames can drive shape keys or a mesh cache in Blender.",
+is an `o` object, so the frames can drive shape keys or a mesh cache in Blender.";
+
+#[derive(clap::Args)]
+#[command(
     after_help = "Examples:\n  facevo export pop.tsv --format glb -o anims/            # every individual\n  \
 facevo export pop.tsv --id ind-003 --format glb --fps 30 -o anims/\n  \
 facevo export pop.tsv --id ind-003 -o frames/\n  \

@@ -57,7 +57,8 @@ pub enum Command {
     Experiment(experiment::ExperimentArgs),
     /// Evolve with real people: create a session, rate generations, breed the next.
     Session(session::SessionArgs),
-    /// Write an individual's posed mesh per frame as OBJ files.
+    /// Animations for 3D tools: one glTF binary (.glb) per individual, or OBJ per frame.
+    #[command(long_about = export::LONG_ABOUT)]
     Export(export::ExportArgs),
 }
 
