@@ -44,7 +44,7 @@ impl EasingOpt {
 #[derive(clap::Args, Clone, Debug)]
 pub struct FpsOpt {
     /// Frames per second: 1 to 50 when a GIF is written (its delays are whole hundredths of a
-    /// second), up to 240 for PNG/EXR sequences and streams.
+    /// second), up to 240 for APNG, WebP, PNG/EXR sequences, glTF and streams.
     #[arg(long, default_value_t = AnimationSettings::default().fps,
           value_parser = clap::value_parser!(u32).range(*AnimationSettings::FPS.start() as i64..=*AnimationSettings::FPS.end() as i64))]
     pub fps: u32,
@@ -56,7 +56,7 @@ impl FpsOpt {
         if !AnimationSettings::GIF_FPS.contains(&self.fps) {
             let max = AnimationSettings::GIF_FPS.end();
             usage_error(format!(
-                "invalid value '{}' for '--fps <FPS>': GIFs play at most {max} frames per second (expected 1..={max}; PNG/EXR and streams allow up to 240)",
+                "invalid value '{}' for '--fps <FPS>': GIFs play at most {max} frames per second (expected 1..={max}; APNG, WebP, PNG/EXR and streams allow up to 240)",
                 self.fps
             ));
         }

@@ -1,31 +1,54 @@
-//! `facevo export`: an individual's posed mesh per frame as OBJ, for Blender and other tools.
+//! `facevo export`: individuals' animations for Blender, three.js and other tools: one glTF
+//! binary per individual, or the posed mesh per frame as OBJ.
 
-use super::common::{find_individual, EasingOpt, FrameCapOpt, RigOpt};
+use super::common::{find_individual, EasingOpt, FpsOpt, FrameCapOpt, RigOpt};
 use anyhow::Context;
-use facevo::pose::{export_frames, Poser};
+use facevo::pose::{export_frames, export_glb, Poser};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// What `export` writes.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExportFormat {
+    /// DIR/ID_NNNN.obj per frame: `v x y z r g b` (sRGB colours), normals, one `o` per group.
+    Obj,
+    /// DIR/ID.glb per individual: rest mesh, vertex colours, morph targets and a weights
+    /// animation, head and eyeball rotations, at --fps.
+    Glb,
+}
+
+/// `facevo export --help`: what the files hold (set on the subcommand, whose doc comment would
+/// otherwise stand in for it).
+pub const LONG_ABOUT: &str = "Write individuals' animations for 3D tools.\n\n\
+--format glb (glTF 2.0 binary): DIR/ID.glb per individual with the rest mesh, its vertex \
+colours (COLOR_0), one morph target per distinct posed face with a weights animation, and the \
+head and eyeballs as nodes whose rotations are animated, at --fps, for Blender (File > Import > \
+glTF 2.0), three.js and other glTF viewers.\n\n\
+--format obj (default): the posed mesh of every frame (or one frame) as DIR/ID_NNNN.obj. \
+Vertex order and groups are those of the rig's mesh: vertex i is OBJ vertex i+1 in every file, \
+each vertex carries its sRGB colour (`v x y z r g b`) and each group (skin, eye_l, eye_r, ...) \
+is an `o` object, so the frames can drive shape keys or a mesh cache in Blender.";
+
 #[derive(clap::Args)]
 #[command(
-    long_about = "Write the posed mesh of every frame of one individual (or one frame) \
-as Wavefront OBJ files DIR/ID_NNNN.obj.\n\n\
-Vertex order and groups are those of the rig's mesh: vertex i is OBJ vertex i+1 in every file \
-and each group (skin, eye_l, eye_r, ...) is an `o` object, so the frames can drive shape keys \
-or a mesh cache in Blender.",
-    after_help = "Examples:\n  facevo export pop.tsv --id ind-003 -o frames/\n  \
+    after_help = "Examples:\n  facevo export pop.tsv --format glb -o anims/            # every individual\n  \
+facevo export pop.tsv --id ind-003 --format glb --fps 30 -o anims/\n  \
+facevo export pop.tsv --id ind-003 -o frames/\n  \
 facevo export pop.tsv --id ind-003 -o frames/ --frame 12 --rig my.rig.json"
 )]
 pub struct ExportArgs {
     /// Population file (`-` for standard input).
     pub file: PathBuf,
-    /// Id of the individual to export.
+    /// Id of the individual to export (default: every individual in the file).
     #[arg(long)]
-    pub id: String,
+    pub id: Option<String>,
     /// Output folder (created if missing).
     #[arg(short, long, alias = "out")]
     pub output: PathBuf,
-    /// Only this frame (0 = the neutral face); default: every frame.
+    /// File format.
+    #[arg(long, value_enum, default_value_t = ExportFormat::Obj)]
+    pub format: ExportFormat,
+    /// Only this frame (0 = the neutral face); default: every frame. OBJ only.
     #[arg(long)]
     pub frame: Option<u32>,
     #[command(flatten)]
@@ -33,30 +56,54 @@ pub struct ExportArgs {
     #[command(flatten)]
     pub frame_cap: FrameCapOpt,
     #[command(flatten)]
+    pub fps: FpsOpt,
+    #[command(flatten)]
     pub easing: EasingOpt,
 }
 
 pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
+    if args.frame.is_some() && args.format == ExportFormat::Glb {
+        anyhow::bail!("--frame applies to --format obj; a .glb holds the whole animation");
+    }
     let inds = facevo::population::read_file(&args.file)?;
-    let ind = find_individual(&inds, &args.id, &args.file)?;
+    let chosen: Vec<_> = match &args.id {
+        Some(id) => vec![find_individual(&inds, id, &args.file)?],
+        None => inds.iter().collect(),
+    };
     let rig = args.rig.load()?;
     let poser = Poser::new(&rig.rig).with_context(|| format!("rig {}", rig.label))?;
-    let anim = poser.animate(
-        &ind.chromosome.decode(),
-        args.frame_cap.frame_cap,
-        args.easing.easing(),
-    );
     std::fs::create_dir_all(&args.output)
         .with_context(|| format!("cannot create {}", args.output.display()))?;
-    let written = export_frames(&anim, &ind.id, args.frame, &args.output).with_context(|| {
-        args.frame.map_or("exporting every frame".to_string(), |f| {
-            format!("--frame {f}")
-        })
-    })?;
+    let mut files = 0;
+    for ind in &chosen {
+        let anim = poser.animate(
+            &ind.chromosome.decode(),
+            args.frame_cap.frame_cap,
+            args.easing.easing(),
+        );
+        files += match args.format {
+            ExportFormat::Glb => {
+                export_glb(&anim, &ind.id, args.fps.fps as f32, &args.output)
+                    .with_context(|| format!("exporting {} as glTF", ind.id))?;
+                1
+            }
+            ExportFormat::Obj => export_frames(&anim, &ind.id, args.frame, &args.output)
+                .with_context(|| {
+                    args.frame
+                        .map_or(format!("exporting every frame of {}", ind.id), |f| {
+                            format!("{}: --frame {f}", ind.id)
+                        })
+                })?
+                .len(),
+        };
+    }
     eprintln!(
-        "facevo: wrote {} OBJ file(s) for {} to {}",
-        written.len(),
-        ind.id,
+        "facevo: wrote {files} {} file(s) for {} individual(s) to {}",
+        match args.format {
+            ExportFormat::Glb => "glTF",
+            ExportFormat::Obj => "OBJ",
+        },
+        chosen.len(),
         args.output.display()
     );
     Ok(ExitCode::SUCCESS)
