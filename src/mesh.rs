@@ -79,9 +79,10 @@ pub fn compute_normals(positions: &[Vec3], indices: &[u32], out: &mut Vec<Vec3>)
     }
 }
 
-/// Whether the triangles `indices` form closed, consistently oriented surfaces: every directed
-/// edge appears once and its reverse appears too. Seen from outside such a surface, the nearest
-/// hit along any ray is a front face, so its back faces can be culled without changing a pixel.
+/// Whether the triangles `indices` form closed, consistently oriented surfaces: each directed
+/// edge appears as often as its reverse (a simplified mesh may pinch two sheets along an edge,
+/// which keeps this balance). Seen from outside such a surface, the nearest hit along any ray
+/// is a front face, so its back faces can be culled without changing a pixel.
 pub fn is_closed(indices: &[u32]) -> bool {
     let mut edges: Vec<u64> = indices
         .chunks_exact(3)
@@ -89,13 +90,12 @@ pub fn is_closed(indices: &[u32]) -> bool {
         .map(|(a, b)| (u64::from(a) << 32) | u64::from(b))
         .collect();
     edges.sort_unstable();
-    let unique = edges.windows(2).all(|w| w[0] != w[1]);
-    unique
-        && !edges.is_empty()
+    let count = |e: u64| edges.partition_point(|&x| x <= e) - edges.partition_point(|&x| x < e);
+    !edges.is_empty()
         && edges
-            .iter()
+            .chunk_by(|a, b| a == b)
             // The reverse of a→b swaps the halves.
-            .all(|&e| edges.binary_search(&e.rotate_right(32)).is_ok())
+            .all(|run| count(run[0].rotate_right(32)) == run.len())
 }
 
 #[cfg(test)]
@@ -110,6 +110,15 @@ mod tests {
         let mut flipped = tetra;
         flipped.swap(0, 1);
         assert!(!is_closed(&flipped), "one face against the others");
+        let twice = [tetra, tetra].concat();
+        assert!(
+            is_closed(&twice),
+            "two surfaces pinched together stay closed"
+        );
+        assert!(
+            !is_closed(&[tetra.as_slice(), &tetra[..3]].concat()),
+            "one face doubled"
+        );
         assert!(!is_closed(&[]));
     }
 

@@ -26,6 +26,14 @@ pub struct AnimationRenderer {
     camera: Camera,
 }
 
+/// The triangle budget `settings.lod` gives `rig` at the settings' size; `None`: the full mesh.
+pub fn lod_triangles(rig: &Rig, settings: &RenderSettings) -> Option<usize> {
+    let camera = Camera::from_hint(&rig.camera);
+    settings
+        .lod
+        .triangles(&rig.mesh, &camera, settings.width, settings.height)
+}
+
 /// Why an animation could not be rendered.
 #[derive(Debug, thiserror::Error)]
 pub enum AnimationError {
@@ -37,14 +45,25 @@ pub enum AnimationError {
 
 impl AnimationRenderer {
     /// Opens the renderer and prepares the rig's deformation (once, SPEC §4).
+    /// `settings.lod` picks the mesh: the rig is simplified first where it asks for fewer
+    /// triangles, and posing then runs on the simplified rig.
     pub fn new(rig: &Rig, settings: RenderSettings) -> Result<Self, AnimationError> {
-        let poser = Poser::new(rig)?;
+        let camera = Camera::from_hint(&rig.camera);
+        let poser = match lod_triangles(rig, &settings) {
+            Some(n) => Poser::new(&rig.level_of_detail(n))?,
+            None => Poser::new(rig)?,
+        };
         let renderer = Renderer::new(settings)?;
         Ok(AnimationRenderer {
             renderer,
             poser,
-            camera: Camera::from_hint(&rig.camera),
+            camera,
         })
+    }
+
+    /// Triangles of the mesh this renderer draws (the LOD's when simplified).
+    pub fn triangle_count(&self) -> usize {
+        self.poser.rest_mesh().triangle_count()
     }
 
     /// `n` renderers (at least one) for parallel GPU workers of [`run_batch`](super::run_batch),

@@ -6,8 +6,8 @@ use crate::genome::Chromosome;
 use sha2::{Digest, Sha256};
 
 /// Bumped when a change to facevo would change output bytes for the same inputs (2: back faces
-/// of closed parts culled).
-pub const OUTPUT_REVISION: u32 = 2;
+/// of closed parts culled; 3: level of detail by output size).
+pub const OUTPUT_REVISION: u32 = 3;
 
 /// SHA-256 (hex) of one individual's render: chromosome, settings (including the rig hash and
 /// adapter) and facevo's output revision.

@@ -26,6 +26,10 @@ pub struct RenderSettingsRecord {
     pub msaa: u32,
     /// Key-light shadows on.
     pub shadows: bool,
+    /// Mesh detail as asked (`auto`, `full` or a triangle count; `auto` is a function of the
+    /// rig and the size, both recorded). Manifests from before LODs rendered the full mesh.
+    #[serde(default = "full_lod")]
+    pub lod: String,
     /// `#rrggbb` or `#rrggbbaa`, sRGB.
     pub background: String,
     pub formats: Vec<String>,
@@ -59,6 +63,7 @@ impl RenderSettingsRecord {
             fps,
             msaa: settings.msaa,
             shadows: settings.shadows,
+            lod: settings.lod.to_string(),
             background: if a == 255 {
                 format!("#{r:02x}{g:02x}{b:02x}")
             } else {
@@ -70,6 +75,10 @@ impl RenderSettingsRecord {
             adapter: adapter.into(),
         }
     }
+}
+
+fn full_lod() -> String {
+    "full".into()
 }
 
 /// One output file of an individual.
@@ -302,6 +311,7 @@ pub(crate) mod tests {
             fps: 20,
             msaa: 4,
             shadows: true,
+            lod: "auto".into(),
             background: "#ffffff".into(),
             formats: vec!["gif".into()],
             rig: "default".into(),

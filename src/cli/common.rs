@@ -26,6 +26,10 @@ pub struct RenderOpts {
     /// MSAA samples: 1 (off) or 4.
     #[arg(long, default_value_t = 4, value_parser = parse_msaa)]
     pub msaa: u32,
+    /// Mesh detail: `auto` (simplified for small outputs, from the head's size on screen),
+    /// `full`, or a triangle count N (at least 500).
+    #[arg(long, default_value = "auto")]
+    pub lod: facevo::render::Lod,
     /// Background colour, `#rrggbb` or `#rrggbbaa` (sRGB).
     #[arg(long, default_value = "#e8eaee", value_parser = parse_colour)]
     pub background: [u8; 4],
@@ -153,6 +157,7 @@ impl RenderOpts {
             background: self.background,
             adapter,
             depth,
+            lod: self.lod,
             ..RenderSettings::default()
         }
     }

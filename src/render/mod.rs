@@ -13,6 +13,7 @@
 mod camera;
 mod gpu;
 mod lights;
+mod lod;
 mod pipeline;
 mod readback;
 mod stream;
@@ -20,6 +21,7 @@ mod topology;
 
 pub use camera::Camera;
 pub use gpu::AdapterChoice;
+pub use lod::{auto_triangles, simplify, Lod, Simplified, AUTO_PIXELS_PER_TRIANGLE};
 pub use stream::FrameStream;
 
 use crate::frame::Frame;
@@ -45,6 +47,9 @@ pub struct RenderSettings {
     /// Shadows from the key light (lids on the eyes, nose on the cheek): one extra depth-only
     /// pass per frame into a 512² shadow map.
     pub shadows: bool,
+    /// Mesh detail (`--lod`): the renderer draws the mesh it is given; callers that pose a rig
+    /// simplify it first (`Rig::level_of_detail`).
+    pub lod: Lod,
 }
 
 impl Default for RenderSettings {
@@ -58,6 +63,7 @@ impl Default for RenderSettings {
             depth: false,
             frames_per_batch: 8,
             shadows: true,
+            lod: Lod::Auto,
         }
     }
 }

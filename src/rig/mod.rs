@@ -8,6 +8,7 @@ pub mod check;
 pub mod error;
 pub mod eyes;
 pub mod file;
+mod lod;
 pub mod obj;
 pub mod overlay;
 pub mod template;

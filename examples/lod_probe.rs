@@ -1,0 +1,136 @@
+//! Probe: CPU cost and mean FLIP against the full mesh of `--lod N` on workload frames.
+//! `cargo run --release --example lod_probe -- [N …]`
+use facevo::genome::Chromosome;
+use facevo::pose::Poser;
+use facevo::render::{Camera, PosedFrame, RenderSettings, Renderer};
+use facevo::rig::Rig;
+use facevo::timeline::Easing;
+
+fn cpu() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap();
+    let after = stat.rsplit_once(')').unwrap().1;
+    let f: Vec<&str> = after.split_whitespace().collect();
+    (f[11].parse::<f64>().unwrap() + f[12].parse::<f64>().unwrap()) / 100.0
+}
+
+fn flip(w: u32, h: u32, a: &[u8], b: &[u8]) -> f32 {
+    let rgb = |x: &[u8]| {
+        x.chunks_exact(4)
+            .flat_map(|p| [p[0], p[1], p[2]])
+            .collect::<Vec<u8>>()
+    };
+    let e = nv_flip::flip(
+        nv_flip::FlipImageRgb8::with_data(w, h, &rgb(a)),
+        nv_flip::FlipImageRgb8::with_data(w, h, &rgb(b)),
+        nv_flip::DEFAULT_PIXELS_PER_DEGREE,
+    );
+    nv_flip::FlipPool::from_image(&e).mean()
+}
+
+fn posed_frames(rig: &Rig) -> (Poser, Vec<PosedFrame>) {
+    let poser = Poser::new(rig).unwrap();
+    let mut rng = facevo::rng::seeded(1);
+    let mut posed = Vec::new();
+    let mut mesh = poser.rest_mesh().clone();
+    for _ in 0..4 {
+        let c = Chromosome::random(&mut rng);
+        let a = poser.animate(&c.decode(), 10, Easing::default());
+        for f in (0..a.frame_count()).step_by(4) {
+            a.pose_into(f, &mut mesh);
+            posed.push(PosedFrame::of_mesh(&mesh));
+        }
+    }
+    (poser, posed)
+}
+
+fn main() {
+    if std::env::var("PROBE_NORMALS").is_ok() {
+        return normals_probe();
+    }
+    let mut rig = Rig::default_head();
+    if std::env::var("PROBE_UNIFORM").is_ok() {
+        for c in &mut rig.mesh.colors {
+            *c = [0.6, 0.4, 0.3];
+        }
+    }
+    let camera = Camera::from_hint(&rig.camera);
+    let settings = RenderSettings::default();
+    println!(
+        "auto at 256: {}",
+        facevo::render::auto_triangles(&rig.mesh, &camera, 256, 256)
+    );
+    let mut r = Renderer::new(settings).unwrap();
+    let run = |r: &mut Renderer, rig: &Rig| {
+        let (poser, posed) = posed_frames(rig);
+        r.render_mesh(poser.rest_mesh(), &camera).unwrap();
+        let t = cpu();
+        let w = std::time::Instant::now();
+        let fr: Vec<_> = r
+            .render_sequence(poser.rest_mesh(), &camera, posed.iter().cloned())
+            .unwrap()
+            .map(|f| f.unwrap())
+            .collect();
+        let n = posed.len() as f64;
+        (
+            (cpu() - t) * 1e3 / n,
+            w.elapsed().as_secs_f64() * 1e3 / n,
+            fr,
+        )
+    };
+    let targets: Vec<usize> = std::env::args()
+        .skip(1)
+        .map(|a| a.parse().unwrap())
+        .collect();
+    let (c0, w0, reference) = run(&mut r, &rig);
+    eprintln!(
+        "shadow casters: {}",
+        std::env::var("FACEVO_PROBE_FULL_SHADOW").map_or("simplified", |_| "full")
+    );
+    println!(
+        "full {} tris: {c0:.1} ms CPU/frame, {w0:.1} wall, {} frames",
+        rig.mesh.triangle_count(),
+        reference.len()
+    );
+    for t in targets {
+        let lod = rig.level_of_detail(t);
+        let (c, w, frames) = run(&mut r, &lod);
+        let flips: Vec<f32> = frames
+            .iter()
+            .zip(&reference)
+            .map(|(a, b)| flip(a.width, a.height, &a.rgba, &b.rgba))
+            .collect();
+        let mean = flips.iter().sum::<f32>() / flips.len() as f32;
+        let max = flips.iter().cloned().fold(0.0, f32::max);
+        let (c1, w1, _) = run(&mut r, &rig);
+        println!("lod {t} ({} tris): {c:.1} ms CPU/frame {w:.1} wall | full again {c1:.1} {w1:.1} | FLIP mean {mean:.4} max {max:.4}", lod.mesh.triangle_count());
+    }
+}
+
+/// Rest pose only: LOD with its own normals vs LOD with the full mesh's normals (what a normal
+/// map would give), both against the full mesh.
+#[allow(dead_code)]
+pub fn normals_probe() {
+    let rig = Rig::default_head();
+    let camera = Camera::from_hint(&rig.camera);
+    let mut r = Renderer::new(RenderSettings::default()).unwrap();
+    let full = r.render_mesh(&rig.mesh, &camera).unwrap();
+    for t in [20000usize, 12000, 8000] {
+        let lod = facevo::render::simplify(&rig.mesh, t, &[]);
+        let own = r
+            .render_mesh(
+                &{
+                    let mut m = lod.mesh.clone();
+                    m.recompute_normals();
+                    m
+                },
+                &camera,
+            )
+            .unwrap();
+        let borrowed = r.render_mesh(&lod.mesh, &camera).unwrap();
+        println!(
+            "rest {t}: own normals FLIP {:.4}, full-mesh normals FLIP {:.4}",
+            flip(256, 256, &own.rgba, &full.rgba),
+            flip(256, 256, &borrowed.rgba, &full.rgba)
+        );
+    }
+}

@@ -1,0 +1,404 @@
+//! Level of detail: a simplified copy of a mesh for small outputs, where lavapipe's cost per
+//! triangle and per 4×4 pixel block is spent on triangles smaller than a pixel.
+//!
+//! The simplified mesh keeps a subset of the full mesh's vertices at their rest positions
+//! ([`Simplified::source_vertices`]), so anything defined per vertex (DFFD coordinates, lid
+//! weights, wrinkle lines) carries over exactly by indexing. meshoptimizer chooses the edges to
+//! collapse; colour, normal, gloss and the caller's per-vertex weights are attributes of its
+//! error metric, so the lid and lip lines (where colour and lid weights change) and the
+//! silhouette (where normals turn) keep their vertices. Measured looks and costs are in
+//! `docs/performance.md`.
+
+use super::Camera;
+use crate::mesh::{Group, Mesh};
+use glam::Vec3;
+
+/// Which detail renders: the CLI's `--lod auto|full|N`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Lod {
+    /// From the output size and the head's size on screen ([`auto_triangles`]).
+    #[default]
+    Auto,
+    /// The mesh as loaded.
+    Full,
+    /// About this many triangles (the full mesh when it has fewer).
+    Triangles(u32),
+}
+
+/// The fewest triangles `--lod N` accepts: below this a head is no longer a head.
+pub const MIN_TRIANGLES: u32 = 500;
+
+impl std::str::FromStr for Lod {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "auto" => Ok(Lod::Auto),
+            "full" => Ok(Lod::Full),
+            _ => match s.parse::<u32>() {
+                Ok(n) if n >= MIN_TRIANGLES => Ok(Lod::Triangles(n)),
+                _ => Err(format!(
+                    "{s:?}: expected auto, full or a triangle count of at least {MIN_TRIANGLES}"
+                )),
+            },
+        }
+    }
+}
+
+impl std::fmt::Display for Lod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Lod::Auto => f.write_str("auto"),
+            Lod::Full => f.write_str("full"),
+            Lod::Triangles(n) => write!(f, "{n}"),
+        }
+    }
+}
+
+/// Projected pixels per camera-facing triangle below which `auto` simplifies: at 256² the
+/// default head's 26.7k triangles cover about 1.5 px each where they face the camera.
+pub const AUTO_PIXELS_PER_TRIANGLE: f32 = 2.0;
+
+impl Lod {
+    /// The triangle budget this choice gives `mesh` seen by `camera` at `width`×`height`;
+    /// `None` renders the full mesh.
+    pub fn triangles(
+        &self,
+        mesh: &Mesh,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+    ) -> Option<usize> {
+        let full = mesh.triangle_count();
+        let budget = match *self {
+            Lod::Full => return None,
+            Lod::Triangles(n) => n as usize,
+            Lod::Auto => auto_triangles(mesh, camera, width, height),
+        };
+        (budget < full).then_some(budget)
+    }
+}
+
+/// `auto`'s budget: enough triangles that those facing the camera cover
+/// [`AUTO_PIXELS_PER_TRIANGLE`] pixels each, in proportion to the mesh's share of camera-facing
+/// triangles (so a small head on a large frame gets few, a close-up all).
+pub fn auto_triangles(mesh: &Mesh, camera: &Camera, width: u32, height: u32) -> usize {
+    let view_proj = camera.projection(width as f32 / height as f32) * camera.view();
+    let to_px = |p: Vec3| {
+        let c = view_proj * p.extend(1.0);
+        let w = c.w.max(1e-6);
+        glam::Vec2::new(
+            (c.x / w * 0.5 + 0.5) * width as f32,
+            (c.y / w * 0.5 + 0.5) * height as f32,
+        )
+    };
+    let (mut area, mut facing) = (0.0f64, 0usize);
+    for t in mesh.indices.chunks_exact(3) {
+        let [a, b, c] = [0, 1, 2].map(|k| to_px(mesh.positions[t[k] as usize]));
+        let twice = (b - a).perp_dot(c - a);
+        if twice > 0.0 {
+            area += f64::from(twice) * 0.5;
+            facing += 1;
+        }
+    }
+    if facing == 0 {
+        return mesh.triangle_count();
+    }
+    let wanted_facing = area / f64::from(AUTO_PIXELS_PER_TRIANGLE);
+    let share = mesh.triangle_count() as f64 / facing as f64;
+    (wanted_facing * share).round() as usize
+}
+
+/// A simplified mesh and, per vertex, the full mesh's vertex it is.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Simplified {
+    pub mesh: Mesh,
+    /// `source_vertices[v]` is the full mesh's index of vertex `v`; ascending.
+    pub source_vertices: Vec<u32>,
+}
+
+/// Weights of the attributes in meshoptimizer's error metric, relative to position error in
+/// units of the mesh's extent: colour and gloss changes are what a viewer sees first.
+const COLOR_WEIGHT: f32 = 1.0;
+const GLOSS_WEIGHT: f32 = 0.5;
+const NORMAL_WEIGHT: f32 = 0.5;
+
+/// `mesh` simplified to about `target_triangles`, each group (each part of a head) in
+/// proportion to its triangles, on its own, so that parts never merge. `extra` are further
+/// per-vertex attributes (one value per vertex, with a weight) whose changes should be kept,
+/// e.g. a rig's lid weights. Vertices keep their positions, normals, colours and gloss; groups
+/// keep their names and order; `creases` are dropped (posing recomputes them).
+pub fn simplify(mesh: &Mesh, target_triangles: usize, extra: &[(&[f32], f32)]) -> Simplified {
+    let n = mesh.positions.len();
+    let flat: Vec<f32> = mesh.positions.iter().flat_map(|p| p.to_array()).collect();
+    let adapter = meshopt::VertexDataAdapter::new(bytemuck::cast_slice(&flat), 12, 0)
+        .expect("stride 12 holds xyz");
+    let mut weights = vec![COLOR_WEIGHT; 3];
+    weights.extend([GLOSS_WEIGHT, NORMAL_WEIGHT, NORMAL_WEIGHT, NORMAL_WEIGHT]);
+    weights.extend(extra.iter().map(|(_, w)| *w));
+    let stride = weights.len();
+    let mut attributes = Vec::with_capacity(n * stride);
+    for v in 0..n {
+        let c = mesh.colors.get(v).copied().unwrap_or([0.5; 3]);
+        let normal = mesh.normals.get(v).copied().unwrap_or(Vec3::Z);
+        attributes.extend(c);
+        attributes.push(mesh.gloss.get(v).copied().unwrap_or(0.0));
+        attributes.extend(normal.to_array());
+        attributes.extend(extra.iter().map(|(a, _)| a.get(v).copied().unwrap_or(0.0)));
+    }
+    let locks = vec![false; n];
+    let full = mesh.triangle_count().max(1);
+    let mut sets: Vec<(Option<&Group>, Vec<u32>)> = Vec::new();
+    let mut taken = vec![false; mesh.triangle_count()];
+    for g in &mesh.groups {
+        let range = g.triangles.start as usize..(g.triangles.end as usize).min(taken.len());
+        let tris: Vec<u32> = range
+            .filter(|&t| !std::mem::replace(&mut taken[t], true))
+            .flat_map(|t| mesh.indices[3 * t..3 * t + 3].iter().copied())
+            .collect();
+        sets.push((Some(g), tris));
+    }
+    let rest: Vec<u32> = (0..taken.len())
+        .filter(|&t| !taken[t])
+        .flat_map(|t| mesh.indices[3 * t..3 * t + 3].iter().copied())
+        .collect();
+    sets.push((None, rest));
+    let simplified: Vec<(Option<&Group>, Vec<u32>)> = sets
+        .into_iter()
+        .map(|(g, tris)| {
+            let want = (tris.len() / 3 * target_triangles).div_ceil(full) * 3;
+            let out = if tris.is_empty() || want >= tris.len() {
+                tris
+            } else {
+                meshopt::simplify_with_attributes_and_locks(
+                    &tris,
+                    &adapter,
+                    &attributes,
+                    &weights,
+                    stride * 4,
+                    &locks,
+                    want,
+                    // Relative error cap: never collapse what would move the surface by more
+                    // than 1 % of the mesh's extent, whatever the budget.
+                    0.01,
+                    meshopt::SimplifyOptions::LockBorder,
+                    None,
+                )
+            };
+            (g, out)
+        })
+        .collect();
+    compact(mesh, &simplified)
+}
+
+/// Keeps the vertices the simplified triangles use, in the full mesh's order (so each group's
+/// vertices stay contiguous), and renumbers triangles and group ranges.
+fn compact(mesh: &Mesh, sets: &[(Option<&Group>, Vec<u32>)]) -> Simplified {
+    let n = mesh.positions.len();
+    let mut used = vec![false; n];
+    for (_, tris) in sets {
+        tris.iter().for_each(|&v| used[v as usize] = true);
+    }
+    // Group vertices that no triangle uses any more still keep ranges meaningful.
+    let source_vertices: Vec<u32> = (0..n as u32).filter(|&v| used[v as usize]).collect();
+    let mut new_index = vec![u32::MAX; n];
+    for (i, &v) in source_vertices.iter().enumerate() {
+        new_index[v as usize] = i as u32;
+    }
+    let pick = |len: usize| move |v: &u32| (*v as usize) < len;
+    let take = |src: &[f32]| -> Vec<f32> {
+        let keep = pick(src.len());
+        source_vertices
+            .iter()
+            .filter(|v| keep(v))
+            .map(|&v| src[v as usize])
+            .collect()
+    };
+    let mut out = Mesh {
+        positions: source_vertices
+            .iter()
+            .map(|&v| mesh.positions[v as usize])
+            .collect(),
+        normals: if mesh.normals.len() == n {
+            source_vertices
+                .iter()
+                .map(|&v| mesh.normals[v as usize])
+                .collect()
+        } else {
+            Vec::new()
+        },
+        colors: if mesh.colors.len() == n {
+            source_vertices
+                .iter()
+                .map(|&v| mesh.colors[v as usize])
+                .collect()
+        } else {
+            Vec::new()
+        },
+        gloss: if mesh.gloss.len() == n {
+            take(&mesh.gloss)
+        } else {
+            Vec::new()
+        },
+        creases: Vec::new(),
+        indices: Vec::new(),
+        groups: Vec::new(),
+    };
+    // A vertex range maps to the kept vertices inside it.
+    let first_kept_at_or_after = |v: u32| source_vertices.partition_point(|&s| s < v) as u32;
+    for (group, tris) in sets {
+        let start = (out.indices.len() / 3) as u32;
+        out.indices
+            .extend(tris.iter().map(|&v| new_index[v as usize]));
+        if let Some(g) = group {
+            out.groups.push(Group {
+                name: g.name.clone(),
+                vertices: first_kept_at_or_after(g.vertices.start)
+                    ..first_kept_at_or_after(g.vertices.end),
+                triangles: start..(out.indices.len() / 3) as u32,
+            });
+        }
+    }
+    Simplified {
+        mesh: out,
+        source_vertices,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A UV sphere of `rings × segments` quads, closed by its poles, radius 1.
+    fn sphere(rings: u32, segments: u32) -> Mesh {
+        let mut positions = vec![Vec3::Y];
+        for r in 1..rings {
+            let theta = std::f32::consts::PI * r as f32 / rings as f32;
+            for s in 0..segments {
+                let phi = std::f32::consts::TAU * s as f32 / segments as f32;
+                positions.push(Vec3::new(
+                    theta.sin() * phi.cos(),
+                    theta.cos(),
+                    theta.sin() * phi.sin(),
+                ));
+            }
+        }
+        positions.push(-Vec3::Y);
+        let ring = |r: u32, s: u32| 1 + (r - 1) * segments + s % segments;
+        let bottom = positions.len() as u32 - 1;
+        let mut indices = Vec::new();
+        for s in 0..segments {
+            indices.extend([0, ring(1, s + 1), ring(1, s)]);
+            indices.extend([bottom, ring(rings - 1, s), ring(rings - 1, s + 1)]);
+            for r in 1..rings - 1 {
+                let (a, b, c, d) = (
+                    ring(r, s),
+                    ring(r, s + 1),
+                    ring(r + 1, s),
+                    ring(r + 1, s + 1),
+                );
+                indices.extend([a, b, d, a, d, c]);
+            }
+        }
+        let mut mesh = Mesh {
+            colors: positions
+                .iter()
+                .map(|p| {
+                    if p.x > 0.0 {
+                        [0.8, 0.1, 0.1]
+                    } else {
+                        [0.1, 0.1, 0.8]
+                    }
+                })
+                .collect(),
+            positions,
+            indices,
+            ..Default::default()
+        };
+        mesh.recompute_normals();
+        let (v, t) = (mesh.positions.len() as u32, mesh.triangle_count() as u32);
+        mesh.groups.push(Group {
+            name: "ball".into(),
+            vertices: 0..v,
+            triangles: 0..t,
+        });
+        mesh
+    }
+
+    #[test]
+    fn lod_parses_and_prints_its_three_forms() {
+        for s in ["auto", "full", "9000"] {
+            assert_eq!(s.parse::<Lod>().unwrap().to_string(), s);
+        }
+        let e = "12".parse::<Lod>().unwrap_err();
+        assert!(e.contains("\"12\"") && e.contains("at least 500"), "{e}");
+        assert!("fine".parse::<Lod>().is_err());
+    }
+
+    #[test]
+    fn simplified_vertices_are_full_mesh_vertices_with_their_attributes() {
+        let full = sphere(40, 64);
+        let lod = simplify(&full, full.triangle_count() / 4, &[]);
+        let tris = lod.mesh.triangle_count();
+        assert!(
+            tris < full.triangle_count() / 2 && tris > full.triangle_count() / 8,
+            "{tris}"
+        );
+        assert!(lod.source_vertices.windows(2).all(|w| w[0] < w[1]));
+        for (v, &s) in lod.source_vertices.iter().enumerate() {
+            assert_eq!(lod.mesh.positions[v], full.positions[s as usize]);
+            assert_eq!(lod.mesh.colors[v], full.colors[s as usize]);
+            assert_eq!(lod.mesh.normals[v], full.normals[s as usize]);
+        }
+        assert!(lod
+            .mesh
+            .indices
+            .iter()
+            .all(|&i| (i as usize) < lod.mesh.positions.len()));
+        let g = &lod.mesh.groups[0];
+        assert_eq!((g.name.as_str(), g.triangles.end as usize), ("ball", tris));
+        assert_eq!(g.vertices, 0..lod.mesh.positions.len() as u32);
+        assert!(
+            crate::mesh::is_closed(&lod.mesh.indices),
+            "a closed part stays closed"
+        );
+    }
+
+    #[test]
+    fn a_colour_edge_keeps_its_vertices() {
+        // Every vertex on the red/blue boundary (x ≈ 0 on both sides) must survive more often
+        // than vertices in flat-coloured areas.
+        let full = sphere(40, 64);
+        let lod = simplify(&full, full.triangle_count() / 4, &[]);
+        let kept = |f: &dyn Fn(Vec3) -> bool| {
+            let all = full.positions.iter().filter(|p| f(**p)).count() as f32;
+            let left = lod.mesh.positions.iter().filter(|p| f(**p)).count() as f32;
+            left / all
+        };
+        let edge = kept(&|p| p.x.abs() < 0.05);
+        let flat = kept(&|p| p.x.abs() > 0.3);
+        assert!(edge > 2.0 * flat, "edge kept {edge}, flat {flat}");
+    }
+
+    #[test]
+    fn the_budget_follows_the_size_on_screen() {
+        let full = sphere(60, 96);
+        let camera = Camera::look_at(Vec3::new(0.0, 0.0, 6.0), Vec3::ZERO, 30.0);
+        let small = auto_triangles(&full, &camera, 128, 128);
+        let large = auto_triangles(&full, &camera, 512, 512);
+        assert!(small < large, "{small} < {large}");
+        // Sixteen times the pixels: sixteen times the triangles.
+        assert!(
+            (large as f32 / small as f32 - 16.0).abs() < 1.0,
+            "{small} {large}"
+        );
+        assert_eq!(Lod::Full.triangles(&full, &camera, 64, 64), None);
+        assert_eq!(
+            Lod::Triangles(1_000_000).triangles(&full, &camera, 64, 64),
+            None
+        );
+        assert_eq!(
+            Lod::Triangles(900).triangles(&full, &camera, 64, 64),
+            Some(900)
+        );
+    }
+}
