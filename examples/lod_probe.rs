@@ -83,7 +83,6 @@ fn main() {
         .collect();
     let (c0, w0, reference) = run(&mut r, &rig);
     eprintln!(
-        "shadow casters: {}",
         std::env::var("FACEVO_PROBE_FULL_SHADOW").map_or("simplified", |_| "full")
     );
     println!(

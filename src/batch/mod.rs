@@ -12,7 +12,7 @@ mod plan;
 mod run;
 mod sheet;
 
-pub use animation::{AnimationError, AnimationRenderer};
+pub use animation::{lod_triangles, AnimationError, AnimationRenderer};
 pub use hash::{bytes_hash, render_hash, rig_hash, OUTPUT_REVISION};
 pub use journal::{journal_path, JOURNAL_VERSION};
 pub use manifest::{

@@ -209,8 +209,8 @@ impl<'r, I: Iterator<Item = PosedFrame>> FrameStream<'r, I> {
                 });
                 pass.set_bind_group(0, &p.globals_group, &[]);
                 pass.set_vertex_buffer(0, slot.positions.slice(range.clone()));
-                pass.set_index_buffer(t.shadow_indices.slice(..), wgpu::IndexFormat::Uint32);
-                shadow.draw(&mut pass, t.shadow_closed.clone(), t.shadow_open.clone());
+                pass.set_index_buffer(t.indices.slice(..), wgpu::IndexFormat::Uint32);
+                shadow.draw(&mut pass, t.closed.clone(), t.open.clone());
             }
             let (view, resolve_target, store) = match &p.msaa_color {
                 Some(msaa) => (msaa, Some(&p.color.1), wgpu::StoreOp::Discard),

@@ -17,11 +17,6 @@ pub(super) struct Topology {
     pub closed: Range<u32>,
     pub open: Range<u32>,
     pub indices: wgpu::Buffer,
-    /// The shadow pass's casters: `shadow_closed` of `shadow_indices` is a simplification of
-    /// the closed sets, followed by the open triangles as they are (`shadow_open`).
-    pub shadow_indices: wgpu::Buffer,
-    pub shadow_closed: Range<u32>,
-    pub shadow_open: Range<u32>,
     /// `[r, g, b, gloss]` per vertex.
     pub albedo_gloss: wgpu::Buffer,
 }
@@ -32,9 +27,6 @@ impl Topology {
     pub fn upload(gpu: &Gpu, mesh: &Mesh) -> Result<Self, RenderError> {
         check(mesh)?;
         let (indices, closed_len) = closed_first(mesh);
-        let mut shadow = shadow_casters(mesh, &indices[..closed_len]);
-        let shadow_closed_len = shadow.len() as u32;
-        shadow.extend_from_slice(&indices[closed_len..]);
         let closed_len = closed_len as u32;
         let albedo_gloss: Vec<[f32; 4]> = (0..mesh.positions.len())
             .map(|v| {
@@ -58,13 +50,6 @@ impl Topology {
             indices: buffer(
                 "facevo indices",
                 bytemuck::cast_slice(&indices),
-                wgpu::BufferUsages::INDEX,
-            ),
-            shadow_closed: 0..shadow_closed_len,
-            shadow_open: shadow_closed_len..shadow.len() as u32,
-            shadow_indices: buffer(
-                "facevo shadow casters",
-                bytemuck::cast_slice(&shadow),
                 wgpu::BufferUsages::INDEX,
             ),
             albedo_gloss: buffer(
@@ -117,35 +102,6 @@ fn closed_first(mesh: &Mesh) -> (Vec<u32>, usize) {
     let closed_len = closed.len();
     closed.extend(open);
     (closed, closed_len)
-}
-
-/// Fraction of the closed triangles the shadow pass draws: the shadow map is 512² over the whole
-/// head, so a dense mesh puts several triangles in one texel.
-const SHADOW_CASTER_SHARE: usize = 4;
-/// The most a simplified shadow caster may depart from the surface, relative to the mesh's
-/// extent: 0.2 % is about one shadow-map texel on the default head, which the shader's normal
-/// offset and depth bias already absorb.
-const SHADOW_CASTER_ERROR: f32 = 0.002;
-
-/// The closed triangles `closed` simplified for the shadow pass only (same vertices, so the
-/// posed vertex buffer serves both passes). A closed set stays closed, so culling still holds.
-fn shadow_casters(mesh: &Mesh, closed: &[u32]) -> Vec<u32> {
-    if std::env::var_os("FACEVO_PROBE_FULL_SHADOW").is_some() || closed.is_empty() {
-        return closed.to_vec();
-    }
-    let flat: Vec<f32> = mesh.positions.iter().flat_map(|p| p.to_array()).collect();
-    let Ok(adapter) = meshopt::VertexDataAdapter::new(bytemuck::cast_slice(&flat), 12, 0) else {
-        return closed.to_vec();
-    };
-    let target = (closed.len() / 3 / SHADOW_CASTER_SHARE) * 3;
-    meshopt::simplify(
-        closed,
-        &adapter,
-        target,
-        SHADOW_CASTER_ERROR,
-        meshopt::SimplifyOptions::LockBorder,
-        None,
-    )
 }
 
 fn check(mesh: &Mesh) -> Result<(), RenderError> {
