@@ -9,10 +9,14 @@
 //! process's user + system time) are printed beside wall times because on a shared machine
 //! wall time is mostly waiting.
 //!
-//! `cargo bench --bench pipeline`. Prints a table, then one JSON line.
+//! Then `benches/baseline.sh` runs the same workload through the CLI with the baseline
+//! renderer and this one, interleaved (`FACEVO_BENCH_BASELINE=0` skips it).
+//!
+//! `cargo bench --bench pipeline`. Prints a table, then one JSON line (and the script's).
 
 use facevo::batch::{
-    default_gpu_workers, run_batch, AnimationRenderer, BatchConfig, Formats, Job, Silent,
+    default_gpu_workers, lod_triangles, run_batch, AnimationRenderer, BatchConfig, Formats, Job,
+    Silent,
 };
 use facevo::batch::{RenderSettingsRecord, Summary};
 use facevo::encode::{gif_bytes, GifOptions};
@@ -115,8 +119,11 @@ fn main() {
     let jobs = population();
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
 
-    // Posing alone: every frame of every individual, as the pipeline poses them.
-    let poser = Poser::new(&rig).expect("default head");
+    // Posing alone: every frame of every individual, as the pipeline poses them (on the mesh
+    // `settings.lod` picks, as the pipeline does).
+    let lod = lod_triangles(&rig, &settings);
+    let render_rig = lod.map_or_else(|| rig.clone(), |n| rig.level_of_detail(n));
+    let poser = Poser::new(&render_rig).expect("default head");
     let pose_all = || {
         let mut posed: Vec<Vec<PosedFrame>> = Vec::new();
         let mut mesh = poser.rest_mesh().clone();
@@ -309,9 +316,13 @@ fn main() {
 
     println!(
         "pipeline bench: {INDIVIDUALS} individuals (seed {SEED}), {}x{}, frame cap {FRAME_CAP}, \
-         MSAA {}, {frames} frames, {threads} threads, {workers} GPU workers, best of {rounds}, \
-         {adapter}",
-        settings.width, settings.height, settings.msaa
+         MSAA {}, LOD {} ({} triangles), {frames} frames, {threads} threads, {workers} GPU \
+         workers, best of {rounds}, {adapter}",
+        settings.width,
+        settings.height,
+        settings.msaa,
+        settings.lod,
+        topology.triangle_count()
     );
     println!("{:<40} {:>12} {:>12}", "stage", "wall", "process CPU");
     let row = |name: &str, t_wall: f64, t_cpu: f64| {
@@ -362,4 +373,14 @@ fn main() {
          \"pipeline_cpu_s\":{:.2},\"render_only_cpu_s\":{:.2},\"gpu_workers\":{workers}}}",
         pipeline.cpu, rendered.cpu
     );
+
+    // The same workload through the CLI, the baseline renderer's binary against this tree's,
+    // interleaved (benches/baseline.sh builds the baseline once).
+    if std::env::var("FACEVO_BENCH_BASELINE").as_deref() != Ok("0") {
+        let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/baseline.sh");
+        let status = std::process::Command::new(script)
+            .status()
+            .unwrap_or_else(|e| panic!("{script}: {e}"));
+        assert!(status.success(), "{script} failed: {status}");
+    }
 }

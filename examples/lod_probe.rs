@@ -82,9 +82,7 @@ fn main() {
         .map(|a| a.parse().unwrap())
         .collect();
     let (c0, w0, reference) = run(&mut r, &rig);
-    eprintln!(
-        std::env::var("FACEVO_PROBE_FULL_SHADOW").map_or("simplified", |_| "full")
-    );
+    eprintln!(std::env::var("FACEVO_PROBE_FULL_SHADOW").map_or("simplified", |_| "full"));
     println!(
         "full {} tris: {c0:.1} ms CPU/frame, {w0:.1} wall, {} frames",
         rig.mesh.triangle_count(),

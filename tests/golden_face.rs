@@ -13,7 +13,7 @@
 mod common;
 
 use common::{bless_if_requested, compare, compare_with_golden, renderer};
-use facevo::batch::AnimationRenderer;
+use facevo::batch::{lod_triangles, AnimationRenderer};
 use facevo::encode::{decode_gif, gif_bytes, GifOptions};
 use facevo::frame::Frame;
 use facevo::genome::{gene_by_name, Chromosome};
@@ -50,18 +50,32 @@ struct Studio {
 
 fn studio() -> Option<&'static Studio> {
     static STUDIO: OnceLock<Option<Studio>> = OnceLock::new();
+    STUDIO.get_or_init(|| open_studio(None)).as_ref()
+}
+
+/// The default head simplified as `--lod auto` simplifies it at 256², on its own renderer.
+fn lod_studio() -> Option<&'static Studio> {
+    static STUDIO: OnceLock<Option<Studio>> = OnceLock::new();
     STUDIO
         .get_or_init(|| {
-            let renderer = renderer(RenderSettings::default())?;
             let rig = Rig::default_head();
-            Some(Studio {
-                poser: Poser::new(&rig).expect("the default head poses"),
-                camera: Camera::from_hint(&rig.camera),
-                adapter: renderer.adapter_description(),
-                renderer: Mutex::new(renderer),
-            })
+            let n = lod_triangles(&rig, &RenderSettings::default())
+                .expect("auto simplifies the default head at 256²");
+            open_studio(Some(n))
         })
         .as_ref()
+}
+
+fn open_studio(lod: Option<usize>) -> Option<Studio> {
+    let renderer = renderer(RenderSettings::default())?;
+    let full = Rig::default_head();
+    let rig = lod.map_or_else(|| full.clone(), |n| full.level_of_detail(n));
+    Some(Studio {
+        poser: Poser::new(&rig).expect("the default head poses"),
+        camera: Camera::from_hint(&rig.camera),
+        adapter: renderer.adapter_description(),
+        renderer: Mutex::new(renderer),
+    })
 }
 
 /// The neutral chromosome with `genes` set by name, and `timing1.<part>.p1_move = 1` for each
@@ -98,7 +112,10 @@ enum At {
 
 /// Poses and renders one frame of `chromosome`'s animation; `None` without an adapter.
 fn render_frame(chromosome: &Chromosome, at: At) -> Option<(Frame, String)> {
-    let s = studio()?;
+    Some(render_frame_on(studio()?, chromosome, at))
+}
+
+fn render_frame_on(s: &Studio, chromosome: &Chromosome, at: At) -> (Frame, String) {
     let decoded = chromosome.decode();
     let animation = s.poser.animate(&decoded, FRAME_CAP, Easing::default());
     let frame = match at {
@@ -121,7 +138,7 @@ fn render_frame(chromosome: &Chromosome, at: At) -> Option<(Frame, String)> {
         .unwrap()
         .render_mesh(&mesh, &s.camera)
         .expect("the face renders");
-    Some((rendered, s.adapter.clone()))
+    (rendered, s.adapter.clone())
 }
 
 fn target(genes: &[(&str, f64)]) -> Option<(Frame, String)> {
@@ -131,7 +148,10 @@ fn target(genes: &[(&str, f64)]) -> Option<(Frame, String)> {
 /// A basic emotion of `render --demo` (`assets/demo.json`) at its peak: its expression 1 fully
 /// shown, which is what its animation holds after process 1.
 fn emotion(name: &str) -> Option<(Frame, String)> {
-    let s = studio()?;
+    Some(emotion_on(studio()?, name))
+}
+
+fn emotion_on(s: &Studio, name: &str) -> (Frame, String) {
     let design = (facevo::iga::archetypes::demo_designs().into_iter())
         .find(|d| d.name == name)
         .unwrap_or_else(|| panic!("the demo has no design {name:?}"));
@@ -142,7 +162,7 @@ fn emotion(name: &str) -> Option<(Frame, String)> {
         .unwrap()
         .render_mesh(&s.poser.pose(&peak), &s.camera)
         .expect("the face renders");
-    Some((rendered, s.adapter.clone()))
+    (rendered, s.adapter.clone())
 }
 
 fn random_middle(seed: u64) -> Option<(Frame, String)> {
@@ -221,6 +241,82 @@ golden_frame_cases! { "face";
     angry => emotion("angry"), max_mean_flip FACE_MAX_MEAN_FLIP;
     afraid => emotion("afraid"), max_mean_flip FACE_MAX_MEAN_FLIP;
     disgusted => emotion("disgusted"), max_mean_flip FACE_MAX_MEAN_FLIP;
+}
+
+/// Mean FLIP the `--lod auto` mesh at 256² may differ from the full mesh, over the face
+/// goldens (which are the full mesh's); no single case may exceed twice that.
+const LOD_MAX_MEAN_FLIP: f32 = 0.005;
+
+/// Every face golden rendered on the simplified head `--lod auto` picks at 256², against the
+/// full-mesh golden: the level of detail keeps the look (docs/performance.md records the
+/// numbers).
+#[test]
+fn the_lod_head_stays_close_to_every_full_mesh_face_golden() {
+    let Some(s) = lod_studio() else {
+        return;
+    };
+    let cases: Vec<(&str, Chromosome)> = vec![
+        ("neutral", face(NEUTRAL)),
+        ("brows-raised", face(BROWS_RAISED)),
+        ("brows-furrowed", face(BROWS_FURROWED)),
+        ("brow-asymmetric", face(BROW_ASYMMETRIC)),
+        ("gaze-left", face(GAZE_LEFT)),
+        ("gaze-up", face(GAZE_UP)),
+        ("lids-closed", face(LIDS_CLOSED)),
+        ("lids-wide", face(LIDS_WIDE)),
+        ("smile", face(SMILE)),
+        ("frown", face(FROWN)),
+        ("mouth-open", face(MOUTH_OPEN)),
+        ("lips-forward", face(LIPS_FORWARD)),
+        ("head-pitch", face(HEAD_PITCH)),
+        ("head-yaw", face(HEAD_YAW)),
+        ("head-roll", face(HEAD_ROLL)),
+    ];
+    let mut flips: Vec<(String, f32)> = Vec::new();
+    for (name, c) in &cases {
+        let (frame, adapter) = render_frame_on(s, c, At::Target);
+        flips.push((
+            name.to_string(),
+            compare_with_golden("face", name, &frame, &adapter).mean_flip,
+        ));
+    }
+    for seed in 1..=3 {
+        let c = Chromosome::random(&mut facevo::rng::seeded(seed));
+        let (frame, adapter) = render_frame_on(s, &c, At::Middle);
+        let name = format!("random-{seed}");
+        flips.push((
+            name.clone(),
+            compare_with_golden("face", &name, &frame, &adapter).mean_flip,
+        ));
+    }
+    for name in ["happy", "sad", "surprised", "angry", "afraid", "disgusted"] {
+        let (frame, adapter) = emotion_on(s, name);
+        flips.push((
+            name.into(),
+            compare_with_golden("face", name, &frame, &adapter).mean_flip,
+        ));
+    }
+    let mean = flips.iter().map(|(_, f)| f).sum::<f32>() / flips.len() as f32;
+    let triangles = s.poser.rest_mesh().triangle_count();
+    println!("LOD ({triangles} triangles) vs full-mesh face goldens: mean FLIP {mean:.5}");
+    for (name, f) in &flips {
+        println!("  {name}: {f:.5}");
+    }
+    assert!(
+        mean <= LOD_MAX_MEAN_FLIP,
+        "mean FLIP {mean:.5} > {LOD_MAX_MEAN_FLIP}"
+    );
+    for (name, f) in &flips {
+        assert!(*f <= 2.0 * LOD_MAX_MEAN_FLIP, "{name}: FLIP {f:.5}");
+    }
+    // The bound can fail: a coarser head than auto's is well beyond it.
+    let coarse = open_studio(Some(triangles / 3)).expect("adapter");
+    let (frame, adapter) = render_frame_on(&coarse, &face(SMILE), At::Target);
+    let f = compare_with_golden("face", "smile", &frame, &adapter).mean_flip;
+    assert!(
+        f > 2.0 * LOD_MAX_MEAN_FLIP,
+        "a third of auto's triangles: FLIP {f:.5}"
+    );
 }
 
 /// Proves [`FACE_MAX_MEAN_FLIP`] can fail: a rendered smile against the neutral golden.

@@ -365,18 +365,22 @@ mod tests {
 
     #[test]
     fn a_colour_edge_keeps_its_vertices() {
-        // Every vertex on the red/blue boundary (x ≈ 0 on both sides) must survive more often
-        // than vertices in flat-coloured areas.
-        let full = sphere(40, 64);
-        let lod = simplify(&full, full.triangle_count() / 4, &[]);
-        let kept = |f: &dyn Fn(Vec3) -> bool| {
-            let all = full.positions.iter().filter(|p| f(**p)).count() as f32;
-            let left = lod.mesh.positions.iter().filter(|p| f(**p)).count() as f32;
-            left / all
+        // Vertices along the red/blue boundary (x ≈ 0) survive more often than those in
+        // flat-coloured areas; on the same sphere in one colour they do not.
+        let kept_near_edge = |full: &Mesh| {
+            let lod = simplify(full, full.triangle_count() / 4, &[]);
+            let share = |f: &dyn Fn(Vec3) -> bool| {
+                let all = full.positions.iter().filter(|p| f(**p)).count() as f32;
+                let left = lod.mesh.positions.iter().filter(|p| f(**p)).count() as f32;
+                left / all
+            };
+            share(&|p| p.x.abs() < 0.05) / share(&|p| p.x.abs() > 0.3)
         };
-        let edge = kept(&|p| p.x.abs() < 0.05);
-        let flat = kept(&|p| p.x.abs() > 0.3);
-        assert!(edge > 2.0 * flat, "edge kept {edge}, flat {flat}");
+        let coloured = kept_near_edge(&sphere(40, 64));
+        let mut plain = sphere(40, 64);
+        plain.colors.iter_mut().for_each(|c| *c = [0.5; 3]);
+        let plain = kept_near_edge(&plain);
+        assert!(coloured > 1.2 && coloured > plain + 0.2, "coloured {coloured}, plain {plain}");
     }
 
     #[test]

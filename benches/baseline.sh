@@ -1,0 +1,88 @@
+#!/usr/bin/env bash
+# The pipeline workload with the baseline renderer and this tree's, interleaved.
+#
+# Baseline: the `facevo` binary of commit $FACEVO_BASELINE (default fd5ec62, the expressive
+# head's merge, before levels of detail), built from `git archive` of that commit into
+# target/baseline (once; later runs reuse it). Both binaries run the same command on the same
+# population — `facevo render pop.tsv -o DIR -q --force` of `facevo random -n 10 --seed 1`,
+# 256², frame cap 10, GIF — so the comparison covers the whole CLI pipeline, not a re-creation
+# of it. Runs alternate baseline / new / new --lod full, $FACEVO_BENCH_ROUNDS times (default
+# 3), so load on a shared machine hits all three alike; the fastest round of each counts.
+#
+# Called by `cargo bench --bench pipeline` (FACEVO_BENCH_BASELINE=0 skips it); runs alone too:
+# `benches/baseline.sh`. Prints a table and one JSON line.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+base_rev=${FACEVO_BASELINE:-fd5ec62}
+rounds=${FACEVO_BENCH_ROUNDS:-3}
+base_dir="$root/target/baseline"
+base_bin="$base_dir/release/facevo"
+if [[ ! -x "$base_bin" || "$(cat "$base_dir/REV" 2>/dev/null)" != "$base_rev" ]]; then
+    echo "building the baseline facevo at $base_rev into $base_dir (once)" >&2
+    rm -rf "$base_dir/src-tree"
+    mkdir -p "$base_dir/src-tree"
+    git -C "$root" archive "$base_rev" | tar -x -C "$base_dir/src-tree"
+    (cd "$base_dir/src-tree" && CARGO_TARGET_DIR="$base_dir" cargo build --release --locked --bin facevo >&2)
+    echo "$base_rev" > "$base_dir/REV"
+fi
+(cd "$root" && cargo build --release --locked --bin facevo >&2)
+new_bin="$root/target/release/facevo"
+export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-$(mktemp -d)}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+"$new_bin" random -n 10 --seed 1 -o "$work/pop.tsv"
+
+# One run: wall, user and system seconds; frames and GIF bytes from its manifest.
+run() {
+    local name=$1 bin=$2
+    shift 2
+    local out="$work/out-$name"
+    rm -rf "$out"
+    /usr/bin/time -f "%e %U %S" -o "$work/time" "$bin" render "$work/pop.tsv" -o "$out" -q --force "$@"
+    python3 - "$out/manifest.json" "$work/time" "$name" >>"$work/rows" <<'PY'
+import json, sys
+m = json.load(open(sys.argv[1]))
+wall, user, system = map(float, open(sys.argv[2]).read().split()[-3:])
+frames = sum(e["frames"] for e in m["individuals"])
+gif = sum(o["bytes"] for e in m["individuals"] for o in e["outputs"] if o["format"] == "gif")
+print(sys.argv[3], wall, user + system, frames, gif)
+PY
+}
+: >"$work/rows"
+for ((r = 1; r <= rounds; r++)); do
+    run baseline "$base_bin"
+    run new "$new_bin"
+    run new-lod-full "$new_bin" --lod full
+done
+python3 - "$work/rows" "$base_rev" "$rounds" <<'PY'
+import json, sys
+rows = [l.split() for l in open(sys.argv[1])]
+best = {}
+for name, wall, cpu, frames, gif in rows:
+    wall, cpu, frames, gif = float(wall), float(cpu), int(frames), int(gif)
+    b = best.get(name)
+    if b is None or wall < b["wall"]:
+        best[name] = {"wall": wall, "cpu": cpu, "frames": frames, "gif": gif}
+print(f"facevo render of random -n 10 --seed 1 (256², frame cap 10, GIF), best of {sys.argv[3]}, interleaved")
+print(f"{'binary':<28}{'wall s':>9}{'CPU s':>9}{'frames/s':>10}{'CPU ms/frame':>14}{'GIF B/frame':>13}")
+for name in ["baseline", "new", "new-lod-full"]:
+    b = best[name]
+    label = f"{name} ({sys.argv[2]})" if name == "baseline" else name
+    print(f"{label:<28}{b['wall']:>9.2f}{b['cpu']:>9.2f}{b['frames']/b['wall']:>10.2f}"
+          f"{1e3*b['cpu']/b['frames']:>14.1f}{b['gif']/b['frames']:>13.0f}")
+base, new = best["baseline"], best["new"]
+ratio = base["wall"] / new["wall"]
+cpu_ratio = base["cpu"] / new["cpu"]
+print(f"new / baseline frames/s (wall)  {ratio:.2f}")
+print(f"new / baseline (CPU seconds)    {cpu_ratio:.2f}")
+print(json.dumps({
+    "baseline": sys.argv[2],
+    "baseline_fps": round(base["frames"] / base["wall"], 3),
+    "new_fps": round(new["frames"] / new["wall"], 3),
+    "lod_full_fps": round(best["new-lod-full"]["frames"] / best["new-lod-full"]["wall"], 3),
+    "fps_ratio": round(ratio, 3),
+    "cpu_ratio": round(cpu_ratio, 3),
+    "baseline_gif_bytes_per_frame": round(base["gif"] / base["frames"]),
+    "new_gif_bytes_per_frame": round(new["gif"] / new["frames"]),
+}))
+PY
