@@ -44,6 +44,23 @@ fn posed_frames(rig: &Rig) -> (Poser, Vec<PosedFrame>) {
 }
 
 fn main() {
+    if let Ok(dirs) = std::env::var("PROBE_PNGS") {
+        let (a, b) = dirs.split_once(',').unwrap();
+        for e in std::fs::read_dir(a).unwrap() {
+            let name = e.unwrap().file_name();
+            let x = image::open(std::path::Path::new(a).join(&name))
+                .unwrap()
+                .to_rgba8();
+            let y = image::open(std::path::Path::new(b).join(&name))
+                .unwrap()
+                .to_rgba8();
+            println!(
+                "{name:?}: mean FLIP {:.5}",
+                flip(x.width(), x.height(), x.as_raw(), y.as_raw())
+            );
+        }
+        return;
+    }
     if std::env::var("PROBE_NORMALS").is_ok() {
         return normals_probe();
     }
@@ -54,11 +71,17 @@ fn main() {
         }
     }
     let camera = Camera::from_hint(&rig.camera);
-    let settings = RenderSettings::default();
-    println!(
-        "auto at 256: {}",
-        facevo::render::auto_triangles(&rig.mesh, &camera, 256, 256)
-    );
+    let size: u32 = std::env::var("PROBE_SIZE")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(256);
+    let settings = RenderSettings {
+        width: size,
+        height: size,
+        ..Default::default()
+    };
+    let auto = facevo::render::auto_triangles(&rig.mesh, &camera, size, size);
+    println!("{size}²: auto {auto}");
     let mut r = Renderer::new(settings).unwrap();
     let run = |r: &mut Renderer, rig: &Rig| {
         let (poser, posed) = posed_frames(rig);
@@ -79,10 +102,15 @@ fn main() {
     };
     let targets: Vec<usize> = std::env::args()
         .skip(1)
-        .map(|a| a.parse().unwrap())
+        .map(|a| {
+            if a == "auto" {
+                auto
+            } else {
+                a.parse().unwrap()
+            }
+        })
         .collect();
     let (c0, w0, reference) = run(&mut r, &rig);
-    eprintln!(std::env::var("FACEVO_PROBE_FULL_SHADOW").map_or("simplified", |_| "full"));
     println!(
         "full {} tris: {c0:.1} ms CPU/frame, {w0:.1} wall, {} frames",
         rig.mesh.triangle_count(),

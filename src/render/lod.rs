@@ -58,6 +58,12 @@ impl std::fmt::Display for Lod {
 /// default head's 26.7k triangles cover about 1.5 px each where they face the camera.
 pub const AUTO_PIXELS_PER_TRIANGLE: f32 = 2.0;
 
+/// The smallest share of the full mesh `auto` keeps, whatever the size: below it the mean
+/// FLIP against the full mesh passes 0.005 on the default head (22,000 of 26,690 triangles:
+/// 0.0055 at 128²; 23,796: 0.0029 at 256²). Smaller frames do not hide a coarser mesh: a
+/// pixel there covers more of the face.
+pub const AUTO_MIN_SHARE: f32 = 0.89;
+
 impl Lod {
     /// The triangle budget this choice gives `mesh` seen by `camera` at `width`×`height`;
     /// `None` renders the full mesh.
@@ -72,7 +78,8 @@ impl Lod {
         let budget = match *self {
             Lod::Full => return None,
             Lod::Triangles(n) => n as usize,
-            Lod::Auto => auto_triangles(mesh, camera, width, height),
+            Lod::Auto => auto_triangles(mesh, camera, width, height)
+                .max((full as f32 * AUTO_MIN_SHARE).ceil() as usize),
         };
         (budget < full).then_some(budget)
     }
@@ -380,7 +387,10 @@ mod tests {
         let mut plain = sphere(40, 64);
         plain.colors.iter_mut().for_each(|c| *c = [0.5; 3]);
         let plain = kept_near_edge(&plain);
-        assert!(coloured > 1.2 && coloured > plain + 0.2, "coloured {coloured}, plain {plain}");
+        assert!(
+            coloured > 1.2 && coloured > plain + 0.2,
+            "coloured {coloured}, plain {plain}"
+        );
     }
 
     #[test]
@@ -396,6 +406,9 @@ mod tests {
             "{small} {large}"
         );
         assert_eq!(Lod::Full.triangles(&full, &camera, 64, 64), None);
+        let floor = (full.triangle_count() as f32 * AUTO_MIN_SHARE).ceil() as usize;
+        assert_eq!(Lod::Auto.triangles(&full, &camera, 16, 16), Some(floor));
+        assert_eq!(Lod::Auto.triangles(&full, &camera, 4096, 4096), None);
         assert_eq!(
             Lod::Triangles(1_000_000).triangles(&full, &camera, 64, 64),
             None

@@ -21,7 +21,9 @@ mod topology;
 
 pub use camera::Camera;
 pub use gpu::AdapterChoice;
-pub use lod::{auto_triangles, simplify, Lod, Simplified, AUTO_PIXELS_PER_TRIANGLE};
+pub use lod::{
+    auto_triangles, simplify, Lod, Simplified, AUTO_MIN_SHARE, AUTO_PIXELS_PER_TRIANGLE,
+};
 pub use stream::FrameStream;
 
 use crate::frame::Frame;
