@@ -197,6 +197,23 @@ pub fn simplify(mesh: &Mesh, target_triangles: usize, extra: &[(&[f32], f32)]) -
     compact(mesh, &simplified)
 }
 
+/// The entries at `keep` of a per-vertex attribute of `n` vertices; one of another length
+/// (none) gives none.
+fn kept<T: Copy>(values: &[T], keep: &[u32], n: usize) -> Vec<T> {
+    if values.len() != n {
+        return Vec::new();
+    }
+    keep.iter().map(|&v| values[v as usize]).collect()
+}
+
+impl Simplified {
+    /// A per-vertex attribute of the full mesh (`full_vertices` entries) restricted to the
+    /// kept vertices; an attribute of another length (empty: none) gives none.
+    pub fn restrict<T: Copy>(&self, values: &[T], full_vertices: usize) -> Vec<T> {
+        kept(values, &self.source_vertices, full_vertices)
+    }
+}
+
 /// Keeps the vertices the simplified triangles use, in the full mesh's order (so each group's
 /// vertices stay contiguous), and renumbers triangles and group ranges.
 fn compact(mesh: &Mesh, sets: &[(Option<&Group>, Vec<u32>)]) -> Simplified {
@@ -205,47 +222,16 @@ fn compact(mesh: &Mesh, sets: &[(Option<&Group>, Vec<u32>)]) -> Simplified {
     for (_, tris) in sets {
         tris.iter().for_each(|&v| used[v as usize] = true);
     }
-    // Group vertices that no triangle uses any more still keep ranges meaningful.
     let source_vertices: Vec<u32> = (0..n as u32).filter(|&v| used[v as usize]).collect();
     let mut new_index = vec![u32::MAX; n];
     for (i, &v) in source_vertices.iter().enumerate() {
         new_index[v as usize] = i as u32;
     }
-    let pick = |len: usize| move |v: &u32| (*v as usize) < len;
-    let take = |src: &[f32]| -> Vec<f32> {
-        let keep = pick(src.len());
-        source_vertices
-            .iter()
-            .filter(|v| keep(v))
-            .map(|&v| src[v as usize])
-            .collect()
-    };
     let mut out = Mesh {
-        positions: source_vertices
-            .iter()
-            .map(|&v| mesh.positions[v as usize])
-            .collect(),
-        normals: if mesh.normals.len() == n {
-            source_vertices
-                .iter()
-                .map(|&v| mesh.normals[v as usize])
-                .collect()
-        } else {
-            Vec::new()
-        },
-        colors: if mesh.colors.len() == n {
-            source_vertices
-                .iter()
-                .map(|&v| mesh.colors[v as usize])
-                .collect()
-        } else {
-            Vec::new()
-        },
-        gloss: if mesh.gloss.len() == n {
-            take(&mesh.gloss)
-        } else {
-            Vec::new()
-        },
+        positions: kept(&mesh.positions, &source_vertices, n),
+        normals: kept(&mesh.normals, &source_vertices, n),
+        colors: kept(&mesh.colors, &source_vertices, n),
+        gloss: kept(&mesh.gloss, &source_vertices, n),
         creases: Vec::new(),
         indices: Vec::new(),
         groups: Vec::new(),

@@ -30,15 +30,8 @@ impl Rig {
 
     /// This rig on `lod`, a simplification of its mesh.
     fn restricted(&self, lod: Simplified) -> Rig {
-        let keep = |values: &[f32]| -> Vec<f32> {
-            if values.is_empty() {
-                return Vec::new();
-            }
-            lod.source_vertices
-                .iter()
-                .map(|&v| values[v as usize])
-                .collect()
-        };
+        let n = self.mesh.positions.len();
+        let keep = |values: &[f32]| lod.restrict(values, n);
         let mut rig = self.clone();
         rig.mask = keep(&self.mask);
         rig.wrinkles = keep(&self.wrinkles);
