@@ -57,6 +57,9 @@ done
 python3 - "$work/rows" "$base_rev" "$rounds" <<'PY'
 import json, sys
 rows = [l.split() for l in open(sys.argv[1])]
+print("every run, in order (name, wall s, CPU s, frames, GIF bytes):")
+for r in rows:
+    print("  " + " ".join(r))
 best = {}
 for name, wall, cpu, frames, gif in rows:
     wall, cpu, frames, gif = float(wall), float(cpu), int(frames), int(gif)
