@@ -7,7 +7,8 @@
 # population — `facevo render pop.tsv -o DIR -q --force` of `facevo random -n 10 --seed 1`,
 # 256², frame cap 10, GIF — so the comparison covers the whole CLI pipeline, not a re-creation
 # of it. Runs alternate baseline / new / new --lod full, $FACEVO_BENCH_ROUNDS times (default
-# 3), so load on a shared machine hits all three alike; the fastest round of each counts.
+# 3), so load on a shared machine hits all three alike; the fastest round of each counts for
+# wall time, the median for CPU seconds.
 #
 # Called by `cargo bench --bench pipeline` (FACEVO_BENCH_BASELINE=0 skips it); runs alone too:
 # `benches/baseline.sh`. Prints a table and one JSON line.
@@ -60,24 +61,28 @@ rows = [l.split() for l in open(sys.argv[1])]
 print("every run, in order (name, wall s, CPU s, frames, GIF bytes):")
 for r in rows:
     print("  " + " ".join(r))
-best = {}
+import statistics
+runs = {}
 for name, wall, cpu, frames, gif in rows:
-    wall, cpu, frames, gif = float(wall), float(cpu), int(frames), int(gif)
-    b = best.get(name)
-    if b is None or wall < b["wall"]:
-        best[name] = {"wall": wall, "cpu": cpu, "frames": frames, "gif": gif}
-print(f"facevo render of random -n 10 --seed 1 (256², frame cap 10, GIF), best of {sys.argv[3]}, interleaved")
-print(f"{'binary':<28}{'wall s':>9}{'CPU s':>9}{'frames/s':>10}{'CPU ms/frame':>14}{'GIF B/frame':>13}")
+    runs.setdefault(name, []).append((float(wall), float(cpu), int(frames), int(gif)))
+# Wall: the fastest round (load only ever slows a round down). CPU seconds: the median round
+# (on a loaded machine the process's own work is steadier than its wall time).
+best = {}
+for name, rs in runs.items():
+    w = min(rs)
+    best[name] = {"wall": w[0], "cpu": statistics.median(r[1] for r in rs), "frames": w[2], "gif": w[3]}
+print(f"facevo render of random -n 10 --seed 1 (256², frame cap 10, GIF), {sys.argv[3]} rounds, interleaved")
+print(f"{'binary':<28}{'best wall s':>12}{'median CPU s':>14}{'frames/s':>10}{'CPU ms/frame':>14}{'GIF B/frame':>13}")
 for name in ["baseline", "new", "new-lod-full"]:
     b = best[name]
     label = f"{name} ({sys.argv[2]})" if name == "baseline" else name
-    print(f"{label:<28}{b['wall']:>9.2f}{b['cpu']:>9.2f}{b['frames']/b['wall']:>10.2f}"
+    print(f"{label:<28}{b['wall']:>12.2f}{b['cpu']:>14.2f}{b['frames']/b['wall']:>10.2f}"
           f"{1e3*b['cpu']/b['frames']:>14.1f}{b['gif']/b['frames']:>13.0f}")
 base, new = best["baseline"], best["new"]
 ratio = base["wall"] / new["wall"]
 cpu_ratio = base["cpu"] / new["cpu"]
-print(f"new / baseline frames/s (wall)  {ratio:.2f}")
-print(f"new / baseline (CPU seconds)    {cpu_ratio:.2f}")
+print(f"new / baseline frames/s (best wall)          {ratio:.2f}")
+print(f"new / baseline frames per CPU s (median)     {cpu_ratio:.2f}")
 print(json.dumps({
     "baseline": sys.argv[2],
     "baseline_fps": round(base["frames"] / base["wall"], 3),
