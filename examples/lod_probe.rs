@@ -1,5 +1,14 @@
-//! Probe: CPU cost and mean FLIP against the full mesh of `--lod N` on workload frames.
-//! `cargo run --release --example lod_probe -- [N …]`
+//! What a level of detail costs and saves (the tables in docs/performance.md): 54 frames of
+//! four random individuals (seed 1) on the full mesh, then for each N on the command line the
+//! same frames on the head simplified to N triangles (`auto`: the pixel rule at this size),
+//! each followed by the full mesh again (same-minute pairs on a shared machine), with process
+//! CPU ms/frame and the mean FLIP against the full mesh.
+//!
+//! `cargo run --release --example lod_probe -- [N|auto …]`. Environment: `PROBE_SIZE=128`
+//! (frame size, default 256); `PROBE_UNIFORM=1` (one colour on every vertex: shape alone);
+//! `PROBE_NORMALS=1` (rest pose with own vs the full mesh's normals instead);
+//! `PROBE_PNGS=DIR_A,DIR_B` (mean FLIP of same-named PNGs in two folders, e.g. goldens before
+//! and after a re-bless).
 use facevo::genome::Chromosome;
 use facevo::pose::Poser;
 use facevo::render::{Camera, PosedFrame, RenderSettings, Renderer};
