@@ -234,3 +234,51 @@ fn one_chromosome_from_genes_is_validated_like_a_population_line() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert!(out.join("mine.gif").exists());
 }
+
+/// `--lod` is a render setting: recorded in the manifest, so a rerun at another level renders
+/// again instead of mixing meshes; a bad value names what is expected.
+#[test]
+fn the_level_of_detail_is_recorded_and_never_mixed_on_resume() {
+    let dir = tmpdir("lod");
+    let pop = population(&dir, "2");
+    let out = dir.join("out");
+    let bad = render(&pop, &out, &["--lod", "12"]);
+    assert_eq!(bad.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        err.contains("--lod") && err.contains("at least 500"),
+        "{err}"
+    );
+    assert!(!out.exists(), "nothing written for a bad option");
+
+    let r = render(&pop, &out, &["--lod", "full", "--json"]);
+    if !gpu_available(&r) {
+        return;
+    }
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let manifest = || -> serde_json::Value {
+        serde_json::from_slice(&std::fs::read(out.join("manifest.json")).unwrap()).unwrap()
+    };
+    assert_eq!(manifest()["settings"]["lod"], "full");
+    let full = std::fs::read(out.join("ind-002.gif")).unwrap();
+
+    let rerun = |lod: &str| -> serde_json::Value {
+        let r = render(&pop, &out, &["--lod", lod, "--json"]);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        serde_json::from_slice(&r.stdout).unwrap()
+    };
+    let counts = |s: &serde_json::Value| (s["rendered"].as_u64(), s["skipped"].as_u64());
+    assert_eq!(
+        counts(&rerun("full")),
+        (Some(0), Some(2)),
+        "the same LOD resumes"
+    );
+    // Another level is other settings: everything is rendered again, nothing reused.
+    assert_eq!(counts(&rerun("3000")), (Some(2), Some(0)));
+    assert_eq!(manifest()["settings"]["lod"], "3000");
+    assert_ne!(
+        std::fs::read(out.join("ind-002.gif")).unwrap(),
+        full,
+        "a coarser head"
+    );
+}
