@@ -1,7 +1,7 @@
 //! `batch::AnimationRenderer`: frames of held poses are repeated, not re-rendered, and equal
 //! what rendering every frame would give.
 
-use facevo::batch::AnimationRenderer;
+use facevo::batch::{lod_triangles, AnimationRenderer};
 use facevo::genome::{gene_by_name, Chromosome};
 use facevo::pose::Poser;
 use facevo::render::{Camera, PosedFrame, RenderError, RenderSettings, Renderer};
@@ -53,8 +53,11 @@ fn held_frames_match_a_full_render() {
     let frames = studio.render(&c, 10, Easing::Linear).unwrap();
     assert_eq!(frames.len(), 10);
 
-    // Every frame rendered on its own.
-    let poser = Poser::new(&rig).unwrap();
+    // Every frame rendered on its own, on the mesh the studio's `lod` picks.
+    let lod =
+        lod_triangles(&rig, &settings).map_or_else(|| rig.clone(), |n| rig.level_of_detail(n));
+    assert_eq!(studio.triangle_count(), lod.mesh.triangle_count());
+    let poser = Poser::new(&lod).unwrap();
     let animation = poser.animate(&c.decode(), 10, Easing::Linear);
     let mut renderer = Renderer::new(settings).unwrap();
     let camera = Camera::from_hint(&rig.camera);
