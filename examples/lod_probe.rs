@@ -142,8 +142,7 @@ fn main() {
 
 /// Rest pose only: LOD with its own normals vs LOD with the full mesh's normals (what a normal
 /// map would give), both against the full mesh.
-#[allow(dead_code)]
-pub fn normals_probe() {
+fn normals_probe() {
     let rig = Rig::default_head();
     let camera = Camera::from_hint(&rig.camera);
     let mut r = Renderer::new(RenderSettings::default()).unwrap();
