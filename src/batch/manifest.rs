@@ -27,6 +27,10 @@ pub struct RenderSettingsRecord {
     pub msaa: u32,
     /// Key-light shadows on.
     pub shadows: bool,
+    /// Mesh detail as asked (`auto`, `full` or a triangle count; `auto` is a function of the
+    /// rig and the size, both recorded). Manifests from before LODs rendered the full mesh.
+    #[serde(default = "full_lod")]
+    pub lod: String,
     /// `#rrggbb` or `#rrggbbaa`, sRGB.
     pub background: String,
     pub formats: Vec<String>,
@@ -36,6 +40,10 @@ pub struct RenderSettingsRecord {
     pub rig_hash: String,
     /// The Vulkan adapter that rendered (output differs between adapters).
     pub adapter: String,
+}
+
+fn full_lod() -> String {
+    "full".into()
 }
 
 /// One output file of an individual.
@@ -271,6 +279,7 @@ pub(crate) mod tests {
             fps: 20,
             msaa: 4,
             shadows: true,
+            lod: "auto".into(),
             background: "#ffffff".into(),
             formats: vec!["gif".into()],
             rig: "default".into(),

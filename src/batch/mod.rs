@@ -13,7 +13,7 @@ mod request;
 mod run;
 mod sheet;
 
-pub use animation::{AnimationError, AnimationRenderer};
+pub use animation::{lod_triangles, AnimationError, AnimationRenderer};
 pub use hash::{bytes_hash, render_hash, rig_hash, OUTPUT_REVISION};
 pub use journal::{journal_path, JOURNAL_VERSION};
 pub use manifest::{

@@ -96,6 +96,7 @@ impl BatchRequest {
             fps: self.animation.fps,
             msaa: self.render.msaa,
             shadows: self.render.shadows,
+            lod: self.render.lod.to_string(),
             background: if a == 255 {
                 format!("#{r:02x}{g:02x}{b:02x}")
             } else {
