@@ -14,9 +14,8 @@
 //!
 //! `cargo bench --bench pipeline`. Prints a table, then one JSON line (and the script's).
 
-use facevo::batch::{
-    default_gpu_workers, lod_triangles, run_batch, AnimationRenderer, Formats, Job, Silent,
-};
+use facevo::animation::{lod_triangles, AnimationRenderer};
+use facevo::batch::{default_gpu_workers, run_batch, Formats, Job, Silent};
 use facevo::batch::{BatchRequest, Summary};
 use facevo::encode::{gif_bytes, GifOptions};
 use facevo::frame::Frame;

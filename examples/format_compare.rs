@@ -11,7 +11,7 @@
 //! the times compare under the same machine load.
 
 use anyhow::{bail, Context, Result};
-use facevo::batch::AnimationRenderer;
+use facevo::animation::AnimationRenderer;
 use facevo::encode::{apng_bytes, decode_gif, gif_bytes, png_bytes, webp_bytes, GifOptions};
 use facevo::frame::Frame;
 use facevo::render::RenderSettings;

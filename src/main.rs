@@ -12,7 +12,7 @@ fn main() -> std::process::ExitCode {
         // A closed pipe (`facevo inspect … | head`) is a normal end, not an error.
         Err(e) if is_broken_pipe(&e) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("facevo: {}", message(&e));
+            eprintln!("facevo: {}{}", message(&e), flag_hint(&e));
             std::process::ExitCode::FAILURE
         }
     }
@@ -34,6 +34,21 @@ fn message(e: &anyhow::Error) -> String {
         out.push_str(&text);
     }
     out
+}
+
+/// Library errors name settings, not flags; the flag that sets an adapter is added here.
+fn flag_hint(e: &anyhow::Error) -> &'static str {
+    let no_adapter = e.chain().any(|c| {
+        matches!(
+            c.downcast_ref::<facevo::render::RenderError>(),
+            Some(facevo::render::RenderError::NoAdapter { .. })
+        )
+    });
+    if no_adapter {
+        " (choose with --adapter cpu|gpu|auto|NAME)"
+    } else {
+        ""
+    }
 }
 
 fn is_broken_pipe(e: &anyhow::Error) -> bool {

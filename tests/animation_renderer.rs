@@ -1,7 +1,7 @@
 //! `batch::AnimationRenderer`: frames of held poses are repeated, not re-rendered, and equal
 //! what rendering every frame would give.
 
-use facevo::batch::{lod_triangles, AnimationRenderer};
+use facevo::animation::{lod_triangles, AnimationRenderer};
 use facevo::genome::{gene_by_name, Chromosome};
 use facevo::pose::Poser;
 use facevo::render::{Camera, PosedFrame, RenderError, RenderSettings, Renderer};
@@ -26,7 +26,7 @@ fn held_frames_match_a_full_render() {
         Err(e) => {
             let no_adapter = matches!(
                 e,
-                facevo::batch::AnimationError::Render(RenderError::NoAdapter { .. })
+                facevo::animation::AnimationError::Render(RenderError::NoAdapter { .. })
             );
             assert!(no_adapter, "{e}");
             assert!(

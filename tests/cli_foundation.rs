@@ -202,3 +202,30 @@ fn every_command_has_help_with_an_example() {
         );
     }
 }
+
+#[test]
+fn an_unknown_adapter_is_named_with_the_flag_that_chooses_one() {
+    let out = tmpdir("no-adapter");
+    let run = facevo(
+        &[
+            "render",
+            "--demo",
+            "--adapter",
+            "no-such-adapter-xyz",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert_eq!(run.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        stderr.contains("no Vulkan adapter matches `no-such-adapter-xyz`")
+            && stderr.contains("(choose with --adapter cpu|gpu|auto|NAME)"),
+        "{stderr}"
+    );
+    assert!(
+        std::fs::read_dir(&out).unwrap().next().is_none(),
+        "nothing is written without a renderer"
+    );
+}

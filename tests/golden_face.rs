@@ -13,7 +13,7 @@
 mod common;
 
 use common::{bless_if_requested, compare, compare_with_golden, renderer};
-use facevo::batch::{lod_triangles, AnimationRenderer};
+use facevo::animation::{lod_triangles, AnimationRenderer};
 use facevo::encode::{decode_gif, gif_bytes, GifOptions};
 use facevo::frame::Frame;
 use facevo::genome::{gene_by_name, Chromosome};

@@ -2,7 +2,6 @@
 //! output path), render in a pipeline, write each output atomically, journal each finished
 //! individual, record a manifest, resume and shard.
 
-mod animation;
 mod hash;
 mod journal;
 mod manifest;
@@ -13,7 +12,6 @@ mod request;
 mod run;
 mod sheet;
 
-pub use animation::{lod_triangles, AnimationError, AnimationRenderer};
 pub use hash::{bytes_hash, render_hash, rig_hash, OUTPUT_REVISION};
 pub use journal::{journal_path, JOURNAL_VERSION};
 pub use manifest::{

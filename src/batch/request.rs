@@ -2,7 +2,7 @@
 //! settings record and every individual's hash all come out of the same value, so what is
 //! hashed is what is rendered.
 
-use super::animation::{AnimationError, AnimationRenderer};
+use crate::animation::{AnimationError, AnimationRenderer};
 use super::outputs::Formats;
 use super::{rig_hash, RenderSettingsRecord, Shard};
 use crate::render::RenderSettings;

@@ -1,7 +1,7 @@
 //! The batch pipeline: render individuals one after another on the GPU stage while a rayon
 //! pool encodes and writes the previous ones; skip what is up to date; record a manifest.
 
-use super::animation::AnimationRenderer;
+use crate::animation::AnimationRenderer;
 use super::journal::{journal_path, Journal};
 use super::manifest::settings_diff;
 use super::outputs::{outputs_present, write_outputs};
@@ -144,17 +144,17 @@ impl Slots {
 }
 
 /// Renders `jobs` (already planned and validated) into the request's directory, one GPU worker per
-/// renderer in `studios` (each its own device: lavapipe's per-device vertex and set-up work
+/// renderer in `renderers` (each its own device: lavapipe's per-device vertex and set-up work
 /// is single-threaded, so two workers keep two cores busy where one leaves them waiting).
 /// Outputs do not depend on which worker rendered them.
 pub fn run_batch(
     jobs: &[Job],
-    studios: &mut [AnimationRenderer],
+    renderers: &mut [AnimationRenderer],
     config: &BatchRequest,
     progress: &mut dyn Progress,
 ) -> Result<Summary, BatchError> {
     let start = Instant::now();
-    let adapter = studios
+    let adapter = renderers
         .first()
         .ok_or(BatchError::NoRenderer)?
         .adapter_description();
@@ -258,7 +258,7 @@ pub fn run_batch(
     let (tx, rx) = mpsc::channel::<(String, Result<Entry, String>)>();
     // Animations held in memory at once, rendered but not yet written: one per encoder, plus
     // the one each GPU worker is rendering.
-    let slots = Slots::new(config.jobs.max(1) + studios.len());
+    let slots = Slots::new(config.jobs.max(1) + renderers.len());
     let next = AtomicUsize::new(0);
     let mut last_write = Instant::now();
     let mut record = |name: String, result: Result<Entry, String>| -> Result<(), BatchError> {
@@ -291,14 +291,14 @@ pub fn run_batch(
         std::thread::scope(|workers| {
             // Each GPU worker takes the next individual, renders it, and hands the frames to
             // the encoder pool; the calling thread records results as they come.
-            for studio in studios.iter_mut() {
+            for renderer in renderers.iter_mut() {
                 let (tx, todo, next, slots) = (tx.clone(), &todo, &next, &slots);
                 workers.spawn(move || {
                     while let Some((job, hash, previous)) =
                         todo.get(next.fetch_add(1, Ordering::Relaxed))
                     {
                         slots.acquire();
-                        let frames = match studio.render(
+                        let frames = match renderer.render(
                             &job.chromosome,
                             animation.frame_cap,
                             animation.easing,

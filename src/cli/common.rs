@@ -3,7 +3,8 @@
 
 use super::progress::BatchProgress;
 use anyhow::Context;
-use facevo::batch::{run_batch, AnimationRenderer, BatchError, BatchRequest, Job};
+use facevo::animation::AnimationRenderer;
+use facevo::batch::{run_batch, BatchError, BatchRequest, Job};
 use facevo::iga::evolution::{BreedingConfig, EvolutionConfig};
 use facevo::iga::mutation::{MutationOperator, ZoneShape};
 use facevo::iga::similarity::SimilarityWeights;
@@ -332,11 +333,11 @@ pub fn run_render(
     )?;
     facevo::fsutil::check_writable_dir(out)
         .with_context(|| format!("cannot render into {}", out.display()))?;
-    let mut studios = request
+    let mut renderers = request
         .open_renderers(&rig.rig, gpu_workers)
         .with_context(|| format!("cannot set up rendering of rig {}", rig.label))?;
     let mut progress = BatchProgress::new(quiet);
-    let summary = run_batch(jobs, &mut studios, request, &mut progress)
+    let summary = run_batch(jobs, &mut renderers, request, &mut progress)
         .map_err(|e| match e {
             BatchError::Conflict { .. } => anyhow::anyhow!("{e} (--force)"),
             e => e.into(),

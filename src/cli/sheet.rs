@@ -48,13 +48,13 @@ pub fn run(args: SheetArgs) -> anyhow::Result<ExitCode> {
         Some(f) => read_file(f)?,
         None => demo_population(),
     };
-    let (_, mut studio) = args.rendering.open_renderer()?;
+    let (_, mut renderer) = args.rendering.open_renderer()?;
     let animation = args.rendering.animation.settings();
     let mut progress = BatchProgress::new(args.quiet.quiet);
     progress.start(inds.len());
     let mut cells = Vec::with_capacity(inds.len());
     for ind in &inds {
-        let frames = studio
+        let frames = renderer
             .render(&ind.chromosome, animation.frame_cap, animation.easing)
             .with_context(|| format!("rendering {}", ind.id))?;
         let outcome = Outcome::Rendered {

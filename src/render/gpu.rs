@@ -65,19 +65,19 @@ fn is_gpu(t: wgpu::DeviceType) -> bool {
 pub(crate) fn no_adapter_message(wanted: &str, found: &str) -> String {
     if found == "none" {
         return format!(
-            "no Vulkan adapter matches --adapter {wanted} (found: none); install Mesa's Vulkan \
-             drivers for the CPU renderer lavapipe (Debian/Ubuntu: `apt install mesa-vulkan-drivers`) \
-             and check with `vulkaninfo --summary`"
+            "no Vulkan adapter matches `{wanted}` (found: none); install Mesa's Vulkan drivers for \
+             the CPU renderer lavapipe (Debian/Ubuntu: `apt install mesa-vulkan-drivers`) and \
+             check with `vulkaninfo --summary`"
         );
     }
     let hint = if wanted == "gpu" {
-        "--adapter gpu needs a hardware GPU with a Vulkan driver; use --adapter cpu (lavapipe, \
-         the same pixels everywhere) or --adapter auto (a GPU when there is one)"
+        "`gpu` needs a hardware GPU with a Vulkan driver; choose `cpu` (lavapipe, the same \
+         pixels everywhere) or `auto` (a GPU when there is one)"
             .to_string()
     } else {
-        "pick one of them by a part of its name, or --adapter cpu / auto".to_string()
+        "pick one of them by a part of its name, or `cpu` / `auto`".to_string()
     };
-    format!("no Vulkan adapter matches --adapter {wanted} (found: {found}); {hint}")
+    format!("no Vulkan adapter matches `{wanted}` (found: {found}); {hint}")
 }
 
 fn pick(choice: &AdapterChoice, adapters: &[(String, wgpu::DeviceType)]) -> Option<usize> {
@@ -190,7 +190,11 @@ mod tests {
         }
         .to_string();
         assert!(!e.contains("install"), "{e}");
-        assert!(e.contains("--adapter cpu") && e.contains("llvmpipe"), "{e}");
+        assert!(e.contains("`cpu`") && e.contains("llvmpipe"), "{e}");
+        assert!(
+            !e.contains("--"),
+            "the library names no command-line flag: {e}"
+        );
     }
 
     #[test]

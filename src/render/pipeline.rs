@@ -1,12 +1,14 @@
-//! Shaders, pipelines and the attachments shared by every frame.
+//! Shaders, pipelines and the attachments shared by every frame, as one struct per pass.
 //!
-//! Per frame: a depth-only pass from the key light into the shadow map, the lit pass (MSAA,
-//! resolved into one sRGB image) and, when depth is asked for, a single-sample pass writing view
-//! depth into an `R32Float` image. Bind group 0 is the uniform block; group 1 (lit pass only) is
-//! the shadow map with its comparison sampler, kept apart because the shadow pass writes it.
+//! Per frame: [`ShadowPass`], a depth-only pass from the key light into the shadow map;
+//! [`ShadePass`], the lit pass (MSAA, resolved into one sRGB image); and, when depth is asked
+//! for, [`DepthPass`], a single-sample pass writing view depth into an `R32Float` image. Bind
+//! group 0 is the uniform block; group 1 (lit pass only) is the shadow map with its comparison
+//! sampler, kept apart because the shadow pass writes it.
 
 use super::gpu::Gpu;
 use super::lights::{Globals, SHADOW_MAP_SIZE};
+use super::topology::Topology;
 use super::{RenderError, RenderSettings};
 use crate::frame::srgb8_to_linear;
 use std::ops::Range;
@@ -33,28 +35,153 @@ const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const VIEW_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Float;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
-/// Everything that lives as long as the renderer.
+/// Everything that lives as long as the renderer: the uniform block and the passes.
 pub(super) struct Pipelines {
-    pub shade: Sided,
-    pub depth: Option<Sided>,
-    pub shadow: Option<Sided>,
     pub globals: wgpu::Buffer,
     pub globals_group: wgpu::BindGroup,
-    pub shadow_group: wgpu::BindGroup,
-    pub shadow_map: wgpu::TextureView,
+    /// `None` with `shadows: false` (the lit pass then reads a cleared 1×1 map).
+    pub shadow: Option<ShadowPass>,
+    pub shade: ShadePass,
+    /// `Some` exactly when depth is read back.
+    pub depth: Option<DepthPass>,
+}
+
+/// The key light's depth-only pass into the shadow map the lit pass samples.
+pub(super) struct ShadowPass {
+    pipeline: Sided,
+    map: wgpu::TextureView,
+}
+
+/// The lit pass: multisampled colour (with MSAA) resolved into `color`.
+pub(super) struct ShadePass {
+    pipeline: Sided,
+    /// The shadow map and its comparison sampler (bind group 1).
+    shadow_group: wgpu::BindGroup,
     /// Multisampled colour target resolved into `color` (None without MSAA).
-    pub msaa_color: Option<wgpu::TextureView>,
+    msaa_color: Option<wgpu::TextureView>,
     /// The single-sample sRGB image of the frame being drawn; copied to the readback buffer after
     /// each frame. (One target reused per frame rather than one array layer per frame: lavapipe
     /// 22.3 resolved MSAA into layer 0 whatever layer the resolve view named.)
-    pub color: (wgpu::Texture, wgpu::TextureView),
-    /// View-depth image of the frame being drawn, when depth is read back.
-    pub view_depth: Option<(wgpu::Texture, wgpu::TextureView)>,
-    /// Depth buffer of the lit pass (multisampled like it).
-    pub shade_depth: wgpu::TextureView,
-    /// Depth buffer of the view-depth pass (single sample).
-    pub view_depth_depth: Option<wgpu::TextureView>,
-    pub clear: wgpu::Color,
+    pub color: wgpu::Texture,
+    color_view: wgpu::TextureView,
+    /// Depth buffer (multisampled like the colour target).
+    depth: wgpu::TextureView,
+    clear: wgpu::Color,
+}
+
+/// The single-sample pass writing view depth into `image`.
+pub(super) struct DepthPass {
+    pipeline: Sided,
+    pub image: wgpu::Texture,
+    image_view: wgpu::TextureView,
+    depth: wgpu::TextureView,
+}
+
+/// One posed frame's vertex data on the GPU, with the mesh's fixed part.
+pub(super) struct FrameBuffers<'a> {
+    pub topology: &'a Topology,
+    pub positions: wgpu::BufferSlice<'a>,
+    pub normals: wgpu::BufferSlice<'a>,
+    pub creases: wgpu::BufferSlice<'a>,
+}
+
+impl ShadowPass {
+    pub fn encode(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        globals: &wgpu::BindGroup,
+        f: &FrameBuffers,
+    ) {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("facevo shadow map"),
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &self.map,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            ..Default::default()
+        });
+        pass.set_bind_group(0, globals, &[]);
+        pass.set_vertex_buffer(0, f.positions);
+        self.pipeline.draw_topology(&mut pass, f.topology);
+    }
+}
+
+impl ShadePass {
+    pub fn encode(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        globals: &wgpu::BindGroup,
+        f: &FrameBuffers,
+    ) {
+        let (view, resolve_target, store) = match &self.msaa_color {
+            Some(msaa) => (msaa, Some(&self.color_view), wgpu::StoreOp::Discard),
+            None => (&self.color_view, None, wgpu::StoreOp::Store),
+        };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("facevo shade"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(self.clear),
+                    store,
+                },
+            })],
+            depth_stencil_attachment: Some(depth_attachment(&self.depth)),
+            ..Default::default()
+        });
+        pass.set_bind_group(0, globals, &[]);
+        pass.set_bind_group(1, &self.shadow_group, &[]);
+        pass.set_vertex_buffer(0, f.positions);
+        pass.set_vertex_buffer(1, f.normals);
+        pass.set_vertex_buffer(2, f.topology.albedo_gloss.slice(..));
+        pass.set_vertex_buffer(3, f.creases);
+        self.pipeline.draw_topology(&mut pass, f.topology);
+    }
+}
+
+impl DepthPass {
+    pub fn encode(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        globals: &wgpu::BindGroup,
+        f: &FrameBuffers,
+    ) {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("facevo view depth"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &self.image_view,
+                depth_slice: None,
+                resolve_target: None,
+                // 0 marks background: every visible surface lies beyond the near plane.
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(depth_attachment(&self.depth)),
+            ..Default::default()
+        });
+        pass.set_bind_group(0, globals, &[]);
+        pass.set_vertex_buffer(0, f.positions);
+        self.pipeline.draw_topology(&mut pass, f.topology);
+    }
+}
+
+fn depth_attachment(view: &wgpu::TextureView) -> wgpu::RenderPassDepthStencilAttachment<'_> {
+    wgpu::RenderPassDepthStencilAttachment {
+        view,
+        depth_ops: Some(wgpu::Operations {
+            load: wgpu::LoadOp::Clear(1.0),
+            store: wgpu::StoreOp::Discard,
+        }),
+        stencil_ops: None,
+    }
 }
 
 fn vertex_layouts(with_color: bool) -> Vec<Option<wgpu::VertexBufferLayout<'static>>> {
@@ -131,7 +258,7 @@ fn check_limits(gpu: &Gpu, s: &RenderSettings) -> Result<(), RenderError> {
 
 /// A pass's pipeline twice: culling back faces, for closed surfaces (whose back faces are always
 /// hidden, so culling only saves work), and double sided, for open ones.
-pub(super) struct Sided {
+struct Sided {
     culled: wgpu::RenderPipeline,
     double_sided: wgpu::RenderPipeline,
 }
@@ -149,8 +276,14 @@ impl Sided {
         }
     }
 
+    /// Binds `topology`'s indices and draws its closed range culled, its open range double sided.
+    fn draw_topology(&self, pass: &mut wgpu::RenderPass<'_>, topology: &Topology) {
+        pass.set_index_buffer(topology.indices.slice(..), wgpu::IndexFormat::Uint32);
+        self.draw(pass, topology.closed.clone(), topology.open.clone());
+    }
+
     /// Draws the index ranges `closed` and `open` of the bound index buffer.
-    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, closed: Range<u32>, open: Range<u32>) {
+    fn draw(&self, pass: &mut wgpu::RenderPass<'_>, closed: Range<u32>, open: Range<u32>) {
         for (pipeline, range) in [(&self.culled, closed), (&self.double_sided, open)] {
             if !range.is_empty() {
                 pass.set_pipeline(pipeline);
@@ -321,7 +454,7 @@ impl Pipelines {
         };
         let lit_layout = layout(&[Some(&globals_layout), Some(&shadow_layout)]);
         let plain_layout = layout(&[Some(&globals_layout)]);
-        let shade = Sided::new(
+        let shade_pipeline = Sided::new(
             device,
             PipelineSpec {
                 source: SHADE_WGSL,
@@ -331,8 +464,11 @@ impl Pipelines {
                 samples: s.msaa,
             },
         );
+        let size = (s.width, s.height);
+        let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
+        let readable = attachment | wgpu::TextureUsages::COPY_SRC;
         let depth = s.depth.then(|| {
-            Sided::new(
+            let pipeline = Sided::new(
                 device,
                 PipelineSpec {
                     source: DEPTH_WGSL,
@@ -341,10 +477,17 @@ impl Pipelines {
                     fragment: Some(VIEW_DEPTH_FORMAT),
                     samples: 1,
                 },
-            )
+            );
+            let (image, image_view) = texture(gpu, size, VIEW_DEPTH_FORMAT, 1, readable);
+            DepthPass {
+                pipeline,
+                image,
+                image_view,
+                depth: texture(gpu, size, DEPTH_FORMAT, 1, attachment).1,
+            }
         });
-        let shadow = s.shadows.then(|| {
-            Sided::new(
+        let shadow = s.shadows.then(|| ShadowPass {
+            pipeline: Sided::new(
                 device,
                 PipelineSpec {
                     source: SHADOW_WGSL,
@@ -353,36 +496,32 @@ impl Pipelines {
                     fragment: None,
                     samples: 1,
                 },
-            )
+            ),
+            map: shadow_map,
         });
-        let size = (s.width, s.height);
-        let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
-        let readable = attachment | wgpu::TextureUsages::COPY_SRC;
         let [r, g, b] = [0, 1, 2].map(|i| srgb8_to_linear(s.background[i]) as f64);
-        Ok(Pipelines {
-            shade,
-            depth,
-            shadow,
-            globals,
-            globals_group,
+        let (color, color_view) = texture(gpu, size, COLOR_FORMAT, 1, readable);
+        let shade = ShadePass {
+            pipeline: shade_pipeline,
             shadow_group,
-            shadow_map,
             msaa_color: (s.msaa > 1)
                 .then(|| texture(gpu, size, COLOR_FORMAT, s.msaa, attachment).1),
-            color: texture(gpu, size, COLOR_FORMAT, 1, readable),
-            view_depth: s
-                .depth
-                .then(|| texture(gpu, size, VIEW_DEPTH_FORMAT, 1, readable)),
-            shade_depth: texture(gpu, size, DEPTH_FORMAT, s.msaa, attachment).1,
-            view_depth_depth: s
-                .depth
-                .then(|| texture(gpu, size, DEPTH_FORMAT, 1, attachment).1),
+            color,
+            color_view,
+            depth: texture(gpu, size, DEPTH_FORMAT, s.msaa, attachment).1,
             clear: wgpu::Color {
                 r,
                 g,
                 b,
                 a: s.background[3] as f64 / 255.0,
             },
+        };
+        Ok(Pipelines {
+            globals,
+            globals_group,
+            shadow,
+            shade,
+            depth,
         })
     }
 }

@@ -8,6 +8,7 @@
 //! it received overlaps the GPU the same way.
 
 use super::lights::{Globals, ShadowBounds};
+use super::pipeline::FrameBuffers;
 use super::readback::{copy_image, image_bytes, unpack_frame};
 use super::topology::Topology;
 use super::{Camera, PosedFrame, RenderError, Renderer};
@@ -138,157 +139,109 @@ impl<'r, I: Iterator<Item = PosedFrame>> FrameStream<'r, I> {
 
     /// Pulls up to one batch from the caller and submits it; false when the input is exhausted.
     fn submit_next_batch(&mut self) -> Result<bool, RenderError> {
-        let slot_index = self.batches_submitted % 2;
-        if self.slots.len() <= slot_index {
-            let slot = self.make_slot();
-            self.slots.push(slot);
+        let slot = self.batches_submitted % 2;
+        if self.slots.len() <= slot {
+            let new = self.make_slot();
+            self.slots.push(new);
         }
-        let n = self.topology.vertex_count;
-        let frame_bytes = n as u64 * VEC3_BYTES;
-        let mut count = 0u32;
-        while count < self.batch_len {
-            let Some(posed) = self.frames.next() else {
-                break;
-            };
-            for (what, len) in [
-                ("positions", posed.positions.len()),
-                ("normals", posed.normals.len()),
-                ("creases", posed.creases.len()),
-            ] {
-                if len != n && !(what == "creases" && len == 0) {
-                    return Err(RenderError::PosedFrame {
-                        frame: self.frames_pulled,
-                        problem: format!(
-                            "{len} {what}, expected {n} (the topology's vertex count)"
-                        ),
-                    });
-                }
-            }
-            let slot = &self.slots[slot_index];
-            let queue = &self.renderer.gpu.queue;
-            let offset = count as u64 * frame_bytes;
-            queue.write_buffer(
-                &slot.positions,
-                offset,
-                bytemuck::cast_slice(&posed.positions),
-            );
-            queue.write_buffer(&slot.normals, offset, bytemuck::cast_slice(&posed.normals));
-            let creases: &[f32] = if posed.creases.is_empty() {
-                &self.no_creases
-            } else {
-                &posed.creases
-            };
-            let crease_offset = count as u64 * n as u64 * F32_BYTES;
-            queue.write_buffer(&slot.creases, crease_offset, bytemuck::cast_slice(creases));
-            self.frames_pulled += 1;
-            count += 1;
-        }
+        let count = self.upload_batch(slot)?;
         if count == 0 {
             return Ok(false);
         }
-        let (gpu, p) = (&self.renderer.gpu, &self.renderer.pipelines);
-        let slot = &self.slots[slot_index];
-        let image_bytes = self.image_bytes();
-        let depth_base = image_bytes * self.batch_len as u64;
-        let t = &self.topology;
-        let mut encoder = gpu.device.create_command_encoder(&Default::default());
-        for k in 0..count as u64 {
-            let range = k * frame_bytes..(k + 1) * frame_bytes;
-            if let Some(shadow) = &p.shadow {
-                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("facevo shadow map"),
-                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                        view: &p.shadow_map,
-                        depth_ops: Some(wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(1.0),
-                            store: wgpu::StoreOp::Store,
-                        }),
-                        stencil_ops: None,
-                    }),
-                    ..Default::default()
-                });
-                pass.set_bind_group(0, &p.globals_group, &[]);
-                pass.set_vertex_buffer(0, slot.positions.slice(range.clone()));
-                pass.set_index_buffer(t.indices.slice(..), wgpu::IndexFormat::Uint32);
-                shadow.draw(&mut pass, t.closed.clone(), t.open.clone());
-            }
-            let (view, resolve_target, store) = match &p.msaa_color {
-                Some(msaa) => (msaa, Some(&p.color.1), wgpu::StoreOp::Discard),
-                None => (&p.color.1, None, wgpu::StoreOp::Store),
-            };
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("facevo shade"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view,
-                    depth_slice: None,
-                    resolve_target,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(p.clear),
-                        store,
-                    },
-                })],
-                depth_stencil_attachment: Some(depth_attachment(&p.shade_depth)),
-                ..Default::default()
-            });
-            pass.set_bind_group(0, &p.globals_group, &[]);
-            pass.set_bind_group(1, &p.shadow_group, &[]);
-            pass.set_vertex_buffer(0, slot.positions.slice(range.clone()));
-            pass.set_vertex_buffer(1, slot.normals.slice(range.clone()));
-            pass.set_vertex_buffer(2, t.albedo_gloss.slice(..));
-            let creases = k * n as u64 * F32_BYTES..(k + 1) * n as u64 * F32_BYTES;
-            pass.set_vertex_buffer(3, slot.creases.slice(creases));
-            pass.set_index_buffer(t.indices.slice(..), wgpu::IndexFormat::Uint32);
-            p.shade.draw(&mut pass, t.closed.clone(), t.open.clone());
-            drop(pass);
-            copy_image(&mut encoder, &p.color.0, &slot.readback, k * image_bytes);
-            if let (Some(pipeline), Some((texture, view)), Some(depth)) =
-                (&p.depth, &p.view_depth, &p.view_depth_depth)
-            {
-                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("facevo view depth"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        // 0 marks background: every visible surface lies beyond the near plane.
-                        ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
-                    depth_stencil_attachment: Some(depth_attachment(depth)),
-                    ..Default::default()
-                });
-                pass.set_bind_group(0, &p.globals_group, &[]);
-                pass.set_vertex_buffer(0, slot.positions.slice(range));
-                pass.set_index_buffer(t.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pipeline.draw(&mut pass, t.closed.clone(), t.open.clone());
-                drop(pass);
-                copy_image(
-                    &mut encoder,
-                    texture,
-                    &slot.readback,
-                    depth_base + k * image_bytes,
-                );
-            }
-        }
+        let encoder = self.encode_batch(slot, count);
+        let gpu = &self.renderer.gpu;
         let submission = gpu.queue.submit([encoder.finish()]);
+        let readback = &self.slots[slot].readback;
         let (tx, mapped) = mpsc::channel();
-        let bytes = slot.readback.size();
-        slot.readback
+        readback
             .slice(..)
             .map_async(wgpu::MapMode::Read, move |result| {
                 let _ = tx.send(result);
             });
         self.in_flight.push_back(InFlight {
-            slot: slot_index,
+            slot,
             frames: count,
-            bytes,
+            bytes: readback.size(),
             submission,
             mapped,
         });
         self.batches_submitted += 1;
         Ok(true)
+    }
+
+    /// Pulls up to `batch_len` posed frames and writes their vertex data into `slot`'s buffers;
+    /// returns how many.
+    fn upload_batch(&mut self, slot: usize) -> Result<u32, RenderError> {
+        let n = self.topology.vertex_count;
+        let mut count = 0u32;
+        while count < self.batch_len {
+            let Some(posed) = self.frames.next() else {
+                break;
+            };
+            check_posed(&posed, n, self.frames_pulled)?;
+            let (slot, queue) = (&self.slots[slot], &self.renderer.gpu.queue);
+            let k = count as u64;
+            queue.write_buffer(
+                &slot.positions,
+                k * n as u64 * VEC3_BYTES,
+                bytemuck::cast_slice(&posed.positions),
+            );
+            queue.write_buffer(
+                &slot.normals,
+                k * n as u64 * VEC3_BYTES,
+                bytemuck::cast_slice(&posed.normals),
+            );
+            let creases: &[f32] = if posed.creases.is_empty() {
+                &self.no_creases
+            } else {
+                &posed.creases
+            };
+            queue.write_buffer(
+                &slot.creases,
+                k * n as u64 * F32_BYTES,
+                bytemuck::cast_slice(creases),
+            );
+            self.frames_pulled += 1;
+            count += 1;
+        }
+        Ok(count)
+    }
+
+    /// Records the passes of `count` frames in `slot` and the copies into its readback buffer.
+    fn encode_batch(&self, slot: usize, count: u32) -> wgpu::CommandEncoder {
+        let (gpu, p) = (&self.renderer.gpu, &self.renderer.pipelines);
+        let slot = &self.slots[slot];
+        let n = self.topology.vertex_count as u64;
+        let image_bytes = self.image_bytes();
+        let depth_base = image_bytes * self.batch_len as u64;
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        for k in 0..count as u64 {
+            let vec3s = k * n * VEC3_BYTES..(k + 1) * n * VEC3_BYTES;
+            let frame = FrameBuffers {
+                topology: &self.topology,
+                positions: slot.positions.slice(vec3s.clone()),
+                normals: slot.normals.slice(vec3s),
+                creases: slot
+                    .creases
+                    .slice(k * n * F32_BYTES..(k + 1) * n * F32_BYTES),
+            };
+            if let Some(shadow) = &p.shadow {
+                shadow.encode(&mut encoder, &p.globals_group, &frame);
+            }
+            p.shade.encode(&mut encoder, &p.globals_group, &frame);
+            copy_image(
+                &mut encoder,
+                &p.shade.color,
+                &slot.readback,
+                k * image_bytes,
+            );
+            if let Some(depth) = &p.depth {
+                depth.encode(&mut encoder, &p.globals_group, &frame);
+                let offset = depth_base + k * image_bytes;
+                copy_image(&mut encoder, &depth.image, &slot.readback, offset);
+            }
+        }
+        encoder
     }
 
     /// Waits for the oldest batch and moves its frames into `ready`.
@@ -339,15 +292,22 @@ impl<'r, I: Iterator<Item = PosedFrame>> FrameStream<'r, I> {
     }
 }
 
-fn depth_attachment(view: &wgpu::TextureView) -> wgpu::RenderPassDepthStencilAttachment<'_> {
-    wgpu::RenderPassDepthStencilAttachment {
-        view,
-        depth_ops: Some(wgpu::Operations {
-            load: wgpu::LoadOp::Clear(1.0),
-            store: wgpu::StoreOp::Discard,
-        }),
-        stencil_ops: None,
+/// Checks that a posed frame (the `index`-th of the sequence) fits the uploaded topology of `n`
+/// vertices (creases may be empty: none this frame).
+fn check_posed(posed: &PosedFrame, n: usize, index: usize) -> Result<(), RenderError> {
+    for (what, len) in [
+        ("positions", posed.positions.len()),
+        ("normals", posed.normals.len()),
+        ("creases", posed.creases.len()),
+    ] {
+        if len != n && !(what == "creases" && len == 0) {
+            return Err(RenderError::PosedFrame {
+                frame: index,
+                problem: format!("{len} {what}, expected {n} (the topology's vertex count)"),
+            });
+        }
     }
+    Ok(())
 }
 
 impl<I: Iterator<Item = PosedFrame>> Iterator for FrameStream<'_, I> {

@@ -63,11 +63,11 @@ impl Session {
         let mut request = BatchRequest::new(&dir, gif, r.animation(), settings, &rig, &rig_label)
             .map_err(render_err)?;
         request.jobs = jobs;
-        let mut studios = request
+        let mut renderers = request
             .open_renderers(&rig, default_gpu_workers())
             .map_err(render_err)?;
         let jobs = plan(&[self.population_path(g)]).map_err(render_err)?;
-        let summary = run_batch(&jobs, &mut studios, &request, progress).map_err(render_err)?;
+        let summary = run_batch(&jobs, &mut renderers, &request, progress).map_err(render_err)?;
         if let Some((name, e)) = summary.failed.first() {
             return Err(SessionError::Render(format!("{name}: {e}")));
         }

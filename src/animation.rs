@@ -11,12 +11,12 @@ use crate::timeline::Easing;
 /// Renders whole animations of one rig: a [`Renderer`], the rig's [`Poser`] and its camera.
 ///
 /// ```no_run
-/// use facevo::batch::AnimationRenderer;
+/// use facevo::animation::AnimationRenderer;
 /// use facevo::render::RenderSettings;
 /// let rig = facevo::rig::Rig::default_head();
-/// let mut studio = AnimationRenderer::new(&rig, RenderSettings::default()).unwrap();
+/// let mut renderer = AnimationRenderer::new(&rig, RenderSettings::default()).unwrap();
 /// let c = facevo::genome::Chromosome::random(&mut facevo::rng::seeded(1));
-/// for frame in studio.frames(&c, 10, Default::default()).unwrap() {
+/// for frame in renderer.frames(&c, 10, Default::default()).unwrap() {
 ///     let frame = frame.unwrap(); // RGBA8 sRGB, frame.width × frame.height
 /// }
 /// ```
