@@ -38,10 +38,15 @@ fn message(e: &anyhow::Error) -> String {
 
 /// Library errors name settings, not flags; the flag that sets an adapter is added here.
 fn flag_hint(e: &anyhow::Error) -> &'static str {
+    use facevo::animation::AnimationError;
+    use facevo::render::RenderError;
     let no_adapter = e.chain().any(|c| {
         matches!(
-            c.downcast_ref::<facevo::render::RenderError>(),
-            Some(facevo::render::RenderError::NoAdapter { .. })
+            c.downcast_ref::<RenderError>(),
+            Some(RenderError::NoAdapter { .. })
+        ) || matches!(
+            c.downcast_ref::<AnimationError>(),
+            Some(AnimationError::Render(RenderError::NoAdapter { .. }))
         )
     });
     if no_adapter {

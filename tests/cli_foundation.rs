@@ -220,7 +220,7 @@ fn an_unknown_adapter_is_named_with_the_flag_that_chooses_one() {
     assert_eq!(run.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(
-        stderr.contains("no Vulkan adapter matches `no-such-adapter-xyz`")
+        stderr.contains("no Vulkan adapter matches \"no-such-adapter-xyz\"")
             && stderr.contains("(choose with --adapter cpu|gpu|auto|NAME)"),
         "{stderr}"
     );

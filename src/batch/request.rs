@@ -2,9 +2,9 @@
 //! settings record and every individual's hash all come out of the same value, so what is
 //! hashed is what is rendered.
 
-use crate::animation::{AnimationError, AnimationRenderer};
 use super::outputs::Formats;
 use super::{rig_hash, RenderSettingsRecord, Shard};
+use crate::animation::{AnimationError, AnimationRenderer};
 use crate::render::RenderSettings;
 use crate::rig::Rig;
 use crate::timeline::{AnimationSettings, AnimationSettingsError};

@@ -1,7 +1,6 @@
 //! The batch pipeline: render individuals one after another on the GPU stage while a rayon
 //! pool encodes and writes the previous ones; skip what is up to date; record a manifest.
 
-use crate::animation::AnimationRenderer;
 use super::journal::{journal_path, Journal};
 use super::manifest::settings_diff;
 use super::outputs::{outputs_present, write_outputs};
@@ -10,6 +9,7 @@ use super::request::BatchRequest;
 use super::{
     manifest_file_name, read_manifests, render_hash, Entry, Job, Manifest, RenderSettingsRecord,
 };
+use crate::animation::AnimationRenderer;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{mpsc, Condvar, Mutex};

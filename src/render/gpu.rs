@@ -65,7 +65,7 @@ fn is_gpu(t: wgpu::DeviceType) -> bool {
 pub(crate) fn no_adapter_message(wanted: &str, found: &str) -> String {
     if found == "none" {
         return format!(
-            "no Vulkan adapter matches `{wanted}` (found: none); install Mesa's Vulkan drivers for \
+            "no Vulkan adapter matches {wanted} (found: none); install Mesa's Vulkan drivers for \
              the CPU renderer lavapipe (Debian/Ubuntu: `apt install mesa-vulkan-drivers`) and \
              check with `vulkaninfo --summary`"
         );
@@ -77,7 +77,7 @@ pub(crate) fn no_adapter_message(wanted: &str, found: &str) -> String {
     } else {
         "pick one of them by a part of its name, or `cpu` / `auto`".to_string()
     };
-    format!("no Vulkan adapter matches `{wanted}` (found: {found}); {hint}")
+    format!("no Vulkan adapter matches {wanted} (found: {found}); {hint}")
 }
 
 fn pick(choice: &AdapterChoice, adapters: &[(String, wgpu::DeviceType)]) -> Option<usize> {
