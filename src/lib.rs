@@ -20,5 +20,7 @@ pub mod pose;
 pub mod render;
 pub mod rig;
 pub mod rng;
+pub mod serve;
 pub mod session;
+pub mod study;
 pub mod timeline;

@@ -212,6 +212,13 @@ pub struct OperatorOpts {
     /// Mutation operator (SPEC §6).
     #[arg(long, default_value = "exclusion", value_parser = MutationOperator::NAMES)]
     pub operator: String,
+    #[command(flatten)]
+    pub zone: ZoneOpts,
+}
+
+/// The exclusion zones' parameters (SPEC §6, eq 8–9); other operators ignore them.
+#[derive(clap::Args, Clone, Debug)]
+pub struct ZoneOpts {
     /// Exclusion zones: exponent s on simI (eq 8).
     #[arg(long, default_value_t = 2.0)]
     pub s: f64,
@@ -223,14 +230,26 @@ pub struct OperatorOpts {
     pub f: String,
 }
 
+impl ZoneOpts {
+    /// The stored operator settings of operator `kind` with these zone parameters.
+    pub fn settings(&self, kind: &str) -> facevo::session::OperatorSettings {
+        facevo::session::OperatorSettings {
+            kind: kind.to_string(),
+            s: self.s,
+            k: self.k,
+            f: self.f.clone(),
+        }
+    }
+}
+
 impl OperatorOpts {
     /// The operator the options describe (s, k, f only matter for exclusion zones).
     pub fn operator(&self) -> anyhow::Result<MutationOperator> {
         Ok(MutationOperator::from_name(
             &self.operator,
-            self.s,
-            self.k,
-            &self.f,
+            self.zone.s,
+            self.zone.k,
+            &self.zone.f,
         )?)
     }
 }
@@ -248,6 +267,61 @@ pub struct BreedingOpts {
     /// Per-gene mutation probability pm.
     #[arg(long, default_value_t = 0.2)]
     pub pm: f64,
+}
+
+/// What a real-user session is made of besides its operator and seed: N, pc, pm, the rig
+/// and how its generations are rendered (`session new`, and each arm of `study new`).
+#[derive(clap::Args, Clone, Debug)]
+pub struct SessionOpts {
+    #[command(flatten)]
+    pub breeding: BreedingOpts,
+    #[command(flatten)]
+    pub rig: RigOpt,
+    #[command(flatten)]
+    pub size: SizeOpt,
+    #[command(flatten)]
+    pub frame_cap: FrameCapOpt,
+    #[command(flatten)]
+    pub fps: FpsOpt,
+}
+
+impl SessionOpts {
+    /// The session settings these options describe; a rig path is stored absolute so the
+    /// session does not depend on the current directory.
+    pub fn settings(
+        &self,
+        seed: u64,
+        operator: facevo::session::OperatorSettings,
+    ) -> anyhow::Result<facevo::session::SessionSettings> {
+        self.fps.check_gif();
+        let rig = match self
+            .rig
+            .rig
+            .as_deref()
+            .filter(|p| *p != Path::new(facevo::rig::DEFAULT_LABEL))
+        {
+            Some(p) => Some(
+                std::fs::canonicalize(p)
+                    .map_err(|e| anyhow::anyhow!("--rig {}: {e}", p.display()))?,
+            ),
+            None => None,
+        };
+        Ok(facevo::session::SessionSettings {
+            facevo_session: facevo::session::SESSION_VERSION,
+            seed,
+            population_size: self.breeding.population,
+            mutation_rate: self.breeding.pm,
+            crossover_rate: self.breeding.pc,
+            operator,
+            render: facevo::session::SessionRender {
+                width: self.size.size.0,
+                height: self.size.size.1,
+                frame_cap: self.frame_cap.frame_cap,
+                fps: self.fps.fps,
+                rig: rig.map(|p| p.display().to_string()),
+            },
+        })
+    }
 }
 
 /// N, G, pc, pm of an evolution with simulated users.

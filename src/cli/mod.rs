@@ -15,9 +15,11 @@ mod progress;
 mod random;
 mod render;
 mod rig;
+mod serve;
 mod session;
 mod sheet;
 mod stream;
+mod study;
 mod users;
 
 #[derive(Parser)]
@@ -57,6 +59,10 @@ pub enum Command {
     Experiment(experiment::ExperimentArgs),
     /// Evolve with real people: create a session, rate generations, breed the next.
     Session(session::SessionArgs),
+    /// The paper's real-user study: one session per arm, invited participants, export.
+    Study(study::StudyArgs),
+    /// Serve a study's web pages: participants rate, the researcher advances and watches.
+    Serve(serve::ServeArgs),
     /// Write an individual's posed mesh per frame as OBJ files.
     Export(export::ExportArgs),
 }
@@ -76,6 +82,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Experiment(a) => experiment::run(a),
         Command::Export(a) => export::run(a),
         Command::Session(a) => session::run(a),
+        Command::Study(a) => study::run(a),
+        Command::Serve(a) => serve::run(a),
     }
 }
 

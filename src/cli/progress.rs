@@ -54,11 +54,7 @@ impl Progress for BatchProgress {
     }
 
     fn done(&mut self, name: &str, outcome: &Outcome) {
-        let what = match outcome {
-            Outcome::Rendered { frames } => format!("rendered ({frames} frames)"),
-            Outcome::Skipped => "up to date, skipped".to_string(),
-            Outcome::Failed(e) => format!("FAILED: {e}"),
-        };
+        let what = outcome_text(outcome);
         match self {
             BatchProgress::Bar(b) => {
                 b.set_message(name.to_string());
@@ -73,5 +69,49 @@ impl Progress for BatchProgress {
             }
             BatchProgress::Quiet => {}
         }
+    }
+}
+
+/// One arm's render progress as log lines naming the arm (arms render at once, so a bar per
+/// arm would overwrite the others); nothing when quiet.
+pub struct ArmLines {
+    arm: String,
+    quiet: bool,
+    total: usize,
+    done: usize,
+}
+
+impl ArmLines {
+    pub fn new(arm: &str, quiet: bool) -> Self {
+        ArmLines {
+            arm: arm.to_string(),
+            quiet,
+            total: 0,
+            done: 0,
+        }
+    }
+}
+
+impl Progress for ArmLines {
+    fn start(&mut self, total: usize) {
+        self.total = total;
+    }
+
+    fn done(&mut self, name: &str, outcome: &Outcome) {
+        self.done += 1;
+        if self.quiet {
+            return;
+        }
+        let what = outcome_text(outcome);
+        eprintln!("[{} {}/{}] {name}: {what}", self.arm, self.done, self.total);
+    }
+}
+
+/// What happened to one animation, in words.
+fn outcome_text(outcome: &Outcome) -> String {
+    match outcome {
+        Outcome::Rendered { frames } => format!("rendered ({frames} frames)"),
+        Outcome::Skipped => "up to date, skipped".to_string(),
+        Outcome::Failed(e) => format!("FAILED: {e}"),
     }
 }

@@ -1,13 +1,10 @@
 //! `facevo session …`: evolution driven by real people's ratings.
 
-use super::common::{
-    AdapterOpt, BreedingOpts, FpsOpt, FrameCapOpt, JobsOpt, JsonOpt, OperatorOpts, QuietOpt,
-    RigOpt, SizeOpt,
-};
+use super::common::{AdapterOpt, JobsOpt, JsonOpt, OperatorOpts, QuietOpt, SessionOpts};
 use super::progress::BatchProgress;
 use anyhow::bail;
-use facevo::session::{OperatorSettings, Session, SessionRender, SessionSettings, SESSION_VERSION};
-use std::path::{Path, PathBuf};
+use facevo::session::Session;
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
@@ -67,15 +64,7 @@ pub struct NewArgs {
     #[command(flatten)]
     pub operator: OperatorOpts,
     #[command(flatten)]
-    pub breeding: BreedingOpts,
-    #[command(flatten)]
-    pub rig: RigOpt,
-    #[command(flatten)]
-    pub size: SizeOpt,
-    #[command(flatten)]
-    pub frame_cap: FrameCapOpt,
-    #[command(flatten)]
-    pub fps: FpsOpt,
+    pub session: SessionOpts,
     /// Seed of the session's generator.
     #[arg(long)]
     pub seed: u64,
@@ -133,39 +122,8 @@ pub fn run(args: SessionArgs) -> anyhow::Result<ExitCode> {
 }
 
 fn new(a: NewArgs) -> anyhow::Result<ExitCode> {
-    a.fps.check_gif();
-    let rig = match a
-        .rig
-        .rig
-        .as_deref()
-        .filter(|p| *p != Path::new(facevo::rig::DEFAULT_LABEL))
-    {
-        // Stored absolute so the session does not depend on the current directory.
-        Some(p) => Some(
-            std::fs::canonicalize(p).map_err(|e| anyhow::anyhow!("--rig {}: {e}", p.display()))?,
-        ),
-        None => None,
-    };
-    let settings = SessionSettings {
-        facevo_session: SESSION_VERSION,
-        seed: a.seed,
-        population_size: a.breeding.population,
-        mutation_rate: a.breeding.pm,
-        crossover_rate: a.breeding.pc,
-        operator: OperatorSettings {
-            kind: a.operator.operator,
-            s: a.operator.s,
-            k: a.operator.k,
-            f: a.operator.f,
-        },
-        render: SessionRender {
-            width: a.size.size.0,
-            height: a.size.size.1,
-            frame_cap: a.frame_cap.frame_cap,
-            fps: a.fps.fps,
-            rig: rig.map(|p| p.display().to_string()),
-        },
-    };
+    let operator = a.operator.zone.settings(&a.operator.operator);
+    let settings = a.session.settings(a.seed, operator)?;
     let session = Session::create(&a.dir, settings)?;
     a.run.render_current(&session)?;
     let render_dir = session.render_dir(1);

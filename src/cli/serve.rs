@@ -1,0 +1,57 @@
+//! `facevo serve DIR`: the study's web pages for participants and the researcher.
+
+use super::common::{AdapterOpt, JobsOpt, JsonOpt};
+use facevo::serve::{bind, ServeOptions};
+use facevo::study::Study;
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+#[command(after_help = "Examples:
+  facevo serve lab                        # http://127.0.0.1:8080, this machine only
+  facevo serve lab --bind 0.0.0.0:8080    # the lab network: anyone who can reach it sees the front page
+  facevo serve lab --bind 127.0.0.1:0 --json   # a free port; prints {\"address\", \"admin\"} on stdout
+
+Participants' links come from `facevo study invite`; the researcher's link is printed here.")]
+pub struct ServeArgs {
+    /// The study directory (`facevo study new`).
+    pub dir: PathBuf,
+    /// Address and port to listen on (port 0: any free port).
+    #[arg(long, default_value = "127.0.0.1:8080")]
+    pub bind: SocketAddr,
+    #[command(flatten)]
+    pub adapter: AdapterOpt,
+    #[command(flatten)]
+    pub jobs: JobsOpt,
+    #[command(flatten)]
+    pub json: JsonOpt,
+}
+
+pub fn run(a: ServeArgs) -> anyhow::Result<ExitCode> {
+    let study = Study::open(&a.dir)?;
+    let admin = study.secrets()?.admin_token;
+    let options = ServeOptions {
+        adapter: a.adapter.adapter.clone(),
+        jobs: a.jobs.threads(),
+    };
+    let server = bind(study, a.bind, options)?;
+    let addr = server.addr()?;
+    let admin_url = format!("http://{addr}/admin/{admin}");
+    if a.json.json {
+        println!(
+            "{}",
+            serde_json::json!({"address": addr.to_string(), "admin": admin_url})
+        );
+    }
+    eprintln!("serving study {} on http://{addr}", a.dir.display());
+    eprintln!("researcher page (keep it private): {admin_url}");
+    if !addr.ip().is_loopback() {
+        eprintln!(
+            "warning: listening on {} — anyone on that network can reach the server; only the private links open pages",
+            addr.ip()
+        );
+    }
+    server.run()?;
+    Ok(ExitCode::SUCCESS)
+}
