@@ -181,6 +181,8 @@ async fn participant_state(
 struct SubmitBody {
     generation: usize,
     collect: Vec<usize>,
+    /// Optional: no saves.
+    #[serde(default)]
     save: Vec<usize>,
 }
 
@@ -241,7 +243,10 @@ async fn card_gif(
             return Err(not_found());
         }
         let view = app.study.card_view(&name, g)?;
-        let (arm, id) = view.resolve(&[card])?.swap_remove(0);
+        let (arm, id) = view
+            .resolve(&[card])
+            .map_err(|e| ApiError(StatusCode::NOT_FOUND, e.to_string()))?
+            .swap_remove(0);
         let session = app.study.arm(&arm).expect("card arms are the study's");
         gif_response(session.render_dir(g).join(format!("{id}.gif")))
     })

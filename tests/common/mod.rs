@@ -334,3 +334,4 @@ pub fn assert_names(message: &str, parts: &[&str]) {
         assert!(message.contains(p), "{p:?} not in:\n{message}");
     }
 }
+pub mod study;
