@@ -31,6 +31,8 @@ pub enum ServeError {
     },
     #[error("server: {0}")]
     Io(#[from] std::io::Error),
+    #[error("{0}: another facevo serve is serving this study; stop it first")]
+    Busy(String),
     #[error(transparent)]
     Study(#[from] StudyError),
 }
@@ -151,11 +153,22 @@ impl Progress for ArmProgress {
 pub struct Bound {
     listener: std::net::TcpListener,
     app: Arc<App>,
+    /// `DIR/.serve.lock`, held while serving: one server per study.
+    _lock: std::fs::File,
 }
 
 /// Binds `addr` for `study`. Finishes an interrupted advance, or renders the current
 /// generation if it is not rendered, in the background once serving starts.
 pub fn bind(study: Study, addr: SocketAddr, options: ServeOptions) -> Result<Bound, ServeError> {
+    let path = study.dir().join(".serve.lock");
+    let lock = std::fs::File::options()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)?;
+    if lock.try_lock().is_err() {
+        return Err(ServeError::Busy(study.dir().display().to_string()));
+    }
     let listener =
         std::net::TcpListener::bind(addr).map_err(|source| ServeError::Bind { addr, source })?;
     listener.set_nonblocking(true)?;
@@ -168,6 +181,7 @@ pub fn bind(study: Study, addr: SocketAddr, options: ServeOptions) -> Result<Bou
             admin_digest,
             work: Mutex::new(Work::default()),
         }),
+        _lock: lock,
     })
 }
 

@@ -46,6 +46,7 @@ function render(s) {
   $("count").textContent = `${s.submitted} of ${s.participants.length} submitted generation ${s.generation}.`;
   $("auto").checked = s.auto_advance;
   const busy = s.work.running !== null || s.advancing;
+  if (!busy && $("status").textContent.startsWith("Advancing")) say("");
   $("advance").disabled = busy;
   const work = $("work");
   work.textContent = "";
