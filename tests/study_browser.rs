@@ -89,7 +89,9 @@ async fn wait_text(c: &Client, id: &str, text: &str) {
 async fn button(c: &Client, card: usize, which: &str) -> fantoccini::elements::Element {
     c.wait()
         .at_most(Duration::from_secs(30))
-        .for_element(Locator::Css(&format!("li[data-card=\"{card}\"] button.{which}")))
+        .for_element(Locator::Css(&format!(
+            "li[data-card=\"{card}\"] button.{which}"
+        )))
         .await
         .unwrap_or_else(|e| panic!("card {card} {which} button: {e}"))
 }
@@ -115,7 +117,9 @@ fn two_participants_and_the_researcher_run_a_round_in_chromium() {
     };
     let admin = admin_token(&dir);
     let server = Server::start(&dir);
-    server.wait_for(&format!("/api/p/{}", tokens[0]), 60, |v| v["state"] == "rate");
+    server.wait_for(&format!("/api/p/{}", tokens[0]), 60, |v| {
+        v["state"] == "rate"
+    });
     let base = format!("http://{}", server.addr);
     let driver = start_driver(&driver);
     let rt = tokio::runtime::Runtime::new().unwrap();
@@ -126,11 +130,20 @@ fn two_participants_and_the_researcher_run_a_round_in_chromium() {
         button(&c, 1, "collect").await.click().await.unwrap();
         button(&c, 2, "save").await.click().await.unwrap();
         wait_text(&c, "summary", "2 collected, 1 saved").await;
-        c.find(Locator::Id("submit")).await.unwrap().click().await.unwrap();
+        c.find(Locator::Id("submit"))
+            .await
+            .unwrap()
+            .click()
+            .await
+            .unwrap();
         wait_text(&c, "status", "Saved").await;
         // Let the GIFs load before the picture.
         tokio::time::sleep(Duration::from_millis(800)).await;
-        std::fs::write(screens().join("participant.png"), c.screenshot().await.unwrap()).unwrap();
+        std::fs::write(
+            screens().join("participant.png"),
+            c.screenshot().await.unwrap(),
+        )
+        .unwrap();
         // Coming back shows what she chose.
         c.refresh().await.unwrap();
         wait_text(&c, "summary", "2 collected, 1 saved (submitted)").await;
@@ -138,21 +151,42 @@ fn two_participants_and_the_researcher_run_a_round_in_chromium() {
         // Bob, on a tablet-sized window, by keyboard: Enter on face 3's collect button.
         c.set_window_size(820, 1180).await.unwrap();
         c.goto(&format!("{base}/p/{}", tokens[1])).await.unwrap();
-        button(&c, 3, "collect").await.send_keys("\u{E007}").await.unwrap();
-        wait_text(&c, "summary", "1 collected, 0 saved").await;
-        let fits = c
-            .execute("return document.documentElement.scrollWidth <= window.innerWidth", vec![])
+        button(&c, 3, "collect")
+            .await
+            .send_keys("\u{E007}")
             .await
             .unwrap();
-        assert_eq!(fits, serde_json::json!(true), "the grid overflows a tablet's width");
-        c.find(Locator::Id("submit")).await.unwrap().send_keys("\u{E007}").await.unwrap();
+        wait_text(&c, "summary", "1 collected, 0 saved").await;
+        let fits = c
+            .execute(
+                "return document.documentElement.scrollWidth <= window.innerWidth",
+                vec![],
+            )
+            .await
+            .unwrap();
+        assert_eq!(
+            fits,
+            serde_json::json!(true),
+            "the grid overflows a tablet's width"
+        );
+        c.find(Locator::Id("submit"))
+            .await
+            .unwrap()
+            .send_keys("\u{E007}")
+            .await
+            .unwrap();
         wait_text(&c, "status", "Saved").await;
 
         // The researcher: both submitted; advance; generation 2 rendered.
         c.set_window_size(1280, 1400).await.unwrap();
         c.goto(&format!("{base}/admin/{admin}")).await.unwrap();
         wait_text(&c, "count", "2 of 2 submitted generation 1").await;
-        c.find(Locator::Id("advance")).await.unwrap().click().await.unwrap();
+        c.find(Locator::Id("advance"))
+            .await
+            .unwrap()
+            .click()
+            .await
+            .unwrap();
         wait_text(&c, "title", "generation 2").await;
         for _ in 0..600 {
             let busy = c.find(Locator::Css("#advance:disabled")).await.is_ok();
@@ -163,7 +197,11 @@ fn two_participants_and_the_researcher_run_a_round_in_chromium() {
         }
         wait_text(&c, "gallery", "g002-01").await;
         tokio::time::sleep(Duration::from_millis(1500)).await;
-        std::fs::write(screens().join("researcher.png"), c.screenshot().await.unwrap()).unwrap();
+        std::fs::write(
+            screens().join("researcher.png"),
+            c.screenshot().await.unwrap(),
+        )
+        .unwrap();
 
         // Generation 2 appears for both participants.
         for t in &tokens {
@@ -178,7 +216,9 @@ fn two_participants_and_the_researcher_run_a_round_in_chromium() {
     // arms, so each choice is one row per arm.
     let study = facevo::study::Study::open(&dir).unwrap();
     let id_of = |who: &str, card: usize| {
-        study.card_view(who, 1).unwrap().cards[card - 1].members[0].1.clone()
+        study.card_view(who, 1).unwrap().cards[card - 1].members[0]
+            .1
+            .clone()
     };
     let mut want = Vec::new();
     for arm in ["uniform", "exclusion", "shared"] {

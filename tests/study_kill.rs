@@ -18,7 +18,9 @@ fn kill_9_during_submits_and_during_an_advance_loses_nothing_confirmed() {
     };
     let admin = admin_token(&dir);
     let mut server = Server::start(&dir);
-    server.wait_for(&format!("/api/p/{}", tokens[0]), 60, |v| v["state"] == "rate");
+    server.wait_for(&format!("/api/p/{}", tokens[0]), 60, |v| {
+        v["state"] == "rate"
+    });
 
     // Every participant submits again and again with a new choice each time; the last
     // acknowledged choice of each is what must survive.
@@ -38,7 +40,13 @@ fn kill_9_during_submits_and_during_an_advance_loses_nothing_confirmed() {
                     let path = format!("/api/p/{token}/submit");
                     // After the kill, connections fail: that request was never confirmed.
                     let r = std::panic::catch_unwind(|| {
-                        common::study::request(addr, "POST", &path, Some(body.as_bytes()), "application/json")
+                        common::study::request(
+                            addr,
+                            "POST",
+                            &path,
+                            Some(body.as_bytes()),
+                            "application/json",
+                        )
                     });
                     match r {
                         Ok(r) if r.status == 200 => {
@@ -69,23 +77,37 @@ fn kill_9_during_submits_and_during_an_advance_loses_nothing_confirmed() {
         // cut off (each participant had at most one request in flight).
         let stored: Vec<usize> = serde_json::from_value(s["collect"].clone()).unwrap();
         let next = vec![1 + (cards[0] % 10)];
-        assert!(stored == *cards || stored == next, "{name}: confirmed {cards:?}, stored {stored:?}");
+        assert!(
+            stored == *cards || stored == next,
+            "{name}: confirmed {cards:?}, stored {stored:?}"
+        );
     }
     // Every arm holds each submitter's rating (the arm files agree with the submit files).
     let csv = server.get(&format!("/api/admin/{admin}/export.csv")).text();
     for name in confirmed.keys() {
-        assert_eq!(csv.lines().filter(|l| l.starts_with(&format!("{name},"))).count(), 3, "{csv}");
+        assert_eq!(
+            csv.lines()
+                .filter(|l| l.starts_with(&format!("{name},")))
+                .count(),
+            3,
+            "{csv}"
+        );
     }
 
     // An advance killed while it renders: the restarted server finishes it.
     let r = server.post(&format!("/api/admin/{admin}/advance"), "");
     assert_eq!(r.status, 202, "{}", r.text());
     let mut server = server;
-    server.wait_for(&format!("/api/admin/{admin}"), 60, |v| v["advancing"] == true);
+    server.wait_for(&format!("/api/admin/{admin}"), 60, |v| {
+        v["advancing"] == true
+    });
     server.kill();
     let state: Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("state.json")).unwrap()).unwrap();
-    assert_eq!(state["generation"], 1, "the kill came after the advance committed: make the render slower");
+    assert_eq!(
+        state["generation"], 1,
+        "the kill came after the advance committed: make the render slower"
+    );
     let server = Server::start(&dir);
     // Submits stay closed while the advance finishes; then generation 2 opens whole.
     let r = server.post(
@@ -101,12 +123,21 @@ fn kill_9_during_submits_and_during_an_advance_loses_nothing_confirmed() {
         let render = dir.join(format!("arms/{arm}/generations/gen-002/render"));
         let gifs = std::fs::read_dir(&render)
             .unwrap()
-            .filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "gif"))
+            .filter(|e| {
+                e.as_ref()
+                    .unwrap()
+                    .path()
+                    .extension()
+                    .is_some_and(|x| x == "gif")
+            })
             .count();
         assert_eq!(gifs, 11, "{arm}: 10 animations and the sheet");
         assert!(!dir.join(format!("arms/{arm}/generations/gen-003")).exists());
     }
     // Generation 1's ratings are unchanged by the advance and the kills.
-    assert_eq!(server.get(&format!("/api/admin/{admin}/export.csv")).text(), csv);
+    assert_eq!(
+        server.get(&format!("/api/admin/{admin}/export.csv")).text(),
+        csv
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -33,15 +33,28 @@ fn a_round_through_the_api_with_bad_requests_refused() {
     let page = server.get(&format!("/p/{ann}"));
     assert_eq!(page.status, 200);
     assert!(page.text().contains("participant.js"));
-    assert!(!page.text().contains(ann.as_str()), "the page itself holds no token");
-    assert_eq!(page.header("referrer-policy").as_deref(), Some("no-referrer"));
-    assert!(page.header("content-security-policy").unwrap().contains("default-src 'self'"));
+    assert!(
+        !page.text().contains(ann.as_str()),
+        "the page itself holds no token"
+    );
+    assert_eq!(
+        page.header("referrer-policy").as_deref(),
+        Some("no-referrer")
+    );
+    assert!(page
+        .header("content-security-policy")
+        .unwrap()
+        .contains("default-src 'self'"));
     assert_eq!(server.get(&format!("/admin/{admin}")).status, 200);
     assert_eq!(server.get("/static/participant.js").status, 200);
 
     // Submits: ann collects 1 and saves 2; bob liked none; ann changes her mind.
-    let submit = |t: &str, body: Value| server.post(&format!("/api/p/{t}/submit"), &body.to_string());
-    let r = submit(ann, json!({"generation": 1, "collect": [1, 2], "save": [2]}));
+    let submit =
+        |t: &str, body: Value| server.post(&format!("/api/p/{t}/submit"), &body.to_string());
+    let r = submit(
+        ann,
+        json!({"generation": 1, "collect": [1, 2], "save": [2]}),
+    );
     assert_eq!(r.status, 200, "{}", r.text());
     assert_eq!(r.json()["saved"], true);
     let r = submit(bob, json!({"generation": 1, "collect": []}));
@@ -49,41 +62,141 @@ fn a_round_through_the_api_with_bad_requests_refused() {
     let r = submit(ann, json!({"generation": 1, "collect": [3], "save": [3]}));
     assert_eq!(r.status, 200, "{}", r.text());
     let mine = server.get(&format!("/api/p/{ann}")).json();
-    assert_eq!((mine["state"].clone(), mine["collect"].clone(), mine["save"].clone()), (json!("submitted"), json!([3]), json!([3])));
+    assert_eq!(
+        (
+            mine["state"].clone(),
+            mine["collect"].clone(),
+            mine["save"].clone()
+        ),
+        (json!("submitted"), json!([3]), json!([3]))
+    );
     // Bob sees his own (empty) choice, never ann's.
     let his = server.get(&format!("/api/p/{bob}")).json();
-    assert_eq!((his["collect"].clone(), his["save"].clone()), (json!([]), json!([])));
+    assert_eq!(
+        (his["collect"].clone(), his["save"].clone()),
+        (json!([]), json!([]))
+    );
 
     // Bad requests: each a 4xx with a message, nothing stored.
     let cases: Vec<(u16, common::study::Reply, &str)> = vec![
-        (400, submit(ann, json!({"generation": 1, "collect": [4]})), "card 4"),
-        (400, submit(ann, json!({"generation": 1, "collect": [0]})), "card 0"),
-        (409, submit(ann, json!({"generation": 2, "collect": [1]})), "current generation is 1"),
+        (
+            400,
+            submit(ann, json!({"generation": 1, "collect": [4]})),
+            "card 4",
+        ),
+        (
+            400,
+            submit(ann, json!({"generation": 1, "collect": [0]})),
+            "card 0",
+        ),
+        (
+            409,
+            submit(ann, json!({"generation": 2, "collect": [1]})),
+            "current generation is 1",
+        ),
         (422, submit(ann, json!({"generation": 1})), "collect"),
-        (422, submit(ann, json!({"generation": 1, "collect": [1], "extra": 1})), "extra"),
-        (422, submit(ann, json!({"generation": -1, "collect": [1]})), "generation"),
-        (400, server.post(&format!("/api/p/{ann}/submit"), "{\"generation\": 1, "), "JSON"),
-        (415, request(&server.addr, "POST", &format!("/api/p/{ann}/submit"), Some(b"{}"), "text/plain"), "Content-Type"),
-        (413, server.post(&format!("/api/p/{ann}/submit"), &format!("{{\"generation\":1,\"collect\":[{}1]}}", "1,".repeat(20_000))), ""),
-        (404, submit("0123456789abcdef0123456789abcdef", json!({"generation": 1, "collect": [1]})), "not found"),
+        (
+            422,
+            submit(ann, json!({"generation": 1, "collect": [1], "extra": 1})),
+            "extra",
+        ),
+        (
+            422,
+            submit(ann, json!({"generation": -1, "collect": [1]})),
+            "generation",
+        ),
+        (
+            400,
+            server.post(&format!("/api/p/{ann}/submit"), "{\"generation\": 1, "),
+            "JSON",
+        ),
+        (
+            415,
+            request(
+                &server.addr,
+                "POST",
+                &format!("/api/p/{ann}/submit"),
+                Some(b"{}"),
+                "text/plain",
+            ),
+            "Content-Type",
+        ),
+        (
+            413,
+            server.post(
+                &format!("/api/p/{ann}/submit"),
+                &format!(
+                    "{{\"generation\":1,\"collect\":[{}1]}}",
+                    "1,".repeat(20_000)
+                ),
+            ),
+            "",
+        ),
+        (
+            404,
+            submit(
+                "0123456789abcdef0123456789abcdef",
+                json!({"generation": 1, "collect": [1]}),
+            ),
+            "not found",
+        ),
         (404, server.get(&format!("/api/admin/{ann}")), "not found"),
         (404, server.get(&format!("/admin/{ann}")), "not found"),
         (404, server.get(&format!("/api/p/{admin}")), "not found"),
-        (404, server.post(&format!("/api/admin/{ann}/advance"), "{}"), "not found"),
+        (
+            404,
+            server.post(&format!("/api/admin/{ann}/advance"), "{}"),
+            "not found",
+        ),
         (405, server.get(&format!("/api/p/{ann}/submit")), ""),
-        (404, server.get(&format!("/api/p/{ann}/gif/1/99")), "card 99"),
-        (404, server.get(&format!("/api/p/{ann}/gif/2/1")), "not found"),
+        (
+            404,
+            server.get(&format!("/api/p/{ann}/gif/1/99")),
+            "card 99",
+        ),
+        (
+            404,
+            server.get(&format!("/api/p/{ann}/gif/2/1")),
+            "not found",
+        ),
         (400, server.get(&format!("/api/p/{ann}/gif/1/..")), ""),
         (404, server.get("/static/../Cargo.toml"), ""),
         (404, server.get("/static/..%2fCargo.toml"), ""),
-        (404, server.get(&format!("/api/admin/{admin}/gif/..%2f..%2fsecrets.json/1/x")), "not found"),
-        (404, server.get(&format!("/api/admin/{admin}/gif/uniform/1/..%2f..%2f..%2fsecrets")), "not found"),
-        (404, server.get(&format!("/api/admin/{admin}/chart/nope")), "f_mean"),
-        (422, server.post(&format!("/api/admin/{admin}/auto-advance"), "{\"on\": \"yes\"}"), "on"),
+        (
+            404,
+            server.get(&format!(
+                "/api/admin/{admin}/gif/..%2f..%2fsecrets.json/1/x"
+            )),
+            "not found",
+        ),
+        (
+            404,
+            server.get(&format!(
+                "/api/admin/{admin}/gif/uniform/1/..%2f..%2f..%2fsecrets"
+            )),
+            "not found",
+        ),
+        (
+            404,
+            server.get(&format!("/api/admin/{admin}/chart/nope")),
+            "f_mean",
+        ),
+        (
+            422,
+            server.post(
+                &format!("/api/admin/{admin}/auto-advance"),
+                "{\"on\": \"yes\"}",
+            ),
+            "on",
+        ),
     ];
     for (i, (want, r, says)) in cases.iter().enumerate() {
         assert_eq!(r.status, *want, "case {i}: {}", r.text());
-        assert!(r.text().contains(says), "case {i}: {:?} lacks {says:?}", r.text());
+        assert!(
+            r.text().contains(says),
+            "case {i}: {:?} lacks {says:?}",
+            r.text()
+        );
     }
     // A 404 card answer is JSON, like every error.
     assert!(!error_of(&server.get(&format!("/api/p/{ann}/gif/1/99"))).is_empty());
@@ -96,7 +209,9 @@ fn a_round_through_the_api_with_bad_requests_refused() {
     assert_eq!(status["submitted"], 2);
     let r = server.post(&format!("/api/admin/{admin}/advance"), "");
     assert_eq!(r.status, 202, "{}", r.text());
-    let status = server.wait_for(&format!("/api/admin/{admin}"), 120, |v| v["generation"] == 2 && v["work"]["running"].is_null());
+    let status = server.wait_for(&format!("/api/admin/{admin}"), 120, |v| {
+        v["generation"] == 2 && v["work"]["running"].is_null()
+    });
     assert!(status["work"]["error"].is_null(), "{status}");
     for t in [ann, bob] {
         let s = server.wait_for(&format!("/api/p/{t}"), 30, |v| v["state"] == "rate");
@@ -115,9 +230,21 @@ fn a_round_through_the_api_with_bad_requests_refused() {
     let csv = server.get(&format!("/api/admin/{admin}/export.csv")).text();
     let rows: Vec<&str> = csv.lines().skip(1).collect();
     assert_eq!(rows.len(), 6, "{csv}");
-    assert_eq!(rows.iter().filter(|r| r.starts_with("ann,") && r.contains(",save,")).count(), 3);
-    assert_eq!(rows.iter().filter(|r| r.starts_with("bob,") && r.contains(",,none,")).count(), 3);
-    let json = server.get(&format!("/api/admin/{admin}/export.json")).json();
+    assert_eq!(
+        rows.iter()
+            .filter(|r| r.starts_with("ann,") && r.contains(",save,"))
+            .count(),
+        3
+    );
+    assert_eq!(
+        rows.iter()
+            .filter(|r| r.starts_with("bob,") && r.contains(",,none,"))
+            .count(),
+        3
+    );
+    let json = server
+        .get(&format!("/api/admin/{admin}/export.json"))
+        .json();
     assert_eq!(json["ratings"].as_array().unwrap().len(), 6);
     // The charts draw the rated generation of every arm.
     let svg = server.get(&format!("/api/admin/{admin}/chart/f_max"));
@@ -144,7 +271,13 @@ fn participants_submitting_at_the_same_instant_all_survive() {
         return;
     };
     let server = Server::start(&dir);
-    server.wait_for(&format!("/api/p/{}", tokens[0]), 30, |v| v["state"] == "rate");
+    server.wait_for(&format!("/api/p/{}", tokens[0]), 30, |v| {
+        v["state"] == "rate"
+    });
+    // A second server on the same study is refused, naming the study.
+    let second = facevo(&["serve", dir.to_str().unwrap(), "--bind", "127.0.0.1:0"]);
+    assert!(!second.status.success());
+    assert!(String::from_utf8_lossy(&second.stderr).contains("another facevo serve"));
     let barrier = std::sync::Barrier::new(tokens.len());
     std::thread::scope(|s| {
         for (i, t) in tokens.iter().enumerate() {

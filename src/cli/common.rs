@@ -206,6 +206,18 @@ pub struct JsonOpt {
     pub json: bool,
 }
 
+/// How a command that renders whole generations runs: adapter, encoder threads, progress
+/// (`session new`/`next`, `study new`/`advance`).
+#[derive(clap::Args, Clone, Debug)]
+pub struct GenerationRunOpts {
+    #[command(flatten)]
+    pub adapter: AdapterOpt,
+    #[command(flatten)]
+    pub jobs: JobsOpt,
+    #[command(flatten)]
+    pub quiet: QuietOpt,
+}
+
 /// The mutation operator and its exclusion-zone parameters (SPEC §6).
 #[derive(clap::Args, Clone, Debug)]
 pub struct OperatorOpts {

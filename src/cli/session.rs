@@ -1,6 +1,6 @@
 //! `facevo session …`: evolution driven by real people's ratings.
 
-use super::common::{AdapterOpt, JobsOpt, JsonOpt, OperatorOpts, QuietOpt, SessionOpts};
+use super::common::{GenerationRunOpts, JsonOpt, OperatorOpts, SessionOpts};
 use super::progress::BatchProgress;
 use anyhow::bail;
 use facevo::session::Session;
@@ -37,11 +37,7 @@ pub enum SessionCommand {
 #[derive(clap::Args)]
 pub struct RunOpts {
     #[command(flatten)]
-    pub adapter: AdapterOpt,
-    #[command(flatten)]
-    pub jobs: JobsOpt,
-    #[command(flatten)]
-    pub quiet: QuietOpt,
+    pub run: GenerationRunOpts,
     #[command(flatten)]
     pub json: JsonOpt,
 }
@@ -49,9 +45,10 @@ pub struct RunOpts {
 impl RunOpts {
     /// Renders the session's current generation.
     fn render_current(&self, session: &Session) -> anyhow::Result<()> {
-        let mut progress = BatchProgress::new(self.quiet.quiet);
-        let (g, jobs) = (session.generation(), self.jobs.threads());
-        session.render_generation(g, self.adapter.adapter.clone(), jobs, &mut progress)?;
+        let r = &self.run;
+        let mut progress = BatchProgress::new(r.quiet.quiet);
+        let (g, jobs) = (session.generation(), r.jobs.threads());
+        session.render_generation(g, r.adapter.adapter.clone(), jobs, &mut progress)?;
         progress.finish();
         Ok(())
     }

@@ -1,6 +1,6 @@
 //! `facevo study …`: the paper's real-user study: one session per arm, invited participants.
 
-use super::common::{AdapterOpt, JobsOpt, JsonOpt, QuietOpt, SessionOpts, ZoneOpts};
+use super::common::{GenerationRunOpts, JsonOpt, SessionOpts, ZoneOpts};
 use super::progress::ArmLines;
 use anyhow::Context;
 use facevo::batch::Progress;
@@ -36,21 +36,9 @@ pub enum StudyCommand {
     Export(ExportArgs),
 }
 
-/// How a command renders.
-#[derive(clap::Args)]
-pub struct RenderRun {
-    #[command(flatten)]
-    pub adapter: AdapterOpt,
-    #[command(flatten)]
-    pub jobs: JobsOpt,
-    #[command(flatten)]
-    pub quiet: QuietOpt,
-}
-
-impl RenderRun {
-    fn progress(&self) -> impl Fn(&str) -> Box<dyn Progress + Send> + Sync + '_ {
-        move |arm: &str| Box::new(ArmLines::new(arm, self.quiet.quiet)) as Box<dyn Progress + Send>
-    }
+/// Each arm's render progress as lines naming the arm (nothing with `-q`).
+fn progress(run: &GenerationRunOpts) -> impl Fn(&str) -> Box<dyn Progress + Send> + Sync + '_ {
+    move |arm: &str| Box::new(ArmLines::new(arm, run.quiet.quiet)) as Box<dyn Progress + Send>
 }
 
 #[derive(clap::Args)]
@@ -58,7 +46,11 @@ pub struct NewArgs {
     /// The study directory to create (must not exist or be empty).
     pub dir: PathBuf,
     /// The arms: one mutation operator each (SPEC §6), comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "uniform,exclusion,shared")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "uniform,exclusion,shared"
+    )]
     pub arms: Vec<String>,
     #[command(flatten)]
     pub zone: ZoneOpts,
@@ -68,7 +60,7 @@ pub struct NewArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     #[command(flatten)]
-    pub run: RenderRun,
+    pub run: GenerationRunOpts,
     #[command(flatten)]
     pub json: JsonOpt,
 }
@@ -99,7 +91,7 @@ pub struct StatusArgs {
 pub struct AdvanceArgs {
     pub dir: PathBuf,
     #[command(flatten)]
-    pub run: RenderRun,
+    pub run: GenerationRunOpts,
     #[command(flatten)]
     pub json: JsonOpt,
 }
@@ -126,7 +118,7 @@ fn new(a: NewArgs) -> anyhow::Result<ExitCode> {
     let template = a.session.settings(a.seed, a.zone.settings("uniform"))?;
     let study = Study::create(&a.dir, &a.arms, &template)?;
     let (adapter, jobs) = (a.run.adapter.adapter.clone(), a.run.jobs.threads());
-    study.render_all(1, adapter, jobs, &a.run.progress())?;
+    study.render_all(1, adapter, jobs, &progress(&a.run))?;
     if a.json.json {
         println!(
             "{}",
@@ -238,7 +230,7 @@ fn status(a: StatusArgs) -> anyhow::Result<ExitCode> {
 fn advance(a: AdvanceArgs) -> anyhow::Result<ExitCode> {
     let study = Study::open(&a.dir)?;
     let (adapter, jobs) = (a.run.adapter.adapter.clone(), a.run.jobs.threads());
-    let g = study.advance(adapter, jobs, &a.run.progress())?;
+    let g = study.advance(adapter, jobs, &progress(&a.run))?;
     if a.json.json {
         println!("{}", serde_json::json!({ "generation": g }));
     }

@@ -3,7 +3,7 @@
 //! JSON `{"error": "..."}` with a 4xx status (5xx only for the server's own file problems).
 
 use super::{assets, App, MAX_BODY_BYTES};
-use crate::study::{export_csv, chart_svg, Metric, StudyError};
+use crate::study::{chart_svg, export_csv, Metric, StudyError};
 use axum::extract::rejection::JsonRejection;
 use axum::extract::{DefaultBodyLimit, Path, State};
 use axum::http::{header, HeaderValue, StatusCode};
@@ -91,7 +91,10 @@ pub(crate) fn router(app: Arc<App>) -> Router {
         .route("/api/admin/{token}/export.csv", get(export_csv_route))
         .route("/api/admin/{token}/export.json", get(export_json_route))
         .route("/api/admin/{token}/chart/{metric}", get(chart))
-        .route("/api/admin/{token}/gif/{arm}/{generation}/{id}", get(admin_gif))
+        .route(
+            "/api/admin/{token}/gif/{arm}/{generation}/{id}",
+            get(admin_gif),
+        )
         .fallback(|| async { not_found() })
         .layer(DefaultBodyLimit::max(MAX_BODY_BYTES))
         .layer(axum::middleware::map_response(security_headers))
@@ -135,7 +138,10 @@ fn check_admin(app: &App, token: &str) -> Result<(), ApiError> {
     }
 }
 
-async fn participant_page(State(app): AppState, Path(token): Path<String>) -> Result<Response, ApiError> {
+async fn participant_page(
+    State(app): AppState,
+    Path(token): Path<String>,
+) -> Result<Response, ApiError> {
     who(&app, token).await?;
     Ok(assets::page(assets::PARTICIPANT_HTML))
 }
@@ -218,7 +224,10 @@ async fn submit(
     if everyone {
         app.start(false);
     }
-    Ok(Json(json!({"saved": true, "generation": sub.generation, "time": sub.time})).into_response())
+    Ok(
+        Json(json!({"saved": true, "generation": sub.generation, "time": sub.time}))
+            .into_response(),
+    )
 }
 
 fn gif_response(path: std::path::PathBuf) -> Result<Response, ApiError> {
@@ -258,7 +267,10 @@ async fn admin_page(State(app): AppState, Path(token): Path<String>) -> Result<R
     Ok(assets::page(assets::ADMIN_HTML))
 }
 
-async fn admin_state(State(app): AppState, Path(token): Path<String>) -> Result<Response, ApiError> {
+async fn admin_state(
+    State(app): AppState,
+    Path(token): Path<String>,
+) -> Result<Response, ApiError> {
     check_admin(&app, &token)?;
     blocking(move || {
         let study = &app.study;

@@ -46,9 +46,9 @@ impl CardView {
     pub fn numbers_of(&self, s: &Submission) -> (Vec<usize>, Vec<usize>) {
         let has = |card: &Card, save: bool| {
             card.members.iter().any(|(arm, id)| {
-                s.arms.iter().any(|c| {
-                    &c.arm == arm && if save { &c.save } else { &c.collect }.contains(id)
-                })
+                s.arms
+                    .iter()
+                    .any(|c| &c.arm == arm && if save { &c.save } else { &c.collect }.contains(id))
             })
         };
         let pick = |save| {

@@ -93,7 +93,12 @@ const COLOURS: [&str; 3] = ["#0072B2", "#D55E00", "#009E73"];
 /// A line chart of `metric` by generation, one line per arm, with a legend.
 pub fn chart_svg(metrics: &[ArmMetrics], arms: &[String], metric: Metric) -> String {
     let (w, h, left, right, top, bottom) = (420.0, 240.0, 44.0, 110.0, 28.0, 34.0);
-    let gmax = metrics.iter().map(|m| m.generation).max().unwrap_or(1).max(2) as f64;
+    let gmax = metrics
+        .iter()
+        .map(|m| m.generation)
+        .max()
+        .unwrap_or(1)
+        .max(2) as f64;
     let vmax = metrics
         .iter()
         .filter_map(|m| metric.of(m))
@@ -146,7 +151,10 @@ pub fn chart_svg(metrics: &[ArmMetrics], arms: &[String], metric: Metric) -> Str
             );
             for p in &points {
                 let (px, py) = p.split_once(',').expect("x,y");
-                let _ = write!(s, r##"<circle cx="{px}" cy="{py}" r="3" fill="{colour}"/>"##);
+                let _ = write!(
+                    s,
+                    r##"<circle cx="{px}" cy="{py}" r="3" fill="{colour}"/>"##
+                );
             }
         }
         let ly = top + 14.0 + 16.0 * i as f64;

@@ -170,7 +170,12 @@ impl Study {
         template: &SessionSettings,
     ) -> Result<Self, StudyError> {
         check_arms(arms)?;
-        if dir.exists() && std::fs::read_dir(dir).map_err(io_err(dir))?.next().is_some() {
+        if dir.exists()
+            && std::fs::read_dir(dir)
+                .map_err(io_err(dir))?
+                .next()
+                .is_some()
+        {
             return Err(StudyError::Exists(dir.display().to_string()));
         }
         std::fs::create_dir_all(dir.join("arms")).map_err(io_err(dir))?;
@@ -489,13 +494,17 @@ impl Study {
         }
         let _lock = self.lock_shared()?;
         for s in &subs {
-            let stale = s.arms.iter().zip(&self.arms).try_fold(false, |stale, (c, session)| {
-                let (ratings, _) = session.ratings_checked(g).map_err(arm_err(&c.arm))?;
-                let same = ratings.iter().any(|r| {
-                    r.user == s.participant && r.collect == c.collect && r.save == c.save
-                });
-                Ok::<_, StudyError>(stale || !same)
-            })?;
+            let stale = s
+                .arms
+                .iter()
+                .zip(&self.arms)
+                .try_fold(false, |stale, (c, session)| {
+                    let (ratings, _) = session.ratings_checked(g).map_err(arm_err(&c.arm))?;
+                    let same = ratings.iter().any(|r| {
+                        r.user == s.participant && r.collect == c.collect && r.save == c.save
+                    });
+                    Ok::<_, StudyError>(stale || !same)
+                })?;
             if stale {
                 self.apply(s)?;
             }
@@ -591,10 +600,11 @@ impl Study {
                     })
                 })
                 .collect();
+            // Every thread is joined (the scope waits for all); the first error is returned.
             handles
                 .into_iter()
                 .map(|h| h.join().expect("render thread"))
-                .collect::<Result<(), _>>()
+                .fold(Ok(()), |acc, r| acc.and(r))
         })
     }
 

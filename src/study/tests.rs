@@ -27,7 +27,9 @@ fn template(seed: u64) -> SessionSettings {
 }
 
 fn arms() -> Vec<String> {
-    ["uniform", "exclusion", "shared"].map(String::from).to_vec()
+    ["uniform", "exclusion", "shared"]
+        .map(String::from)
+        .to_vec()
 }
 
 fn tmp(name: &str) -> PathBuf {
@@ -107,7 +109,9 @@ fn submits_are_validated_stored_replaced_and_exported() {
     assert!(study.arms()[0].ratings(1).unwrap()[1].none);
     assert!(study.all_submitted(1).unwrap());
     // Ann re-submits: only her choices change.
-    study.submit("ann", 1, &view.resolve(&[3]).unwrap(), &[]).unwrap();
+    study
+        .submit("ann", 1, &view.resolve(&[3]).unwrap(), &[])
+        .unwrap();
     let rows = study.export().unwrap();
     let ann: Vec<_> = rows.iter().filter(|r| r.participant == "ann").collect();
     assert_eq!(ann.len(), 3, "{rows:?}");
@@ -119,7 +123,10 @@ fn submits_are_validated_stored_replaced_and_exported() {
     // Wrong generation, unknown participant, unknown id, unknown arm.
     assert!(matches!(
         study.submit("ann", 2, &[], &[]),
-        Err(StudyError::WrongGeneration { given: 2, current: 1 })
+        Err(StudyError::WrongGeneration {
+            given: 2,
+            current: 1
+        })
     ));
     assert!(matches!(
         study.submit("zed", 1, &[], &[]),

@@ -10,14 +10,31 @@ use std::time::{Duration, Instant};
 
 /// Creates a study of three arms with `n` individuals rendered tiny, and invites `names`.
 /// Returns the directory and each participant's token, or `None` (skipped) without a GPU.
-pub fn new_study(name: &str, n: usize, size: u32, names: &[&str]) -> Option<(PathBuf, Vec<String>)> {
+pub fn new_study(
+    name: &str,
+    n: usize,
+    size: u32,
+    names: &[&str],
+) -> Option<(PathBuf, Vec<String>)> {
     let dir = std::env::temp_dir().join(format!("facevo-study-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let d = dir.to_str().unwrap();
     let (n, size) = (n.to_string(), size.to_string());
     let out = facevo(&[
-        "study", "new", d, "--seed", "11", "-N", &n, "--size", &size, "--frame-cap", "2", "-q",
-        "-j", "2",
+        "study",
+        "new",
+        d,
+        "--seed",
+        "11",
+        "-N",
+        &n,
+        "--size",
+        &size,
+        "--frame-cap",
+        "2",
+        "-q",
+        "-j",
+        "2",
     ]);
     if !gpu_available(&out) {
         return None;
@@ -54,7 +71,15 @@ pub struct Server {
 impl Server {
     pub fn start(dir: &Path) -> Server {
         let mut child = Command::new(env!("CARGO_BIN_EXE_facevo"))
-            .args(["serve", dir.to_str().unwrap(), "--bind", "127.0.0.1:0", "--json", "-j", "2"])
+            .args([
+                "serve",
+                dir.to_str().unwrap(),
+                "--bind",
+                "127.0.0.1:0",
+                "--json",
+                "-j",
+                "2",
+            ])
             .stdout(Stdio::piped())
             .stderr(Stdio::null())
             .spawn()
@@ -82,11 +107,22 @@ impl Server {
     }
 
     pub fn post(&self, path: &str, body: &str) -> Reply {
-        request(&self.addr, "POST", path, Some(body.as_bytes()), "application/json")
+        request(
+            &self.addr,
+            "POST",
+            path,
+            Some(body.as_bytes()),
+            "application/json",
+        )
     }
 
     /// Polls `GET path` until `done` holds for its JSON (or panics after `secs`).
-    pub fn wait_for(&self, path: &str, secs: u64, done: impl Fn(&serde_json::Value) -> bool) -> serde_json::Value {
+    pub fn wait_for(
+        &self,
+        path: &str,
+        secs: u64,
+        done: impl Fn(&serde_json::Value) -> bool,
+    ) -> serde_json::Value {
         let start = Instant::now();
         loop {
             let r = self.get(path);
@@ -153,7 +189,12 @@ pub fn request(addr: &str, method: &str, path: &str, body: Option<&[u8]>, kind: 
     let split = raw
         .windows(4)
         .position(|w| w == b"\r\n\r\n")
-        .unwrap_or_else(|| panic!("{method} {path}: no HTTP answer: {:?}", String::from_utf8_lossy(&raw)));
+        .unwrap_or_else(|| {
+            panic!(
+                "{method} {path}: no HTTP answer: {:?}",
+                String::from_utf8_lossy(&raw)
+            )
+        });
     let headers = String::from_utf8_lossy(&raw[..split]).into_owned();
     let status = headers.split(' ').nth(1).unwrap().parse().unwrap();
     let mut body = raw[split + 4..].to_vec();
@@ -176,7 +217,8 @@ fn dechunk(mut b: &[u8]) -> Vec<u8> {
         let Some(eol) = b.windows(2).position(|w| w == b"\r\n") else {
             return out;
         };
-        let size = usize::from_str_radix(std::str::from_utf8(&b[..eol]).unwrap().trim(), 16).unwrap();
+        let size =
+            usize::from_str_radix(std::str::from_utf8(&b[..eol]).unwrap().trim(), 16).unwrap();
         if size == 0 {
             return out;
         }
