@@ -99,6 +99,7 @@ fn main() -> anyhow::Result<()> {
     let addr = server.addr()?.to_string();
     std::thread::spawn(move || server.run());
     let rss_before = memory_kib("VmRSS:");
+    let mut rss_submits = 0;
 
     let mut latencies = Vec::new();
     let mut submit_time = Duration::ZERO;
@@ -146,6 +147,9 @@ fn main() -> anyhow::Result<()> {
                 .collect()
         });
         submit_time += start.elapsed();
+        if g == 1 {
+            rss_submits = memory_kib("VmRSS:");
+        }
         for (name, collect, save, took) in results {
             latencies.push(took);
             sent.insert((g, name), (collect, save));
@@ -224,9 +228,10 @@ fn main() -> anyhow::Result<()> {
     );
     println!("lost {lost}, duplicated {duplicated}");
     println!(
-        "process memory: peak {} MiB, {} MiB before the submits (server and clients in one process)",
-        memory_kib("VmHWM:") / 1024,
-        rss_before / 1024
+        "process memory (server and clients in one process): {} MiB before the submits, {} MiB after generation 1's, peak {} MiB (the peak includes lavapipe rendering each advance)",
+        rss_before / 1024,
+        rss_submits / 1024,
+        memory_kib("VmHWM:") / 1024
     );
     let _ = std::fs::remove_dir_all(&dir);
     anyhow::ensure!(lost == 0 && duplicated == 0, "ratings lost or duplicated");
