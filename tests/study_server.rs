@@ -264,7 +264,7 @@ fn a_round_through_the_api_with_bad_requests_refused() {
 }
 
 #[test]
-fn participants_submitting_at_the_same_instant_all_survive() {
+fn participants_submitting_at_the_same_instant_all_survive_and_auto_advance() {
     let names: Vec<String> = (0..8).map(|i| format!("p{i}")).collect();
     let refs: Vec<&str> = names.iter().map(String::as_str).collect();
     let Some((dir, tokens)) = new_study("concurrent", 3, 16, &refs) else {
@@ -278,6 +278,13 @@ fn participants_submitting_at_the_same_instant_all_survive() {
     let second = facevo(&["serve", dir.to_str().unwrap(), "--bind", "127.0.0.1:0"]);
     assert!(!second.status.success());
     assert!(String::from_utf8_lossy(&second.stderr).contains("another facevo serve"));
+    // The researcher lets the study advance by itself once everyone has submitted.
+    let admin = admin_token(&dir);
+    let r = server.post(
+        &format!("/api/admin/{admin}/auto-advance"),
+        &json!({"on": true}).to_string(),
+    );
+    assert_eq!(r.status, 200, "{}", r.text());
     let barrier = std::sync::Barrier::new(tokens.len());
     std::thread::scope(|s| {
         for (i, t) in tokens.iter().enumerate() {
@@ -290,9 +297,12 @@ fn participants_submitting_at_the_same_instant_all_survive() {
             });
         }
     });
-    let admin = admin_token(&dir);
-    let status = server.get(&format!("/api/admin/{admin}")).json();
-    assert_eq!(status["submitted"], 8);
+    // All eight submits are stored, and the last one started generation 2.
+    let status = server.wait_for(&format!("/api/admin/{admin}"), 120, |v| {
+        v["generation"] == 2 && v["work"]["running"].is_null()
+    });
+    assert!(status["work"]["error"].is_null(), "{status}");
+    assert_eq!(status["auto_advance"], true);
     let csv = server.get(&format!("/api/admin/{admin}/export.csv")).text();
     assert_eq!(csv.lines().count(), 1 + 8 * 3, "{csv}");
     let _ = std::fs::remove_dir_all(&dir);
