@@ -198,8 +198,10 @@ fn a_round_through_the_api_with_bad_requests_refused() {
             r.text()
         );
     }
-    // A 404 card answer is JSON, like every error.
-    assert!(!error_of(&server.get(&format!("/api/p/{ann}/gif/1/99"))).is_empty());
+    // Every error answer is JSON with a message, axum's own (bad path, wrong method) too.
+    for (i, (_, r, _)) in cases.iter().enumerate() {
+        assert!(!error_of(r).is_empty(), "case {i}: {}", r.text());
+    }
     // Nothing of that changed ann's stored choice.
     let mine = server.get(&format!("/api/p/{ann}")).json();
     assert_eq!(mine["collect"], json!([3]));

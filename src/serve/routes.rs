@@ -102,8 +102,28 @@ pub(crate) fn router(app: Arc<App>) -> Router {
 }
 
 /// Pages may load only their own scripts, styles and images; links never leak the token to
-/// another site (`no-referrer`); nothing is framed or cached.
-async fn security_headers(mut r: Response) -> Response {
+/// another site (`no-referrer`); nothing is framed or cached. Errors axum answers itself (a
+/// path that does not parse, a wrong method) become JSON like ours.
+async fn security_headers(r: Response) -> Response {
+    let json = r
+        .headers()
+        .get(header::CONTENT_TYPE)
+        .is_some_and(|v| v.as_bytes().starts_with(b"application/json"));
+    let mut r = if r.status().is_client_error() && !json {
+        let status = r.status();
+        let bytes = axum::body::to_bytes(r.into_body(), 64 * 1024)
+            .await
+            .unwrap_or_default();
+        let text = String::from_utf8_lossy(&bytes).trim().to_string();
+        let message = if text.is_empty() {
+            status.canonical_reason().unwrap_or("bad request").to_lowercase()
+        } else {
+            text
+        };
+        ApiError(status, message).into_response()
+    } else {
+        r
+    };
     let h = r.headers_mut();
     let set = |h: &mut axum::http::HeaderMap, k: header::HeaderName, v: &'static str| {
         h.entry(k).or_insert(HeaderValue::from_static(v));
