@@ -600,11 +600,15 @@ impl Study {
                     })
                 })
                 .collect();
-            // Every thread is joined (the scope waits for all); the first error is returned.
-            handles
-                .into_iter()
-                .map(|h| h.join().expect("render thread"))
-                .fold(Ok(()), |acc, r| acc.and(r))
+            // Every thread is joined before returning; the first arm's error is returned.
+            let mut result = Ok(());
+            for h in handles {
+                let r = h.join().expect("render thread");
+                if result.is_ok() {
+                    result = r;
+                }
+            }
+            result
         })
     }
 
