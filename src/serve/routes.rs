@@ -116,7 +116,10 @@ async fn security_headers(r: Response) -> Response {
             .unwrap_or_default();
         let text = String::from_utf8_lossy(&bytes).trim().to_string();
         let message = if text.is_empty() {
-            status.canonical_reason().unwrap_or("bad request").to_lowercase()
+            status
+                .canonical_reason()
+                .unwrap_or("bad request")
+                .to_lowercase()
         } else {
             text
         };
