@@ -331,6 +331,25 @@ pub fn lock_file(path: &Path, exclusive: bool, waiting: impl FnOnce()) -> io::Re
     Ok(f)
 }
 
+/// The files `dir/*.EXT`, sorted; a directory that does not exist has none (the folders of
+/// per-user files appear with their first file).
+pub fn files_with_extension(dir: &Path, ext: &str) -> io::Result<Vec<PathBuf>> {
+    let entries = match std::fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(e),
+    };
+    let mut paths = Vec::new();
+    for entry in entries {
+        let path = entry?.path();
+        if path.extension().is_some_and(|e| e == ext) {
+            paths.push(path);
+        }
+    }
+    paths.sort();
+    Ok(paths)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -220,19 +220,10 @@ impl Session {
         let dir = self.generation_dir(g).join("ratings");
         let mut out = Vec::new();
         let mut bad = Vec::new();
-        let entries = match std::fs::read_dir(&dir) {
-            Ok(e) => e,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok((out, bad)),
-            Err(e) => return Err(io_err(&dir)(e)),
-        };
-        let mut paths = Vec::new();
-        for entry in entries {
-            let path = entry.map_err(io_err(&dir))?.path();
-            if path.extension().is_some_and(|e| e == "json") {
-                paths.push(path);
-            }
+        let paths = crate::fsutil::files_with_extension(&dir, "json").map_err(io_err(&dir))?;
+        if paths.is_empty() {
+            return Ok((out, bad));
         }
-        paths.sort();
         let pop = self.population(g)?;
         let known: HashSet<&str> = pop.iter().map(|i| i.id.as_str()).collect();
         for path in paths {

@@ -361,19 +361,7 @@ impl Study {
     /// read or is not a submit of `g` is an error naming it.
     pub fn submissions(&self, g: usize) -> Result<Vec<Submission>, StudyError> {
         let dir = self.dir.join("submissions").join(format!("gen-{g:03}"));
-        let entries = match std::fs::read_dir(&dir) {
-            Ok(e) => e,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
-            Err(e) => return Err(io_err(&dir)(e)),
-        };
-        let mut paths = Vec::new();
-        for e in entries {
-            let path = e.map_err(io_err(&dir))?.path();
-            if path.extension().is_some_and(|x| x == "json") {
-                paths.push(path);
-            }
-        }
-        paths.sort();
+        let paths = crate::fsutil::files_with_extension(&dir, "json").map_err(io_err(&dir))?;
         paths
             .iter()
             .map(|p| {
