@@ -1,0 +1,857 @@
+//! Python bindings of the facevo library: thin wrappers that convert arguments and results and
+//! call the same library code as the CLI (chromosomes and population files, the
+//! pose → render pipeline, the IGA of SPEC §6–8). Nothing here re-implements a formula.
+//!
+//! Errors become `facevo.FacevoError` (a `ValueError`) carrying the library's message.
+
+use facevo::batch::AnimationRenderer;
+use facevo::genome::{Chromosome as RsChromosome, GENE_COUNT};
+use facevo::iga::diversity::DiversityTracker as RsTracker;
+use facevo::iga::evolution::{
+    evolve_with_simulated_users, next_generation_carrying_best, population_state,
+    BreedingConfig, EvolutionConfig,
+};
+use facevo::iga::mutation::MutationOperator;
+use facevo::iga::similarity::{self as sim, SimilarityWeights};
+use facevo::iga::users::{self, SimulatedUsers as RsUsers};
+use facevo::population::{self, Individual as RsIndividual};
+use facevo::pose::Poser as RsPoser;
+use facevo::render::{AdapterChoice, RenderSettings};
+use facevo::rig::Rig;
+use facevo::timeline::{AnimationSettings, Easing};
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use std::path::PathBuf;
+
+pyo3::create_exception!(
+    _facevo,
+    FacevoError,
+    PyValueError,
+    "A facevo error: bad input (genes, files, settings) or a failed render. The message is the library's, naming the file, line, field or value."
+);
+
+fn err(e: impl std::fmt::Display) -> PyErr {
+    FacevoError::new_err(e.to_string())
+}
+
+/// A validated 134-gene chromosome (SPEC §2).
+#[pyclass(module = "facevo", frozen, eq, from_py_object)]
+#[derive(Clone, PartialEq)]
+struct Chromosome {
+    inner: RsChromosome,
+}
+
+/// Genes as a [`Chromosome`] or any sequence of 134 numbers.
+fn chromosome_of(obj: &Bound<'_, PyAny>) -> PyResult<RsChromosome> {
+    if let Ok(c) = obj.cast::<Chromosome>() {
+        return Ok(c.get().inner.clone());
+    }
+    let genes: Vec<f64> = obj.extract().map_err(|_| {
+        err("genes: expected a facevo.Chromosome or a sequence of 134 numbers")
+    })?;
+    let genes: [f64; GENE_COUNT] = genes.try_into().map_err(|g: Vec<f64>| {
+        err(format!("genes: {} values, expected {GENE_COUNT}", g.len()))
+    })?;
+    RsChromosome::new(genes).map_err(err)
+}
+
+fn chromosomes_of(population: &Bound<'_, PyAny>) -> PyResult<Vec<RsChromosome>> {
+    population
+        .try_iter()?
+        .map(|item| {
+            let item = item?;
+            match item.cast::<Individual>() {
+                Ok(ind) => Ok(ind.borrow().chromosome.inner.clone()),
+                Err(_) => chromosome_of(&item),
+            }
+        })
+        .collect()
+}
+
+fn weights_of(weights: Option<Vec<f64>>) -> PyResult<SimilarityWeights> {
+    match weights {
+        None => Ok(SimilarityWeights::paper()),
+        Some(w) => {
+            let w: [f64; GENE_COUNT] = w.try_into().map_err(|w: Vec<f64>| {
+                err(format!("weights: {} values, expected {GENE_COUNT}", w.len()))
+            })?;
+            SimilarityWeights::from_weights(w).map_err(err)
+        }
+    }
+}
+
+#[pymethods]
+impl Chromosome {
+    /// Validates 134 genes (every gene in its range, flags 0 or 1).
+    #[new]
+    fn new(genes: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(Chromosome {
+            inner: chromosome_of(genes)?,
+        })
+    }
+
+    /// The all-zero chromosome: neutral face, a one-frame animation.
+    #[staticmethod]
+    fn neutral() -> Self {
+        Chromosome {
+            inner: RsChromosome::neutral(),
+        }
+    }
+
+    /// A uniformly random chromosome from the seeded generator (the CLI's `random --seed`).
+    #[staticmethod]
+    fn random(seed: u64) -> Self {
+        Chromosome {
+            inner: RsChromosome::random(&mut facevo::rng::seeded(seed)),
+        }
+    }
+
+    /// Parses genes as `render --genes` takes them: 134 comma- or space-separated numbers.
+    #[staticmethod]
+    fn parse(text: &str) -> PyResult<Self> {
+        Ok(Chromosome {
+            inner: population::parse_genes(text, "genes").map_err(err)?,
+        })
+    }
+
+    /// The genes as a float64 array of shape (134,) (a copy).
+    #[getter]
+    fn genes<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.inner.genes())
+    }
+
+    /// Gene `number`, 1-based as in SPEC §2 and error messages.
+    fn gene(&self, number: usize) -> PyResult<f64> {
+        if !(1..=GENE_COUNT).contains(&number) {
+            return Err(err(format!("gene number {number}: expected 1..={GENE_COUNT}")));
+        }
+        Ok(self.inner.get(number))
+    }
+
+    /// A copy with gene `number` (1-based) set to `value`, validated.
+    fn with_gene(&self, number: usize, value: f64) -> PyResult<Self> {
+        let mut inner = self.inner.clone();
+        if !(1..=GENE_COUNT).contains(&number) {
+            return Err(err(format!("gene number {number}: expected 1..={GENE_COUNT}")));
+        }
+        inner.set(number, value).map_err(err)?;
+        Ok(Chromosome { inner })
+    }
+
+    fn __len__(&self) -> usize {
+        GENE_COUNT
+    }
+
+    fn __getitem__(&self, index: isize) -> PyResult<f64> {
+        let i = if index < 0 {
+            index + GENE_COUNT as isize
+        } else {
+            index
+        };
+        usize::try_from(i)
+            .ok()
+            .and_then(|i| self.inner.genes().get(i).copied())
+            .ok_or_else(|| pyo3::exceptions::PyIndexError::new_err("gene index out of range"))
+    }
+
+    /// The genes comma-separated, as `render --genes` reads them back exactly.
+    fn __str__(&self) -> String {
+        self.inner
+            .genes()
+            .iter()
+            .map(|g| g.to_string())
+            .collect::<Vec<_>>()
+            .join(",")
+    }
+
+    fn __repr__(&self) -> String {
+        format!("facevo.Chromosome.parse('{}')", self.__str__())
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let parse = slf.get_type().getattr("parse")?;
+        Ok((parse, (slf.get().__str__(),)))
+    }
+}
+
+/// One member of a population file: an id, its chromosome, and any extra JSON Lines fields.
+#[pyclass(module = "facevo", from_py_object)]
+#[derive(Clone)]
+struct Individual {
+    /// Unique within its file, safe as a file name.
+    #[pyo3(get)]
+    id: String,
+    #[pyo3(get, set)]
+    chromosome: Chromosome,
+    /// 1-based line in the file it was read from (0 when made in memory).
+    #[pyo3(get)]
+    line: usize,
+    extra: serde_json::Map<String, serde_json::Value>,
+}
+
+
+impl Individual {
+    fn of(ind: RsIndividual) -> Self {
+        Individual {
+            id: ind.id,
+            chromosome: Chromosome {
+                inner: ind.chromosome,
+            },
+            line: ind.line,
+            extra: ind.extra,
+        }
+    }
+
+    fn to_rs(&self) -> RsIndividual {
+        let mut ind = RsIndividual::new(self.id.clone(), self.chromosome.inner.clone());
+        ind.line = self.line;
+        ind.extra = self.extra.clone();
+        ind
+    }
+}
+
+#[pymethods]
+impl Individual {
+    /// `id` must be a valid id (letters, digits, `-`, `_`, `.`; see the README); `extra` holds
+    /// JSON-serialisable fields written back to JSON Lines.
+    #[new]
+    #[pyo3(signature = (id, chromosome, extra=None))]
+    fn new(
+        id: String,
+        chromosome: &Bound<'_, PyAny>,
+        extra: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        population::validate_id(&id).map_err(|e| err(format!("id {id:?}: {e}")))?;
+        let extra = match extra {
+            None => Default::default(),
+            Some(d) => {
+                let json: String = d
+                    .py()
+                    .import("json")?
+                    .call_method1("dumps", (d,))?
+                    .extract()?;
+                serde_json::from_str(&json).map_err(err)?
+            }
+        };
+        Ok(Individual {
+            id,
+            chromosome: Chromosome {
+                inner: chromosome_of(chromosome)?,
+            },
+            line: 0,
+            extra,
+        })
+    }
+
+    /// Extra fields of a JSON Lines record (a new dict each time).
+    #[getter]
+    fn extra<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let text = serde_json::Value::Object(self.extra.clone()).to_string();
+        py.import("json")?.call_method1("loads", (text,))
+    }
+
+    fn __repr__(&self) -> String {
+        format!("facevo.Individual(id={:?}, line={})", self.id, self.line)
+    }
+}
+
+/// Reads a population file (text or JSON Lines), reporting every problem at once.
+#[pyfunction]
+fn read_population(path: PathBuf) -> PyResult<Vec<Individual>> {
+    Ok(population::read_file(&path)
+        .map_err(err)?
+        .into_iter()
+        .map(Individual::of)
+        .collect())
+}
+
+/// Parses population text; `source` names it in error messages.
+#[pyfunction]
+#[pyo3(signature = (text, source="<string>"))]
+fn parse_population(text: &str, source: &str) -> PyResult<Vec<Individual>> {
+    Ok(population::parse(text, source)
+        .map_err(err)?
+        .into_iter()
+        .map(Individual::of)
+        .collect())
+}
+
+fn individuals_of(items: &Bound<'_, PyAny>) -> PyResult<Vec<RsIndividual>> {
+    items
+        .try_iter()?
+        .map(|i| Ok(i?.cast::<Individual>()?.borrow().to_rs()))
+        .collect()
+}
+
+fn population_bytes(
+    individuals: &[RsIndividual],
+    format: &str,
+    header: &str,
+) -> PyResult<Vec<u8>> {
+    let mut out = Vec::new();
+    match format {
+        "text" => population::write_text(&mut out, individuals, header),
+        "jsonl" => population::write_jsonl(&mut out, individuals),
+        other => return Err(err(format!("format {other:?}: expected \"text\" or \"jsonl\""))),
+    }
+    .map_err(err)?;
+    Ok(out)
+}
+
+/// The population file's text in `format` "text" (tab-separated, `# header` lines) or
+/// "jsonl", as the CLI writes it.
+#[pyfunction]
+#[pyo3(signature = (individuals, format="text", header=""))]
+fn format_population(individuals: &Bound<'_, PyAny>, format: &str, header: &str) -> PyResult<String> {
+    let bytes = population_bytes(&individuals_of(individuals)?, format, header)?;
+    String::from_utf8(bytes).map_err(err)
+}
+
+/// Writes a population file by the CLI's `-o` rules (atomic replacement of a regular file;
+/// a directory or dangling link is an error naming the path).
+#[pyfunction]
+#[pyo3(signature = (path, individuals, format="text", header=""))]
+fn write_population(
+    path: PathBuf,
+    individuals: &Bound<'_, PyAny>,
+    format: &str,
+    header: &str,
+) -> PyResult<()> {
+    let bytes = population_bytes(&individuals_of(individuals)?, format, header)?;
+    facevo::fsutil::write_output(&path, &bytes).map_err(err)
+}
+
+fn load_rig(rig: Option<PathBuf>) -> PyResult<Rig> {
+    Ok(Rig::load_or_default(rig.as_deref()).map_err(err)?.0)
+}
+
+fn animation(frame_cap: u32, easing: &str) -> PyResult<(u32, Easing)> {
+    let easing: Easing = easing.parse().map_err(err)?;
+    AnimationSettings {
+        frame_cap,
+        easing,
+        ..AnimationSettings::default()
+    }
+    .validate(false)
+    .map_err(err)?;
+    Ok((frame_cap, easing))
+}
+
+/// An offscreen renderer of whole animations (pose → render, SPEC §4–5); open once, render
+/// many chromosomes. Rendering releases the GIL.
+#[pyclass(module = "facevo")]
+struct Renderer {
+    inner: AnimationRenderer,
+}
+
+#[pymethods]
+impl Renderer {
+    /// `size`: an int (square) or `(width, height)`; `background`: sRGB RGBA 0–255;
+    /// `adapter`: "cpu" (lavapipe, the same pixels everywhere), "gpu", "auto" or a name
+    /// substring; `rig`: a `*.rig.json` path, default the embedded head.
+    #[new]
+    #[pyo3(signature = (size=SizeArg::Square(256), *, msaa=4, background=(232, 234, 238, 255), depth=false, shadows=true, adapter="cpu", rig=None))]
+    fn new(
+        py: Python<'_>,
+        size: SizeArg,
+        msaa: u32,
+        background: (u8, u8, u8, u8),
+        depth: bool,
+        shadows: bool,
+        adapter: &str,
+        rig: Option<PathBuf>,
+    ) -> PyResult<Self> {
+        let (width, height) = size.dims();
+        let adapter: AdapterChoice = match adapter.parse() {
+            Ok(a) => a,
+            Err(never) => match never {},
+        };
+        let settings = RenderSettings {
+            width,
+            height,
+            msaa,
+            background: [background.0, background.1, background.2, background.3],
+            adapter,
+            depth,
+            shadows,
+            ..RenderSettings::default()
+        };
+        let rig = load_rig(rig)?;
+        let inner = py
+            .detach(|| AnimationRenderer::new(&rig, settings))
+            .map_err(err)?;
+        Ok(Renderer { inner })
+    }
+
+    /// Renders the animation of `genes`: uint8 RGBA (frames, height, width, 4), sRGB, straight
+    /// alpha; with `depth=True` on the renderer, also float32 view depth (frames, height, width),
+    /// inf on background.
+    #[pyo3(signature = (genes, frame_cap=10, easing="smoothstep"))]
+    fn render<'py>(
+        &mut self,
+        py: Python<'py>,
+        genes: &Bound<'py, PyAny>,
+        frame_cap: u32,
+        easing: &str,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let c = chromosome_of(genes)?;
+        let (frame_cap, easing) = animation(frame_cap, easing)?;
+        let inner = &mut self.inner;
+        let frames = py
+            .detach(|| inner.render(&c, frame_cap, easing))
+            .map_err(err)?;
+        let (w, h) = (inner.settings().width as usize, inner.settings().height as usize);
+        let n = frames.len();
+        let want_depth = inner.settings().depth;
+        let mut rgba = Vec::with_capacity(n * w * h * 4);
+        let mut depth = Vec::with_capacity(if want_depth { n * w * h } else { 0 });
+        for f in frames {
+            rgba.extend_from_slice(&f.rgba);
+            if let Some(d) = f.depth {
+                depth.extend_from_slice(&d);
+            }
+        }
+        let rgba = PyArray1::from_vec(py, rgba).reshape([n, h, w, 4])?;
+        if want_depth {
+            let depth = PyArray1::from_vec(py, depth).reshape([n, h, w])?;
+            Ok((rgba, depth).into_pyobject(py)?.into_any())
+        } else {
+            Ok(rgba.into_any())
+        }
+    }
+
+    /// Frames in the animation of `genes` (SPEC §3: 1 + T₁ + T₂).
+    #[pyo3(signature = (genes, frame_cap=10))]
+    fn frame_count(&self, genes: &Bound<'_, PyAny>, frame_cap: u32) -> PyResult<u32> {
+        let c = chromosome_of(genes)?;
+        animation(frame_cap, "smoothstep")?;
+        Ok(self.inner.frame_count(&c, frame_cap))
+    }
+
+    /// (width, height) of the frames.
+    #[getter]
+    fn size(&self) -> (u32, u32) {
+        (self.inner.settings().width, self.inner.settings().height)
+    }
+
+    /// Whether frames come with depth.
+    #[getter]
+    fn depth(&self) -> bool {
+        self.inner.settings().depth
+    }
+
+    /// Adapter and driver that render, e.g. `llvmpipe (LLVM 15.0.6, 256 bits) / Mesa …`.
+    #[getter]
+    fn adapter(&self) -> String {
+        self.inner.adapter_description()
+    }
+}
+
+/// An image size: one int (square) or (width, height).
+#[derive(FromPyObject)]
+enum SizeArg {
+    Square(u32),
+    Rect(u32, u32),
+}
+
+impl SizeArg {
+    fn dims(&self) -> (u32, u32) {
+        match *self {
+            SizeArg::Square(s) => (s, s),
+            SizeArg::Rect(w, h) => (w, h),
+        }
+    }
+}
+
+impl<'py> IntoPyObject<'py> for SizeArg {
+    type Target = PyAny;
+    type Output = Bound<'py, PyAny>;
+    type Error = PyErr;
+    fn into_pyobject(self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        match self {
+            SizeArg::Square(s) => Ok(s.into_pyobject(py)?.into_any()),
+            SizeArg::Rect(w, h) => Ok((w, h).into_pyobject(py)?.into_any()),
+        }
+    }
+}
+
+/// The rig's deformation (two-level DFFD, eye and head rotation, SPEC §4), prepared once:
+/// poses animations into vertex arrays for trimesh, pyrender and friends.
+#[pyclass(module = "facevo")]
+struct Poser {
+    inner: RsPoser,
+}
+
+#[pymethods]
+impl Poser {
+    /// `rig`: a `*.rig.json` path, default the embedded head.
+    #[new]
+    #[pyo3(signature = (rig=None))]
+    fn new(py: Python<'_>, rig: Option<PathBuf>) -> PyResult<Self> {
+        let rig = load_rig(rig)?;
+        let inner = py.detach(|| RsPoser::new(&rig)).map_err(err)?;
+        Ok(Poser { inner })
+    }
+
+    /// Vertex positions of every frame of `genes`'s animation, float32 (frames, V, 3), in the
+    /// rig's model units. Posing releases the GIL.
+    #[pyo3(signature = (genes, frame_cap=10, easing="smoothstep"))]
+    fn pose<'py>(
+        &self,
+        py: Python<'py>,
+        genes: &Bound<'py, PyAny>,
+        frame_cap: u32,
+        easing: &str,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let c = chromosome_of(genes)?;
+        let (frame_cap, easing) = animation(frame_cap, easing)?;
+        let poser = &self.inner;
+        let (n, flat) = py.detach(|| {
+            let anim = poser.animate(&c.decode(), frame_cap, easing);
+            let mut mesh = poser.rest_mesh().clone();
+            let n = anim.frame_count();
+            let mut flat = Vec::with_capacity(n as usize * mesh.positions.len() * 3);
+            for f in 0..n {
+                anim.pose_into(f, &mut mesh);
+                flat.extend(mesh.positions.iter().flat_map(|p| p.to_array()));
+            }
+            (n as usize, flat)
+        });
+        let v = poser.rest_mesh().positions.len();
+        Ok(PyArray1::from_vec(py, flat).reshape([n, v, 3])?.into_any())
+    }
+
+    /// Triangles as vertex indices, uint32 (T, 3), counter-clockwise.
+    #[getter]
+    fn faces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let idx = &self.inner.rest_mesh().indices;
+        Ok(PyArray1::from_slice(py, idx)
+            .reshape([idx.len() / 3, 3])?
+            .into_any())
+    }
+
+    /// Rest-pose vertex positions, float32 (V, 3).
+    #[getter]
+    fn rest_vertices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let p = &self.inner.rest_mesh().positions;
+        let flat: Vec<f32> = p.iter().flat_map(|p| p.to_array()).collect();
+        Ok(PyArray1::from_vec(py, flat).reshape([p.len(), 3])?.into_any())
+    }
+
+    /// Per-vertex linear RGB colours in 0–1, float32 (V, 3).
+    #[getter]
+    fn colors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let c = &self.inner.rest_mesh().colors;
+        let flat: Vec<f32> = c.iter().flatten().copied().collect();
+        Ok(PyArray1::from_vec(py, flat).reshape([c.len(), 3])?.into_any())
+    }
+
+    /// Frames in the animation of `genes` (SPEC §3: 1 + T₁ + T₂).
+    #[pyo3(signature = (genes, frame_cap=10))]
+    fn frame_count(&self, genes: &Bound<'_, PyAny>, frame_cap: u32) -> PyResult<u32> {
+        let c = chromosome_of(genes)?;
+        let (frame_cap, easing) = animation(frame_cap, "smoothstep")?;
+        Ok(self.inner.animate(&c.decode(), frame_cap, easing).frame_count())
+    }
+}
+
+/// sim(a, b) of eq 4 (after the sigmoid stretch), with the paper's weights or 134 given ones.
+#[pyfunction]
+#[pyo3(signature = (a, b, weights=None))]
+fn similarity(a: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>, weights: Option<Vec<f64>>) -> PyResult<f64> {
+    Ok(sim::similarity(
+        &chromosome_of(a)?,
+        &chromosome_of(b)?,
+        &weights_of(weights)?,
+    ))
+}
+
+/// simI of a population (eq 5): its mean pairwise similarity.
+#[pyfunction]
+#[pyo3(signature = (population, weights=None))]
+fn sim_i(population: &Bound<'_, PyAny>, weights: Option<Vec<f64>>) -> PyResult<f64> {
+    let pop = chromosomes_of(population)?;
+    if pop.len() < 2 {
+        return Err(err(format!(
+            "population of {}: simI needs at least 2 individuals",
+            pop.len()
+        )));
+    }
+    Ok(sim::population_similarity(&pop, &weights_of(weights)?))
+}
+
+/// The collect and save thresholds (thc, thv) of eq 12 for a generation's simI.
+#[pyfunction]
+fn thresholds(sim_i: f64) -> (f64, f64) {
+    let t = users::thresholds(sim_i);
+    (t.collect, t.save)
+}
+
+/// The history of fitness variance across generations that div(t) (eq 5–7) needs; pass the
+/// same tracker to `evolve` each generation, in order.
+#[pyclass(module = "facevo")]
+#[derive(Default)]
+struct DiversityTracker {
+    inner: RsTracker,
+}
+
+#[pymethods]
+impl DiversityTracker {
+    #[new]
+    fn new() -> Self {
+        Self::default()
+    }
+
+    /// Records one rated generation; returns its div(t).
+    fn observe(&mut self, fitness: Vec<f64>, sim_i: f64) -> f64 {
+        self.inner.observe(&fitness, sim_i).div
+    }
+}
+
+/// Simulated users (SPEC §7): each user's preferred chromosome; a user collects an individual
+/// whose similarity passes thc and saves one past thv (eq 11–12).
+#[pyclass(module = "facevo")]
+struct SimulatedUsers {
+    inner: RsUsers,
+}
+
+#[pymethods]
+impl SimulatedUsers {
+    /// Users from individuals (e.g. `read_population("users.tsv")`).
+    #[new]
+    fn new(individuals: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(SimulatedUsers {
+            inner: RsUsers::from_individuals(&individuals_of(individuals)?).map_err(err)?,
+        })
+    }
+
+    /// Users read from a population file, as `evolve --users FILE` reads them.
+    #[staticmethod]
+    fn read(path: PathBuf) -> PyResult<Self> {
+        let inds = population::read_file(&path).map_err(err)?;
+        Ok(SimulatedUsers {
+            inner: RsUsers::from_individuals(&inds).map_err(err)?,
+        })
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+
+    /// The users' ids, in order.
+    #[getter]
+    fn ids(&self) -> Vec<String> {
+        self.inner.ids().to_vec()
+    }
+
+    /// sim(U_j, I) of eq 4 for every user j, float64 (M,).
+    #[pyo3(signature = (genes, weights=None))]
+    fn similarities<'py>(
+        &self,
+        py: Python<'py>,
+        genes: &Bound<'py, PyAny>,
+        weights: Option<Vec<f64>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let s = self
+            .inner
+            .similarities(&chromosome_of(genes)?, &weights_of(weights)?);
+        Ok(PyArray1::from_vec(py, s))
+    }
+
+    /// Rates a generation as the simulated evolution does: thresholds from the population's
+    /// own simI (eq 12), votes c and v per individual (eq 11), fitness c + 2v (eq 10). Returns
+    /// a dict with `sim_i`, `thresholds` (thc, thv), `collects`, `saves` and `fitness`.
+    #[pyo3(signature = (population, weights=None))]
+    fn rate<'py>(
+        &self,
+        py: Python<'py>,
+        population: &Bound<'py, PyAny>,
+        weights: Option<Vec<f64>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let pop = chromosomes_of(population)?;
+        let w = weights_of(weights)?;
+        let s = if pop.len() < 2 {
+            return Err(err(format!(
+                "population of {}: rating needs at least 2 individuals (simI)",
+                pop.len()
+            )));
+        } else {
+            sim::population_similarity(&pop, &w)
+        };
+        let th = users::thresholds(s);
+        let votes: Vec<users::Votes> = pop
+            .iter()
+            .map(|c| users::count_votes(&self.inner.similarities(c, &w), th))
+            .collect();
+        let d = PyDict::new(py);
+        d.set_item("sim_i", s)?;
+        d.set_item("thresholds", (th.collect, th.save))?;
+        d.set_item("collects", votes.iter().map(|v| v.collects).collect::<Vec<_>>())?;
+        d.set_item("saves", votes.iter().map(|v| v.saves).collect::<Vec<_>>())?;
+        d.set_item(
+            "fitness",
+            votes.iter().map(|&v| users::fitness(v)).collect::<Vec<_>>(),
+        )?;
+        Ok(d)
+    }
+}
+
+fn operator_of(operator: &str, s: f64, k: f64, f: &str) -> PyResult<MutationOperator> {
+    MutationOperator::from_name(operator, s, k, f).map_err(err)
+}
+
+/// Breeds the next generation from rated parents as `session next` does (SPEC §7): simI and
+/// div(t) (recorded in `history`), then N − 2 children by roulette → flat crossover →
+/// mutation, followed by the parents' two fittest unchanged. Returns (chromosomes,
+/// carried_from), carried_from[i] being the parent index of a carried member or None for a
+/// child. Randomness: stream `stream` of `seed` (a session's generation g uses stream g).
+#[pyfunction]
+#[pyo3(signature = (population, fitness, *, seed, stream=0, operator="exclusion", s=2.0, k=0.4, f="cos", crossover_rate=1.0, mutation_rate=0.2, history=None, weights=None))]
+#[allow(clippy::too_many_arguments)]
+fn evolve(
+    py: Python<'_>,
+    population: &Bound<'_, PyAny>,
+    fitness: Vec<f64>,
+    seed: u64,
+    stream: u64,
+    operator: &str,
+    s: f64,
+    k: f64,
+    f: &str,
+    crossover_rate: f64,
+    mutation_rate: f64,
+    history: Option<&Bound<'_, DiversityTracker>>,
+    weights: Option<Vec<f64>>,
+) -> PyResult<(Vec<Chromosome>, Vec<Option<usize>>)> {
+    let parents = chromosomes_of(population)?;
+    if fitness.len() != parents.len() {
+        return Err(err(format!(
+            "fitness: {} values for a population of {}",
+            fitness.len(),
+            parents.len()
+        )));
+    }
+    if let Some((i, v)) = fitness.iter().enumerate().find(|(_, v)| !v.is_finite() || **v < 0.0) {
+        return Err(err(format!(
+            "fitness[{i}] = {v}: expected a finite number ≥ 0 (eq 10 counts votes)"
+        )));
+    }
+    let breeding = BreedingConfig {
+        crossover_rate,
+        mutation_rate,
+        operator: operator_of(operator, s, k, f)?,
+    };
+    let weights = weights_of(weights)?;
+    EvolutionConfig {
+        population_size: parents.len(),
+        generations: 1,
+        breeding,
+        weights: weights.clone(),
+    }
+    .validate()
+    .map_err(err)?;
+    let mut fresh = RsTracker::new();
+    let mut borrowed = history.map(|h| h.borrow_mut());
+    let tracker = match borrowed.as_mut() {
+        Some(h) => &mut h.inner,
+        None => &mut fresh,
+    };
+    let state = population_state(&parents, &fitness, &weights, tracker);
+    let mut rng = facevo::rng::substream(seed, stream);
+    let next = py.detach(|| {
+        next_generation_carrying_best(&parents, &fitness, state, &breeding, &mut rng)
+    });
+    Ok((
+        next.chromosomes
+            .into_iter()
+            .map(|inner| Chromosome { inner })
+            .collect(),
+        next.carried_from,
+    ))
+}
+
+/// One whole evolution with simulated users (SPEC §7, the CLI's `evolve`): generation 1
+/// random from `seed`, then `generations − 1` bred ones. Returns one dict of metrics per
+/// generation (the columns of `metrics.csv`); with `populations=True` also each generation's
+/// chromosomes.
+#[pyfunction]
+#[pyo3(signature = (users, *, seed, population_size=10, generations=50, operator="exclusion", s=2.0, k=0.4, f="cos", crossover_rate=1.0, mutation_rate=0.2, weights=None, populations=false))]
+#[allow(clippy::too_many_arguments)]
+fn evolve_simulated<'py>(
+    py: Python<'py>,
+    users: &SimulatedUsers,
+    seed: u64,
+    population_size: usize,
+    generations: usize,
+    operator: &str,
+    s: f64,
+    k: f64,
+    f: &str,
+    crossover_rate: f64,
+    mutation_rate: f64,
+    weights: Option<Vec<f64>>,
+    populations: bool,
+) -> PyResult<Bound<'py, PyList>> {
+    let config = EvolutionConfig {
+        population_size,
+        generations,
+        breeding: BreedingConfig {
+            crossover_rate,
+            mutation_rate,
+            operator: operator_of(operator, s, k, f)?,
+        },
+        weights: weights_of(weights)?,
+    };
+    let mut pops: Vec<Vec<RsChromosome>> = Vec::new();
+    let mut rng = facevo::rng::seeded(seed);
+    let metrics = py
+        .detach(|| {
+            evolve_with_simulated_users(&config, &users.inner, &mut rng, |g| {
+                if populations {
+                    pops.push(g.population.to_vec());
+                }
+            })
+        })
+        .map_err(err)?;
+    let out = PyList::empty(py);
+    for (i, m) in metrics.iter().enumerate() {
+        let d = PyDict::new(py);
+        d.set_item("generation", m.generation)?;
+        d.set_item("mean_f", m.mean_f)?;
+        d.set_item("max_f", m.max_f)?;
+        d.set_item("sim_i", m.sim_i)?;
+        d.set_item("div", m.div)?;
+        d.set_item("total_saves", m.total_saves)?;
+        d.set_item("total_collects", m.total_collects)?;
+        if let Some(p) = pops.get(i) {
+            let p: Vec<Chromosome> = p.iter().cloned().map(|inner| Chromosome { inner }).collect();
+            d.set_item("population", p)?;
+        }
+        out.append(d)?;
+    }
+    Ok(out)
+}
+
+#[pymodule]
+fn _facevo(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("FacevoError", m.py().get_type::<FacevoError>())?;
+    m.add("GENE_COUNT", GENE_COUNT)?;
+    m.add_class::<Chromosome>()?;
+    m.add_class::<Individual>()?;
+    m.add_class::<Renderer>()?;
+    m.add_class::<Poser>()?;
+    m.add_class::<DiversityTracker>()?;
+    m.add_class::<SimulatedUsers>()?;
+    m.add_function(wrap_pyfunction!(read_population, m)?)?;
+    m.add_function(wrap_pyfunction!(parse_population, m)?)?;
+    m.add_function(wrap_pyfunction!(format_population, m)?)?;
+    m.add_function(wrap_pyfunction!(write_population, m)?)?;
+    m.add_function(wrap_pyfunction!(similarity, m)?)?;
+    m.add_function(wrap_pyfunction!(sim_i, m)?)?;
+    m.add_function(wrap_pyfunction!(thresholds, m)?)?;
+    m.add_function(wrap_pyfunction!(evolve, m)?)?;
+    m.add_function(wrap_pyfunction!(evolve_simulated, m)?)?;
+    Ok(())
+}
