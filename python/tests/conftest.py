@@ -1,0 +1,47 @@
+"""Shared fixtures: the CLI binary the cross-checks run, and a runtime dir for Mesa's loader.
+
+Under CI=true nothing skips: a missing binary or reader is a failure.
+"""
+
+import os
+import subprocess
+import tempfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+CI = os.environ.get("CI") == "true"
+
+# Mesa's Vulkan loader warns on every instance without a runtime dir; give it a private one.
+os.environ.setdefault("XDG_RUNTIME_DIR", tempfile.mkdtemp())
+
+
+def need(condition: bool, why: str) -> None:
+    """Skip when `condition` fails, except in CI where it is an error."""
+    if not condition:
+        if CI:
+            pytest.fail(f"{why} (CI=true: nothing skips)")
+        pytest.skip(why)
+
+
+@pytest.fixture(scope="session")
+def cli():
+    """Runs the facevo CLI: $FACEVO_BIN, else target/debug/facevo (what `cargo test` builds),
+    else target/release/facevo. Returns a function taking the arguments."""
+    candidates = [os.environ.get("FACEVO_BIN"), ROOT / "target/debug/facevo",
+                  ROOT / "target/release/facevo"]
+    found = next((Path(c) for c in candidates if c and Path(c).is_file()), None)
+    need(found is not None, "no facevo binary: run `cargo build` or set FACEVO_BIN")
+
+    def run(*args: str) -> subprocess.CompletedProcess:
+        p = subprocess.run([str(found), *map(str, args)], capture_output=True, text=True)
+        assert p.returncode == 0, f"facevo {' '.join(map(str, args))} failed:\n{p.stderr}"
+        return p
+
+    return run
+
+
+def genes_arg(c) -> str:
+    """The `--genes` argument of a chromosome."""
+    return str(c)

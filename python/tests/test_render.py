@@ -1,0 +1,98 @@
+"""Rendering from Python: the same frames as the CLI, and its animated files decode to them."""
+
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image, ImageSequence
+
+import facevo
+
+SIZE = 48
+
+
+@pytest.fixture(scope="module")
+def chromosome():
+    return facevo.Chromosome.random(5)
+
+
+@pytest.fixture(scope="module")
+def cli_out(tmp_path_factory, cli, chromosome):
+    """The CLI's PNG frames, APNG and WebP of one chromosome at SIZE."""
+    out = tmp_path_factory.mktemp("cli")
+    cli("render", "--genes", str(chromosome), "--id", "one", "--format", "png,apng,webp",
+        "--size", SIZE, "-q", "-o", out)
+    return out
+
+
+def png_frames(out: Path) -> np.ndarray:
+    files = sorted((out / "one").glob("frame_*.png"))
+    assert files, f"no PNG frames in {out}"
+    return np.stack([np.asarray(Image.open(f).convert("RGBA")) for f in files])
+
+
+def animated_frames(path: Path) -> np.ndarray:
+    with Image.open(path) as im:
+        return np.stack([np.asarray(f.convert("RGBA")) for f in ImageSequence.Iterator(im)])
+
+
+def test_python_and_the_cli_give_identical_frames(cli_out, chromosome):
+    frames = facevo.render(chromosome, size=SIZE)
+    assert frames.dtype == np.uint8 and frames.shape[1:] == (SIZE, SIZE, 4)
+    expected = png_frames(cli_out)
+    assert frames.shape == expected.shape
+    assert np.array_equal(frames, expected)
+
+
+def test_apng_and_webp_from_the_cli_decode_to_the_png_frames(cli_out):
+    expected = png_frames(cli_out)
+    for name in ("one.png", "one.webp"):
+        path = next(p for p in cli_out.iterdir() if p.name.endswith(name) and p.is_file())
+        got = animated_frames(path)
+        assert got.shape == expected.shape, name
+        assert np.array_equal(got, expected), name
+
+
+def test_one_renderer_is_reused_and_rerenders_the_same_pixels(chromosome):
+    a = facevo.render(chromosome, size=SIZE)
+    first = facevo._renderer[1]
+    b = facevo.render(chromosome, size=SIZE)
+    assert facevo._renderer[1] is first
+    assert np.array_equal(a, b)
+    r = facevo.Renderer((SIZE, 32), msaa=1)
+    assert r.size == (SIZE, 32)
+    assert r.render(chromosome).shape == (r.frame_count(chromosome), 32, SIZE, 4)
+    assert "llvmpipe" in r.adapter or "lavapipe" in r.adapter.lower()
+
+
+def test_depth_on_request(chromosome):
+    rgba, depth = facevo.render(chromosome, size=SIZE, frame_cap=2, depth=True)
+    assert depth.dtype == np.float32 and depth.shape == rgba.shape[:3]
+    assert np.isinf(depth[:, 0, 0]).all()  # a corner is background
+    centre = depth[:, SIZE // 2, SIZE // 2]
+    assert np.isfinite(centre).all() and (centre > 0).all()
+
+
+def test_rendering_releases_the_gil(chromosome):
+    """While a render runs in a thread, Python code keeps running in this one."""
+    r = facevo.Renderer(SIZE)
+    done = threading.Event()
+    t = threading.Thread(target=lambda: (r.render(chromosome, frame_cap=20), done.set()))
+    ticks = 0
+    t.start()
+    while not done.is_set():
+        ticks += 1
+    t.join()
+    assert ticks > 1000
+
+
+def test_bad_settings_raise_facevo_error(chromosome):
+    with pytest.raises(facevo.FacevoError, match="frame cap 0"):
+        facevo.render(chromosome, size=SIZE, frame_cap=0)
+    with pytest.raises(facevo.FacevoError, match="easing"):
+        facevo.render(chromosome, size=SIZE, easing="bounce")
+    with pytest.raises(facevo.FacevoError, match="msaa"):
+        facevo.Renderer(SIZE, msaa=3)
+    with pytest.raises(facevo.FacevoError, match="nope.rig.json"):
+        facevo.Renderer(SIZE, rig="nope.rig.json")
