@@ -36,12 +36,10 @@ def cli():
 
     def run(*args: str) -> subprocess.CompletedProcess:
         p = subprocess.run([str(found), *map(str, args)], capture_output=True, text=True)
-        assert p.returncode == 0, f"facevo {' '.join(map(str, args))} failed:\n{p.stderr}"
+        shown = ' '.join(a if len(a) < 80 else a[:60] + '…' for a in map(str, args))
+        assert p.returncode == 0, f"facevo {shown} failed:\n{p.stderr}"
         return p
 
     return run
 
 
-def genes_arg(c) -> str:
-    """The `--genes` argument of a chromosome."""
-    return str(c)

@@ -21,7 +21,7 @@ def chromosome():
 def cli_out(tmp_path_factory, cli, chromosome):
     """The CLI's PNG frames, APNG and WebP of one chromosome at SIZE."""
     out = tmp_path_factory.mktemp("cli")
-    cli("render", "--genes", str(chromosome), "--id", "one", "--format", "png,apng,webp",
+    cli("render", f"--genes={chromosome}", "--id", "one", "--format", "png,apng,webp",
         "--size", SIZE, "-q", "-o", out)
     return out
 
@@ -47,9 +47,8 @@ def test_python_and_the_cli_give_identical_frames(cli_out, chromosome):
 
 def test_apng_and_webp_from_the_cli_decode_to_the_png_frames(cli_out):
     expected = png_frames(cli_out)
-    for name in ("one.png", "one.webp"):
-        path = next(p for p in cli_out.iterdir() if p.name.endswith(name) and p.is_file())
-        got = animated_frames(path)
+    for name in ("one.apng", "one.webp"):
+        got = animated_frames(cli_out / name)
         assert got.shape == expected.shape, name
         assert np.array_equal(got, expected), name
 
