@@ -8,8 +8,8 @@ use facevo::batch::AnimationRenderer;
 use facevo::genome::{Chromosome as RsChromosome, GENE_COUNT};
 use facevo::iga::diversity::DiversityTracker as RsTracker;
 use facevo::iga::evolution::{
-    evolve_with_simulated_users, next_generation_carrying_best, population_state,
-    BreedingConfig, EvolutionConfig,
+    evolve_with_simulated_users, next_generation_carrying_best, population_state, BreedingConfig,
+    EvolutionConfig,
 };
 use facevo::iga::mutation::MutationOperator;
 use facevo::iga::similarity::{self as sim, SimilarityWeights};
@@ -48,12 +48,12 @@ fn chromosome_of(obj: &Bound<'_, PyAny>) -> PyResult<RsChromosome> {
     if let Ok(c) = obj.cast::<Chromosome>() {
         return Ok(c.get().inner.clone());
     }
-    let genes: Vec<f64> = obj.extract().map_err(|_| {
-        err("genes: expected a facevo.Chromosome or a sequence of 134 numbers")
-    })?;
-    let genes: [f64; GENE_COUNT] = genes.try_into().map_err(|g: Vec<f64>| {
-        err(format!("genes: {} values, expected {GENE_COUNT}", g.len()))
-    })?;
+    let genes: Vec<f64> = obj
+        .extract()
+        .map_err(|_| err("genes: expected a facevo.Chromosome or a sequence of 134 numbers"))?;
+    let genes: [f64; GENE_COUNT] = genes
+        .try_into()
+        .map_err(|g: Vec<f64>| err(format!("genes: {} values, expected {GENE_COUNT}", g.len())))?;
     RsChromosome::new(genes).map_err(err)
 }
 
@@ -75,7 +75,10 @@ fn weights_of(weights: Option<Vec<f64>>) -> PyResult<SimilarityWeights> {
         None => Ok(SimilarityWeights::paper()),
         Some(w) => {
             let w: [f64; GENE_COUNT] = w.try_into().map_err(|w: Vec<f64>| {
-                err(format!("weights: {} values, expected {GENE_COUNT}", w.len()))
+                err(format!(
+                    "weights: {} values, expected {GENE_COUNT}",
+                    w.len()
+                ))
             })?;
             SimilarityWeights::from_weights(w).map_err(err)
         }
@@ -125,7 +128,9 @@ impl Chromosome {
     /// Gene `number`, 1-based as in SPEC §2 and error messages.
     fn gene(&self, number: usize) -> PyResult<f64> {
         if !(1..=GENE_COUNT).contains(&number) {
-            return Err(err(format!("gene number {number}: expected 1..={GENE_COUNT}")));
+            return Err(err(format!(
+                "gene number {number}: expected 1..={GENE_COUNT}"
+            )));
         }
         Ok(self.inner.get(number))
     }
@@ -134,7 +139,9 @@ impl Chromosome {
     fn with_gene(&self, number: usize, value: f64) -> PyResult<Self> {
         let mut inner = self.inner.clone();
         if !(1..=GENE_COUNT).contains(&number) {
-            return Err(err(format!("gene number {number}: expected 1..={GENE_COUNT}")));
+            return Err(err(format!(
+                "gene number {number}: expected 1..={GENE_COUNT}"
+            )));
         }
         inner.set(number, value).map_err(err)?;
         Ok(Chromosome { inner })
@@ -190,7 +197,6 @@ struct Individual {
     line: usize,
     extra: serde_json::Map<String, serde_json::Value>,
 }
-
 
 impl Individual {
     fn of(ind: RsIndividual) -> Self {
@@ -285,16 +291,16 @@ fn individuals_of(items: &Bound<'_, PyAny>) -> PyResult<Vec<RsIndividual>> {
         .collect()
 }
 
-fn population_bytes(
-    individuals: &[RsIndividual],
-    format: &str,
-    header: &str,
-) -> PyResult<Vec<u8>> {
+fn population_bytes(individuals: &[RsIndividual], format: &str, header: &str) -> PyResult<Vec<u8>> {
     let mut out = Vec::new();
     match format {
         "text" => population::write_text(&mut out, individuals, header),
         "jsonl" => population::write_jsonl(&mut out, individuals),
-        other => return Err(err(format!("format {other:?}: expected \"text\" or \"jsonl\""))),
+        other => {
+            return Err(err(format!(
+                "format {other:?}: expected \"text\" or \"jsonl\""
+            )))
+        }
     }
     .map_err(err)?;
     Ok(out)
@@ -304,7 +310,11 @@ fn population_bytes(
 /// "jsonl", as the CLI writes it.
 #[pyfunction]
 #[pyo3(signature = (individuals, format="text", header=""))]
-fn format_population(individuals: &Bound<'_, PyAny>, format: &str, header: &str) -> PyResult<String> {
+fn format_population(
+    individuals: &Bound<'_, PyAny>,
+    format: &str,
+    header: &str,
+) -> PyResult<String> {
     let bytes = population_bytes(&individuals_of(individuals)?, format, header)?;
     String::from_utf8(bytes).map_err(err)
 }
@@ -352,6 +362,7 @@ impl Renderer {
     /// `adapter`: "cpu" (lavapipe, the same pixels everywhere), "gpu", "auto" or a name
     /// substring; `rig`: a `*.rig.json` path, default the embedded head.
     #[new]
+    #[allow(clippy::too_many_arguments)] // Python keyword arguments
     #[pyo3(signature = (size=SizeArg::Square(256), *, msaa=4, background=(232, 234, 238, 255), depth=false, shadows=true, adapter="cpu", rig=None))]
     fn new(
         py: Python<'_>,
@@ -402,7 +413,10 @@ impl Renderer {
         let frames = py
             .detach(|| inner.render(&c, frame_cap, easing))
             .map_err(err)?;
-        let (w, h) = (inner.settings().width as usize, inner.settings().height as usize);
+        let (w, h) = (
+            inner.settings().width as usize,
+            inner.settings().height as usize,
+        );
         let n = frames.len();
         let want_depth = inner.settings().depth;
         let mut rgba = Vec::with_capacity(n * w * h * 4);
@@ -537,7 +551,9 @@ impl Poser {
     fn rest_vertices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let p = &self.inner.rest_mesh().positions;
         let flat: Vec<f32> = p.iter().flat_map(|p| p.to_array()).collect();
-        Ok(PyArray1::from_vec(py, flat).reshape([p.len(), 3])?.into_any())
+        Ok(PyArray1::from_vec(py, flat)
+            .reshape([p.len(), 3])?
+            .into_any())
     }
 
     /// Per-vertex linear RGB colours in 0–1, float32 (V, 3).
@@ -545,7 +561,9 @@ impl Poser {
     fn colors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let c = &self.inner.rest_mesh().colors;
         let flat: Vec<f32> = c.iter().flatten().copied().collect();
-        Ok(PyArray1::from_vec(py, flat).reshape([c.len(), 3])?.into_any())
+        Ok(PyArray1::from_vec(py, flat)
+            .reshape([c.len(), 3])?
+            .into_any())
     }
 
     /// Frames in the animation of `genes` (SPEC §3: 1 + T₁ + T₂).
@@ -553,14 +571,21 @@ impl Poser {
     fn frame_count(&self, genes: &Bound<'_, PyAny>, frame_cap: u32) -> PyResult<u32> {
         let c = chromosome_of(genes)?;
         let (frame_cap, easing) = animation(frame_cap, "smoothstep")?;
-        Ok(self.inner.animate(&c.decode(), frame_cap, easing).frame_count())
+        Ok(self
+            .inner
+            .animate(&c.decode(), frame_cap, easing)
+            .frame_count())
     }
 }
 
 /// sim(a, b) of eq 4 (after the sigmoid stretch), with the paper's weights or 134 given ones.
 #[pyfunction]
 #[pyo3(signature = (a, b, weights=None))]
-fn similarity(a: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>, weights: Option<Vec<f64>>) -> PyResult<f64> {
+fn similarity(
+    a: &Bound<'_, PyAny>,
+    b: &Bound<'_, PyAny>,
+    weights: Option<Vec<f64>>,
+) -> PyResult<f64> {
     Ok(sim::similarity(
         &chromosome_of(a)?,
         &chromosome_of(b)?,
@@ -688,7 +713,10 @@ impl SimulatedUsers {
         let d = PyDict::new(py);
         d.set_item("sim_i", s)?;
         d.set_item("thresholds", (th.collect, th.save))?;
-        d.set_item("collects", votes.iter().map(|v| v.collects).collect::<Vec<_>>())?;
+        d.set_item(
+            "collects",
+            votes.iter().map(|v| v.collects).collect::<Vec<_>>(),
+        )?;
         d.set_item("saves", votes.iter().map(|v| v.saves).collect::<Vec<_>>())?;
         d.set_item(
             "fitness",
@@ -709,7 +737,7 @@ fn operator_of(operator: &str, s: f64, k: f64, f: &str) -> PyResult<MutationOper
 /// child. Randomness: stream `stream` of `seed` (a session's generation g uses stream g).
 #[pyfunction]
 #[pyo3(signature = (population, fitness, *, seed, stream=0, operator="exclusion", s=2.0, k=0.4, f="cos", crossover_rate=1.0, mutation_rate=0.2, history=None, weights=None))]
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments)] // Python keyword arguments
 fn evolve(
     py: Python<'_>,
     population: &Bound<'_, PyAny>,
@@ -733,7 +761,11 @@ fn evolve(
             parents.len()
         )));
     }
-    if let Some((i, v)) = fitness.iter().enumerate().find(|(_, v)| !v.is_finite() || **v < 0.0) {
+    if let Some((i, v)) = fitness
+        .iter()
+        .enumerate()
+        .find(|(_, v)| !v.is_finite() || **v < 0.0)
+    {
         return Err(err(format!(
             "fitness[{i}] = {v}: expected a finite number ≥ 0 (eq 10 counts votes)"
         )));
@@ -760,9 +792,8 @@ fn evolve(
     };
     let state = population_state(&parents, &fitness, &weights, tracker);
     let mut rng = facevo::rng::substream(seed, stream);
-    let next = py.detach(|| {
-        next_generation_carrying_best(&parents, &fitness, state, &breeding, &mut rng)
-    });
+    let next =
+        py.detach(|| next_generation_carrying_best(&parents, &fitness, state, &breeding, &mut rng));
     Ok((
         next.chromosomes
             .into_iter()
@@ -778,7 +809,7 @@ fn evolve(
 /// chromosomes.
 #[pyfunction]
 #[pyo3(signature = (users, *, seed, population_size=10, generations=50, operator="exclusion", s=2.0, k=0.4, f="cos", crossover_rate=1.0, mutation_rate=0.2, weights=None, populations=false))]
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments)] // Python keyword arguments
 fn evolve_simulated<'py>(
     py: Python<'py>,
     users: &SimulatedUsers,
@@ -826,7 +857,11 @@ fn evolve_simulated<'py>(
         d.set_item("total_saves", m.total_saves)?;
         d.set_item("total_collects", m.total_collects)?;
         if let Some(p) = pops.get(i) {
-            let p: Vec<Chromosome> = p.iter().cloned().map(|inner| Chromosome { inner }).collect();
+            let p: Vec<Chromosome> = p
+                .iter()
+                .cloned()
+                .map(|inner| Chromosome { inner })
+                .collect();
             d.set_item("population", p)?;
         }
         out.append(d)?;
