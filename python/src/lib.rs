@@ -85,6 +85,27 @@ fn weights_of(weights: Option<Vec<f64>>) -> PyResult<SimilarityWeights> {
     }
 }
 
+/// `number` if it names a gene (1-based): the library panics on others.
+fn gene_number(number: usize) -> PyResult<usize> {
+    if (1..=GENE_COUNT).contains(&number) {
+        Ok(number)
+    } else {
+        Err(err(format!(
+            "gene number {number}: expected 1..={GENE_COUNT}"
+        )))
+    }
+}
+
+/// Rows of three as a float32 (rows, 3) array.
+fn xyz_array<'py>(
+    py: Python<'py>,
+    rows: impl ExactSizeIterator<Item = [f32; 3]>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let n = rows.len();
+    let flat: Vec<f32> = rows.flatten().collect();
+    Ok(PyArray1::from_vec(py, flat).reshape([n, 3])?.into_any())
+}
+
 #[pymethods]
 impl Chromosome {
     /// Validates 134 genes (every gene in its range, flags 0 or 1).
@@ -127,23 +148,13 @@ impl Chromosome {
 
     /// Gene `number`, 1-based as in SPEC §2 and error messages.
     fn gene(&self, number: usize) -> PyResult<f64> {
-        if !(1..=GENE_COUNT).contains(&number) {
-            return Err(err(format!(
-                "gene number {number}: expected 1..={GENE_COUNT}"
-            )));
-        }
-        Ok(self.inner.get(number))
+        Ok(self.inner.get(gene_number(number)?))
     }
 
     /// A copy with gene `number` (1-based) set to `value`, validated.
     fn with_gene(&self, number: usize, value: f64) -> PyResult<Self> {
         let mut inner = self.inner.clone();
-        if !(1..=GENE_COUNT).contains(&number) {
-            return Err(err(format!(
-                "gene number {number}: expected 1..={GENE_COUNT}"
-            )));
-        }
-        inner.set(number, value).map_err(err)?;
+        inner.set(gene_number(number)?, value).map_err(err)?;
         Ok(Chromosome { inner })
     }
 
@@ -337,7 +348,14 @@ fn load_rig(rig: Option<PathBuf>) -> PyResult<Rig> {
     Ok(Rig::load_or_default(rig.as_deref()).map_err(err)?.0)
 }
 
-fn animation(frame_cap: u32, easing: &str) -> PyResult<(u32, Easing)> {
+/// The chromosome, frame cap and easing of one animation request, checked as the CLI checks
+/// them (SPEC §3).
+fn animation(
+    genes: &Bound<'_, PyAny>,
+    frame_cap: u32,
+    easing: &str,
+) -> PyResult<(RsChromosome, u32, Easing)> {
+    let c = chromosome_of(genes)?;
     let easing: Easing = easing.parse().map_err(err)?;
     AnimationSettings {
         frame_cap,
@@ -346,7 +364,7 @@ fn animation(frame_cap: u32, easing: &str) -> PyResult<(u32, Easing)> {
     }
     .validate(false)
     .map_err(err)?;
-    Ok((frame_cap, easing))
+    Ok((c, frame_cap, easing))
 }
 
 /// An offscreen renderer of whole animations (pose → render, SPEC §4–5); open once, render
@@ -407,8 +425,7 @@ impl Renderer {
         frame_cap: u32,
         easing: &str,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let c = chromosome_of(genes)?;
-        let (frame_cap, easing) = animation(frame_cap, easing)?;
+        let (c, frame_cap, easing) = animation(genes, frame_cap, easing)?;
         let inner = &mut self.inner;
         let frames = py
             .detach(|| inner.render(&c, frame_cap, easing))
@@ -439,8 +456,7 @@ impl Renderer {
     /// Frames in the animation of `genes` (SPEC §3: 1 + T₁ + T₂).
     #[pyo3(signature = (genes, frame_cap=10))]
     fn frame_count(&self, genes: &Bound<'_, PyAny>, frame_cap: u32) -> PyResult<u32> {
-        let c = chromosome_of(genes)?;
-        animation(frame_cap, "smoothstep")?;
+        let (c, frame_cap, _) = animation(genes, frame_cap, "smoothstep")?;
         Ok(self.inner.frame_count(&c, frame_cap))
     }
 
@@ -519,8 +535,7 @@ impl Poser {
         frame_cap: u32,
         easing: &str,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let c = chromosome_of(genes)?;
-        let (frame_cap, easing) = animation(frame_cap, easing)?;
+        let (c, frame_cap, easing) = animation(genes, frame_cap, easing)?;
         let poser = &self.inner;
         let (n, flat) = py.detach(|| {
             let anim = poser.animate(&c.decode(), frame_cap, easing);
@@ -549,28 +564,26 @@ impl Poser {
     /// Rest-pose vertex positions, float32 (V, 3).
     #[getter]
     fn rest_vertices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let p = &self.inner.rest_mesh().positions;
-        let flat: Vec<f32> = p.iter().flat_map(|p| p.to_array()).collect();
-        Ok(PyArray1::from_vec(py, flat)
-            .reshape([p.len(), 3])?
-            .into_any())
+        xyz_array(
+            py,
+            self.inner
+                .rest_mesh()
+                .positions
+                .iter()
+                .map(|p| p.to_array()),
+        )
     }
 
     /// Per-vertex linear RGB colours in 0–1, float32 (V, 3).
     #[getter]
     fn colors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let c = &self.inner.rest_mesh().colors;
-        let flat: Vec<f32> = c.iter().flatten().copied().collect();
-        Ok(PyArray1::from_vec(py, flat)
-            .reshape([c.len(), 3])?
-            .into_any())
+        xyz_array(py, self.inner.rest_mesh().colors.iter().copied())
     }
 
     /// Frames in the animation of `genes` (SPEC §3: 1 + T₁ + T₂).
     #[pyo3(signature = (genes, frame_cap=10))]
     fn frame_count(&self, genes: &Bound<'_, PyAny>, frame_cap: u32) -> PyResult<u32> {
-        let c = chromosome_of(genes)?;
-        let (frame_cap, easing) = animation(frame_cap, "smoothstep")?;
+        let (c, frame_cap, easing) = animation(genes, frame_cap, "smoothstep")?;
         Ok(self
             .inner
             .animate(&c.decode(), frame_cap, easing)
