@@ -26,7 +26,7 @@ use pyo3::types::{PyDict, PyList};
 use std::path::PathBuf;
 
 pyo3::create_exception!(
-    _facevo,
+    facevo,
     FacevoError,
     PyValueError,
     "A facevo error: bad input (genes, files, settings) or a failed render. The message is the library's, naming the file, line, field or value."
