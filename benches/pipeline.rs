@@ -126,7 +126,10 @@ fn main() {
         let mut posed: Vec<Vec<PosedFrame>> = Vec::new();
         let mut mesh = poser.rest_mesh().clone();
         for job in &jobs {
-            let animation = poser.animate(&job.chromosome.decode(), FRAME_CAP, Easing::default());
+            let animation = poser.animate(
+                &job.chromosome.decode(),
+                &AnimationSettings::timing(FRAME_CAP, Easing::default()),
+            );
             posed.push(
                 (0..animation.frame_count())
                     .map(|f| {
@@ -271,7 +274,10 @@ fn main() {
     config.jobs = threads;
     for studio in &mut studios {
         studio
-            .render(&jobs[0].chromosome, 1, Easing::default())
+            .render(
+                &jobs[0].chromosome,
+                &AnimationSettings::timing(1, Easing::default()),
+            )
             .expect("warm-up");
     }
     let pipeline = best_of(rounds, || -> Summary {

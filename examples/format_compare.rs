@@ -15,6 +15,7 @@ use facevo::animation::AnimationRenderer;
 use facevo::encode::{apng_bytes, decode_gif, gif_bytes, png_bytes, webp_bytes, GifOptions};
 use facevo::frame::Frame;
 use facevo::render::RenderSettings;
+use facevo::timeline::AnimationSettings;
 use image::AnimationDecoder;
 use std::time::Instant;
 
@@ -83,7 +84,10 @@ fn main() -> Result<()> {
     let mut tally: Vec<Tally> = names.iter().map(|_| Tally::default()).collect();
     for ind in &inds {
         let frames: Vec<Frame> = studio
-            .frames(&ind.chromosome, 10, Default::default())?
+            .frames(
+                &ind.chromosome,
+                &AnimationSettings::timing(10, Default::default()),
+            )?
             .collect::<Result<_, _>>()?;
         let (w, h) = (frames[0].width, frames[0].height);
         for (k, t) in tally.iter_mut().enumerate() {

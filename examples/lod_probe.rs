@@ -13,7 +13,7 @@ use facevo::genome::Chromosome;
 use facevo::pose::Poser;
 use facevo::render::{Camera, PosedFrame, RenderSettings, Renderer};
 use facevo::rig::Rig;
-use facevo::timeline::Easing;
+use facevo::timeline::{AnimationSettings, Easing};
 
 fn cpu() -> f64 {
     let stat = std::fs::read_to_string("/proc/self/stat").unwrap();
@@ -43,7 +43,10 @@ fn posed_frames(rig: &Rig) -> (Poser, Vec<PosedFrame>) {
     let mut mesh = poser.rest_mesh().clone();
     for _ in 0..4 {
         let c = Chromosome::random(&mut rng);
-        let a = poser.animate(&c.decode(), 10, Easing::default());
+        let a = poser.animate(
+            &c.decode(),
+            &AnimationSettings::timing(10, Easing::default()),
+        );
         for f in (0..a.frame_count()).step_by(4) {
             a.pose_into(f, &mut mesh);
             posed.push(PosedFrame::of_mesh(&mesh));

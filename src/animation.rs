@@ -6,7 +6,7 @@ use crate::genome::Chromosome;
 use crate::pose::{PoseError, PoseTargets, Poser};
 use crate::render::{Camera, PosedFrame, RenderError, RenderSettings, Renderer};
 use crate::rig::Rig;
-use crate::timeline::Easing;
+use crate::timeline::AnimationSettings;
 
 /// Renders whole animations of one rig: a [`Renderer`], the rig's [`Poser`] and its camera.
 ///
@@ -94,9 +94,9 @@ impl AnimationRenderer {
     }
 
     /// Frames in the animation of `chromosome` (SPEC §3: `1 + T₁ + T₂`).
-    pub fn frame_count(&self, chromosome: &Chromosome, frame_cap: u32) -> u32 {
+    pub fn frame_count(&self, chromosome: &Chromosome, settings: &AnimationSettings) -> u32 {
         self.poser
-            .animate(&chromosome.decode(), frame_cap, Easing::default())
+            .animate(&chromosome.decode(), settings)
             .frame_count()
     }
 
@@ -109,10 +109,9 @@ impl AnimationRenderer {
     pub fn frames<'a>(
         &'a mut self,
         chromosome: &Chromosome,
-        frame_cap: u32,
-        easing: Easing,
+        settings: &AnimationSettings,
     ) -> Result<impl Iterator<Item = Result<Frame, RenderError>> + 'a, AnimationError> {
-        let animation = self.poser.animate(&chromosome.decode(), frame_cap, easing);
+        let animation = self.poser.animate(&chromosome.decode(), settings);
         let targets: Vec<PoseTargets> = (0..animation.frame_count())
             .map(|f| animation.targets(f))
             .collect();
@@ -149,11 +148,10 @@ impl AnimationRenderer {
     pub fn render(
         &mut self,
         chromosome: &Chromosome,
-        frame_cap: u32,
-        easing: Easing,
+        settings: &AnimationSettings,
     ) -> Result<Vec<Frame>, AnimationError> {
         Ok(self
-            .frames(chromosome, frame_cap, easing)?
+            .frames(chromosome, settings)?
             .collect::<Result<Vec<_>, _>>()?)
     }
 }

@@ -62,6 +62,15 @@ pub struct AnimationSettings {
 }
 
 impl AnimationSettings {
+    /// The default settings with this frame cap and easing (fps does not change the frames).
+    pub fn timing(frame_cap: u32, easing: Easing) -> Self {
+        AnimationSettings {
+            frame_cap,
+            easing,
+            ..Self::default()
+        }
+    }
+
     /// The frame caps accepted (F = 1000 already makes animations of up to 4001 frames).
     pub const FRAME_CAP: std::ops::RangeInclusive<u32> = 1..=1000;
     /// Frames per second for PNG/EXR sequences and streams.
@@ -202,8 +211,10 @@ pub struct Timeline {
 }
 
 impl Timeline {
-    /// The timeline of `decoded` with frame cap `frame_cap` (F ≥ 1, frames per process).
-    pub fn new(decoded: &Decoded, frame_cap: u32, easing: Easing) -> Self {
+    /// The timeline of `decoded` with `settings`' frame cap (F ≥ 1, frames per process) and
+    /// easing (its fps does not change the frames).
+    pub fn new(decoded: &Decoded, settings: &AnimationSettings) -> Self {
+        let (frame_cap, easing) = (settings.frame_cap, settings.easing);
         let mut lengths = [[SegmentLengths::default(); 6]; 2];
         for (k, timing) in decoded.timings.iter().enumerate() {
             for (p, t) in timing.parts.iter().enumerate() {
@@ -351,7 +362,7 @@ mod tests {
     }
 
     fn timeline(c: &Chromosome, f: u32) -> Timeline {
-        Timeline::new(&c.decode(), f, Easing::Linear)
+        Timeline::new(&c.decode(), &AnimationSettings::timing(f, Easing::Linear))
     }
 
     #[test]
@@ -445,7 +456,10 @@ mod tests {
     fn smoothstep_eases_moves() {
         let mut c = Chromosome::neutral();
         set_timing(&mut c, 1, Part::Mouth, [0.0, 0.4, 0.0, 0.0, 0.0]);
-        let t = Timeline::new(&c.decode(), 10, Easing::Smoothstep);
+        let t = Timeline::new(
+            &c.decode(),
+            &AnimationSettings::timing(10, Easing::Smoothstep),
+        );
         let ts: Vec<f64> = (1..=4)
             .map(|f| t.weights(f)[Part::Mouth.index()].t)
             .collect();

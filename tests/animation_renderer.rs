@@ -6,7 +6,7 @@ use facevo::genome::{gene_by_name, Chromosome};
 use facevo::pose::Poser;
 use facevo::render::{Camera, PosedFrame, RenderError, RenderSettings, Renderer};
 use facevo::rig::Rig;
-use facevo::timeline::Easing;
+use facevo::timeline::{AnimationSettings, Easing};
 
 fn set(c: &mut Chromosome, name: &str, v: f64) {
     c.set(gene_by_name(name).unwrap().number, v).unwrap();
@@ -50,7 +50,9 @@ fn held_frames_match_a_full_render() {
     ] {
         set(&mut c, &format!("timing1.mouth.{gene}"), v);
     }
-    let frames = studio.render(&c, 10, Easing::Linear).unwrap();
+    let frames = studio
+        .render(&c, &AnimationSettings::timing(10, Easing::Linear))
+        .unwrap();
     assert_eq!(frames.len(), 10);
 
     // Every frame rendered on its own, on the mesh the studio's `lod` picks.
@@ -58,7 +60,7 @@ fn held_frames_match_a_full_render() {
         lod_triangles(&rig, &settings).map_or_else(|| rig.clone(), |n| rig.level_of_detail(n));
     assert_eq!(studio.triangle_count(), lod.mesh.triangle_count());
     let poser = Poser::new(&lod).unwrap();
-    let animation = poser.animate(&c.decode(), 10, Easing::Linear);
+    let animation = poser.animate(&c.decode(), &AnimationSettings::timing(10, Easing::Linear));
     let mut renderer = Renderer::new(settings).unwrap();
     let camera = Camera::from_hint(&rig.camera);
     let all: Vec<_> = renderer

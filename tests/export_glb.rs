@@ -7,7 +7,7 @@
 use facevo::genome::Chromosome;
 use facevo::pose::{glb_bytes, Poser};
 use facevo::rig::Rig;
-use facevo::timeline::Easing;
+use facevo::timeline::{AnimationSettings, Easing};
 use glam::{Mat4, Quat, Vec3};
 use std::collections::HashMap;
 
@@ -16,7 +16,10 @@ use std::collections::HashMap;
 fn moving_chromosome(poser: &Poser) -> Chromosome {
     for seed in 0..200 {
         let c = Chromosome::random(&mut facevo::rng::seeded(seed));
-        let anim = poser.animate(&c.decode(), 3, Easing::Smoothstep);
+        let anim = poser.animate(
+            &c.decode(),
+            &AnimationSettings::timing(3, Easing::Smoothstep),
+        );
         let moves = (0..anim.frame_count()).any(|f| {
             let t = anim.targets(f);
             t.head.iter().all(|&a| a != 0.0) && t.eyes.iter().all(|e| e.gaze_h != 0.0)
@@ -37,7 +40,10 @@ fn glb_parses_is_in_bounds_and_plays_the_posed_frames() {
     let rig = Rig::default_head();
     let poser = Poser::new(&rig).unwrap();
     let c = moving_chromosome(&poser);
-    let anim = poser.animate(&c.decode(), 3, Easing::Smoothstep);
+    let anim = poser.animate(
+        &c.decode(),
+        &AnimationSettings::timing(3, Easing::Smoothstep),
+    );
     let fps = 24.0;
     let bytes = glb_bytes(&anim, "ind-042", fps).unwrap();
     assert_eq!(
@@ -259,7 +265,10 @@ fn glb_parses_is_in_bounds_and_plays_the_posed_frames() {
 fn a_neutral_animation_has_no_morph_targets_and_bad_fps_is_refused() {
     let rig = Rig::default_head();
     let poser = Poser::new(&rig).unwrap();
-    let anim = poser.animate(&Chromosome::neutral().decode(), 3, Easing::Smoothstep);
+    let anim = poser.animate(
+        &Chromosome::neutral().decode(),
+        &AnimationSettings::timing(3, Easing::Smoothstep),
+    );
     let bytes = glb_bytes(&anim, "still", 20.0).unwrap();
     let g = gltf::Gltf::from_slice(&bytes).unwrap();
     assert!(g

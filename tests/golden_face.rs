@@ -20,7 +20,7 @@ use facevo::genome::{gene_by_name, Chromosome};
 use facevo::pose::{PoseTargets, Poser};
 use facevo::render::{Camera, RenderSettings, Renderer};
 use facevo::rig::Rig;
-use facevo::timeline::Easing;
+use facevo::timeline::{AnimationSettings, Easing};
 use std::sync::{Mutex, OnceLock};
 
 /// Frames per process (SPEC §3 default). Only one frame per case is rendered, so it costs nothing.
@@ -117,7 +117,10 @@ fn render_frame(chromosome: &Chromosome, at: At) -> Option<(Frame, String)> {
 
 fn render_frame_on(s: &Studio, chromosome: &Chromosome, at: At) -> (Frame, String) {
     let decoded = chromosome.decode();
-    let animation = s.poser.animate(&decoded, FRAME_CAP, Easing::default());
+    let animation = s.poser.animate(
+        &decoded,
+        &AnimationSettings::timing(FRAME_CAP, Easing::default()),
+    );
     let frame = match at {
         At::Target => {
             let last = animation.frame_count() - 1;
@@ -416,9 +419,20 @@ fn smile_gif_has_its_frames_delays_loop_and_pictures() {
         AnimationRenderer::new(&Rig::default_head(), RenderSettings::default()).unwrap();
     let adapter = animation.adapter_description();
     let chromosome = smile_and_back();
-    let frames = animation.render(&chromosome, 4, Easing::default()).unwrap();
+    let frames = animation
+        .render(
+            &chromosome,
+            &AnimationSettings::timing(4, Easing::default()),
+        )
+        .unwrap();
     assert_eq!(frames.len(), 7);
-    assert_eq!(animation.frame_count(&chromosome, 4), 7);
+    assert_eq!(
+        animation.frame_count(
+            &chromosome,
+            &AnimationSettings::timing(4, Easing::default())
+        ),
+        7
+    );
     let gif = decode_gif(&gif_bytes(&frames, &GifOptions { fps: 20.0 }).unwrap()).unwrap();
     assert_eq!(gif.frames.len(), frames.len(), "decoded frame count");
     assert_eq!(

@@ -4,6 +4,7 @@
 
 mod common;
 use common::cli::{arg as s, corpus_file, facevo, fresh_dir, ok, stderr};
+use facevo::timeline::AnimationSettings;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -333,7 +334,10 @@ fn rig_template_of_a_head_without_eyeballs_writes_a_rig_without_eyes_that_poses(
     let poser = facevo::pose::Poser::new(&loaded).unwrap();
     let mut rng = facevo::rng::seeded(1);
     let c = facevo::genome::Chromosome::random(&mut rng);
-    let anim = poser.animate(&c.decode(), 3, Default::default());
+    let anim = poser.animate(
+        &c.decode(),
+        &AnimationSettings::timing(3, Default::default()),
+    );
     assert!(anim.frame_count() > 1);
 }
 

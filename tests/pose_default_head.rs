@@ -7,6 +7,7 @@ use facevo::genome::{Chromosome, EyeTarget, Part};
 use facevo::mesh::compute_normals;
 use facevo::pose::{key_points_of, PoseTargets, Poser};
 use facevo::rig::Rig;
+use facevo::timeline::AnimationSettings;
 use glam::Vec3;
 
 fn head() -> &'static (Rig, Poser) {
@@ -63,7 +64,10 @@ fn zero_genes_keep_every_frame_at_rest() {
             c.set(k * facevo::genome::PROCESS_OFFSET + n, 0.0).unwrap();
         }
     }
-    let anim = poser.animate(&c.decode(), 4, facevo::timeline::Easing::Smoothstep);
+    let anim = poser.animate(
+        &c.decode(),
+        &AnimationSettings::timing(4, facevo::timeline::Easing::Smoothstep),
+    );
     for (f, m) in anim.frames().enumerate() {
         assert_eq!(m.positions, rig.mesh.positions, "frame {f}");
     }

@@ -5,7 +5,7 @@ mod common;
 use common::synthetic;
 use facevo::genome::Chromosome;
 use facevo::pose::{export_frames, ExportError, Poser};
-use facevo::timeline::Easing;
+use facevo::timeline::{AnimationSettings, Easing};
 use glam::Vec3;
 
 #[test]
@@ -13,7 +13,10 @@ fn exported_frames_read_back_with_the_rig_vertex_order_and_groups() {
     let s = synthetic(10.0);
     let poser = Poser::new(&s.rig).unwrap();
     let c = Chromosome::random(&mut facevo::rng::seeded(11));
-    let anim = poser.animate(&c.decode(), 3, Easing::Smoothstep);
+    let anim = poser.animate(
+        &c.decode(),
+        &AnimationSettings::timing(3, Easing::Smoothstep),
+    );
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("pose_export");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();

@@ -5,7 +5,7 @@ mod common;
 use common::synthetic;
 use facevo::genome::{Chromosome, Part, EXPRESSION_GENES, PROCESS_OFFSET};
 use facevo::pose::{key_points_of, Poser};
-use facevo::timeline::{Easing, Expr};
+use facevo::timeline::{AnimationSettings, Easing, Expr};
 use glam::Vec3;
 
 fn random(seed: u64) -> Chromosome {
@@ -25,7 +25,10 @@ fn zero_expression_genes_give_the_rest_mesh_on_every_frame() {
                 c.set(k * PROCESS_OFFSET + n, 0.0).unwrap();
             }
         }
-        let anim = poser.animate(&c.decode(), 10, Easing::Smoothstep);
+        let anim = poser.animate(
+            &c.decode(),
+            &AnimationSettings::timing(10, Easing::Smoothstep),
+        );
         assert!(anim.frame_count() > 1);
         for (f, mesh) in anim.frames().enumerate() {
             assert_eq!(
@@ -60,7 +63,7 @@ fn key_points_reach_gene_times_limit_when_their_part_reaches_its_target() {
             c.set(n, 0.0).unwrap(); // head still, so key points are not rotated
         }
         let d = c.decode();
-        let anim = poser.animate(&d, 6, Easing::Smoothstep);
+        let anim = poser.animate(&d, &AnimationSettings::timing(6, Easing::Smoothstep));
         let mut mesh = poser.rest_mesh().clone();
         for f in 0..anim.frame_count() {
             anim.pose_into(f, &mut mesh);
@@ -111,7 +114,7 @@ fn frames_change_smoothly_when_moves_are_long() {
             c.set(base + 3, 1.0).unwrap(); // P2-m
         }
     }
-    let anim = poser.animate(&c.decode(), 20, Easing::Linear);
+    let anim = poser.animate(&c.decode(), &AnimationSettings::timing(20, Easing::Linear));
     let frames: Vec<_> = anim.frames().map(|m| m.positions).collect();
     let worst = frames
         .windows(2)

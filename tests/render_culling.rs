@@ -9,7 +9,7 @@ use facevo::mesh::{is_closed, Group, Mesh};
 use facevo::pose::Poser;
 use facevo::render::{Camera, PosedFrame, RenderSettings};
 use facevo::rig::Rig;
-use facevo::timeline::Easing;
+use facevo::timeline::{AnimationSettings, Easing};
 
 /// The same triangles regrouped into halves of each part: every half is open, so nothing is
 /// culled.
@@ -62,8 +62,7 @@ fn culling_closed_parts_changes_almost_no_pixel() {
     for _ in 0..3 {
         let a = poser.animate(
             &Chromosome::random(&mut rng).decode(),
-            10,
-            Easing::default(),
+            &AnimationSettings::timing(10, Easing::default()),
         );
         for f in [a.frame_count() / 3, 2 * a.frame_count() / 3] {
             a.pose_into(f, &mut mesh);

@@ -428,7 +428,7 @@ impl Renderer {
         let (c, frame_cap, easing) = animation(genes, frame_cap, easing)?;
         let inner = &mut self.inner;
         let frames = py
-            .detach(|| inner.render(&c, frame_cap, easing))
+            .detach(|| inner.render(&c, &AnimationSettings::timing(frame_cap, easing)))
             .map_err(err)?;
         let (w, h) = (
             inner.settings().width as usize,
@@ -457,7 +457,7 @@ impl Renderer {
     #[pyo3(signature = (genes, frame_cap=10))]
     fn frame_count(&self, genes: &Bound<'_, PyAny>, frame_cap: u32) -> PyResult<u32> {
         let (c, frame_cap, _) = animation(genes, frame_cap, "smoothstep")?;
-        Ok(self.inner.frame_count(&c, frame_cap))
+        Ok(self.inner.frame_count(&c, &AnimationSettings::timing(frame_cap, Easing::default())))
     }
 
     /// (width, height) of the frames.
@@ -538,7 +538,7 @@ impl Poser {
         let (c, frame_cap, easing) = animation(genes, frame_cap, easing)?;
         let poser = &self.inner;
         let (n, flat) = py.detach(|| {
-            let anim = poser.animate(&c.decode(), frame_cap, easing);
+            let anim = poser.animate(&c.decode(), &AnimationSettings::timing(frame_cap, easing));
             let mut mesh = poser.rest_mesh().clone();
             let n = anim.frame_count();
             let mut flat = Vec::with_capacity(n as usize * mesh.positions.len() * 3);
@@ -586,7 +586,7 @@ impl Poser {
         let (c, frame_cap, easing) = animation(genes, frame_cap, "smoothstep")?;
         Ok(self
             .inner
-            .animate(&c.decode(), frame_cap, easing)
+            .animate(&c.decode(), &AnimationSettings::timing(frame_cap, easing))
             .frame_count())
     }
 }

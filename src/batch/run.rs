@@ -298,11 +298,7 @@ pub fn run_batch(
                         todo.get(next.fetch_add(1, Ordering::Relaxed))
                     {
                         slots.acquire();
-                        let frames = match renderer.render(
-                            &job.chromosome,
-                            animation.frame_cap,
-                            animation.easing,
-                        ) {
+                        let frames = match renderer.render(&job.chromosome, &animation) {
                             Ok(f) => f,
                             Err(e) => {
                                 slots.release();

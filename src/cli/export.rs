@@ -4,6 +4,7 @@
 use super::common::{find_individual, EasingOpt, FpsOpt, FrameCapOpt, RigOpt};
 use anyhow::Context;
 use facevo::pose::{export_frames, export_glb, Poser};
+use facevo::timeline::AnimationSettings;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -78,8 +79,7 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     for ind in &chosen {
         let anim = poser.animate(
             &ind.chromosome.decode(),
-            args.frame_cap.frame_cap,
-            args.easing.easing(),
+            &AnimationSettings::timing(args.frame_cap.frame_cap, args.easing.easing()),
         );
         files += match args.format {
             ExportFormat::Glb => {

@@ -3,7 +3,7 @@
 use super::common::{FrameCapOpt, JsonOpt};
 use facevo::genome::{layout, Part};
 use facevo::population::{read_file, Individual};
-use facevo::timeline::{Easing, SegmentLengths, Timeline};
+use facevo::timeline::{AnimationSettings, Easing, SegmentLengths, Timeline};
 use serde_json::{json, Map, Value};
 use std::io::Write;
 use std::path::PathBuf;
@@ -28,8 +28,7 @@ pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
     for ind in &inds {
         let timeline = Timeline::new(
             &ind.chromosome.decode(),
-            args.frame_cap.frame_cap,
-            Easing::default(),
+            &AnimationSettings::timing(args.frame_cap.frame_cap, Easing::default()),
         );
         if args.json.json {
             writeln!(out, "{}", to_json(ind, &timeline))?;

@@ -55,7 +55,7 @@ pub fn run(args: SheetArgs) -> anyhow::Result<ExitCode> {
     let mut cells = Vec::with_capacity(inds.len());
     for ind in &inds {
         let frames = renderer
-            .render(&ind.chromosome, animation.frame_cap, animation.easing)
+            .render(&ind.chromosome, &animation)
             .with_context(|| format!("rendering {}", ind.id))?;
         let outcome = Outcome::Rendered {
             frames: frames.len() as u32,

@@ -53,12 +53,12 @@ pub fn run(args: StreamArgs) -> anyhow::Result<ExitCode> {
     let (_, mut renderer) = args.rendering.open_renderer()?;
     let animation = args.rendering.animation.settings();
     let (w, h) = args.rendering.look.size.size;
-    let count = renderer.frame_count(&ind.chromosome, animation.frame_cap);
+    let count = renderer.frame_count(&ind.chromosome, &animation);
     eprintln!("facevo-stream: {w} {h} {count} {}", animation.fps);
     let stdout = std::io::stdout().lock();
     let mut y4m = Y4mWriter::new(std::io::BufWriter::new(stdout), w, h, animation.fps);
     let mut raw = std::io::BufWriter::new(std::io::stdout().lock());
-    for frame in renderer.frames(&ind.chromosome, animation.frame_cap, animation.easing)? {
+    for frame in renderer.frames(&ind.chromosome, &animation)? {
         let frame = frame.with_context(|| format!("rendering {}", ind.id))?;
         match args.format {
             StreamFormat::Y4m => y4m.write_frame(&frame)?,

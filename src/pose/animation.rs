@@ -4,7 +4,7 @@ use super::poser::Poser;
 use super::targets::PoseTargets;
 use crate::genome::{Decoded, Part};
 use crate::mesh::Mesh;
-use crate::timeline::{Easing, Expr, PartState, Timeline};
+use crate::timeline::{AnimationSettings, Expr, PartState, Timeline};
 
 /// One frame's targets from the timeline's per-part states: each part shows
 /// `lerp(value(from), value(to), t)` of its own genes, where value(Neutral) is all zero and
@@ -31,11 +31,11 @@ pub struct Animation<'a> {
 }
 
 impl<'a> Animation<'a> {
-    /// The animation of `decoded` with `frame_cap` frames per process (SPEC §3).
-    pub fn new(poser: &'a Poser, decoded: &Decoded, frame_cap: u32, easing: Easing) -> Self {
+    /// The animation of `decoded` timed by `settings` (frame cap and easing, SPEC §3).
+    pub fn new(poser: &'a Poser, decoded: &Decoded, settings: &AnimationSettings) -> Self {
         Animation {
             poser,
-            timeline: Timeline::new(decoded, frame_cap, easing),
+            timeline: Timeline::new(decoded, settings),
             expressions: decoded
                 .expressions
                 .each_ref()
@@ -75,7 +75,7 @@ impl<'a> Animation<'a> {
 
 impl Poser {
     /// Shorthand for [`Animation::new`].
-    pub fn animate(&self, decoded: &Decoded, frame_cap: u32, easing: Easing) -> Animation<'_> {
-        Animation::new(self, decoded, frame_cap, easing)
+    pub fn animate(&self, decoded: &Decoded, settings: &AnimationSettings) -> Animation<'_> {
+        Animation::new(self, decoded, settings)
     }
 }
