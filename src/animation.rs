@@ -16,7 +16,8 @@ use crate::timeline::AnimationSettings;
 /// let rig = facevo::rig::Rig::default_head();
 /// let mut renderer = AnimationRenderer::new(&rig, RenderSettings::default()).unwrap();
 /// let c = facevo::genome::Chromosome::random(&mut facevo::rng::seeded(1));
-/// for frame in renderer.frames(&c, 10, Default::default()).unwrap() {
+/// let timing = facevo::timeline::AnimationSettings::default(); // frame cap 10, smoothstep, 20 fps
+/// for frame in renderer.frames(&c, &timing).unwrap() {
 ///     let frame = frame.unwrap(); // RGBA8 sRGB, frame.width × frame.height
 /// }
 /// ```
