@@ -348,23 +348,18 @@ fn load_rig(rig: Option<PathBuf>) -> PyResult<Rig> {
     Ok(Rig::load_or_default(rig.as_deref()).map_err(err)?.0)
 }
 
-/// The chromosome, frame cap and easing of one animation request, checked as the CLI checks
-/// them (SPEC §3).
+/// The chromosome and timing of one animation request, checked as the CLI checks them
+/// (SPEC §3).
 fn animation(
     genes: &Bound<'_, PyAny>,
     frame_cap: u32,
     easing: &str,
-) -> PyResult<(RsChromosome, u32, Easing)> {
+) -> PyResult<(RsChromosome, AnimationSettings)> {
     let c = chromosome_of(genes)?;
     let easing: Easing = easing.parse().map_err(err)?;
-    AnimationSettings {
-        frame_cap,
-        easing,
-        ..AnimationSettings::default()
-    }
-    .validate(false)
-    .map_err(err)?;
-    Ok((c, frame_cap, easing))
+    let settings = AnimationSettings::timing(frame_cap, easing);
+    settings.validate(false).map_err(err)?;
+    Ok((c, settings))
 }
 
 /// An offscreen renderer of whole animations (pose → render, SPEC §4–5); open once, render
@@ -425,11 +420,9 @@ impl Renderer {
         frame_cap: u32,
         easing: &str,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let (c, frame_cap, easing) = animation(genes, frame_cap, easing)?;
+        let (c, timing) = animation(genes, frame_cap, easing)?;
         let inner = &mut self.inner;
-        let frames = py
-            .detach(|| inner.render(&c, &AnimationSettings::timing(frame_cap, easing)))
-            .map_err(err)?;
+        let frames = py.detach(|| inner.render(&c, &timing)).map_err(err)?;
         let (w, h) = (
             inner.settings().width as usize,
             inner.settings().height as usize,
@@ -456,8 +449,8 @@ impl Renderer {
     /// Frames in the animation of `genes` (SPEC §3: 1 + T₁ + T₂).
     #[pyo3(signature = (genes, frame_cap=10))]
     fn frame_count(&self, genes: &Bound<'_, PyAny>, frame_cap: u32) -> PyResult<u32> {
-        let (c, frame_cap, _) = animation(genes, frame_cap, "smoothstep")?;
-        Ok(self.inner.frame_count(&c, &AnimationSettings::timing(frame_cap, Easing::default())))
+        let (c, timing) = animation(genes, frame_cap, "smoothstep")?;
+        Ok(self.inner.frame_count(&c, &timing))
     }
 
     /// (width, height) of the frames.
@@ -535,10 +528,10 @@ impl Poser {
         frame_cap: u32,
         easing: &str,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let (c, frame_cap, easing) = animation(genes, frame_cap, easing)?;
+        let (c, timing) = animation(genes, frame_cap, easing)?;
         let poser = &self.inner;
         let (n, flat) = py.detach(|| {
-            let anim = poser.animate(&c.decode(), &AnimationSettings::timing(frame_cap, easing));
+            let anim = poser.animate(&c.decode(), &timing);
             let mut mesh = poser.rest_mesh().clone();
             let n = anim.frame_count();
             let mut flat = Vec::with_capacity(n as usize * mesh.positions.len() * 3);
@@ -583,11 +576,8 @@ impl Poser {
     /// Frames in the animation of `genes` (SPEC §3: 1 + T₁ + T₂).
     #[pyo3(signature = (genes, frame_cap=10))]
     fn frame_count(&self, genes: &Bound<'_, PyAny>, frame_cap: u32) -> PyResult<u32> {
-        let (c, frame_cap, easing) = animation(genes, frame_cap, "smoothstep")?;
-        Ok(self
-            .inner
-            .animate(&c.decode(), &AnimationSettings::timing(frame_cap, easing))
-            .frame_count())
+        let (c, timing) = animation(genes, frame_cap, "smoothstep")?;
+        Ok(self.inner.animate(&c.decode(), &timing).frame_count())
     }
 }
 
