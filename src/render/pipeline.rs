@@ -123,15 +123,7 @@ impl ShadePass {
         };
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("facevo shade"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view,
-                depth_slice: None,
-                resolve_target,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(self.clear),
-                    store,
-                },
-            })],
+            color_attachments: &[Some(cleared(view, resolve_target, self.clear, store))],
             depth_stencil_attachment: Some(depth_attachment(&self.depth)),
             ..Default::default()
         });
@@ -154,22 +146,37 @@ impl DepthPass {
     ) {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("facevo view depth"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &self.image_view,
-                depth_slice: None,
-                resolve_target: None,
-                // 0 marks background: every visible surface lies beyond the near plane.
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
+            // 0 marks background: every visible surface lies beyond the near plane.
+            color_attachments: &[Some(cleared(
+                &self.image_view,
+                None,
+                wgpu::Color::TRANSPARENT,
+                wgpu::StoreOp::Store,
+            ))],
             depth_stencil_attachment: Some(depth_attachment(&self.depth)),
             ..Default::default()
         });
         pass.set_bind_group(0, globals, &[]);
         pass.set_vertex_buffer(0, f.positions);
         self.pipeline.draw_topology(&mut pass, f.topology);
+    }
+}
+
+/// A colour attachment cleared to `clear` at the start of its pass.
+fn cleared<'a>(
+    view: &'a wgpu::TextureView,
+    resolve_target: Option<&'a wgpu::TextureView>,
+    clear: wgpu::Color,
+    store: wgpu::StoreOp,
+) -> wgpu::RenderPassColorAttachment<'a> {
+    wgpu::RenderPassColorAttachment {
+        view,
+        depth_slice: None,
+        resolve_target,
+        ops: wgpu::Operations {
+            load: wgpu::LoadOp::Clear(clear),
+            store,
+        },
     }
 }
 
