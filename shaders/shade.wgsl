@@ -69,7 +69,8 @@ fn light_contribution(light: Light, n: vec3<f32>, v: vec3<f32>, albedo: vec3<f32
 // per axis (f: the sample's fraction between texel centres), divided by 9. Each pair of those
 // texels is one bilinear compare with its position moved between them and its result scaled:
 // (1 − f, 1) = (2 − f)·bilinear at 1/(2 − f), (1, f) = (1 + f)·bilinear at f/(1 + f). So four
-// compares give the same filter as nine (same pixels within rounding; 10 % less frame time).
+// compares give the same filter as nine (same pixels within rounding; with x⁵ below, 6 % less
+// CPU per frame, docs/performance.md).
 fn key_visibility(world: vec3<f32>, n: vec3<f32>) -> f32 {
     if (globals.shadow.w == 0.0) {
         return 1.0;
