@@ -6,7 +6,7 @@ use crate::genome::Chromosome;
 use crate::pose::{PoseError, PoseTargets, Poser};
 use crate::render::{Camera, PosedFrame, RenderError, RenderSettings, Renderer};
 use crate::rig::Rig;
-use crate::timeline::AnimationSettings;
+use crate::timeline::{AnimationSettings, Timeline};
 
 /// Renders whole animations of one rig: a [`Renderer`], the rig's [`Poser`] and its camera.
 ///
@@ -94,11 +94,10 @@ impl AnimationRenderer {
         self.renderer.settings()
     }
 
-    /// Frames in the animation of `chromosome` (SPEC §3: `1 + T₁ + T₂`).
+    /// Frames in the animation of `chromosome` (SPEC §3: `1 + T₁ + T₂`): the timeline alone
+    /// decides it, so nothing is posed.
     pub fn frame_count(&self, chromosome: &Chromosome, settings: &AnimationSettings) -> u32 {
-        self.poser
-            .animate(&chromosome.decode(), settings)
-            .frame_count()
+        Timeline::new(&chromosome.decode(), settings).frame_count()
     }
 
     /// The frames of `chromosome`'s animation, in order. Posing runs lazily inside the

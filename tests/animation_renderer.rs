@@ -50,10 +50,21 @@ fn held_frames_match_a_full_render() {
     ] {
         set(&mut c, &format!("timing1.mouth.{gene}"), v);
     }
-    let frames = studio
-        .render(&c, &AnimationSettings::timing(10, Easing::Linear))
-        .unwrap();
+    let timing = AnimationSettings::timing(10, Easing::Linear);
+    let frames = studio.render(&c, &timing).unwrap();
     assert_eq!(frames.len(), 10);
+    assert_eq!(studio.frame_count(&c, &timing), 10);
+    // The count comes from the timeline alone; it agrees with the posed animation's.
+    let poser = Poser::new(&rig).unwrap();
+    let mut rng = facevo::rng::seeded(7);
+    for cap in [1, 10, 37] {
+        let t = AnimationSettings::timing(cap, Easing::default());
+        for _ in 0..4 {
+            let r = Chromosome::random(&mut rng);
+            let posed = poser.animate(&r.decode(), &t).frame_count();
+            assert_eq!(studio.frame_count(&r, &t), posed, "frame cap {cap}");
+        }
+    }
 
     // Every frame rendered on its own, on the mesh the studio's `lod` picks.
     let lod =
