@@ -1,10 +1,9 @@
 //! `facevo export`: individuals' animations for Blender, three.js and other tools: one glTF
 //! binary per individual, or the posed mesh per frame as OBJ.
 
-use super::common::{find_individual, EasingOpt, FpsOpt, FrameCapOpt, RigOpt};
+use super::common::{find_individual, AnimationOpts, RigOpt};
 use anyhow::Context;
 use facevo::pose::{export_frames, export_glb, Poser};
-use facevo::timeline::AnimationSettings;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -55,11 +54,7 @@ pub struct ExportArgs {
     #[command(flatten)]
     pub rig: RigOpt,
     #[command(flatten)]
-    pub frame_cap: FrameCapOpt,
-    #[command(flatten)]
-    pub fps: FpsOpt,
-    #[command(flatten)]
-    pub easing: EasingOpt,
+    pub animation: AnimationOpts,
 }
 
 pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
@@ -75,15 +70,14 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     let poser = Poser::new(&rig.rig).with_context(|| format!("rig {}", rig.label))?;
     std::fs::create_dir_all(&args.output)
         .with_context(|| format!("cannot create {}", args.output.display()))?;
+    // A glTF's keyframes carry the fps; OBJ frames are numbered, so only the timing matters.
+    let timing = args.animation.settings();
     let mut files = 0;
     for ind in &chosen {
-        let anim = poser.animate(
-            &ind.chromosome.decode(),
-            &AnimationSettings::timing(args.frame_cap.frame_cap, args.easing.easing()),
-        );
+        let anim = poser.animate(&ind.chromosome.decode(), &timing);
         files += match args.format {
             ExportFormat::Glb => {
-                export_glb(&anim, &ind.id, args.fps.fps as f32, &args.output)
+                export_glb(&anim, &ind.id, timing.fps as f32, &args.output)
                     .with_context(|| format!("exporting {} as glTF", ind.id))?;
                 1
             }
