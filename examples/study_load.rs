@@ -7,7 +7,7 @@
 
 use facevo::batch::{Progress, Silent};
 use facevo::serve::{bind, ServeOptions};
-use facevo::session::{OperatorSettings, SessionRender, SessionSettings, SESSION_VERSION};
+use facevo::session::{OperatorSettings, SessionRender, SessionSettings};
 use facevo::study::Study;
 use rand::seq::IndexedRandom;
 use rand::Rng;
@@ -62,26 +62,12 @@ fn main() -> anyhow::Result<()> {
     let generations: usize = args.next().map_or(Ok(3), |a| a.parse())?;
     let dir = std::env::temp_dir().join(format!("facevo-study-load-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let template = SessionSettings {
-        facevo_session: SESSION_VERSION,
-        seed: 5,
-        population_size: 10,
-        mutation_rate: 0.2,
-        crossover_rate: 1.0,
-        operator: OperatorSettings {
-            kind: "uniform".into(),
-            s: 2.0,
-            k: 0.4,
-            f: "cos".into(),
-        },
-        render: SessionRender {
-            width: 16,
-            height: 16,
-            frame_cap: 1,
-            fps: 20,
-            rig: None,
-        },
-    };
+    let template = SessionSettings::new(
+        5,
+        10,
+        OperatorSettings::paper("uniform"),
+        SessionRender::new(16, 16, 1),
+    );
     let arms: Vec<String> = ["uniform", "exclusion", "shared"]
         .map(String::from)
         .to_vec();

@@ -343,7 +343,7 @@ fn rig_template_of_a_head_without_eyeballs_writes_a_rig_without_eyes_that_poses(
 
 // ---- sessions ---------------------------------------------------------------------------
 
-use facevo::session::{OperatorSettings, Session, SessionRender, SessionSettings, SESSION_VERSION};
+use facevo::session::{OperatorSettings, Session, SessionRender, SessionSettings};
 
 fn session(name: &str) -> (Session, PathBuf) {
     let dir = std::env::temp_dir().join(format!(
@@ -351,26 +351,12 @@ fn session(name: &str) -> (Session, PathBuf) {
         std::process::id()
     ));
     let _ = std::fs::remove_dir_all(&dir);
-    let settings = SessionSettings {
-        facevo_session: SESSION_VERSION,
-        seed: 5,
-        population_size: 6,
-        mutation_rate: 0.2,
-        crossover_rate: 1.0,
-        operator: OperatorSettings {
-            kind: "exclusion".into(),
-            s: 2.0,
-            k: 0.4,
-            f: "cos".into(),
-        },
-        render: SessionRender {
-            width: 32,
-            height: 32,
-            frame_cap: 2,
-            fps: 20,
-            rig: None,
-        },
-    };
+    let settings = SessionSettings::new(
+        5,
+        6,
+        OperatorSettings::paper("exclusion"),
+        SessionRender::new(32, 32, 2),
+    );
     (Session::create(&dir, settings).unwrap(), dir)
 }
 

@@ -6,7 +6,7 @@ use anyhow::Context;
 use facevo::animation::AnimationRenderer;
 use facevo::batch::{run_batch, BatchError, BatchRequest, Job};
 use facevo::iga::evolution::{BreedingConfig, EvolutionConfig};
-use facevo::iga::mutation::{MutationOperator, ZoneShape};
+use facevo::iga::mutation::{ExclusionZones, MutationOperator, ZoneShape};
 use facevo::iga::similarity::SimilarityWeights;
 use facevo::iga::users::SimulatedUsers;
 use facevo::population::Individual;
@@ -238,13 +238,13 @@ pub struct OperatorOpts {
 #[derive(clap::Args, Clone, Debug)]
 pub struct ZoneOpts {
     /// Exclusion zones: exponent s on simI (eq 8).
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = ExclusionZones::PAPER.s)]
     pub s: f64,
     /// Exclusion zones: div threshold k (eq 9).
-    #[arg(long, default_value_t = 0.4)]
+    #[arg(long, default_value_t = ExclusionZones::PAPER.k)]
     pub k: f64,
     /// Exclusion zones: shape f (eq 9).
-    #[arg(long, default_value = "cos", value_parser = ZoneShape::NAMES)]
+    #[arg(long, default_value = ExclusionZones::PAPER.shape.name(), value_parser = ZoneShape::NAMES)]
     pub f: String,
 }
 
@@ -280,10 +280,10 @@ pub struct BreedingOpts {
           value_parser = count_in(*facevo::iga::evolution::POPULATION_SIZE.start(), *facevo::iga::evolution::POPULATION_SIZE.end()))]
     pub population: usize,
     /// Crossover probability pc.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = BreedingConfig::PAPER_CROSSOVER_RATE)]
     pub pc: f64,
     /// Per-gene mutation probability pm.
-    #[arg(long, default_value_t = 0.2)]
+    #[arg(long, default_value_t = BreedingConfig::PAPER_MUTATION_RATE)]
     pub pm: f64,
 }
 
@@ -600,5 +600,28 @@ mod tests {
         assert_eq!(parse_colour("#ff8000"), Ok([255, 128, 0, 255]));
         assert_eq!(parse_colour("#ff800080"), Ok([255, 128, 0, 128]));
         assert!(parse_colour("ff8000").is_err() && parse_colour("#ff80").is_err());
+    }
+
+    /// The flags' defaults are the library's paper settings, declared there once.
+    #[test]
+    fn session_flag_defaults_are_the_paper_settings() {
+        #[derive(clap::Parser)]
+        struct Args {
+            #[command(flatten)]
+            operator: OperatorOpts,
+            #[command(flatten)]
+            session: SessionOpts,
+        }
+        let a = <Args as clap::Parser>::try_parse_from(["facevo"]).unwrap();
+        let operator = a.operator.zone.settings(&a.operator.operator);
+        let settings = a.session.settings(7, operator).unwrap();
+        let paper = facevo::session::SessionSettings::new(
+            7,
+            EvolutionConfig::paper(MutationOperator::Uniform).population_size,
+            facevo::session::OperatorSettings::paper("exclusion"),
+            facevo::session::SessionRender::new(256, 256, AnimationSettings::default().frame_cap),
+        );
+        assert_eq!(settings, paper);
+        assert_eq!(settings.validate(), Ok(()));
     }
 }

@@ -22,6 +22,13 @@ pub struct BreedingConfig {
     pub operator: MutationOperator,
 }
 
+impl BreedingConfig {
+    /// The paper's pc (§3.2).
+    pub const PAPER_CROSSOVER_RATE: f64 = 1.0;
+    /// The paper's pm (§3.2).
+    pub const PAPER_MUTATION_RATE: f64 = 0.2;
+}
+
 /// The population sizes N accepted: elitism carries 2, so at least 3; at most 1000 (each
 /// generation compares every pair, SPEC §6).
 pub const POPULATION_SIZE: std::ops::RangeInclusive<usize> = 3..=1000;
@@ -45,8 +52,8 @@ impl EvolutionConfig {
             population_size: 10,
             generations: 50,
             breeding: BreedingConfig {
-                crossover_rate: 1.0,
-                mutation_rate: 0.2,
+                crossover_rate: BreedingConfig::PAPER_CROSSOVER_RATE,
+                mutation_rate: BreedingConfig::PAPER_MUTATION_RATE,
                 operator,
             },
             weights: SimilarityWeights::paper(),

@@ -1,7 +1,7 @@
 //! `DIR/session.json`: a session's fixed settings, written once by `session new`.
 
 use crate::iga::evolution::BreedingConfig;
-use crate::iga::mutation::{MutationOperator, OperatorNameError};
+use crate::iga::mutation::{ExclusionZones, MutationOperator, OperatorNameError};
 use crate::timeline::{AnimationSettings, Easing};
 use serde::{Deserialize, Serialize};
 
@@ -21,6 +21,17 @@ pub struct OperatorSettings {
 }
 
 impl OperatorSettings {
+    /// Operator `kind` with the paper's exclusion-zone parameters (s = 2, k = 0.4, cos; §3.2.1).
+    pub fn paper(kind: &str) -> Self {
+        let zones = ExclusionZones::PAPER;
+        OperatorSettings {
+            kind: kind.to_string(),
+            s: zones.s,
+            k: zones.k,
+            f: zones.shape.name().to_string(),
+        }
+    }
+
     /// The operator these settings describe, or what is wrong with them.
     pub fn operator(&self) -> Result<MutationOperator, String> {
         MutationOperator::from_name(&self.kind, self.s, self.k, &self.f).map_err(|e| match e {
@@ -44,6 +55,18 @@ pub struct SessionRender {
 }
 
 impl SessionRender {
+    /// Generations rendered at `width`×`height` with frame cap `frame_cap`, at the default fps,
+    /// on the default head.
+    pub fn new(width: u32, height: u32, frame_cap: u32) -> Self {
+        SessionRender {
+            width,
+            height,
+            frame_cap,
+            fps: AnimationSettings::default().fps,
+            rig: None,
+        }
+    }
+
     /// The timing of every generation's GIFs (moves eased by smoothstep).
     pub fn animation(&self) -> AnimationSettings {
         AnimationSettings {
@@ -71,6 +94,24 @@ pub struct SessionSettings {
 }
 
 impl SessionSettings {
+    /// A session of `population_size` individuals bred with the paper's pc and pm (§3.2).
+    pub fn new(
+        seed: u64,
+        population_size: usize,
+        operator: OperatorSettings,
+        render: SessionRender,
+    ) -> Self {
+        SessionSettings {
+            facevo_session: SESSION_VERSION,
+            seed,
+            population_size,
+            mutation_rate: BreedingConfig::PAPER_MUTATION_RATE,
+            crossover_rate: BreedingConfig::PAPER_CROSSOVER_RATE,
+            operator,
+            render,
+        }
+    }
+
     /// Checks every field the session relies on; names the field and value.
     pub fn validate(&self) -> Result<(), String> {
         if self.facevo_session != SESSION_VERSION {

@@ -3,26 +3,12 @@
 use super::*;
 
 fn settings(seed: u64) -> SessionSettings {
-    SessionSettings {
-        facevo_session: SESSION_VERSION,
+    SessionSettings::new(
         seed,
-        population_size: 6,
-        mutation_rate: 0.2,
-        crossover_rate: 1.0,
-        operator: OperatorSettings {
-            kind: "exclusion".into(),
-            s: 2.0,
-            k: 0.4,
-            f: "cos".into(),
-        },
-        render: SessionRender {
-            width: 64,
-            height: 64,
-            frame_cap: 4,
-            fps: 20,
-            rig: None,
-        },
-    }
+        6,
+        OperatorSettings::paper("exclusion"),
+        SessionRender::new(64, 64, 4),
+    )
 }
 
 fn tmp(name: &str) -> PathBuf {

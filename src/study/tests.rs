@@ -1,29 +1,15 @@
 //! Study state tests (no rendering: `tests/study_server.rs` renders on lavapipe).
 
 use super::*;
-use crate::session::{OperatorSettings, SessionRender, SESSION_VERSION};
+use crate::session::{OperatorSettings, SessionRender};
 
 fn template(seed: u64) -> SessionSettings {
-    SessionSettings {
-        facevo_session: SESSION_VERSION,
+    SessionSettings::new(
         seed,
-        population_size: 4,
-        mutation_rate: 0.2,
-        crossover_rate: 1.0,
-        operator: OperatorSettings {
-            kind: "uniform".into(),
-            s: 2.0,
-            k: 0.4,
-            f: "cos".into(),
-        },
-        render: SessionRender {
-            width: 32,
-            height: 32,
-            frame_cap: 2,
-            fps: 20,
-            rig: None,
-        },
-    }
+        4,
+        OperatorSettings::paper("uniform"),
+        SessionRender::new(32, 32, 2),
+    )
 }
 
 fn arms() -> Vec<String> {
