@@ -6,9 +6,11 @@
 # target/baseline (once; later runs reuse it). Both binaries run the same command on the same
 # population — `facevo render pop.tsv -o DIR -q --force` of `facevo random -n 10 --seed 1`,
 # 256², frame cap 10, GIF — so the comparison covers the whole CLI pipeline, not a re-creation
-# of it. Runs alternate baseline / new / new --lod full, $FACEVO_BENCH_ROUNDS times (default
-# 3), so load on a shared machine hits all three alike; the fastest round of each counts for
-# wall time, the median for CPU seconds.
+# of it. Runs alternate baseline / new / each variant, $FACEVO_BENCH_ROUNDS times (default 3),
+# so load on a shared machine hits all of them alike; the fastest round of each counts for wall
+# time, the median for CPU seconds. Variants are this tree's binary with extra flags,
+# $FACEVO_BENCH_VARIANTS separated by `;` (default `--lod full`), e.g.
+# FACEVO_BENCH_VARIANTS='--lod full;--lod 8000;--msaa 1' for the speed-against-look table.
 #
 # Called by `cargo bench --bench pipeline` (FACEVO_BENCH_BASELINE=0 skips it); runs alone too:
 # `benches/baseline.sh`. Prints a table and one JSON line.
@@ -50,10 +52,15 @@ print(sys.argv[3], wall, user + system, frames, gif)
 PY
 }
 : >"$work/rows"
+IFS=';' read -r -a variants <<<"${FACEVO_BENCH_VARIANTS:---lod full}"
 for ((r = 1; r <= rounds; r++)); do
     run baseline "$base_bin"
     run new "$new_bin"
-    run new-lod-full "$new_bin" --lod full
+    for v in "${variants[@]}"; do
+        read -r -a flags <<<"$v"
+        # The run's name is its flags without spaces: `new--lod8000`.
+        run "new${v// /}" "$new_bin" "${flags[@]}"
+    done
 done
 python3 - "$work/rows" "$base_rev" "$rounds" <<'PY'
 import json, sys
@@ -72,13 +79,15 @@ for name, rs in runs.items():
     w = min(rs)
     best[name] = {"wall": w[0], "cpu": statistics.median(r[1] for r in rs), "frames": w[2], "gif": w[3]}
 print(f"facevo render of random -n 10 --seed 1 (256², frame cap 10, GIF), {sys.argv[3]} rounds, interleaved")
-print(f"{'binary':<28}{'best wall s':>12}{'median CPU s':>14}{'frames/s':>10}{'CPU ms/frame':>14}{'GIF B/frame':>13}")
-for name in ["baseline", "new", "new-lod-full"]:
+print(f"{'binary':<28}{'best wall s':>12}{'median CPU s':>14}{'frames/s':>10}{'CPU ms/frame':>14}"
+      f"{'GIF B/frame':>13}{'× baseline, wall / CPU':>25}")
+base, new = best["baseline"], best["new"]
+for name in best:
     b = best[name]
     label = f"{name} ({sys.argv[2]})" if name == "baseline" else name
     print(f"{label:<28}{b['wall']:>12.2f}{b['cpu']:>14.2f}{b['frames']/b['wall']:>10.2f}"
-          f"{1e3*b['cpu']/b['frames']:>14.1f}{b['gif']/b['frames']:>13.0f}")
-base, new = best["baseline"], best["new"]
+          f"{1e3*b['cpu']/b['frames']:>14.1f}{b['gif']/b['frames']:>13.0f}"
+          f"{base['wall']/b['wall']:>18.2f} / {base['cpu']/b['cpu']:.2f}")
 ratio = base["wall"] / new["wall"]
 cpu_ratio = base["cpu"] / new["cpu"]
 print(f"new / baseline frames/s (best wall)          {ratio:.2f}")
@@ -87,7 +96,14 @@ print(json.dumps({
     "baseline": sys.argv[2],
     "baseline_fps": round(base["frames"] / base["wall"], 3),
     "new_fps": round(new["frames"] / new["wall"], 3),
-    "lod_full_fps": round(best["new-lod-full"]["frames"] / best["new-lod-full"]["wall"], 3),
+    "variants": {
+        name: {
+            "fps": round(b["frames"] / b["wall"], 3),
+            "fps_ratio": round(base["wall"] / b["wall"], 3),
+            "cpu_ratio": round(base["cpu"] / b["cpu"], 3),
+        }
+        for name, b in best.items() if name not in ("baseline", "new")
+    },
     "fps_ratio": round(ratio, 3),
     "cpu_ratio": round(cpu_ratio, 3),
     "baseline_gif_bytes_per_frame": round(base["gif"] / base["frames"]),
