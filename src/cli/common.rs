@@ -276,7 +276,7 @@ impl OperatorOpts {
 #[derive(clap::Args, Clone, Debug)]
 pub struct BreedingOpts {
     /// Population size N, 3 to 1000.
-    #[arg(short = 'N', long = "population", default_value_t = 10,
+    #[arg(short = 'N', long = "population", default_value_t = EvolutionConfig::PAPER_POPULATION_SIZE,
           value_parser = count_in(*facevo::iga::evolution::POPULATION_SIZE.start(), *facevo::iga::evolution::POPULATION_SIZE.end()))]
     pub population: usize,
     /// Crossover probability pc.
@@ -348,7 +348,7 @@ pub struct LoopOptions {
     #[command(flatten)]
     pub breeding: BreedingOpts,
     /// Generations G (generation 1 is the random one).
-    #[arg(short = 'G', long = "generations", default_value_t = 50,
+    #[arg(short = 'G', long = "generations", default_value_t = EvolutionConfig::PAPER_GENERATIONS,
           value_parser = count_in(1, 10_000))]
     pub generations: usize,
 }
@@ -604,7 +604,7 @@ mod tests {
 
     /// The flags' defaults are the library's paper settings, declared there once.
     #[test]
-    fn session_flag_defaults_are_the_paper_settings() {
+    fn session_and_loop_flag_defaults_are_the_paper_settings() {
         #[derive(clap::Parser)]
         struct Args {
             #[command(flatten)]
@@ -617,11 +617,20 @@ mod tests {
         let settings = a.session.settings(7, operator).unwrap();
         let paper = facevo::session::SessionSettings::new(
             7,
-            EvolutionConfig::paper(MutationOperator::Uniform).population_size,
+            EvolutionConfig::PAPER_POPULATION_SIZE,
             facevo::session::OperatorSettings::paper("exclusion"),
             facevo::session::SessionRender::new(256, 256, AnimationSettings::default().frame_cap),
         );
         assert_eq!(settings, paper);
         assert_eq!(settings.validate(), Ok(()));
+
+        #[derive(clap::Parser)]
+        struct Loop {
+            #[command(flatten)]
+            run: LoopOptions,
+        }
+        let l = <Loop as clap::Parser>::try_parse_from(["facevo"]).unwrap();
+        let op = MutationOperator::ExclusionZones(ExclusionZones::PAPER);
+        assert_eq!(l.run.config(op).unwrap(), EvolutionConfig::paper(op));
     }
 }

@@ -46,11 +46,16 @@ pub struct EvolutionConfig {
 }
 
 impl EvolutionConfig {
+    /// The paper's N (§3.2).
+    pub const PAPER_POPULATION_SIZE: usize = 10;
+    /// The paper's G (§3.2).
+    pub const PAPER_GENERATIONS: usize = 50;
+
     /// The paper's §3.2 settings: N = 10, G = 50, pc = 1, pm = 0.2.
     pub fn paper(operator: MutationOperator) -> Self {
         EvolutionConfig {
-            population_size: 10,
-            generations: 50,
+            population_size: Self::PAPER_POPULATION_SIZE,
+            generations: Self::PAPER_GENERATIONS,
             breeding: BreedingConfig {
                 crossover_rate: BreedingConfig::PAPER_CROSSOVER_RATE,
                 mutation_rate: BreedingConfig::PAPER_MUTATION_RATE,
