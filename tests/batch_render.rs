@@ -276,9 +276,11 @@ fn the_level_of_detail_is_recorded_and_never_mixed_on_resume() {
     // Another level is other settings: everything is rendered again, nothing reused.
     assert_eq!(counts(&rerun("3000")), (Some(2), Some(0)));
     assert_eq!(manifest()["settings"]["lod"], "3000");
-    assert_ne!(
-        std::fs::read(out.join("ind-002.gif")).unwrap(),
-        full,
-        "a coarser head"
-    );
+    let coarse = std::fs::read(out.join("ind-002.gif")).unwrap();
+    assert_ne!(coarse, full, "a coarser head");
+    // `preview`: the pixel rule with a third of auto's triangles, recorded by name.
+    assert_eq!(counts(&rerun("preview")), (Some(2), Some(0)));
+    assert_eq!(manifest()["settings"]["lod"], "preview");
+    let preview = std::fs::read(out.join("ind-002.gif")).unwrap();
+    assert!(preview != full && preview != coarse, "its own mesh");
 }

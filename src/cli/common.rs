@@ -110,6 +110,8 @@ pub struct LookOpts {
     #[arg(long, default_value_t = 4, value_parser = parse_msaa)]
     pub msaa: u32,
     /// Mesh detail: `auto` (simplified for small outputs, from the head's size on screen),
+    /// `preview` (a third of auto's triangles, 30 % of the default head at 256² and below: about
+    /// twice as fast, less colour detail),
     /// `full`, or a triangle count N (at least 500).
     #[arg(long, default_value = "auto")]
     pub lod: facevo::render::Lod,

@@ -13,12 +13,15 @@ use super::Camera;
 use crate::mesh::{Group, Mesh};
 use glam::Vec3;
 
-/// Which detail renders: the CLI's `--lod auto|full|N`.
+/// Which detail renders: the CLI's `--lod auto|preview|full|N`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Lod {
     /// From the output size and the head's size on screen ([`auto_triangles`]).
     #[default]
     Auto,
+    /// The same rule with [`PREVIEW_PIXELS_PER_TRIANGLE`] and floor [`PREVIEW_MIN_SHARE`]: a
+    /// third of `auto`'s triangles at 256², about twice as fast, with less colour detail.
+    Preview,
     /// The mesh as loaded.
     Full,
     /// About this many triangles (the full mesh when it has fewer).
@@ -33,11 +36,12 @@ impl std::str::FromStr for Lod {
     fn from_str(s: &str) -> Result<Self, String> {
         match s {
             "auto" => Ok(Lod::Auto),
+            "preview" => Ok(Lod::Preview),
             "full" => Ok(Lod::Full),
             _ => match s.parse::<u32>() {
                 Ok(n) if n >= MIN_TRIANGLES => Ok(Lod::Triangles(n)),
                 _ => Err(format!(
-                    "{s:?}: expected auto, full or a triangle count of at least {MIN_TRIANGLES}"
+                    "{s:?}: expected auto, preview, full or a triangle count of at least {MIN_TRIANGLES}"
                 )),
             },
         }
@@ -48,6 +52,7 @@ impl std::fmt::Display for Lod {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Lod::Auto => f.write_str("auto"),
+            Lod::Preview => f.write_str("preview"),
             Lod::Full => f.write_str("full"),
             Lod::Triangles(n) => write!(f, "{n}"),
         }
@@ -63,6 +68,15 @@ pub const AUTO_PIXELS_PER_TRIANGLE: f32 = 2.0;
 /// 0.0055 at 128²; 23,796: 0.0029 at 256²). Smaller frames do not hide a coarser mesh: a
 /// pixel there covers more of the face.
 pub const AUTO_MIN_SHARE: f32 = 0.89;
+
+/// Projected pixels per camera-facing triangle for `preview`: three times `auto`'s, about 8,000
+/// of the default head's triangles at 256² (mean FLIP 0.027 against the full mesh, about 2× the
+/// frames per second; `docs/performance.md`), the full mesh from about 470² up.
+pub const PREVIEW_PIXELS_PER_TRIANGLE: f32 = 6.0;
+
+/// The smallest share of the full mesh `preview` keeps: smaller frames show more of each
+/// triangle, so they keep the 256² budget (30 % of the default head) rather than shrink it.
+pub const PREVIEW_MIN_SHARE: f32 = 0.3;
 
 impl Lod {
     /// The triangle budget this choice gives `mesh` seen by `camera` at `width`×`height`;
@@ -80,6 +94,8 @@ impl Lod {
             Lod::Triangles(n) => n as usize,
             Lod::Auto => auto_triangles(mesh, camera, width, height)
                 .max((full as f32 * AUTO_MIN_SHARE).ceil() as usize),
+            Lod::Preview => triangles_at(mesh, camera, width, height, PREVIEW_PIXELS_PER_TRIANGLE)
+                .max((full as f32 * PREVIEW_MIN_SHARE).ceil() as usize),
         };
         (budget < full).then_some(budget)
     }
@@ -89,6 +105,17 @@ impl Lod {
 /// [`AUTO_PIXELS_PER_TRIANGLE`] pixels each, in proportion to the mesh's share of camera-facing
 /// triangles (so a small head on a large frame gets few, a close-up all).
 pub fn auto_triangles(mesh: &Mesh, camera: &Camera, width: u32, height: u32) -> usize {
+    triangles_at(mesh, camera, width, height, AUTO_PIXELS_PER_TRIANGLE)
+}
+
+/// The budget at which camera-facing triangles cover `pixels_per_triangle` pixels each.
+fn triangles_at(
+    mesh: &Mesh,
+    camera: &Camera,
+    width: u32,
+    height: u32,
+    pixels_per_triangle: f32,
+) -> usize {
     let view_proj = camera.projection(width as f32 / height as f32) * camera.view();
     let to_px = |p: Vec3| {
         let c = view_proj * p.extend(1.0);
@@ -110,7 +137,7 @@ pub fn auto_triangles(mesh: &Mesh, camera: &Camera, width: u32, height: u32) -> 
     if facing == 0 {
         return mesh.triangle_count();
     }
-    let wanted_facing = area / f64::from(AUTO_PIXELS_PER_TRIANGLE);
+    let wanted_facing = area / f64::from(pixels_per_triangle);
     let share = mesh.triangle_count() as f64 / facing as f64;
     (wanted_facing * share).round() as usize
 }
@@ -318,8 +345,8 @@ mod tests {
     }
 
     #[test]
-    fn lod_parses_and_prints_its_three_forms() {
-        for s in ["auto", "full", "9000"] {
+    fn lod_parses_and_prints_its_four_forms() {
+        for s in ["auto", "preview", "full", "9000"] {
             assert_eq!(s.parse::<Lod>().unwrap().to_string(), s);
         }
         let e = "12".parse::<Lod>().unwrap_err();
@@ -403,5 +430,16 @@ mod tests {
             Lod::Triangles(900).triangles(&full, &camera, 64, 64),
             Some(900)
         );
+        // Preview: a third of the pixel rule's triangles, at least its share of the mesh.
+        let mid = auto_triangles(&full, &camera, 256, 256);
+        let preview = Lod::Preview.triangles(&full, &camera, 256, 256).unwrap();
+        assert!(
+            preview > MIN_TRIANGLES as usize
+                && (preview as f32 * 3.0 / mid as f32 - 1.0).abs() < 0.01,
+            "{preview} {mid}"
+        );
+        let floor = (full.triangle_count() as f32 * PREVIEW_MIN_SHARE).ceil() as usize;
+        assert_eq!(Lod::Preview.triangles(&full, &camera, 16, 16), Some(floor));
+        assert_eq!(Lod::Preview.triangles(&full, &camera, 4096, 4096), None);
     }
 }

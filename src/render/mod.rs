@@ -23,6 +23,7 @@ pub use camera::{Camera, CameraHint};
 pub use gpu::AdapterChoice;
 pub use lod::{
     auto_triangles, simplify, Lod, Simplified, AUTO_MIN_SHARE, AUTO_PIXELS_PER_TRIANGLE,
+    PREVIEW_MIN_SHARE, PREVIEW_PIXELS_PER_TRIANGLE,
 };
 pub use stream::FrameStream;
 
