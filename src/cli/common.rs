@@ -107,13 +107,13 @@ pub struct LookOpts {
     #[command(flatten)]
     pub size: SizeOpt,
     /// MSAA samples: 1 (off) or 4.
-    #[arg(long, default_value_t = 4, value_parser = parse_msaa)]
+    #[arg(long, default_value_t = facevo::render::RenderSettings::default().msaa, value_parser = parse_msaa)]
     pub msaa: u32,
     /// Mesh detail: `auto` (simplified for small outputs, from the head's size on screen),
     /// `preview` (a third of auto's triangles, 30 % of the default head at 256² and below: about
     /// twice as fast, less colour detail),
     /// `full`, or a triangle count N (at least 500).
-    #[arg(long, default_value = "auto")]
+    #[arg(long, default_value_t = facevo::render::Lod::default())]
     pub lod: facevo::render::Lod,
     /// Background colour, `#rrggbb` or `#rrggbbaa` (sRGB).
     #[arg(long, default_value = "#e8eaee", value_parser = parse_colour)]

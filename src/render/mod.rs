@@ -66,7 +66,7 @@ impl Default for RenderSettings {
             depth: false,
             frames_per_batch: 8,
             shadows: true,
-            lod: Lod::Auto,
+            lod: Lod::default(),
         }
     }
 }
