@@ -604,6 +604,19 @@ mod tests {
         assert!(parse_colour("ff8000").is_err() && parse_colour("#ff80").is_err());
     }
 
+    /// `--size`, `--msaa`, `--lod`, `--background` and `--adapter` left out give the library's
+    /// default render settings (size and background are parsed from strings, so checked here).
+    #[test]
+    fn look_flag_defaults_are_the_default_render_settings() {
+        #[derive(clap::Parser)]
+        struct Args {
+            #[command(flatten)]
+            look: LookOpts,
+        }
+        let a = <Args as clap::Parser>::try_parse_from(["facevo"]).unwrap();
+        assert_eq!(a.look.settings(), RenderSettings::default());
+    }
+
     /// The flags' defaults are the library's paper settings, declared there once.
     #[test]
     fn session_and_loop_flag_defaults_are_the_paper_settings() {
