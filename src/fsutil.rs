@@ -286,6 +286,12 @@ pub fn same_file(a: &Path, b: &Path) -> bool {
     )
 }
 
+/// Whether `dir` exists and holds anything: a session or study is only created in a new or
+/// empty folder, so nothing already there is overwritten.
+pub fn is_nonempty_dir(dir: &Path) -> io::Result<bool> {
+    Ok(dir.exists() && std::fs::read_dir(dir)?.next().is_some())
+}
+
 /// Creates `dir` (and its parents) and proves it takes new files by creating and removing a
 /// probe file in it. The error names the directory.
 pub fn check_writable_dir(dir: &Path) -> io::Result<()> {

@@ -117,12 +117,7 @@ impl Session {
                 path: "session settings".into(),
                 message,
             })?;
-        if dir.exists()
-            && std::fs::read_dir(dir)
-                .map_err(io_err(dir))?
-                .next()
-                .is_some()
-        {
+        if crate::fsutil::is_nonempty_dir(dir).map_err(io_err(dir))? {
             return Err(SessionError::Exists(dir.display().to_string()));
         }
         std::fs::create_dir_all(dir.join("users")).map_err(io_err(dir))?;

@@ -170,12 +170,7 @@ impl Study {
         template: &SessionSettings,
     ) -> Result<Self, StudyError> {
         check_arms(arms)?;
-        if dir.exists()
-            && std::fs::read_dir(dir)
-                .map_err(io_err(dir))?
-                .next()
-                .is_some()
-        {
+        if crate::fsutil::is_nonempty_dir(dir).map_err(io_err(dir))? {
             return Err(StudyError::Exists(dir.display().to_string()));
         }
         std::fs::create_dir_all(dir.join("arms")).map_err(io_err(dir))?;
