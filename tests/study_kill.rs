@@ -121,16 +121,9 @@ fn kill_9_during_submits_and_during_an_advance_loses_nothing_confirmed() {
     assert!(status["work"]["error"].is_null(), "{status}");
     for arm in ["uniform", "exclusion", "shared"] {
         let render = dir.join(format!("arms/{arm}/generations/gen-002/render"));
-        let gifs = std::fs::read_dir(&render)
+        let gifs = facevo::fsutil::files_with_extension(&render, "gif")
             .unwrap()
-            .filter(|e| {
-                e.as_ref()
-                    .unwrap()
-                    .path()
-                    .extension()
-                    .is_some_and(|x| x == "gif")
-            })
-            .count();
+            .len();
         assert_eq!(gifs, 11, "{arm}: 10 animations and the sheet");
         assert!(!dir.join(format!("arms/{arm}/generations/gen-003")).exists());
     }

@@ -514,29 +514,15 @@ fn outputs_are_checked_by_content_and_foreign_files_are_kept() {
     // other format's frames.
     ok(render(&[&pop], &out, &["--format", "gif,png", "--force"]));
     assert_eq!(std::fs::read(out.join("ind-001/notes.txt")).unwrap(), notes);
-    let pngs = std::fs::read_dir(out.join("ind-001"))
+    let pngs = facevo::fsutil::files_with_extension(&out.join("ind-001"), "png")
         .unwrap()
-        .filter(|e| {
-            e.as_ref()
-                .unwrap()
-                .path()
-                .extension()
-                .is_some_and(|x| x == "png")
-        })
-        .count();
+        .len();
     ok(render(&[&pop], &out, &["--format", "exr", "--force"]));
     assert_eq!(std::fs::read(out.join("ind-001/notes.txt")).unwrap(), notes);
     assert!(out.join("ind-001/frame_0000.exr").exists());
-    let still = std::fs::read_dir(out.join("ind-001"))
+    let still = facevo::fsutil::files_with_extension(&out.join("ind-001"), "png")
         .unwrap()
-        .filter(|e| {
-            e.as_ref()
-                .unwrap()
-                .path()
-                .extension()
-                .is_some_and(|x| x == "png")
-        })
-        .count();
+        .len();
     assert_eq!(still, pngs, "the earlier format's frames were deleted");
 }
 
