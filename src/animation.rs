@@ -112,13 +112,10 @@ impl AnimationRenderer {
         settings: &AnimationSettings,
     ) -> Result<impl Iterator<Item = Result<Frame, RenderError>> + 'a, AnimationError> {
         let animation = self.poser.animate(&chromosome.decode(), settings);
-        let targets: Vec<PoseTargets> = (0..animation.frame_count())
-            .map(|f| animation.targets(f))
-            .collect();
         // repeats[k]: how many frames the k-th distinct pose lasts.
         let mut distinct: Vec<PoseTargets> = Vec::new();
         let mut repeats: Vec<usize> = Vec::new();
-        for t in targets {
+        for t in (0..animation.frame_count()).map(|f| animation.targets(f)) {
             if distinct.last() == Some(&t) {
                 *repeats.last_mut().expect("a pose before") += 1;
             } else {
