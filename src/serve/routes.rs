@@ -322,10 +322,7 @@ async fn admin_state(
             .zip(study.arms())
             .map(|(arm, session)| {
                 let ids: Vec<String> = match shown {
-                    Some(g) => session
-                        .population(g)
-                        .map(|p| p.into_iter().map(|i| i.id).collect())
-                        .unwrap_or_default(),
+                    Some(g) => session.population_ids(g).unwrap_or_default(),
                     None => Vec::new(),
                 };
                 let srcs: Vec<String> = ids

@@ -197,6 +197,11 @@ impl Session {
         Ok(population::read_file(&self.population_path(g))?)
     }
 
+    /// The ids of generation `g`'s individuals, in file order.
+    pub fn population_ids(&self, g: usize) -> Result<Vec<String>, SessionError> {
+        Ok(self.population(g)?.into_iter().map(|i| i.id).collect())
+    }
+
     /// Every user's rating of generation `g`, sorted by user. Each file is validated (its
     /// `user` is its name, its `generation` is `g`, its ids are `g`'s, it has a choice or
     /// `"none": true`); any unusable file is an error listing every one of them.
@@ -382,7 +387,7 @@ impl Session {
         g: usize,
         ids: impl Iterator<Item = &'a String>,
     ) -> Result<(), SessionError> {
-        let known: Vec<String> = self.population(g)?.into_iter().map(|i| i.id).collect();
+        let known = self.population_ids(g)?;
         let problems: Vec<String> = ids
             .filter(|id| !known.contains(id))
             .map(|id| match generation_of_id(id) {

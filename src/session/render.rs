@@ -33,7 +33,7 @@ impl Session {
         let Some(m) = Manifest::read(&dir.join("manifest.json")).map_err(render_err)? else {
             return Ok(false);
         };
-        let ids: Vec<String> = self.population(g)?.into_iter().map(|i| i.id).collect();
+        let ids = self.population_ids(g)?;
         Ok(dir.join("sheet.gif").exists()
             && ids.iter().all(|id| {
                 m.get(id)

@@ -64,12 +64,7 @@ impl Study {
             let status = session.status().map_err(arm_err(arm))?;
             for st in status.iter().filter(|s| s.generation <= last) {
                 let g = st.generation;
-                let ids: Vec<String> = session
-                    .population(g)
-                    .map_err(arm_err(arm))?
-                    .into_iter()
-                    .map(|i| i.id)
-                    .collect();
+                let ids = session.population_ids(g).map_err(arm_err(arm))?;
                 let (ratings, _) = session.ratings_checked(g).map_err(arm_err(arm))?;
                 let f = fitness(&ids, &ratings);
                 let rated = !ratings.is_empty() && !f.is_empty();

@@ -409,10 +409,9 @@ impl Study {
         let mut problems = Vec::new();
         for (arm, session) in self.settings.arms.iter().zip(&self.arms) {
             let known: BTreeSet<String> = session
-                .population(g)
+                .population_ids(g)
                 .map_err(arm_err(arm))?
                 .into_iter()
-                .map(|i| i.id)
                 .collect();
             let pick = |list: &[(String, String)]| -> Vec<String> {
                 list.iter()
