@@ -99,6 +99,11 @@ fn closed_first(mesh: &Mesh) -> (Vec<u32>, usize) {
             open.extend(indices);
         }
     }
+    // Triangle order for lavapipe's vertex cache (it shades each index batch's distinct vertices
+    // once): 0.65 vertex shadings per triangle on the default head instead of 1.66, 3–6 % less
+    // CPU per frame (docs/performance.md). Same pixels, but for depth ties.
+    meshopt::optimize_vertex_cache_in_place(&mut closed, mesh.positions.len());
+    meshopt::optimize_vertex_cache_in_place(&mut open, mesh.positions.len());
     let closed_len = closed.len();
     closed.extend(open);
     (closed, closed_len)
@@ -159,6 +164,32 @@ mod tests {
     }
 
     #[test]
+    fn triangles_are_ordered_for_the_vertex_cache() {
+        use rand::seq::SliceRandom;
+        // A 60×60-quad grid with its triangles shuffled: every vertex shaded about once per
+        // triangle that uses it, far above the ~0.6 per triangle an ordered grid needs.
+        let n = 61;
+        let mut triangles: Vec<[u32; 3]> = Vec::new();
+        for y in 0..n - 1 {
+            for x in 0..n - 1 {
+                let v = y * n + x;
+                triangles.push([v, v + 1, v + n]);
+                triangles.push([v + 1, v + n + 1, v + n]);
+            }
+        }
+        triangles.shuffle(&mut crate::rng::seeded(7));
+        let m = Mesh {
+            positions: vec![glam::Vec3::ZERO; (n * n) as usize],
+            indices: triangles.concat(),
+            ..Default::default()
+        };
+        let acmr = |i: &[u32]| meshopt::analyze_vertex_cache(i, m.positions.len(), 16, 0, 0).acmr;
+        let (ordered, _) = closed_first(&m);
+        assert!(acmr(&m.indices) > 1.5, "{}", acmr(&m.indices));
+        assert!(acmr(&ordered) < 0.8, "{}", acmr(&ordered));
+    }
+
+    #[test]
     fn closed_groups_come_first_and_open_ones_keep_their_triangles() {
         use crate::mesh::Group;
         let tetra = [0, 2, 1, 0, 1, 3, 1, 2, 3, 2, 0, 3];
@@ -185,8 +216,14 @@ mod tests {
         };
         let (ordered, closed) = closed_first(&m);
         assert_eq!(closed, 12);
-        assert_eq!(&ordered[..12], &tetra);
-        assert_eq!(&ordered[12..], &[4, 5, 6, 4, 6, 7]);
+        // Reordered for the vertex cache: the same triangles, each with its own winding.
+        let triangles = |i: &[u32]| {
+            let mut t: Vec<[u32; 3]> = i.chunks(3).map(|t| [t[0], t[1], t[2]]).collect();
+            t.sort();
+            t
+        };
+        assert_eq!(triangles(&ordered[..12]), triangles(&tetra));
+        assert_eq!(triangles(&ordered[12..]), triangles(&[4, 5, 6, 4, 6, 7]));
         // Without groups the whole mesh is one set: open here, so nothing is culled.
         let whole = Mesh {
             groups: Vec::new(),
