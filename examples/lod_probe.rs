@@ -5,7 +5,7 @@
 //! CPU ms/frame and the mean FLIP against the full mesh.
 //!
 //! `cargo run --release --example lod_probe -- [N|auto …]`. Environment: `PROBE_SIZE=128`
-//! (frame size, default 256); `PROBE_UNIFORM=1` (one colour on every vertex: shape alone);
+//! (frame size, default 256); `PROBE_MSAA=1` (samples, default 4); `PROBE_UNIFORM=1` (one colour on every vertex: shape alone);
 //! `PROBE_NORMALS=1` (rest pose with own vs the full mesh's normals instead);
 //! `PROBE_PNGS=DIR_A,DIR_B` (mean FLIP of same-named PNGs in two folders, e.g. goldens before
 //! and after a re-bless).
@@ -90,6 +90,7 @@ fn main() {
     let settings = RenderSettings {
         width: size,
         height: size,
+        msaa: std::env::var("PROBE_MSAA").ok().and_then(|v| v.parse().ok()).unwrap_or(4),
         ..Default::default()
     };
     let auto = facevo::render::auto_triangles(&rig.mesh, &camera, size, size);
