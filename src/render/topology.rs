@@ -165,9 +165,9 @@ mod tests {
 
     #[test]
     fn triangles_are_ordered_for_the_vertex_cache() {
-        use rand::seq::SliceRandom;
-        // A 60×60-quad grid with its triangles shuffled: every vertex shaded about once per
-        // triangle that uses it, far above the ~0.6 per triangle an ordered grid needs.
+        // A 60×60-quad grid with its triangles scattered (taken 2,311 apart, coprime to the
+        // 7,200 triangles): every vertex shaded about once per triangle that uses it, far above
+        // the ~0.6 per triangle an ordered grid needs.
         let n = 61;
         let mut triangles: Vec<[u32; 3]> = Vec::new();
         for y in 0..n - 1 {
@@ -177,10 +177,12 @@ mod tests {
                 triangles.push([v + 1, v + n + 1, v + n]);
             }
         }
-        triangles.shuffle(&mut crate::rng::seeded(7));
+        let scattered: Vec<[u32; 3]> = (0..triangles.len())
+            .map(|k| triangles[k * 2311 % triangles.len()])
+            .collect();
         let m = Mesh {
             positions: vec![glam::Vec3::ZERO; (n * n) as usize],
-            indices: triangles.concat(),
+            indices: scattered.concat(),
             ..Default::default()
         };
         let acmr = |i: &[u32]| meshopt::analyze_vertex_cache(i, m.positions.len(), 16, 0, 0).acmr;
