@@ -22,6 +22,14 @@ fn cpu() -> f64 {
     (f[11].parse::<f64>().unwrap() + f[12].parse::<f64>().unwrap()) / 100.0
 }
 
+/// The number in environment variable `name`, or `default` when it is unset or not a number.
+fn env_u32(name: &str, default: u32) -> u32 {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
 fn flip(w: u32, h: u32, a: &[u8], b: &[u8]) -> f32 {
     let rgb = |x: &[u8]| {
         x.chunks_exact(4)
@@ -83,14 +91,11 @@ fn main() {
         }
     }
     let camera = Camera::from_hint(&rig.camera);
-    let size: u32 = std::env::var("PROBE_SIZE")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(256);
+    let size = env_u32("PROBE_SIZE", 256);
     let settings = RenderSettings {
         width: size,
         height: size,
-        msaa: std::env::var("PROBE_MSAA").ok().and_then(|v| v.parse().ok()).unwrap_or(4),
+        msaa: env_u32("PROBE_MSAA", RenderSettings::default().msaa),
         ..Default::default()
     };
     let auto = facevo::render::auto_triangles(&rig.mesh, &camera, size, size);
