@@ -5,8 +5,8 @@
 //! CPU ms/frame and the mean FLIP against the full mesh.
 //!
 //! `cargo run --release --example lod_probe -- [N|auto …]`. Environment: `PROBE_SIZE=128`
-//! (frame size, default 256); `PROBE_MSAA=1` (samples, default 4); `PROBE_UNIFORM=1` (one colour on every vertex: shape alone);
-//! `PROBE_NORMALS=1` (rest pose with own vs the full mesh's normals instead);
+//! (frame size, default 256); `PROBE_MSAA=1` (samples, default 4); `PROBE_UNIFORM=1` (one
+//! colour on every vertex: shape alone); `PROBE_NORMALS=1` (rest pose with own vs the full mesh's normals instead);
 //! `PROBE_PNGS=DIR_A,DIR_B` (mean FLIP of same-named PNGs in two folders, e.g. goldens before
 //! and after a re-bless).
 use facevo::genome::Chromosome;

@@ -92,10 +92,15 @@ impl Lod {
         let budget = match *self {
             Lod::Full => return None,
             Lod::Triangles(n) => n as usize,
-            Lod::Auto => auto_triangles(mesh, camera, width, height)
-                .max((full as f32 * AUTO_MIN_SHARE).ceil() as usize),
-            Lod::Preview => triangles_at(mesh, camera, width, height, PREVIEW_PIXELS_PER_TRIANGLE)
-                .max((full as f32 * PREVIEW_MIN_SHARE).ceil() as usize),
+            Lod::Auto | Lod::Preview => {
+                // The same pixel rule, with its own pixels per triangle and floor.
+                let (pixels, min_share) = match *self {
+                    Lod::Auto => (AUTO_PIXELS_PER_TRIANGLE, AUTO_MIN_SHARE),
+                    _ => (PREVIEW_PIXELS_PER_TRIANGLE, PREVIEW_MIN_SHARE),
+                };
+                triangles_at(mesh, camera, width, height, pixels)
+                    .max((full as f32 * min_share).ceil() as usize)
+            }
         };
         (budget < full).then_some(budget)
     }
