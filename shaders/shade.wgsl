@@ -3,6 +3,9 @@
 
 @group(1) @binding(0) var shadow_map: texture_depth_2d;
 @group(1) @binding(1) var shadow_sampler: sampler_comparison;
+// Textured parts only (`vs_textured` / `fs_textured`): the part's albedo image, sRGB, mip-mapped.
+@group(2) @binding(0) var albedo_map: texture_2d<f32>;
+@group(2) @binding(1) var albedo_sampler: sampler;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -20,8 +23,27 @@ struct VertexOut {
     @location(2) albedo_gloss: vec4<f32>,
 };
 
+// A textured part's vertex: the same, with its image coordinates.
+struct TexturedOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) albedo_gloss: vec4<f32>,
+    @location(3) uv: vec2<f32>,
+};
+
 @vertex
 fn vs_main(v: VertexIn) -> VertexOut {
+    return vertex(v);
+}
+
+@vertex
+fn vs_textured(v: VertexIn, @location(4) uv: vec2<f32>) -> TexturedOut {
+    let plain = vertex(v);
+    return TexturedOut(plain.clip, plain.world, plain.normal, plain.albedo_gloss, uv);
+}
+
+fn vertex(v: VertexIn) -> VertexOut {
     var out: VertexOut;
     out.clip = globals.view_proj * vec4<f32>(v.position, 1.0);
     out.world = v.position;
@@ -111,21 +133,33 @@ fn highlight_shoulder(c: vec3<f32>) -> vec3<f32> {
 
 @fragment
 fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
-    var n = normalize(in.normal);
+    return lit(in.world, in.normal, in.albedo_gloss.rgb, in.albedo_gloss.a, front);
+}
+
+// The vertex colour times the image: a part's own colours tint its texture (white: the
+// image as it is).
+@fragment
+fn fs_textured(in: TexturedOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    let image = textureSample(albedo_map, albedo_sampler, in.uv).rgb;
+    return lit(in.world, in.normal, in.albedo_gloss.rgb * image, in.albedo_gloss.a, front);
+}
+
+// The shaded colour of a surface point (linear light, before the sRGB target's encoding).
+fn lit(world: vec3<f32>, normal: vec3<f32>, albedo: vec3<f32>, gloss_in: f32, front: bool) -> vec4<f32> {
+    var n = normalize(normal);
     // Open meshes (mouth cavity, single-sided test shapes) are lit from whichever side shows.
     if (!front) {
         n = -n;
     }
-    let v = normalize(globals.camera_pos.xyz - in.world);
-    let albedo = in.albedo_gloss.rgb;
-    let gloss = clamp(in.albedo_gloss.a, 0.0, 1.0);
+    let v = normalize(globals.camera_pos.xyz - world);
+    let gloss = clamp(gloss_in, 0.0, 1.0);
 
     let hemisphere = mix(globals.ground.rgb, globals.sky.rgb, n.y * 0.5 + 0.5);
     var color = albedo * hemisphere;
     // Cast shadows only where the surface faces the key light: near the terminator the wrapped
     // diffuse stays soft instead of being cut off by the surface's own shadow.
     let facing = smoothstep(0.0, 0.25, dot(n, globals.key.dir.xyz));
-    let visibility = mix(1.0, key_visibility(in.world, n), facing);
+    let visibility = mix(1.0, key_visibility(world, n), facing);
     color += visibility * light_contribution(globals.key, n, v, albedo, gloss);
     color += light_contribution(globals.fill, n, v, albedo, gloss);
     // The rim light sits behind the head: keep only its grazing part so it outlines the silhouette.

@@ -6,6 +6,7 @@
 
 use glam::Vec3;
 use std::ops::Range;
+use std::sync::Arc;
 
 /// A named part of a mesh: a contiguous range of vertices and of triangles.
 #[derive(Clone, Debug, PartialEq)]
@@ -15,6 +16,52 @@ pub struct Group {
     pub vertices: Range<u32>,
     /// Triangles `triangles.start..triangles.end` (index `3 * t ..= 3 * t + 2` of `indices`).
     pub triangles: Range<u32>,
+    /// The part's albedo image, looked up at [`Mesh::uvs`] and multiplied with the vertex
+    /// colours; `None`: vertex colours alone.
+    pub albedo: Option<Arc<AlbedoMap>>,
+}
+
+/// An albedo image for a textured part (named by a rig file's `mesh.textures`).
+#[derive(Clone, PartialEq)]
+pub struct AlbedoMap {
+    /// Where it came from (a file path), for messages and exports.
+    pub source: String,
+    pub width: u32,
+    pub height: u32,
+    /// 8-bit sRGB RGBA, row 0 at the top; `4 * width * height` bytes.
+    pub rgba: Vec<u8>,
+    /// SHA-256 of the size and pixels, so that a rig's hash (and with it a batch's resume)
+    /// sees a changed image.
+    pub digest: [u8; 32],
+}
+
+impl AlbedoMap {
+    pub fn new(source: impl Into<String>, width: u32, height: u32, rgba: Vec<u8>) -> Self {
+        use sha2::Digest;
+        let mut h = sha2::Sha256::new();
+        h.update(width.to_le_bytes());
+        h.update(height.to_le_bytes());
+        h.update(&rgba);
+        AlbedoMap {
+            source: source.into(),
+            width,
+            height,
+            rgba,
+            digest: h.finalize().into(),
+        }
+    }
+}
+
+/// The pixels stand as their digest (a rig's `Debug` text is what its hash covers).
+impl std::fmt::Debug for AlbedoMap {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let hex: String = self.digest.iter().map(|b| format!("{b:02x}")).collect();
+        write!(
+            f,
+            "AlbedoMap({} {}x{} sha256 {hex})",
+            self.source, self.width, self.height
+        )
+    }
 }
 
 /// Indexed triangle mesh with per-vertex colour and gloss; front faces are counter-clockwise.
@@ -29,6 +76,13 @@ pub struct Mesh {
     /// How deep a fold each vertex shows in this pose, 0 (smooth) … 1 (deepest); empty for
     /// none. Posing fills it where the rig has wrinkle lines and the skin is compressed.
     pub creases: Vec<f32>,
+    /// Texture coordinates per vertex, image convention (u to the right, v down from the top
+    /// row, as in glTF; an OBJ's `vt` is flipped on reading); empty for none.
+    pub uvs: Vec<[f32; 2]>,
+    /// Sets of vertices that are one surface point (an OBJ splits a vertex where its texture
+    /// coordinates or normals differ): their normals are made equal, so the split does not
+    /// show as a crease in the shading. Empty for none.
+    pub seams: Vec<Vec<u32>>,
     pub indices: Vec<u32>,
     pub groups: Vec<Group>,
 }
@@ -58,7 +112,65 @@ impl Mesh {
     /// Used after every deformation, so normals always follow the posed shape.
     pub fn recompute_normals(&mut self) {
         compute_normals(&self.positions, &self.indices, &mut self.normals);
+        weld_normals(&self.seams, &mut self.normals);
     }
+
+    /// Whether any group has an albedo image.
+    pub fn is_textured(&self) -> bool {
+        self.groups.iter().any(|g| g.albedo.is_some())
+    }
+}
+
+/// Gives every vertex of each seam set the normalised sum of the set's normals (out-of-range
+/// indices are skipped).
+pub fn weld_normals(seams: &[Vec<u32>], normals: &mut [Vec3]) {
+    for set in seams {
+        let sum: Vec3 = set.iter().filter_map(|&v| normals.get(v as usize)).sum();
+        let n = sum.try_normalize().unwrap_or(Vec3::Z);
+        for &v in set {
+            if let Some(slot) = normals.get_mut(v as usize) {
+                *slot = n;
+            }
+        }
+    }
+}
+
+/// Seam sets of `positions` within each of `ranges`: vertices at bit-identical positions.
+pub fn find_seams(
+    positions: &[Vec3],
+    ranges: impl IntoIterator<Item = Range<u32>>,
+) -> Vec<Vec<u32>> {
+    let mut seams = Vec::new();
+    for range in ranges {
+        let mut by_position: std::collections::HashMap<[u32; 3], Vec<u32>> = Default::default();
+        for v in range {
+            if let Some(p) = positions.get(v as usize) {
+                by_position
+                    .entry(p.to_array().map(f32::to_bits))
+                    .or_default()
+                    .push(v);
+            }
+        }
+        let mut sets: Vec<Vec<u32>> = by_position.into_values().filter(|s| s.len() > 1).collect();
+        sets.sort_unstable();
+        seams.extend(sets);
+    }
+    seams
+}
+
+/// `indices` with every seam vertex replaced by its set's first vertex: the surface's
+/// connectivity, as if the splits were not there.
+pub fn welded_indices(seams: &[Vec<u32>], indices: &[u32]) -> Vec<u32> {
+    if seams.is_empty() {
+        return indices.to_vec();
+    }
+    let mut first: std::collections::HashMap<u32, u32> = Default::default();
+    for set in seams {
+        for &v in set {
+            first.insert(v, set[0]);
+        }
+    }
+    indices.iter().map(|v| *first.get(v).unwrap_or(v)).collect()
 }
 
 /// Area-weighted vertex normals of `positions` over `indices`, into `out` (resized).

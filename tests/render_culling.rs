@@ -25,6 +25,7 @@ fn open_halves(mesh: &Mesh) -> Mesh {
                 name: format!("{}-{k}", g.name),
                 vertices: g.vertices.clone(),
                 triangles,
+                albedo: None,
             });
         }
     }

@@ -88,6 +88,7 @@ pub fn rig_file(parts: &[Part], obj: &str) -> RigFile {
         mesh: MeshRef {
             obj: obj.into(),
             groups: parts.iter().map(|p| p.name.to_string()).collect(),
+            textures: Default::default(),
         },
         key_points: key_points(skin),
         regions: regions(&controls, &anchors, weights),

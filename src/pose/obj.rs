@@ -132,6 +132,7 @@ mod tests {
                 name: "skin".into(),
                 vertices: 0..3,
                 triangles: 0..1,
+                albedo: None,
             }],
             ..Default::default()
         };

@@ -214,6 +214,7 @@ impl Poser {
         let normals = NormalPlan::new(&rig.mesh.positions, indices, &class, &deforming);
         let mut rest = rig.clone();
         rest.mesh.normals = normals.rest().to_vec();
+        crate::mesh::weld_normals(&rest.mesh.seams, &mut rest.mesh.normals);
         Ok(Poser {
             rig: rest,
             dffd,
@@ -267,6 +268,7 @@ impl Poser {
             (!self.rig.wrinkles.is_empty()).then_some((&self.rig.wrinkles[..], &mut mesh.creases));
         self.normals
             .apply(&mesh.positions, rotations, &mut mesh.normals, creases);
+        crate::mesh::weld_normals(&rest.seams, &mut mesh.normals);
     }
 
     /// Vertices whose normals each frame recomputes; the others turn with their rigid part.

@@ -160,11 +160,14 @@ pub struct Simplified {
 const COLOR_WEIGHT: f32 = 1.0;
 const GLOSS_WEIGHT: f32 = 0.5;
 const NORMAL_WEIGHT: f32 = 0.5;
+/// Texture coordinates (in image widths) weigh like colour: a collapse that slides a textured
+/// vertex across its image stretches what the image shows.
+const UV_WEIGHT: f32 = 1.0;
 
 /// `mesh` simplified to about `target_triangles`, each group (each part of a head) in
 /// proportion to its triangles, on its own, so that parts never merge. `extra` are further
 /// per-vertex attributes (one value per vertex, with a weight) whose changes should be kept,
-/// e.g. a rig's lid weights. Vertices keep their positions, normals, colours and gloss; groups
+/// e.g. a rig's lid weights. Vertices keep their positions, normals, colours, gloss and texture coordinates; groups
 /// keep their names and order; `creases` are dropped (posing recomputes them).
 pub fn simplify(mesh: &Mesh, target_triangles: usize, extra: &[(&[f32], f32)]) -> Simplified {
     let n = mesh.positions.len();
@@ -173,6 +176,10 @@ pub fn simplify(mesh: &Mesh, target_triangles: usize, extra: &[(&[f32], f32)]) -
         .expect("stride 12 holds xyz");
     let mut weights = vec![COLOR_WEIGHT; 3];
     weights.extend([GLOSS_WEIGHT, NORMAL_WEIGHT, NORMAL_WEIGHT, NORMAL_WEIGHT]);
+    let with_uvs = mesh.uvs.len() == n;
+    if with_uvs {
+        weights.extend([UV_WEIGHT; 2]);
+    }
     weights.extend(extra.iter().map(|(_, w)| *w));
     let stride = weights.len();
     let mut attributes = Vec::with_capacity(n * stride);
@@ -182,6 +189,9 @@ pub fn simplify(mesh: &Mesh, target_triangles: usize, extra: &[(&[f32], f32)]) -
         attributes.extend(c);
         attributes.push(mesh.gloss.get(v).copied().unwrap_or(0.0));
         attributes.extend(normal.to_array());
+        if with_uvs {
+            attributes.extend(mesh.uvs[v]);
+        }
         attributes.extend(extra.iter().map(|(a, _)| a.get(v).copied().unwrap_or(0.0)));
     }
     let locks = vec![false; n];
@@ -265,6 +275,18 @@ fn compact(mesh: &Mesh, sets: &[(Option<&Group>, Vec<u32>)]) -> Simplified {
         colors: kept(&mesh.colors, &source_vertices, n),
         gloss: kept(&mesh.gloss, &source_vertices, n),
         creases: Vec::new(),
+        uvs: kept(&mesh.uvs, &source_vertices, n),
+        seams: mesh
+            .seams
+            .iter()
+            .map(|set| {
+                let kept: Vec<u32> = set.iter().map(|&v| new_index[v as usize]).collect();
+                kept.into_iter()
+                    .filter(|&v| v != u32::MAX)
+                    .collect::<Vec<u32>>()
+            })
+            .filter(|set| set.len() > 1)
+            .collect(),
         indices: Vec::new(),
         groups: Vec::new(),
     };
@@ -280,6 +302,7 @@ fn compact(mesh: &Mesh, sets: &[(Option<&Group>, Vec<u32>)]) -> Simplified {
                 vertices: first_kept_at_or_after(g.vertices.start)
                     ..first_kept_at_or_after(g.vertices.end),
                 triangles: start..(out.indices.len() / 3) as u32,
+                albedo: g.albedo.clone(),
             });
         }
     }
@@ -345,6 +368,7 @@ mod tests {
             name: "ball".into(),
             vertices: 0..v,
             triangles: 0..t,
+            albedo: None,
         });
         mesh
     }

@@ -8,10 +8,9 @@
 
 use super::gpu::Gpu;
 use super::lights::{Globals, SHADOW_MAP_SIZE};
-use super::topology::Topology;
+use super::topology::{AlbedoCache, Topology};
 use super::{RenderError, RenderSettings};
 use crate::frame::srgb8_to_linear;
-use std::ops::Range;
 
 /// Every shader starts with the shared uniform block (`shaders/globals.wgsl`): WGSL has no
 /// includes, so the prelude is prepended here.
@@ -44,6 +43,8 @@ pub(super) struct Pipelines {
     pub shade: ShadePass,
     /// `Some` exactly when depth is read back.
     pub depth: Option<DepthPass>,
+    /// Textured parts' images, uploaded once each.
+    pub albedo: AlbedoCache,
 }
 
 /// The key light's depth-only pass into the shadow map the lit pass samples.
@@ -55,6 +56,12 @@ pub(super) struct ShadowPass {
 /// The lit pass: multisampled colour (with MSAA) resolved into `color`.
 pub(super) struct ShadePass {
     pipeline: Sided,
+    /// The same for textured parts (`vs_textured` / `fs_textured`, bind group 2: the image),
+    /// built when the first textured mesh comes ([`Self::ensure_textured`]), so that renderers
+    /// of untextured heads never compile it.
+    textured: Option<Sided>,
+    textured_layout: wgpu::PipelineLayout,
+    samples: u32,
     /// The shadow map and its comparison sampler (bind group 1).
     shadow_group: wgpu::BindGroup,
     /// Multisampled colour target resolved into `color` (None without MSAA).
@@ -133,7 +140,37 @@ impl ShadePass {
         pass.set_vertex_buffer(1, f.normals);
         pass.set_vertex_buffer(2, f.topology.albedo_gloss.slice(..));
         pass.set_vertex_buffer(3, f.creases);
-        self.pipeline.draw_topology(&mut pass, f.topology);
+        if let Some(uvs) = &f.topology.uvs {
+            pass.set_vertex_buffer(4, uvs.slice(..));
+        }
+        let t = f.topology;
+        pass.set_index_buffer(t.indices.slice(..), wgpu::IndexFormat::Uint32);
+        for d in &t.draws {
+            match (d.albedo, &self.textured) {
+                (Some(slot), Some(textured)) => {
+                    pass.set_pipeline(textured.get(d.culled));
+                    pass.set_bind_group(2, &t.albedo_groups[slot], &[]);
+                }
+                _ => pass.set_pipeline(self.pipeline.get(d.culled)),
+            }
+            pass.draw_indexed(d.range.clone(), 0, 0..1);
+        }
+    }
+
+    /// Builds the textured pipelines if they are not there yet.
+    pub fn ensure_textured(&mut self, device: &wgpu::Device) {
+        if self.textured.is_none() {
+            self.textured = Some(Sided::new(
+                device,
+                PipelineSpec {
+                    source: SHADE_WGSL,
+                    layout: &self.textured_layout,
+                    inputs: Inputs::Textured,
+                    fragment: Some(COLOR_FORMAT),
+                    samples: self.samples,
+                },
+            ));
+        }
     }
 }
 
@@ -191,11 +228,32 @@ fn depth_attachment(view: &wgpu::TextureView) -> wgpu::RenderPassDepthStencilAtt
     }
 }
 
-fn vertex_layouts(with_color: bool) -> Vec<Option<wgpu::VertexBufferLayout<'static>>> {
+/// The vertex inputs of a pipeline, and its shader entry points.
+#[derive(Clone, Copy, PartialEq)]
+enum Inputs {
+    /// Positions only (shadow and view-depth passes).
+    Position,
+    /// Positions, normals, albedo + gloss, creases (the lit pass).
+    Lit,
+    /// The lit pass's inputs and texture coordinates (textured parts).
+    Textured,
+}
+
+impl Inputs {
+    fn entry_points(self) -> (&'static str, &'static str) {
+        match self {
+            Inputs::Textured => ("vs_textured", "fs_textured"),
+            _ => ("vs_main", "fs_main"),
+        }
+    }
+}
+
+fn vertex_layouts(inputs: Inputs) -> Vec<Option<wgpu::VertexBufferLayout<'static>>> {
     const POSITION: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![0 => Float32x3];
     const NORMAL: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![1 => Float32x3];
     const ALBEDO_GLOSS: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![2 => Float32x4];
     const CREASE: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![3 => Float32];
+    const UV: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![4 => Float32x2];
     let layout = |stride: u64, attributes: &'static [wgpu::VertexAttribute]| {
         Some(wgpu::VertexBufferLayout {
             array_stride: stride,
@@ -203,16 +261,18 @@ fn vertex_layouts(with_color: bool) -> Vec<Option<wgpu::VertexBufferLayout<'stat
             attributes,
         })
     };
-    if with_color {
-        vec![
-            layout(12, &POSITION),
+    let mut layouts = vec![layout(12, &POSITION)];
+    if inputs != Inputs::Position {
+        layouts.extend([
             layout(12, &NORMAL),
             layout(16, &ALBEDO_GLOSS),
             layout(4, &CREASE),
-        ]
-    } else {
-        vec![layout(12, &POSITION)]
+        ]);
     }
+    if inputs == Inputs::Textured {
+        layouts.push(layout(8, &UV));
+    }
+    layouts
 }
 
 fn texture(
@@ -283,19 +343,25 @@ impl Sided {
         }
     }
 
-    /// Binds `topology`'s indices and draws its closed range culled, its open range double sided.
-    fn draw_topology(&self, pass: &mut wgpu::RenderPass<'_>, topology: &Topology) {
-        pass.set_index_buffer(topology.indices.slice(..), wgpu::IndexFormat::Uint32);
-        self.draw(pass, topology.closed.clone(), topology.open.clone());
+    fn get(&self, culled: bool) -> &wgpu::RenderPipeline {
+        if culled {
+            &self.culled
+        } else {
+            &self.double_sided
+        }
     }
 
-    /// Draws the index ranges `closed` and `open` of the bound index buffer.
-    fn draw(&self, pass: &mut wgpu::RenderPass<'_>, closed: Range<u32>, open: Range<u32>) {
-        for (pipeline, range) in [(&self.culled, closed), (&self.double_sided, open)] {
-            if !range.is_empty() {
-                pass.set_pipeline(pipeline);
-                pass.draw_indexed(range, 0, 0..1);
+    /// Binds `topology`'s indices and draws its closed ranges culled, its open ones double sided
+    /// (for passes that see only shape: images do not matter there).
+    fn draw_topology(&self, pass: &mut wgpu::RenderPass<'_>, topology: &Topology) {
+        pass.set_index_buffer(topology.indices.slice(..), wgpu::IndexFormat::Uint32);
+        let mut current = None;
+        for d in &topology.draws {
+            if current != Some(d.culled) {
+                pass.set_pipeline(self.get(d.culled));
+                current = Some(d.culled);
             }
+            pass.draw_indexed(d.range.clone(), 0, 0..1);
         }
     }
 }
@@ -305,7 +371,7 @@ impl Sided {
 struct PipelineSpec<'a> {
     source: &'a str,
     layout: &'a wgpu::PipelineLayout,
-    with_color_inputs: bool,
+    inputs: Inputs,
     fragment: Option<wgpu::TextureFormat>,
     samples: u32,
 }
@@ -316,6 +382,7 @@ fn pipeline(
     spec: &PipelineSpec,
     cull_mode: Option<wgpu::Face>,
 ) -> wgpu::RenderPipeline {
+    let (vertex_entry, fragment_entry) = spec.inputs.entry_points();
     let targets = spec.fragment.map(|format| {
         [Some(wgpu::ColorTargetState {
             format,
@@ -336,9 +403,9 @@ fn pipeline(
         layout: Some(spec.layout),
         vertex: wgpu::VertexState {
             module,
-            entry_point: Some("vs_main"),
+            entry_point: Some(vertex_entry),
             compilation_options: Default::default(),
-            buffers: &vertex_layouts(spec.with_color_inputs),
+            buffers: &vertex_layouts(spec.inputs),
         },
         primitive: wgpu::PrimitiveState {
             topology: wgpu::PrimitiveTopology::TriangleList,
@@ -359,7 +426,7 @@ fn pipeline(
         },
         fragment: targets.as_ref().map(|targets| wgpu::FragmentState {
             module,
-            entry_point: Some("fs_main"),
+            entry_point: Some(fragment_entry),
             compilation_options: Default::default(),
             targets,
         }),
@@ -460,13 +527,19 @@ impl Pipelines {
             })
         };
         let lit_layout = layout(&[Some(&globals_layout), Some(&shadow_layout)]);
+        let albedo = AlbedoCache::new(device);
+        let textured_layout = layout(&[
+            Some(&globals_layout),
+            Some(&shadow_layout),
+            Some(&albedo.layout),
+        ]);
         let plain_layout = layout(&[Some(&globals_layout)]);
         let shade_pipeline = Sided::new(
             device,
             PipelineSpec {
                 source: SHADE_WGSL,
                 layout: &lit_layout,
-                with_color_inputs: true,
+                inputs: Inputs::Lit,
                 fragment: Some(COLOR_FORMAT),
                 samples: s.msaa,
             },
@@ -480,7 +553,7 @@ impl Pipelines {
                 PipelineSpec {
                     source: DEPTH_WGSL,
                     layout: &plain_layout,
-                    with_color_inputs: false,
+                    inputs: Inputs::Position,
                     fragment: Some(VIEW_DEPTH_FORMAT),
                     samples: 1,
                 },
@@ -499,7 +572,7 @@ impl Pipelines {
                 PipelineSpec {
                     source: SHADOW_WGSL,
                     layout: &plain_layout,
-                    with_color_inputs: false,
+                    inputs: Inputs::Position,
                     fragment: None,
                     samples: 1,
                 },
@@ -510,6 +583,9 @@ impl Pipelines {
         let (color, color_view) = texture(gpu, size, COLOR_FORMAT, 1, readable);
         let shade = ShadePass {
             pipeline: shade_pipeline,
+            textured: None,
+            textured_layout,
+            samples: s.msaa,
             shadow_group,
             msaa_color: (s.msaa > 1)
                 .then(|| texture(gpu, size, COLOR_FORMAT, s.msaa, attachment).1),
@@ -529,6 +605,7 @@ impl Pipelines {
             shadow,
             shade,
             depth,
+            albedo,
         })
     }
 }
@@ -556,7 +633,11 @@ mod tests {
 
     #[test]
     fn every_shader_parses_and_validates_without_a_gpu() {
-        validate("shade.wgsl", SHADE_WGSL, &["vs_main", "fs_main"]);
+        validate(
+            "shade.wgsl",
+            SHADE_WGSL,
+            &["vs_main", "fs_main", "vs_textured", "fs_textured"],
+        );
         validate("depth.wgsl", DEPTH_WGSL, &["vs_main", "fs_main"]);
         validate("shadow.wgsl", SHADOW_WGSL, &["vs_main"]);
     }

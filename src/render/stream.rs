@@ -79,7 +79,10 @@ impl<'r, I: Iterator<Item = PosedFrame>> FrameStream<'r, I> {
             _ => s.frames_per_batch,
         };
         let gpu = &renderer.gpu;
-        let topology = Topology::upload(gpu, mesh)?;
+        let topology = Topology::upload(gpu, mesh, &mut renderer.pipelines.albedo)?;
+        if !topology.albedo_groups.is_empty() {
+            renderer.pipelines.shade.ensure_textured(&gpu.device);
+        }
         let (min, max) = mesh
             .bounds()
             .ok_or_else(|| RenderError::Mesh("no vertices".into()))?;

@@ -1,33 +1,224 @@
-//! A mesh's fixed part on the GPU: indices and per-vertex albedo + gloss, uploaded once per
-//! sequence (only positions and normals change per frame).
+//! A mesh's fixed part on the GPU: indices, per-vertex albedo + gloss and texture coordinates,
+//! and the textured parts' images, uploaded once per sequence (only positions and normals
+//! change per frame).
 
 use super::gpu::Gpu;
 use super::RenderError;
-use crate::mesh::{is_closed, Mesh};
+use crate::mesh::{is_closed, welded_indices, AlbedoMap, Mesh};
+use std::collections::HashMap;
 use std::ops::Range;
+use std::sync::Arc;
 use wgpu::util::DeviceExt;
 
 const DEFAULT_ALBEDO: [f32; 3] = [0.5, 0.5, 0.5];
 const DEFAULT_GLOSS: f32 = 0.1;
 
+/// One draw call: a range of the index buffer, culled or double sided, with or without an
+/// albedo image.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct Draw {
+    pub range: Range<u32>,
+    /// Back faces culled (the range is closed surfaces).
+    pub culled: bool,
+    /// Index into [`Topology::albedo_groups`]; `None`: vertex colours only.
+    pub albedo: Option<usize>,
+}
+
 pub(super) struct Topology {
     pub vertex_count: usize,
-    /// Index ranges of the closed groups (drawn with back faces culled) and of the rest (drawn
-    /// double sided).
-    pub closed: Range<u32>,
-    pub open: Range<u32>,
+    /// The index buffer's ranges in draw order: closed surfaces (culled) before open ones
+    /// (double sided), each untextured before textured.
+    pub draws: Vec<Draw>,
     pub indices: wgpu::Buffer,
     /// `[r, g, b, gloss]` per vertex.
     pub albedo_gloss: wgpu::Buffer,
+    /// `[u, v]` per vertex, when any part is textured.
+    pub uvs: Option<wgpu::Buffer>,
+    /// The albedo images (bind group 2 of the textured pipeline).
+    pub albedo_groups: Vec<wgpu::BindGroup>,
+}
+
+/// Albedo images on the GPU, uploaded once per image for the renderer's life (a batch renders
+/// many animations of one rig), keyed by the shared image.
+pub(super) struct AlbedoCache {
+    pub layout: wgpu::BindGroupLayout,
+    sampler: wgpu::Sampler,
+    /// Keyed by the image's address; the `Arc` beside it keeps the image alive, so no other
+    /// image can take that address while it is here.
+    uploaded: HashMap<usize, (Arc<AlbedoMap>, wgpu::BindGroup)>,
+}
+
+impl AlbedoCache {
+    pub fn new(device: &wgpu::Device) -> Self {
+        let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty,
+            count: None,
+        };
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("facevo albedo map"),
+            entries: &[
+                entry(
+                    0,
+                    wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                ),
+                entry(
+                    1,
+                    wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                ),
+            ],
+        });
+        // Repeat, as OBJ and glTF texture coordinates do; trilinear, because a face image is
+        // usually far larger than the head on a 256² frame.
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("facevo albedo"),
+            address_mode_u: wgpu::AddressMode::Repeat,
+            address_mode_v: wgpu::AddressMode::Repeat,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            mipmap_filter: wgpu::MipmapFilterMode::Linear,
+            ..Default::default()
+        });
+        AlbedoCache {
+            layout,
+            sampler,
+            uploaded: HashMap::new(),
+        }
+    }
+
+    /// The bind group of `map`, uploading it with its mip chain the first time.
+    fn bind_group(
+        &mut self,
+        gpu: &Gpu,
+        map: &Arc<AlbedoMap>,
+    ) -> Result<wgpu::BindGroup, RenderError> {
+        if let Some((_, group)) = self.uploaded.get(&(Arc::as_ptr(map) as usize)) {
+            return Ok(group.clone());
+        }
+        let max = gpu.device.limits().max_texture_dimension_2d;
+        if map.width == 0 || map.height == 0 || map.width > max || map.height > max {
+            return Err(RenderError::Mesh(format!(
+                "albedo image {} is {}x{}: expected 1 to {max} pixels a side on this adapter",
+                map.source, map.width, map.height
+            )));
+        }
+        if map.rgba.len() != 4 * map.width as usize * map.height as usize {
+            return Err(RenderError::Mesh(format!(
+                "albedo image {} has {} bytes, expected {} for {}x{} RGBA",
+                map.source,
+                map.rgba.len(),
+                4 * map.width as usize * map.height as usize,
+                map.width,
+                map.height
+            )));
+        }
+        let levels = mip_chain(map.width, map.height, &map.rgba);
+        let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("facevo albedo map"),
+            size: wgpu::Extent3d {
+                width: map.width,
+                height: map.height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: levels.len() as u32,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8UnormSrgb,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        for (level, (w, h, texels)) in levels.iter().enumerate() {
+            gpu.queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &texture,
+                    mip_level: level as u32,
+                    origin: wgpu::Origin3d::ZERO,
+                    aspect: wgpu::TextureAspect::All,
+                },
+                texels,
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(4 * w),
+                    rows_per_image: Some(*h),
+                },
+                wgpu::Extent3d {
+                    width: *w,
+                    height: *h,
+                    depth_or_array_layers: 1,
+                },
+            );
+        }
+        let view = texture.create_view(&Default::default());
+        let group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("facevo albedo map"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Sampler(&self.sampler),
+                },
+            ],
+        });
+        self.uploaded
+            .insert(Arc::as_ptr(map) as usize, (map.clone(), group.clone()));
+        Ok(group)
+    }
+}
+
+/// The mip chain of an sRGB RGBA image, level 0 first, each level half the one before (at
+/// least 1 pixel), every texel the mean of up to 2×2 texels of the level above in linear light
+/// (averaging sRGB values would darken fine detail such as brows and lashes).
+pub(super) fn mip_chain(width: u32, height: u32, rgba: &[u8]) -> Vec<(u32, u32, Vec<u8>)> {
+    let decode: Vec<f32> = (0..=255u8).map(crate::frame::srgb8_to_linear).collect();
+    let encode = |c: f32| (crate::frame::linear_to_srgb(c) * 255.0).round() as u8;
+    let mut levels = vec![(width, height, rgba.to_vec())];
+    while let Some((w, h, above)) = levels.last().filter(|(w, h, _)| *w > 1 || *h > 1) {
+        let (w, h) = (*w as usize, *h as usize);
+        let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
+        let mut out = Vec::with_capacity(4 * nw * nh);
+        for y in 0..nh {
+            for x in 0..nw {
+                let (xs, ys) = (2 * x..(2 * x + 2).min(w), 2 * y..(2 * y + 2).min(h));
+                let mut sum = [0.0f32; 4];
+                let mut count = 0.0;
+                for sy in ys.clone() {
+                    for sx in xs.clone() {
+                        let t = &above[4 * (sy * w + sx)..4 * (sy * w + sx) + 4];
+                        for k in 0..3 {
+                            sum[k] += decode[t[k] as usize];
+                        }
+                        sum[3] += f32::from(t[3]) / 255.0;
+                        count += 1.0;
+                    }
+                }
+                out.extend([
+                    encode(sum[0] / count),
+                    encode(sum[1] / count),
+                    encode(sum[2] / count),
+                    (sum[3] / count * 255.0).round() as u8,
+                ]);
+            }
+        }
+        levels.push((nw as u32, nh as u32, out));
+    }
+    levels
 }
 
 impl Topology {
-    /// Checks and uploads `mesh`'s indices, colours and gloss (empty colours / gloss default to
-    /// mid grey / 0.1).
-    pub fn upload(gpu: &Gpu, mesh: &Mesh) -> Result<Self, RenderError> {
+    /// Checks and uploads `mesh`'s indices, colours, gloss, texture coordinates and images
+    /// (empty colours / gloss default to mid grey / 0.1).
+    pub fn upload(gpu: &Gpu, mesh: &Mesh, albedo: &mut AlbedoCache) -> Result<Self, RenderError> {
         check(mesh)?;
-        let (indices, closed_len) = closed_first(mesh);
-        let closed_len = closed_len as u32;
+        let (indices, draws, maps) = draw_order(mesh);
         let albedo_gloss: Vec<[f32; 4]> = (0..mesh.positions.len())
             .map(|v| {
                 let c = mesh.colors.get(v).copied().unwrap_or(DEFAULT_ALBEDO);
@@ -43,10 +234,13 @@ impl Topology {
                     usage,
                 })
         };
+        let albedo_groups = maps
+            .iter()
+            .map(|map| albedo.bind_group(gpu, map))
+            .collect::<Result<Vec<_>, _>>()?;
         Ok(Topology {
             vertex_count: mesh.positions.len(),
-            closed: 0..closed_len,
-            open: closed_len..indices.len() as u32,
+            draws,
             indices: buffer(
                 "facevo indices",
                 bytemuck::cast_slice(&indices),
@@ -57,30 +251,55 @@ impl Topology {
                 bytemuck::cast_slice(&albedo_gloss),
                 wgpu::BufferUsages::VERTEX,
             ),
+            uvs: (!maps.is_empty()).then(|| {
+                buffer(
+                    "facevo uvs",
+                    bytemuck::cast_slice(&mesh.uvs),
+                    wgpu::BufferUsages::VERTEX,
+                )
+            }),
+            albedo_groups,
         })
     }
 }
 
-/// `mesh`'s triangles reordered, closed sets first, and the number of their indices. The sets
-/// are the groups, plus one of the triangles no group names; a set is closed by
-/// [`is_closed`]. Culling back faces halves lavapipe's work on the default head (whose parts
-/// are all closed) and leaves open parts, such as a user's face-only mask, double sided.
-fn closed_first(mesh: &Mesh) -> (Vec<u32>, usize) {
+/// `mesh`'s triangles reordered into draws, the draws, and the albedo images they index. The
+/// triangle sets are the groups, plus one of the triangles no group names; a set is closed by
+/// [`is_closed`] (over [`welded_indices`], so a textured part split along its texture seams
+/// still counts as the closed surface it is). Culling back faces halves lavapipe's work on the
+/// default head (whose parts are all closed) and leaves open parts, such as a user's face-only
+/// mask, double sided. Closed draws come first, and in each, untextured triangles before each
+/// image's.
+fn draw_order(mesh: &Mesh) -> (Vec<u32>, Vec<Draw>, Vec<Arc<AlbedoMap>>) {
     let triangles = mesh.triangle_count();
     let mut taken = vec![false; triangles];
-    let mut sets: Vec<Vec<u32>> = Vec::new();
+    let mut maps: Vec<Arc<AlbedoMap>> = Vec::new();
+    // (triangles, image slot) per set.
+    let mut sets: Vec<(Vec<u32>, Option<usize>)> = Vec::new();
     for g in &mesh.groups {
         let end = (g.triangles.end as usize).min(triangles);
         let set =
             (g.triangles.start as usize..end).filter(|&t| !std::mem::replace(&mut taken[t], true));
-        sets.push(set.map(|t| t as u32).collect());
+        let slot = g
+            .albedo
+            .as_ref()
+            .filter(|_| mesh.uvs.len() == mesh.positions.len())
+            .map(|map| match maps.iter().position(|m| Arc::ptr_eq(m, map)) {
+                Some(i) => i,
+                None => {
+                    maps.push(map.clone());
+                    maps.len() - 1
+                }
+            });
+        sets.push((set.map(|t| t as u32).collect(), slot));
     }
-    sets.push(
+    sets.push((
         (0..triangles)
             .filter(|&t| !taken[t])
             .map(|t| t as u32)
             .collect(),
-    );
+        None,
+    ));
     let indices_of = |set: &[u32]| -> Vec<u32> {
         set.iter()
             .flat_map(|&t| {
@@ -90,23 +309,30 @@ fn closed_first(mesh: &Mesh) -> (Vec<u32>, usize) {
             })
             .collect()
     };
-    let (mut closed, mut open) = (Vec::new(), Vec::new());
-    for set in sets.iter().filter(|s| !s.is_empty()) {
+    // Index lists keyed by (double sided, image slot + 1): sorted, that is the draw order.
+    let mut lists: std::collections::BTreeMap<(bool, usize), Vec<u32>> = Default::default();
+    for (set, slot) in sets.iter().filter(|(s, _)| !s.is_empty()) {
         let indices = indices_of(set);
-        if is_closed(&indices) {
-            closed.extend(indices);
-        } else {
-            open.extend(indices);
-        }
+        let closed = is_closed(&welded_indices(&mesh.seams, &indices));
+        let key = (!closed, slot.map_or(0, |s| s + 1));
+        lists.entry(key).or_default().extend(indices);
     }
-    // Triangle order for lavapipe's vertex cache (it shades each index batch's distinct vertices
-    // once): 0.65 vertex shadings per triangle on the default head instead of 1.66, 3–6 % less
-    // CPU per frame (docs/performance.md). Same pixels, but for depth ties.
-    meshopt::optimize_vertex_cache_in_place(&mut closed, mesh.positions.len());
-    meshopt::optimize_vertex_cache_in_place(&mut open, mesh.positions.len());
-    let closed_len = closed.len();
-    closed.extend(open);
-    (closed, closed_len)
+    let mut all = Vec::new();
+    let mut draws = Vec::new();
+    for ((double_sided, slot), mut list) in lists {
+        // Triangle order for lavapipe's vertex cache (it shades each index batch's distinct
+        // vertices once): 0.65 vertex shadings per triangle on the default head instead of
+        // 1.66, 3–6 % less CPU per frame (docs/performance.md). Same pixels, but for depth ties.
+        meshopt::optimize_vertex_cache_in_place(&mut list, mesh.positions.len());
+        let start = all.len() as u32;
+        all.extend(list);
+        draws.push(Draw {
+            range: start..all.len() as u32,
+            culled: !double_sided,
+            albedo: slot.checked_sub(1),
+        });
+    }
+    (all, draws, maps)
 }
 
 fn check(mesh: &Mesh) -> Result<(), RenderError> {
@@ -186,7 +412,7 @@ mod tests {
             ..Default::default()
         };
         let acmr = |i: &[u32]| meshopt::analyze_vertex_cache(i, m.positions.len(), 16, 0, 0).acmr;
-        let (ordered, _) = closed_first(&m);
+        let (ordered, _, _) = draw_order(&m);
         assert!(acmr(&m.indices) > 1.5, "{}", acmr(&m.indices));
         assert!(acmr(&ordered) < 0.8, "{}", acmr(&ordered));
     }
@@ -207,30 +433,52 @@ mod tests {
                     name: "open".into(),
                     vertices: 4..7,
                     triangles: 0..1,
+                    albedo: None,
                 },
                 Group {
                     name: "tetra".into(),
                     vertices: 0..4,
                     triangles: 1..5,
+                    albedo: None,
                 },
             ],
             ..Default::default()
         };
-        let (ordered, closed) = closed_first(&m);
-        assert_eq!(closed, 12);
+        let (ordered, draws, maps) = draw_order(&m);
+        let closed = 12;
+        assert!(maps.is_empty());
+        assert_eq!(
+            draws,
+            [
+                Draw {
+                    range: 0..12,
+                    culled: true,
+                    albedo: None
+                },
+                Draw {
+                    range: 12..18,
+                    culled: false,
+                    albedo: None
+                },
+            ]
+        );
         // Reordered for the vertex cache: the same triangles, each with its own winding.
         let triangles = |i: &[u32]| {
             let mut t: Vec<[u32; 3]> = i.chunks(3).map(|t| [t[0], t[1], t[2]]).collect();
             t.sort();
             t
         };
-        assert_eq!(triangles(&ordered[..12]), triangles(&tetra));
-        assert_eq!(triangles(&ordered[12..]), triangles(&[4, 5, 6, 4, 6, 7]));
+        assert_eq!(triangles(&ordered[..closed]), triangles(&tetra));
+        assert_eq!(
+            triangles(&ordered[closed..]),
+            triangles(&[4, 5, 6, 4, 6, 7])
+        );
         // Without groups the whole mesh is one set: open here, so nothing is culled.
         let whole = Mesh {
             groups: Vec::new(),
             ..m
         };
-        assert_eq!(closed_first(&whole).1, 0);
+        let (_, draws, _) = draw_order(&whole);
+        assert!(draws.iter().all(|d| !d.culled), "{draws:?}");
     }
 }

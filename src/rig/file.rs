@@ -64,12 +64,18 @@ pub struct RegionFile {
     pub weights: Vec<f64>,
 }
 
-/// The OBJ this rig belongs to, relative to the rig file's folder, and the groups it must have.
+/// The OBJ this rig belongs to, relative to the rig file's folder, the groups it must have, and
+/// the images of its textured groups.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MeshRef {
     pub obj: String,
     pub groups: Vec<String>,
+    /// Albedo images of textured groups: group name → PNG file, relative to the rig file's
+    /// folder. The group's `vt` coordinates look it up; its vertex colours (white where the
+    /// OBJ gives none) multiply it.
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub textures: std::collections::BTreeMap<String, String>,
 }
 
 /// A point given either as a mesh vertex (`vertex`, 0-based in load order) or a `position`.

@@ -11,6 +11,7 @@ pub mod file;
 mod lod;
 pub mod obj;
 pub mod overlay;
+pub mod textures;
 pub mod validate;
 
 /// The rig file's `camera`: the renderer's type, so that the renderer need not know rigs.
@@ -120,6 +121,7 @@ pub(crate) fn eyeless(mesh: &mut Mesh) -> [EyeRig; 2] {
             name: NO_EYES_GROUP.into(),
             vertices: 0..0,
             triangles: 0..0,
+            albedo: None,
         });
     }
     let eye = EyeRig {
@@ -152,8 +154,9 @@ pub const DEFAULT_RIG_JSON: &str = include_str!("../../assets/head.rig.json");
 pub const DEFAULT_OBJ: &[u8] = include_bytes!("../../assets/head.obj");
 
 impl Rig {
-    /// Loads a `*.rig.json` and the OBJ it names (relative to the rig file's folder), and
-    /// validates both; every problem found is reported with its file, field and value.
+    /// Loads a `*.rig.json`, the OBJ it names and the albedo images of its textured groups
+    /// (relative to the rig file's folder), and validates them; every problem found is reported
+    /// with its file, field and value.
     pub fn load(path: &std::path::Path) -> Result<Rig, RigError> {
         let read = |p: &std::path::Path| {
             std::fs::read(p).map_err(|source| RigError::Io {
@@ -165,15 +168,27 @@ impl Rig {
         let json = String::from_utf8_lossy(&json);
         let rig_name = path.display().to_string();
         let file = parse_file(&json, &rig_name)?;
-        let obj_path = path
-            .parent()
-            .unwrap_or(std::path::Path::new(""))
-            .join(&file.mesh.obj);
+        let folder = path.parent().unwrap_or(std::path::Path::new(""));
+        let obj_path = folder.join(&file.mesh.obj);
         let obj = read(&obj_path)?;
-        from_file(&file, &obj, &rig_name, &obj_path.display().to_string())
+        let read_texture = |name: &str| {
+            let p = folder.join(name);
+            let shown = p.display().to_string();
+            std::fs::read(&p)
+                .map(|bytes| (shown, bytes))
+                .map_err(|e| e.to_string())
+        };
+        from_file(
+            &file,
+            &obj,
+            &rig_name,
+            &obj_path.display().to_string(),
+            &read_texture,
+        )
     }
 
     /// Builds a rig from in-memory rig JSON and OBJ bytes; the names label error messages.
+    /// Such a rig has no folder, so `mesh.textures` must be empty (see [`Rig::load`]).
     pub fn from_sources(
         rig_json: &str,
         obj: &[u8],
@@ -181,7 +196,8 @@ impl Rig {
         obj_name: &str,
     ) -> Result<Rig, RigError> {
         let file = parse_file(rig_json, rig_name)?;
-        from_file(&file, obj, rig_name, obj_name)
+        let no_files = |_: &str| Err("a rig read from memory has no folder to read it from".into());
+        from_file(&file, obj, rig_name, obj_name, &no_files)
     }
 
     /// What a rig argument names, with the label the manifest records: nothing or `default` is
@@ -224,10 +240,20 @@ fn from_file(
     obj: &[u8],
     rig_name: &str,
     obj_name: &str,
+    read_texture: &textures::ReadTexture,
 ) -> Result<Rig, RigError> {
-    let mesh = obj::parse_obj(obj).map_err(|message| RigError::Obj {
+    let mut parsed = obj::parse_obj_parts(obj).map_err(|message| RigError::Obj {
         file: obj_name.to_string(),
         message,
     })?;
-    validate::build_rig(file, mesh, rig_name, obj_name)
+    let mut problems = textures::attach(file, &mut parsed, rig_name, obj_name, read_texture);
+    match validate::build_rig(file, parsed.mesh, rig_name, obj_name) {
+        Ok(rig) if problems.is_empty() => Ok(rig),
+        Ok(_) => Err(RigError::Invalid { problems }),
+        Err(RigError::Invalid { problems: more }) => {
+            problems.extend(more);
+            Err(RigError::Invalid { problems })
+        }
+        Err(e) => Err(e),
+    }
 }

@@ -16,6 +16,24 @@ const DEFAULT_SRGB: [f32; 3] = [0.8, 0.7, 0.62];
 /// Parses OBJ text into a mesh with smooth normals (gloss left empty for the rig to fill).
 /// `Err` carries tobj's message.
 pub fn parse_obj(bytes: &[u8]) -> Result<Mesh, String> {
+    parse_obj_parts(bytes).map(|parsed| parsed.mesh)
+}
+
+/// What [`parse_obj_parts`] read.
+pub struct ParsedObj {
+    pub mesh: Mesh,
+    /// Per group: whether the OBJ gave its vertices colours (`v x y z r g b`); the others
+    /// carry a default beige.
+    pub colored: Vec<bool>,
+    /// Per group: whether the OBJ gave its vertices texture coordinates (`vt`); the others
+    /// carry (0, 0) when any group has them.
+    pub textured: Vec<bool>,
+}
+
+/// [`parse_obj`], also telling which groups had vertex colours and texture coordinates.
+/// Vertices that tobj split (where a position has several `vt` or `vn`) become
+/// [`Mesh::seams`].
+pub fn parse_obj_parts(bytes: &[u8]) -> Result<ParsedObj, String> {
     let options = tobj::LoadOptions {
         single_index: true,
         triangulate: true,
@@ -28,33 +46,57 @@ pub fn parse_obj(bytes: &[u8]) -> Result<Mesh, String> {
     })
     .map_err(|e| e.to_string())?;
     let mut mesh = Mesh::default();
+    let (mut colored, mut textured) = (Vec::new(), Vec::new());
+    let mut uvs: Vec<[f32; 2]> = Vec::new();
     for model in models {
         let m = &model.mesh;
         let base = mesh.positions.len() as u32;
         let first_triangle = mesh.triangle_count() as u32;
         let count = m.positions.len() / 3;
+        let has_colors = m.vertex_color.len() == m.positions.len();
+        let has_uvs = count > 0 && m.texcoords.len() == 2 * count;
         for v in 0..count {
             mesh.positions.push(Vec3::new(
                 m.positions[3 * v],
                 m.positions[3 * v + 1],
                 m.positions[3 * v + 2],
             ));
-            let srgb = if m.vertex_color.len() == m.positions.len() {
+            let srgb = if has_colors {
                 [0, 1, 2].map(|k| m.vertex_color[3 * v + k])
             } else {
                 DEFAULT_SRGB
             };
             mesh.colors.push(srgb.map(crate::frame::srgb_to_linear));
+            // OBJ's v runs up from the image's bottom row.
+            uvs.push(if has_uvs {
+                [m.texcoords[2 * v], 1.0 - m.texcoords[2 * v + 1]]
+            } else {
+                [0.0, 0.0]
+            });
         }
         mesh.indices.extend(m.indices.iter().map(|i| i + base));
         mesh.groups.push(Group {
             name: model.name.clone(),
             vertices: base..mesh.positions.len() as u32,
             triangles: first_triangle..mesh.triangle_count() as u32,
+            albedo: None,
         });
+        colored.push(has_colors);
+        textured.push(has_uvs);
     }
+    if textured.iter().any(|&t| t) {
+        mesh.uvs = uvs;
+    }
+    mesh.seams = crate::mesh::find_seams(
+        &mesh.positions,
+        mesh.groups.iter().map(|g| g.vertices.clone()),
+    );
     mesh.recompute_normals();
-    Ok(mesh)
+    Ok(ParsedObj {
+        mesh,
+        colored,
+        textured,
+    })
 }
 
 /// Problems that make a mesh unusable for deformation: no triangles, non-finite positions,

@@ -168,6 +168,7 @@ pub fn synthetic(step: f32) -> Synthetic {
         name: "skin".into(),
         vertices: skin_vertices,
         triangles: skin_triangles,
+        albedo: None,
     }];
     let mut cornea = Vec::new();
     for (e, &c) in centers.iter().enumerate() {
@@ -193,6 +194,7 @@ pub fn synthetic(step: f32) -> Synthetic {
             name: ["eye_l", "eye_r"][e].into(),
             vertices: vstart as u32..b.positions.len() as u32,
             triangles: tstart as u32..(b.indices.len() / 3) as u32,
+            albedo: None,
         });
     }
 
@@ -287,6 +289,8 @@ pub fn synthetic(step: f32) -> Synthetic {
         groups,
         normals: Vec::new(),
         creases: Vec::new(),
+        uvs: Vec::new(),
+        seams: Vec::new(),
     };
     mesh.recompute_normals();
     let rig = Rig {

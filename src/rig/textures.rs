@@ -1,0 +1,102 @@
+//! Albedo images named by a rig file's `mesh.textures` (group → PNG file): read, decoded and
+//! attached to their groups, with a [`Problem`] for every name, file or image that is wrong.
+
+use super::error::Problem;
+use super::file::RigFile;
+use super::obj::ParsedObj;
+use crate::mesh::AlbedoMap;
+use std::sync::Arc;
+
+/// The largest image side accepted: 8192 texels is more than any face needs at the output
+/// sizes facevo renders, and keeps one image under 256 MiB decoded.
+pub const MAX_SIDE: u32 = 8192;
+
+/// Reads the file a `mesh.textures` entry names: `Ok((shown name, bytes))` or the reason.
+pub type ReadTexture<'a> = dyn Fn(&str) -> Result<(String, Vec<u8>), String> + 'a;
+
+/// Attaches the images `file` names to `parsed`'s groups; textured groups without vertex
+/// colours in the OBJ get white ones (the image alone gives their colour).
+pub(super) fn attach(
+    file: &RigFile,
+    parsed: &mut ParsedObj,
+    rig_name: &str,
+    obj_name: &str,
+    read: &ReadTexture,
+) -> Vec<Problem> {
+    let mut problems = Vec::new();
+    for (group, path) in &file.mesh.textures {
+        let field = format!("mesh.textures.{group}");
+        let mut bad = |file: &str, value: String, expected: String| {
+            problems.push(Problem::new(file, field.clone(), value, expected))
+        };
+        let Some(index) = parsed.mesh.groups.iter().position(|g| &g.name == group) else {
+            let names: Vec<String> = (parsed.mesh.groups.iter())
+                .map(|g| format!("{:?}", g.name))
+                .collect();
+            bad(
+                rig_name,
+                format!("{group:?}"),
+                format!(
+                    "a group (`o`/`g`) of {obj_name}; it has {}",
+                    names.join(", ")
+                ),
+            );
+            continue;
+        };
+        if !parsed.textured[index] {
+            bad(
+                obj_name,
+                format!("group {group:?} without texture coordinates"),
+                format!("`vt` coordinates on the faces of group {group:?} (`f v/vt …`)"),
+            );
+            continue;
+        }
+        let (shown, bytes) = match read(path) {
+            Ok(read) => read,
+            Err(reason) => {
+                bad(
+                    rig_name,
+                    format!("{path:?}"),
+                    format!("a readable PNG file ({reason})"),
+                );
+                continue;
+            }
+        };
+        let map = match decode(&shown, &bytes) {
+            Ok(map) => map,
+            Err(expected) => {
+                bad(&shown, format!("{path:?}"), expected);
+                continue;
+            }
+        };
+        let g = &mut parsed.mesh.groups[index];
+        if !parsed.colored[index] {
+            let range = g.vertices.start as usize..g.vertices.end as usize;
+            parsed.mesh.colors[range].fill([1.0; 3]);
+        }
+        g.albedo = Some(Arc::new(map));
+    }
+    problems
+}
+
+/// A PNG file's pixels as 8-bit sRGB RGBA, or what was expected of it.
+fn decode(shown: &str, bytes: &[u8]) -> Result<AlbedoMap, String> {
+    let reader =
+        image::ImageReader::with_format(std::io::Cursor::new(bytes), image::ImageFormat::Png);
+    let (width, height) = reader
+        .into_dimensions()
+        .map_err(|e| format!("a PNG image ({e})"))?;
+    if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE {
+        return Err(format!(
+            "an image of 1 to {MAX_SIDE} pixels a side, not {width}x{height}"
+        ));
+    }
+    let image = image::load_from_memory_with_format(bytes, image::ImageFormat::Png)
+        .map_err(|e| format!("a PNG image ({e})"))?;
+    Ok(AlbedoMap::new(
+        shown,
+        width,
+        height,
+        image.to_rgba8().into_raw(),
+    ))
+}
