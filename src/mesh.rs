@@ -111,8 +111,9 @@ impl Mesh {
     /// Area-weighted smooth vertex normals, written into `normals` (resized to match).
     /// Used after every deformation, so normals always follow the posed shape.
     pub fn recompute_normals(&mut self) {
-        compute_normals(&self.positions, &self.indices, &mut self.normals);
-        weld_normals(&self.seams, &mut self.normals);
+        let welded = welded_indices(&self.seams, &self.indices);
+        compute_normals(&self.positions, &welded, &mut self.normals);
+        copy_along_seams(&self.seams, &mut self.normals);
     }
 
     /// Whether any group has an albedo image.
@@ -121,15 +122,17 @@ impl Mesh {
     }
 }
 
-/// Gives every vertex of each seam set the normalised sum of the set's normals (out-of-range
-/// indices are skipped).
-pub fn weld_normals(seams: &[Vec<u32>], normals: &mut [Vec3]) {
+/// Gives every vertex of each seam set the value of the set's first vertex (out-of-range
+/// indices are skipped). With normals accumulated over [`welded_indices`], the first vertex
+/// holds the whole surface's normal and its copies then do too.
+pub fn copy_along_seams<T: Copy>(seams: &[Vec<u32>], values: &mut [T]) {
     for set in seams {
-        let sum: Vec3 = set.iter().filter_map(|&v| normals.get(v as usize)).sum();
-        let n = sum.try_normalize().unwrap_or(Vec3::Z);
-        for &v in set {
-            if let Some(slot) = normals.get_mut(v as usize) {
-                *slot = n;
+        let Some(&first) = set.first().and_then(|&v| values.get(v as usize)) else {
+            continue;
+        };
+        for &v in &set[1..] {
+            if let Some(slot) = values.get_mut(v as usize) {
+                *slot = first;
             }
         }
     }
@@ -160,9 +163,9 @@ pub fn find_seams(
 
 /// `indices` with every seam vertex replaced by its set's first vertex: the surface's
 /// connectivity, as if the splits were not there.
-pub fn welded_indices(seams: &[Vec<u32>], indices: &[u32]) -> Vec<u32> {
+pub fn welded_indices<'a>(seams: &[Vec<u32>], indices: &'a [u32]) -> std::borrow::Cow<'a, [u32]> {
     if seams.is_empty() {
-        return indices.to_vec();
+        return indices.into();
     }
     let mut first: std::collections::HashMap<u32, u32> = Default::default();
     for set in seams {
@@ -170,7 +173,11 @@ pub fn welded_indices(seams: &[Vec<u32>], indices: &[u32]) -> Vec<u32> {
             first.insert(v, set[0]);
         }
     }
-    indices.iter().map(|v| *first.get(v).unwrap_or(v)).collect()
+    indices
+        .iter()
+        .map(|v| *first.get(v).unwrap_or(v))
+        .collect::<Vec<u32>>()
+        .into()
 }
 
 /// Area-weighted vertex normals of `positions` over `indices`, into `out` (resized).

@@ -211,10 +211,12 @@ impl Poser {
                 deforming[v as usize] = true;
             }
         }
-        let normals = NormalPlan::new(&rig.mesh.positions, indices, &class, &deforming);
+        // Split vertices (seams) take their normals from the surface as if unsplit.
+        let welded = crate::mesh::welded_indices(&rig.mesh.seams, indices);
+        let normals = NormalPlan::new(&rig.mesh.positions, &welded, &class, &deforming);
         let mut rest = rig.clone();
         rest.mesh.normals = normals.rest().to_vec();
-        crate::mesh::weld_normals(&rest.mesh.seams, &mut rest.mesh.normals);
+        crate::mesh::copy_along_seams(&rest.mesh.seams, &mut rest.mesh.normals);
         Ok(Poser {
             rig: rest,
             dffd,
@@ -268,7 +270,8 @@ impl Poser {
             (!self.rig.wrinkles.is_empty()).then_some((&self.rig.wrinkles[..], &mut mesh.creases));
         self.normals
             .apply(&mesh.positions, rotations, &mut mesh.normals, creases);
-        crate::mesh::weld_normals(&rest.seams, &mut mesh.normals);
+        crate::mesh::copy_along_seams(&rest.seams, &mut mesh.normals);
+        crate::mesh::copy_along_seams(&rest.seams, &mut mesh.creases);
     }
 
     /// Vertices whose normals each frame recomputes; the others turn with their rigid part.

@@ -1,0 +1,298 @@
+//! Textured rigs: a rig file's `mesh.textures` names a PNG per group; the renderer multiplies
+//! it with the vertex colours at the OBJ's `vt` coordinates. Built the way a user would: the
+//! default head's OBJ with a `vt` per vertex (so the rig's per-vertex arrays still fit) and an
+//! image beside it.
+
+mod common;
+
+use facevo::frame::Frame;
+use facevo::mesh::{AlbedoMap, Mesh};
+use facevo::render::{Camera, RenderSettings};
+use facevo::rig::{Rig, DEFAULT_OBJ, DEFAULT_RIG_JSON};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// The default head's OBJ text with one `vt` per `v`: x and y of the head's box mapped onto
+/// [0, 1] (the image's left edge at the face's right side, seen from the front: −x), and
+/// every face corner using its vertex's `vt`. With `split` every face gets its own three `vt`
+/// instead, so tobj splits every vertex into one copy per face around it.
+fn textured_obj(split: bool) -> String {
+    let text = std::str::from_utf8(DEFAULT_OBJ).unwrap();
+    let xy: Vec<(f32, f32)> = text
+        .lines()
+        .filter(|l| l.starts_with("v "))
+        .map(|l| {
+            let f: Vec<f32> = l
+                .split_whitespace()
+                .skip(1)
+                .map(|x| x.parse().unwrap())
+                .collect();
+            (f[0], f[1])
+        })
+        .collect();
+    let lo = xy
+        .iter()
+        .fold((f32::MAX, f32::MAX), |a, p| (a.0.min(p.0), a.1.min(p.1)));
+    let hi = xy
+        .iter()
+        .fold((f32::MIN, f32::MIN), |a, p| (a.0.max(p.0), a.1.max(p.1)));
+    let uv = |(x, y): (f32, f32)| ((x - lo.0) / (hi.0 - lo.0), (y - lo.1) / (hi.1 - lo.1));
+    let mut vts = String::new();
+    let mut body = String::new();
+    let mut next_vt = 0usize;
+    for line in text.lines() {
+        if let Some(rest) = line.strip_prefix("f ") {
+            let corners: Vec<usize> = rest
+                .split_whitespace()
+                .map(|v| v.parse().unwrap())
+                .collect();
+            body.push('f');
+            for v in corners {
+                let t = if split {
+                    let (u, w) = uv(xy[v - 1]);
+                    vts.push_str(&format!("vt {u} {w}\n"));
+                    next_vt += 1;
+                    next_vt
+                } else {
+                    v
+                };
+                body.push_str(&format!(" {v}/{t}"));
+            }
+            body.push('\n');
+        } else {
+            body.push_str(line);
+            body.push('\n');
+        }
+    }
+    if !split {
+        for &p in &xy {
+            let (u, w) = uv(p);
+            vts.push_str(&format!("vt {u} {w}\n"));
+        }
+    }
+    // Every `vt` before the first face that uses it.
+    vts + &body
+}
+
+/// An sRGB PNG of `width × height` whose pixel (x, y) is `color(x, y)`.
+fn png(width: u32, height: u32, color: impl Fn(u32, u32) -> [u8; 3]) -> Vec<u8> {
+    let image = image::RgbImage::from_fn(width, height, |x, y| image::Rgb(color(x, y)));
+    let mut bytes = Vec::new();
+    image
+        .write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Png,
+        )
+        .unwrap();
+    bytes
+}
+
+/// A folder with `head.obj` (textured as [`textured_obj`]), `skin.png` and `head.rig.json`
+/// naming it for group `skin`, with `edit` applied to the rig JSON; returns the rig path.
+fn textured_rig(name: &str, image: &[u8], edit: impl FnOnce(&mut serde_json::Value)) -> PathBuf {
+    let dir = common::cli::fresh_dir("rig-textures", name);
+    std::fs::write(dir.join("head.obj"), textured_obj(false)).unwrap();
+    std::fs::write(dir.join("skin.png"), image).unwrap();
+    let mut rig: serde_json::Value = serde_json::from_str(DEFAULT_RIG_JSON).unwrap();
+    rig["mesh"]["textures"] = serde_json::json!({"skin": "skin.png"});
+    edit(&mut rig);
+    let path = dir.join("head.rig.json");
+    std::fs::write(&path, rig.to_string()).unwrap();
+    path
+}
+
+fn load(path: &Path) -> Rig {
+    Rig::load(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn render(mesh: &Mesh, camera: &Camera) -> Option<Frame> {
+    let mut r = common::renderer(RenderSettings::default())?;
+    Some(r.render_mesh(mesh, camera).unwrap())
+}
+
+/// Mean linear (r, g, b) over the pixels of `frame` in the box `x0..x1 × y0..y1`.
+fn mean_rgb(frame: &Frame, (x0, x1): (u32, u32), (y0, y1): (u32, u32)) -> [f32; 3] {
+    let mut sum = [0.0f32; 3];
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let p = 4 * (y * frame.width + x) as usize;
+            for k in 0..3 {
+                sum[k] += facevo::frame::srgb8_to_linear(frame.rgba[p + k]);
+            }
+        }
+    }
+    let n = ((x1 - x0) * (y1 - y0)) as f32;
+    sum.map(|s| s / n)
+}
+
+/// Share of pixels whose channels differ by more than 2 levels.
+fn differing_share(a: &Frame, b: &Frame) -> f32 {
+    let differ = (a.rgba.chunks(4).zip(b.rgba.chunks(4)))
+        .filter(|(p, q)| p.iter().zip(*q).any(|(x, y)| x.abs_diff(*y) > 2))
+        .count();
+    differ as f32 / (a.width * a.height) as f32
+}
+
+#[test]
+fn a_textured_rig_loads_with_its_image_on_its_group() {
+    let image = png(4, 2, |x, _| if x < 2 { [255, 0, 0] } else { [0, 0, 255] });
+    let rig = load(&textured_rig("loads", &image, |_| {}));
+    let mesh = &rig.mesh;
+    assert_eq!(mesh.uvs.len(), mesh.positions.len());
+    let skin = mesh.group("skin").unwrap();
+    let map = skin.albedo.as_ref().expect("skin has its image");
+    assert_eq!((map.width, map.height), (4, 2));
+    assert_eq!(&map.rgba[..4], &[255, 0, 0, 255]);
+    assert_eq!(&map.rgba[12..16], &[0, 0, 255, 255]);
+    assert!(map.source.ends_with("skin.png"), "{}", map.source);
+    assert!(mesh.group("eye_l").unwrap().albedo.is_none());
+    // One `vt` per `v`: nothing split, so the rig's numbering holds and there are no seams.
+    assert!(mesh.seams.is_empty());
+    assert_eq!(mesh.positions, Rig::default_head().mesh.positions);
+    // `vt` (0, 0) is the image's bottom-left: image convention v = 1 − vt.
+    let (lowest, _) = (mesh.positions.iter().enumerate())
+        .min_by(|a, b| a.1.y.total_cmp(&b.1.y))
+        .unwrap();
+    assert!(mesh.uvs[lowest][1] > 0.999, "{:?}", mesh.uvs[lowest]);
+}
+
+#[test]
+fn every_wrong_texture_entry_is_named_with_its_file_and_what_was_expected() {
+    let image = png(2, 2, |_, _| [200, 100, 50]);
+    let rig = textured_rig("errors", &image, |rig| {
+        rig["mesh"]["textures"] = serde_json::json!({
+            "skin": "missing.png",
+            "cheek": "skin.png",
+            "teeth_upper": "head.obj",
+        });
+    });
+    let e = Rig::load(&rig).unwrap_err().to_string();
+    common::assert_names(
+        &e,
+        &[
+            "3 problems",
+            "mesh.textures.skin = \"missing.png\": expected a readable PNG file",
+            "mesh.textures.cheek = \"cheek\": expected a group (`o`/`g`) of",
+            "head.obj: mesh.textures.teeth_upper = \"head.obj\": expected a PNG image",
+        ],
+    );
+    // The default OBJ has no `vt` at all.
+    let mut json: serde_json::Value = serde_json::from_str(DEFAULT_RIG_JSON).unwrap();
+    json["mesh"]["textures"] = serde_json::json!({"skin": "skin.png"});
+    let e = Rig::from_sources(&json.to_string(), DEFAULT_OBJ, "r.rig.json", "h.obj")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("without texture coordinates"), "{e}");
+}
+
+#[test]
+fn an_oversized_image_is_refused_before_it_is_decoded() {
+    let wide = png(facevo::rig::textures::MAX_SIDE + 1, 1, |_, _| [9, 9, 9]);
+    let e = Rig::load(&textured_rig("oversized", &wide, |_| {}))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("1 to 8192 pixels a side, not 8193x1"), "{e}");
+}
+
+#[test]
+fn the_image_shows_where_its_coordinates_put_it() {
+    // Left half of the image red, right half blue: the face's right (image left, −x) turns red.
+    let image = png(
+        64,
+        64,
+        |x, _| if x < 32 { [255, 40, 40] } else { [40, 40, 255] },
+    );
+    let rig = load(&textured_rig("placement", &image, |_| {}));
+    let camera = Camera::from_hint(&rig.camera);
+    let Some(textured) = render(&rig.mesh, &camera) else {
+        return;
+    };
+    let plain = render(&Rig::default_head().mesh, &camera).unwrap();
+    // Cheek boxes left and right of the nose, seen from the front (the viewer's left is −x).
+    let (left, right) = ((85, 115), (141, 171));
+    let rows = (140, 170);
+    let redness = |f: &Frame, cols| {
+        let [r, _, b] = mean_rgb(f, cols, rows);
+        r / b
+    };
+    let (tl, tr) = (redness(&textured, left), redness(&textured, right));
+    let (pl, pr) = (redness(&plain, left), redness(&plain, right));
+    assert!(tl > 1.5 * pl, "textured left {tl} against plain {pl}");
+    assert!(tr < 0.5 * pr, "textured right {tr} against plain {pr}");
+}
+
+#[test]
+fn a_white_image_renders_as_no_image() {
+    let white = png(1, 1, |_, _| [255, 255, 255]);
+    let rig = load(&textured_rig("white", &white, |_| {}));
+    let camera = Camera::from_hint(&rig.camera);
+    let Some(textured) = render(&rig.mesh, &camera) else {
+        return;
+    };
+    let plain = render(&Rig::default_head().mesh, &camera).unwrap();
+    let share = differing_share(&textured, &plain);
+    // Only depth ties may differ (the textured skin is its own draw, in another order).
+    assert!(share < 0.001, "{share} of the pixels differ");
+    assert_ne!(textured.rgba, vec![0; textured.rgba.len()]);
+}
+
+#[test]
+fn split_vertices_do_not_show_as_seams() {
+    let whole = facevo::rig::obj::parse_obj(DEFAULT_OBJ).unwrap();
+    let split = facevo::rig::obj::parse_obj(textured_obj(true).as_bytes()).unwrap();
+    assert!(split.positions.len() > 2 * whole.positions.len());
+    assert!(!split.seams.is_empty());
+    let camera = Camera::from_hint(&Rig::default_head().camera);
+    let Some(a) = render(&whole, &camera) else {
+        return;
+    };
+    let b = render(&split, &camera).unwrap();
+    let share = differing_share(&a, &b);
+    // Without welding, each triangle would be shaded flat: most of the head would differ.
+    assert!(share < 0.002, "{share} of the pixels differ");
+    let mut unwelded = split.clone();
+    unwelded.seams.clear();
+    unwelded.recompute_normals();
+    let c = render(&unwelded, &camera).unwrap();
+    assert!(
+        differing_share(&a, &c) > 0.05,
+        "the test's own check: seams would show"
+    );
+}
+
+#[test]
+fn a_simpler_level_of_detail_keeps_the_image_and_the_coordinates() {
+    let image = png(8, 8, |x, y| [(x * 30) as u8, (y * 30) as u8, 90]);
+    let rig = load(&textured_rig("lod", &image, |_| {}));
+    let lod = rig.level_of_detail(6000);
+    let (full, small) = (&rig.mesh, &lod.mesh);
+    assert!(small.triangle_count() < full.triangle_count() / 2);
+    assert_eq!(small.uvs.len(), small.positions.len());
+    assert!(small.group("skin").unwrap().albedo.is_some());
+    // Each kept vertex keeps its own coordinates.
+    for (p, uv) in small.positions.iter().zip(&small.uvs).step_by(97) {
+        let v = full.positions.iter().position(|q| q == p).unwrap();
+        assert_eq!(*uv, full.uvs[v]);
+    }
+}
+
+#[test]
+fn the_rig_hash_follows_the_image_pixels() {
+    let a = load(&textured_rig(
+        "hash-a",
+        &png(2, 2, |_, _| [10, 20, 30]),
+        |_| {},
+    ));
+    let b = load(&textured_rig(
+        "hash-b",
+        &png(2, 2, |_, _| [10, 20, 31]),
+        |_| {},
+    ));
+    assert_ne!(facevo::batch::rig_hash(&a), facevo::batch::rig_hash(&b));
+    let same = AlbedoMap::new("x", 1, 1, vec![1, 2, 3, 4]);
+    let mut mesh = a.mesh.clone();
+    mesh.groups[0].albedo = Some(Arc::new(same.clone()));
+    let mut other = a.mesh.clone();
+    other.groups[0].albedo = Some(Arc::new(same));
+    assert_eq!(format!("{mesh:?}"), format!("{other:?}"));
+}
