@@ -242,6 +242,52 @@ mod tests {
     }
 
     #[test]
+    fn a_vertex_split_along_a_seam_gets_the_whole_surface_normal() {
+        // Two triangles folded along the edge 0–1; the second uses copies 3 and 4 of 0 and 1.
+        let positions = vec![
+            Vec3::ZERO,
+            Vec3::X,
+            Vec3::new(0.5, 1.0, 0.0),
+            Vec3::ZERO,
+            Vec3::X,
+            Vec3::new(0.5, -1.0, 1.0),
+        ];
+        let seams = find_seams(&positions, [0..6]);
+        assert_eq!(seams, [vec![0, 3], vec![1, 4]]);
+        assert!(
+            find_seams(&positions, [0..3, 3..6]).is_empty(),
+            "only within a range"
+        );
+        let split = Mesh {
+            positions: positions.clone(),
+            indices: vec![0, 1, 2, 4, 3, 5],
+            seams,
+            ..Default::default()
+        };
+        let mut welded = split.clone();
+        welded.recompute_normals();
+        let whole = Mesh {
+            positions: positions[..3]
+                .iter()
+                .copied()
+                .chain([positions[5]])
+                .collect(),
+            indices: vec![0, 1, 2, 1, 0, 3],
+            ..Default::default()
+        };
+        let mut expected = whole.clone();
+        expected.recompute_normals();
+        for (split_v, whole_v) in [(0, 0), (3, 0), (1, 1), (4, 1), (2, 2), (5, 3)] {
+            let (a, b) = (welded.normals[split_v], expected.normals[whole_v]);
+            assert!((a - b).length() < 1e-6, "vertex {split_v}: {a} against {b}");
+        }
+        assert_eq!(
+            &*welded_indices(&split.seams, &split.indices),
+            [0, 1, 2, 1, 0, 5]
+        );
+    }
+
+    #[test]
     fn normals_of_a_ccw_triangle_face_the_viewer() {
         let mut m = Mesh {
             positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],

@@ -418,6 +418,80 @@ mod tests {
     }
 
     #[test]
+    fn each_mip_level_is_half_the_one_above_averaged_in_linear_light() {
+        // Black and white columns: the 1×1 level is their linear mean, sRGB 188, not 128.
+        let rgba = [[0, 0, 0, 255], [255, 255, 255, 255]].repeat(2).concat();
+        let levels = mip_chain(2, 2, &rgba);
+        assert_eq!(levels.len(), 2);
+        assert_eq!(levels[1], (1, 1, vec![188, 188, 188, 255]));
+        let sizes: Vec<(u32, u32)> = mip_chain(5, 3, &vec![7; 4 * 15])
+            .iter()
+            .map(|(w, h, texels)| {
+                assert_eq!(texels.len(), 4 * (w * h) as usize);
+                assert!(texels.iter().all(|&t| t == 7), "a flat image stays flat");
+                (*w, *h)
+            })
+            .collect();
+        assert_eq!(sizes, [(5, 3), (2, 1), (1, 1)]);
+    }
+
+    #[test]
+    fn textured_groups_are_their_own_draws_and_seams_do_not_open_a_surface() {
+        use crate::mesh::Group;
+        let tetra = [0, 2, 1, 0, 1, 3, 1, 2, 3, 2, 0, 3];
+        // The same tetrahedron twice: plain (vertices 0–3), then textured with vertex 3 split
+        // into 3 and 4 along a texture seam (its last face uses the copy).
+        let mut indices = tetra.to_vec();
+        indices.extend([4, 6, 5, 4, 5, 7, 5, 6, 7, 6, 4, 8]);
+        let map = Arc::new(AlbedoMap::new("t.png", 1, 1, vec![255; 4]));
+        let m = Mesh {
+            positions: vec![glam::Vec3::ZERO; 9],
+            uvs: vec![[0.0; 2]; 9],
+            seams: vec![vec![7, 8]],
+            indices,
+            groups: vec![
+                Group {
+                    name: "plain".into(),
+                    vertices: 0..4,
+                    triangles: 0..4,
+                    albedo: None,
+                },
+                Group {
+                    name: "textured".into(),
+                    vertices: 4..9,
+                    triangles: 4..8,
+                    albedo: Some(map.clone()),
+                },
+            ],
+            ..Default::default()
+        };
+        let (_, draws, maps) = draw_order(&m);
+        assert_eq!(maps.len(), 1);
+        assert!(Arc::ptr_eq(&maps[0], &map));
+        assert_eq!(
+            draws,
+            [
+                Draw {
+                    range: 0..12,
+                    culled: true,
+                    albedo: None
+                },
+                Draw {
+                    range: 12..24,
+                    culled: true,
+                    albedo: Some(0)
+                },
+            ]
+        );
+        // Without the seam the split tetrahedron has a hole and is drawn double sided.
+        let unwelded = Mesh {
+            seams: Vec::new(),
+            ..m
+        };
+        assert!(!draw_order(&unwelded).1[1].culled);
+    }
+
+    #[test]
     fn closed_groups_come_first_and_open_ones_keep_their_triangles() {
         use crate::mesh::Group;
         let tetra = [0, 2, 1, 0, 1, 3, 1, 2, 3, 2, 0, 3];
