@@ -171,9 +171,9 @@ fn every_wrong_texture_entry_is_named_with_its_file_and_what_was_expected() {
         &e,
         &[
             "3 problems",
-            "mesh.textures.skin = \"missing.png\": expected a readable PNG file",
+            "mesh.textures.skin = \"missing.png\": expected a readable image file",
             "mesh.textures.cheek = \"cheek\": expected a group (`o`/`g`) of",
-            "head.obj: mesh.textures.teeth_upper = \"head.obj\": expected a PNG image",
+            "head.obj: mesh.textures.teeth_upper = \"head.obj\": expected a PNG or JPEG image",
         ],
     );
     // The default OBJ has no `vt` at all.
@@ -183,6 +183,26 @@ fn every_wrong_texture_entry_is_named_with_its_file_and_what_was_expected() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("without texture coordinates"), "{e}");
+}
+
+#[test]
+fn a_jpeg_image_loads_too() {
+    let image = image::RgbImage::from_fn(16, 8, |x, _| image::Rgb([(x * 16) as u8, 128, 40]));
+    let mut jpeg = Vec::new();
+    image
+        .write_to(
+            &mut std::io::Cursor::new(&mut jpeg),
+            image::ImageFormat::Jpeg,
+        )
+        .unwrap();
+    let rig = load(&textured_rig("jpeg", &jpeg, |_| {}));
+    let map = rig.mesh.group("skin").unwrap().albedo.clone().unwrap();
+    assert_eq!((map.width, map.height), (16, 8));
+    // Lossy, but close: the green channel was 128 everywhere.
+    assert!(map
+        .rgba
+        .chunks(4)
+        .all(|p| p[1].abs_diff(128) < 8 && p[3] == 255));
 }
 
 #[test]

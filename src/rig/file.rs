@@ -71,7 +71,7 @@ pub struct RegionFile {
 pub struct MeshRef {
     pub obj: String,
     pub groups: Vec<String>,
-    /// Albedo images of textured groups: group name → PNG file, relative to the rig file's
+    /// Albedo images of textured groups: group name → PNG or JPEG file, relative to the rig file's
     /// folder. The group's `vt` coordinates look it up; its vertex colours (white where the
     /// OBJ gives none) multiply it.
     #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]

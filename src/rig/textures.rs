@@ -1,4 +1,4 @@
-//! Albedo images named by a rig file's `mesh.textures` (group → PNG file): read, decoded and
+//! Albedo images named by a rig file's `mesh.textures` (group → PNG or JPEG file): read, decoded and
 //! attached to their groups, with a [`Problem`] for every name, file or image that is wrong.
 
 use super::error::Problem;
@@ -57,7 +57,7 @@ pub(super) fn attach(
                 bad(
                     rig_name,
                     format!("{path:?}"),
-                    format!("a readable PNG file ({reason})"),
+                    format!("a readable image file ({reason})"),
                 );
                 continue;
             }
@@ -79,20 +79,22 @@ pub(super) fn attach(
     problems
 }
 
-/// A PNG file's pixels as 8-bit sRGB RGBA, or what was expected of it.
+/// A PNG or JPEG file's pixels as 8-bit sRGB RGBA, or what was expected of it.
 fn decode(shown: &str, bytes: &[u8]) -> Result<AlbedoMap, String> {
-    let reader =
-        image::ImageReader::with_format(std::io::Cursor::new(bytes), image::ImageFormat::Png);
-    let (width, height) = reader
-        .into_dimensions()
-        .map_err(|e| format!("a PNG image ({e})"))?;
+    let expected = |e: &dyn std::fmt::Display| format!("a PNG or JPEG image ({e})");
+    let format = match image::guess_format(bytes) {
+        Ok(f @ (image::ImageFormat::Png | image::ImageFormat::Jpeg)) => f,
+        Ok(other) => return Err(expected(&format!("this is {other:?}"))),
+        Err(e) => return Err(expected(&e)),
+    };
+    let reader = image::ImageReader::with_format(std::io::Cursor::new(bytes), format);
+    let (width, height) = reader.into_dimensions().map_err(|e| expected(&e))?;
     if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE {
         return Err(format!(
             "an image of 1 to {MAX_SIDE} pixels a side, not {width}x{height}"
         ));
     }
-    let image = image::load_from_memory_with_format(bytes, image::ImageFormat::Png)
-        .map_err(|e| format!("a PNG image ({e})"))?;
+    let image = image::load_from_memory_with_format(bytes, format).map_err(|e| expected(&e))?;
     Ok(AlbedoMap::new(
         shown,
         width,
