@@ -316,3 +316,48 @@ fn the_rig_hash_follows_the_image_pixels() {
     other.groups[0].albedo = Some(Arc::new(same));
     assert_eq!(format!("{mesh:?}"), format!("{other:?}"));
 }
+
+#[test]
+fn rig_template_takes_the_images_the_obj_materials_name() {
+    let dir = common::cli::fresh_dir("rig-textures", "template");
+    // `skin` uses a material with an image, `eye_l` one whose image is missing, the rest none.
+    let mut obj = String::from("mtllib head.mtl\n");
+    for line in textured_obj(false).lines() {
+        obj.push_str(line);
+        obj.push('\n');
+        match line {
+            "o skin" => obj.push_str("usemtl face\n"),
+            "o eye_l" => obj.push_str("usemtl lost\n"),
+            l if l.starts_with("o ") => obj.push_str("usemtl plain\n"),
+            _ => {}
+        }
+    }
+    std::fs::write(dir.join("head.obj"), obj).unwrap();
+    std::fs::write(
+        dir.join("head.mtl"),
+        "newmtl face\nKd 1 1 1\nmap_Kd skin.png\nnewmtl lost\nmap_Kd gone.png\nnewmtl plain\nKd 1 1 1\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("skin.png"), png(4, 4, |_, _| [200, 150, 120])).unwrap();
+    let out = common::cli::facevo(&["rig", "template", common::cli::arg(&dir.join("head.obj"))]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", common::cli::stderr(&out));
+    common::assert_names(
+        &stdout,
+        &[
+            "group skin is textured with skin.png",
+            "group eye_l's material names the image",
+            "gone.png, which is not used: expected a readable image file",
+        ],
+    );
+    let rig_path = dir.join("head.rig.json");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&rig_path).unwrap()).unwrap();
+    assert_eq!(
+        json["mesh"]["textures"],
+        serde_json::json!({"skin": "skin.png"})
+    );
+    let rig = load(&rig_path);
+    assert!(rig.mesh.group("skin").unwrap().albedo.is_some());
+    assert!(rig.mesh.group("eye_l").unwrap().albedo.is_none());
+}

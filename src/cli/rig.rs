@@ -146,10 +146,39 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
         facevo::fsutil::write_output(&split_path, text.as_bytes())
             .with_context(|| format!("cannot write {}", split_path.display()))?;
     }
-    let file = made.file;
+    let mut file = made.file;
+    let mut notes = made.notes;
+    let mesh_dir = mesh_path.parent().unwrap_or(Path::new(""));
+    for (group, image) in facevo::rig::textures::from_materials(&bytes, mesh_dir) {
+        if !file.mesh.groups.contains(&group) {
+            continue;
+        }
+        let checked = std::fs::read(&image)
+            .map_err(|e| format!("a readable image file ({e})"))
+            .and_then(|b| facevo::rig::textures::decode_image(&image.display().to_string(), &b));
+        if let Err(reason) = checked {
+            notes.push(format!(
+                "group {group}'s material names the image {}, which is not used: expected {reason}",
+                image.display()
+            ));
+            continue;
+        }
+        // Relative to the rig's folder where the rig sits beside the OBJ, as `mesh.obj` is.
+        let reference = match image.strip_prefix(mesh_dir) {
+            Ok(rel) if same_dir => rel.display().to_string(),
+            _ => std::fs::canonicalize(&image)
+                .unwrap_or(image.clone())
+                .display()
+                .to_string(),
+        };
+        notes.push(format!(
+            "group {group} is textured with {reference} (its material's map_Kd)"
+        ));
+        file.mesh.textures.insert(group, reference);
+    }
     facevo::fsutil::write_output(&out, facevo::rig::file::to_json(&file).as_bytes())
         .with_context(|| format!("cannot write {}", out.display()))?;
-    for note in &made.notes {
+    for note in &notes {
         println!("note: {note}");
     }
     println!(

@@ -5,6 +5,7 @@ use super::error::Problem;
 use super::file::RigFile;
 use super::obj::ParsedObj;
 use crate::mesh::AlbedoMap;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// The largest image side accepted: 8192 texels is more than any face needs at the output
@@ -62,7 +63,7 @@ pub(super) fn attach(
                 continue;
             }
         };
-        let map = match decode(&shown, &bytes) {
+        let map = match decode_image(&shown, &bytes) {
             Ok(map) => map,
             Err(expected) => {
                 bad(&shown, format!("{path:?}"), expected);
@@ -79,8 +80,43 @@ pub(super) fn attach(
     problems
 }
 
-/// A PNG or JPEG file's pixels as 8-bit sRGB RGBA, or what was expected of it.
-fn decode(shown: &str, bytes: &[u8]) -> Result<AlbedoMap, String> {
+/// The albedo images an OBJ's materials name (`mtllib`, `usemtl`, `map_Kd`) for its groups
+/// that have texture coordinates: (group, image path). MTL files and images are looked up in
+/// `obj_dir`; a group appears once (its first material with an image). What `facevo rig
+/// template` puts in `mesh.textures`.
+pub fn from_materials(obj: &[u8], obj_dir: &Path) -> Vec<(String, PathBuf)> {
+    let options = tobj::LoadOptions {
+        single_index: true,
+        triangulate: true,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    let mut reader = std::io::BufReader::new(obj);
+    let Ok((models, Ok(materials))) =
+        tobj::load_obj_buf(&mut reader, &options, |p| tobj::load_mtl(obj_dir.join(p)))
+    else {
+        return Vec::new();
+    };
+    let mut found: Vec<(String, PathBuf)> = Vec::new();
+    for model in &models {
+        let m = &model.mesh;
+        let image = (m.material_id)
+            .and_then(|i| materials.get(i))
+            .and_then(|mat| mat.diffuse_texture.as_deref())
+            .filter(|t| !t.trim().is_empty());
+        let has_uvs = !m.positions.is_empty() && m.texcoords.len() * 3 == m.positions.len() * 2;
+        if let Some(image) = image.filter(|_| has_uvs) {
+            if !found.iter().any(|(g, _)| g == &model.name) {
+                found.push((model.name.clone(), obj_dir.join(image.trim())));
+            }
+        }
+    }
+    found
+}
+
+/// A PNG or JPEG file's pixels as 8-bit sRGB RGBA (`shown` names it in messages), or what was
+/// expected of it.
+pub fn decode_image(shown: &str, bytes: &[u8]) -> Result<AlbedoMap, String> {
     let expected = |e: &dyn std::fmt::Display| format!("a PNG or JPEG image ({e})");
     let format = match image::guess_format(bytes) {
         Ok(f @ (image::ImageFormat::Png | image::ImageFormat::Jpeg)) => f,
