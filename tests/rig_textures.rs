@@ -357,6 +357,10 @@ fn rig_template_takes_the_images_the_obj_materials_name() {
         json["mesh"]["textures"],
         serde_json::json!({"skin": "skin.png"})
     );
+    let check = common::cli::facevo(&["rig", "check", common::cli::arg(&rig_path)]);
+    let summary = String::from_utf8_lossy(&check.stdout);
+    assert!(check.status.success(), "{}", common::cli::stderr(&check));
+    assert!(summary.contains("skin.png (4x4)"), "{summary}");
     let rig = load(&rig_path);
     assert!(rig.mesh.group("skin").unwrap().albedo.is_some());
     assert!(rig.mesh.group("eye_l").unwrap().albedo.is_none());

@@ -28,9 +28,13 @@ pub fn summary(rig: &Rig) -> String {
     )
     .unwrap();
     for g in m.groups.iter().filter(|g| g.name != super::NO_EYES_GROUP) {
+        let texture = match &g.albedo {
+            Some(map) => format!("  texture {} ({}x{})", map.source, map.width, map.height),
+            None => String::new(),
+        };
         writeln!(
             s,
-            "  group {:<14} {:>6} vertices {:>6} triangles",
+            "  group {:<14} {:>6} vertices {:>6} triangles{texture}",
             g.name,
             g.vertices.len(),
             g.triangles.len()
