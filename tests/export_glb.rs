@@ -123,8 +123,19 @@ fn glb_parses_is_in_bounds_and_plays_the_posed_frames() {
     let mut parts = HashMap::new();
     let mut total_vertices = 0;
     let mut total_triangles = 0;
+    // An untextured rig: one primitive per part, no texture coordinates, images or textures.
+    assert_eq!(doc.images().count(), 0);
+    assert_eq!(doc.textures().count(), 0);
+    assert_eq!(doc.samplers().count(), 0);
+    let materials: Vec<_> = doc
+        .materials()
+        .map(|m| m.name().unwrap().to_string())
+        .collect();
+    assert_eq!(materials, ["skin", "eye"]);
     for m in doc.meshes() {
+        assert_eq!(m.primitives().count(), 1, "{:?}", m.name());
         let p = m.primitives().next().unwrap();
+        assert!(p.get(&gltf::Semantic::TexCoords(0)).is_none());
         let pos = p.get(&gltf::Semantic::Positions).unwrap();
         check_bounds(&pos);
         let colours = p.get(&gltf::Semantic::Colors(0)).expect("COLOR_0");

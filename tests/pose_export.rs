@@ -46,6 +46,16 @@ fn exported_frames_read_back_with_the_rig_vertex_order_and_groups() {
             })
             .collect();
         assert_eq!(vs, expected.positions, "frame {f}");
+        // No texture coordinates in the rig, none in the file: faces are `f a//a` (vertex and
+        // normal).
+        assert!(expected.uvs.is_empty());
+        assert!(!text.lines().any(|l| l.starts_with("vt ")), "frame {f}");
+        for face in text.lines().filter_map(|l| l.strip_prefix("f ")) {
+            for corner in face.split(' ') {
+                let (v, n) = corner.split_once("//").expect("f v//vn");
+                assert_eq!(v, n, "frame {f}: {face}");
+            }
+        }
 
         // Groups: tobj sees one model per rig group, with the same triangles.
         let opts = tobj::LoadOptions {

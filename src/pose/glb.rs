@@ -17,12 +17,20 @@
 //! weight 1 on frame k's target at time k / fps, linear in between, so the file plays the same
 //! frames as the renders. Colours are the rig's linear vertex colours (`COLOR_0`); the wrinkle
 //! shading of [`crate::mesh::Mesh::creases`] has no glTF counterpart and is left out.
+//!
+//! A textured rig (one with [`Mesh::uvs`]) adds `TEXCOORD_0` to every part (image convention,
+//! which is glTF's own), and each group's albedo image ([`crate::mesh::Group::albedo`]) is
+//! embedded once in the binary chunk as PNG, sampled with repeat wrapping and trilinear
+//! filtering as the renderer does, through a material whose `baseColorTexture` a viewer
+//! multiplies with `COLOR_0` (the renderer's product). The face merges several groups, so it
+//! has one primitive per material (untextured groups keep the plain skin material), all
+//! sharing its vertex attributes and morph targets, each with its own indices.
 
 use super::animation::Animation;
 use super::obj::ExportError;
 use super::rotation::{gaze_rotation, head_rotation};
 use super::targets::PoseTargets;
-use crate::mesh::Mesh;
+use crate::mesh::{AlbedoMap, Mesh};
 use glam::{Quat, Vec3};
 use gltf_json as json;
 use json::validation::Checked::Valid;
@@ -30,6 +38,7 @@ use json::validation::USize64;
 use std::collections::BTreeMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// File name of an individual's glTF export: `{id}.glb`.
 pub fn glb_file_name(id: &str) -> String {
@@ -57,6 +66,8 @@ struct Part {
     name: String,
     vertices: Vec<u32>,
     indices: Vec<u32>,
+    /// The rig triangle of each of `indices`' triangles.
+    triangles: Vec<u32>,
 }
 
 /// Splits the rest mesh into the face (every vertex outside the eyeballs) and the two eyeballs.
@@ -83,6 +94,7 @@ fn split(
         },
         vertices: Vec::new(),
         indices: Vec::new(),
+        triangles: Vec::new(),
     });
     let mut new_index = vec![0u32; count];
     for (v, &p) in part.iter().enumerate() {
@@ -101,8 +113,81 @@ fn split(
             }
             parts[p as usize].indices.push(new_index[v as usize]);
         }
+        parts[p as usize].triangles.push(t as u32);
     }
     Ok(parts)
+}
+
+/// The albedo images of a textured mesh, each once (groups may share one), and per triangle
+/// the index of its image, or `None` (vertex colours alone). A triangle belongs to the first
+/// group whose range holds it, as in the renderer. A mesh without [`Mesh::uvs`] has none.
+fn triangle_images(mesh: &Mesh) -> (Vec<Arc<AlbedoMap>>, Vec<Option<usize>>) {
+    let triangles = mesh.triangle_count();
+    let mut image_of = vec![None; triangles];
+    let mut images: Vec<Arc<AlbedoMap>> = Vec::new();
+    if mesh.uvs.len() != mesh.positions.len() {
+        return (images, image_of);
+    }
+    let mut taken = vec![false; triangles];
+    for g in &mesh.groups {
+        let end = (g.triangles.end as usize).min(triangles);
+        let image = g.albedo.as_ref().map(|map| {
+            // The same pixels (one image named by several groups) are embedded once.
+            let same = |m: &Arc<AlbedoMap>| {
+                Arc::ptr_eq(m, map)
+                    || (m.digest == map.digest && m.width == map.width && m.height == map.height)
+            };
+            match images.iter().position(same) {
+                Some(i) => i,
+                None => {
+                    images.push(map.clone());
+                    images.len() - 1
+                }
+            }
+        });
+        for t in g.triangles.start.min(end as u32) as usize..end {
+            if !std::mem::replace(&mut taken[t], true) {
+                image_of[t] = image;
+            }
+        }
+    }
+    (images, image_of)
+}
+
+/// `map`'s pixels as a PNG file (deterministic: the same pixels give the same bytes).
+fn png(map: &AlbedoMap) -> Result<Vec<u8>, ExportError> {
+    use image::ImageEncoder;
+    let bad = |reason: String| ExportError::Image {
+        image: map.source.clone(),
+        reason,
+    };
+    let expected = 4 * map.width as u64 * map.height as u64;
+    if map.width == 0 || map.height == 0 || map.rgba.len() as u64 != expected {
+        return Err(bad(format!(
+            "{} bytes of RGBA for {}x{} pixels, expected {expected}",
+            map.rgba.len(),
+            map.width,
+            map.height
+        )));
+    }
+    let mut out = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut out)
+        .write_image(
+            &map.rgba,
+            map.width,
+            map.height,
+            image::ExtendedColorType::Rgba8,
+        )
+        .map_err(|e| bad(e.to_string()))?;
+    Ok(out)
+}
+
+/// The last component of an image's source path: its name in the file, without the folders
+/// of the machine that exported it.
+fn image_name(map: &AlbedoMap) -> String {
+    Path::new(&map.source)
+        .file_name()
+        .map_or_else(|| map.source.clone(), |n| n.to_string_lossy().into_owned())
 }
 
 /// The binary chunk and the JSON that points into it.
@@ -182,6 +267,21 @@ impl Builder {
             ),
             Some(json::buffer::Target::ArrayBuffer),
             bounds,
+        )
+    }
+
+    /// A VEC2 float vertex accessor (texture coordinates).
+    fn vec2(&mut self, name: String, data: &[[f32; 2]]) -> json::Index<json::Accessor> {
+        self.accessor(
+            name,
+            bytemuck::cast_slice(data),
+            data.len(),
+            (
+                json::accessor::ComponentType::F32,
+                json::accessor::Type::Vec2,
+            ),
+            Some(json::buffer::Target::ArrayBuffer),
+            None,
         )
     }
 
@@ -305,19 +405,65 @@ pub fn glb_bytes(anim: &Animation<'_>, id: &str, fps: f32) -> Result<Vec<u8>, Ex
         },
         bin: Vec::new(),
     };
-    let material = |name: &str, roughness: f32| json::Material {
-        name: Some(name.into()),
-        double_sided: true,
-        pbr_metallic_roughness: json::material::PbrMetallicRoughness {
-            metallic_factor: json::material::StrengthFactor(0.0),
-            roughness_factor: json::material::StrengthFactor(roughness),
+    let material =
+        |name: &str, roughness: f32, texture: Option<json::Index<json::Texture>>| json::Material {
+            name: Some(name.into()),
+            double_sided: true,
+            pbr_metallic_roughness: json::material::PbrMetallicRoughness {
+                metallic_factor: json::material::StrengthFactor(0.0),
+                roughness_factor: json::material::StrengthFactor(roughness),
+                base_color_texture: texture.map(|index| json::texture::Info {
+                    index,
+                    tex_coord: 0,
+                    extensions: None,
+                    extras: Default::default(),
+                }),
+                ..Default::default()
+            },
             ..Default::default()
-        },
-        ..Default::default()
-    };
-    // Skin is matte, the eyeballs wet (per-vertex gloss has no glTF counterpart).
-    let skin_material = b.root.push(material("skin", 0.6));
-    let eye_material = b.root.push(material("eye", 0.15));
+        };
+
+    // Albedo images: each embedded once as PNG, one texture each, one sampler for all (repeat,
+    // trilinear: the renderer's).
+    let (images, image_of) = triangle_images(rest);
+    let textured = rest.uvs.len() == rest.positions.len();
+    let mut textures = Vec::with_capacity(images.len());
+    if !images.is_empty() {
+        use json::texture::{MagFilter, MinFilter, WrappingMode};
+        let sampler = b.root.push(json::texture::Sampler {
+            mag_filter: Some(Valid(MagFilter::Linear)),
+            min_filter: Some(Valid(MinFilter::LinearMipmapLinear)),
+            name: Some("albedo".into()),
+            wrap_s: Valid(WrappingMode::Repeat),
+            wrap_t: Valid(WrappingMode::Repeat),
+            extensions: None,
+            extras: Default::default(),
+        });
+        for map in &images {
+            let view = b.view(&png(map)?, None);
+            let image = b.root.push(json::Image {
+                buffer_view: Some(view),
+                mime_type: Some(json::image::MimeType("image/png".into())),
+                name: Some(image_name(map)),
+                uri: None,
+                extensions: None,
+                extras: Default::default(),
+            });
+            textures.push(b.root.push(json::Texture {
+                name: Some(image_name(map)),
+                sampler: Some(sampler),
+                source: image,
+                extensions: None,
+                extras: Default::default(),
+            }));
+        }
+    }
+    // Materials, made on first use, keyed by (part is an eyeball, image): skin is matte, the
+    // eyeballs wet (per-vertex gloss has no glTF counterpart). The untextured ones are "skin"
+    // and "eye"; an image's carry its file name.
+    let mut materials: BTreeMap<(bool, Option<usize>), json::Index<json::Material>> =
+        BTreeMap::new();
+
     let mut meshes = Vec::new();
     for (k, part) in parts.iter().enumerate() {
         let positions = pick(part, &rest.positions);
@@ -344,17 +490,60 @@ pub fn glb_bytes(anim: &Animation<'_>, id: &str, fps: f32) -> Result<Vec<u8>, Ex
             Valid(json::mesh::Semantic::Colors(0)),
             b.vec3(format!("{} COLOR_0", part.name), &colors, false),
         );
-        let indices = b.accessor(
-            format!("{} indices", part.name),
-            bytemuck::cast_slice(&part.indices),
-            part.indices.len(),
-            (
-                json::accessor::ComponentType::U32,
-                json::accessor::Type::Scalar,
-            ),
-            Some(json::buffer::Target::ElementArrayBuffer),
-            None,
-        );
+        if textured {
+            let uvs: Vec<[f32; 2]> = part
+                .vertices
+                .iter()
+                .map(|&v| rest.uvs[v as usize])
+                .collect();
+            attributes.insert(
+                Valid(json::mesh::Semantic::TexCoords(0)),
+                b.vec2(format!("{} TEXCOORD_0", part.name), &uvs),
+            );
+        }
+        // The part's triangles by image, in order of first use (one list when all share one).
+        let mut by_image: Vec<(Option<usize>, Vec<u32>)> = Vec::new();
+        for (tri, &t) in part.indices.chunks_exact(3).zip(&part.triangles) {
+            let image = image_of[t as usize];
+            match by_image.iter_mut().find(|(i, _)| *i == image) {
+                Some((_, list)) => list.extend_from_slice(tri),
+                None => by_image.push((image, tri.to_vec())),
+            }
+        }
+        if by_image.is_empty() {
+            by_image.push((None, Vec::new()));
+        }
+        let eye = k != 0;
+        let mut primitives = Vec::with_capacity(by_image.len());
+        for (image, list) in &by_image {
+            let material = *materials.entry((eye, *image)).or_insert_with(|| {
+                let (kind, roughness) = if eye { ("eye", 0.15) } else { ("skin", 0.6) };
+                let name = match *image {
+                    None => kind.to_string(),
+                    Some(i) => format!("{kind} {}", image_name(&images[i])),
+                };
+                b.root
+                    .push(material(&name, roughness, image.map(|i| textures[i])))
+            });
+            let name = if by_image.len() == 1 {
+                format!("{} indices", part.name)
+            } else {
+                let m = &b.root.materials[material.value()];
+                format!("{} indices {}", part.name, m.name.as_deref().unwrap_or(""))
+            };
+            let indices = b.accessor(
+                name,
+                bytemuck::cast_slice(list),
+                list.len(),
+                (
+                    json::accessor::ComponentType::U32,
+                    json::accessor::Type::Scalar,
+                ),
+                Some(json::buffer::Target::ElementArrayBuffer),
+                None,
+            );
+            primitives.push((indices, material));
+        }
         let morph = if k == 0 && !targets.is_empty() {
             let mut list = Vec::with_capacity(targets.len());
             for (t, (p, n)) in targets.iter().enumerate() {
@@ -371,17 +560,22 @@ pub fn glb_bytes(anim: &Animation<'_>, id: &str, fps: f32) -> Result<Vec<u8>, Ex
             None
         };
         let weights = morph.as_ref().map(|m| vec![0.0; m.len()]);
-        meshes.push(b.root.push(json::Mesh {
-            name: Some(format!("{id} {}", part.name)),
-            primitives: vec![json::mesh::Primitive {
-                attributes,
+        // Every primitive shares the part's attributes and morph targets.
+        let primitives = primitives
+            .into_iter()
+            .map(|(indices, material)| json::mesh::Primitive {
+                attributes: attributes.clone(),
                 indices: Some(indices),
-                material: Some(if k == 0 { skin_material } else { eye_material }),
+                material: Some(material),
                 mode: Valid(json::mesh::Mode::Triangles),
-                targets: morph,
+                targets: morph.clone(),
                 extensions: None,
                 extras: Default::default(),
-            }],
+            })
+            .collect();
+        meshes.push(b.root.push(json::Mesh {
+            name: Some(format!("{id} {}", part.name)),
+            primitives,
             weights,
             extensions: None,
             extras: Default::default(),

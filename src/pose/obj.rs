@@ -1,11 +1,14 @@
 //! Wavefront OBJ output of posed meshes, so Blender and other tools can use facevo's animation.
 //!
-//! Vertex order is the rig's: all `v`/`vn` lines come first in mesh order, so vertex `i` of
-//! every frame is OBJ vertex `i + 1`. Each mesh group becomes an `o` object holding its faces;
-//! triangles outside every group go under `o ungrouped`. Vertex colours are written as sRGB
-//! after the position (`v x y z r g b`, as the head asset and [`crate::rig`] read them).
-//! Positions are written with Rust's shortest round-trip formatting, so reading the file back
-//! gives the same `f32`s.
+//! Vertex order is the rig's: all `v` lines (then `vt`, `vn`) come first in mesh order, so
+//! vertex `i` of every frame is OBJ vertex `i + 1`. Each mesh group becomes an `o` object
+//! holding its faces; triangles outside every group go under `o ungrouped`. Vertex colours are
+//! written as sRGB after the position (`v x y z r g b`, as the head asset and [`crate::rig`]
+//! read them). A textured mesh (one with [`Mesh::uvs`]) gets one `vt u v` per vertex in OBJ's
+//! convention (v up from the image's bottom row: `1 − v` of the mesh's image convention, which
+//! [`crate::rig::obj`] flips back on reading) and faces `f a/a/a`; without texture coordinates
+//! they are `f a//a`. Positions are written with Rust's shortest round-trip formatting, so
+//! reading the file back gives the same `f32`s.
 
 use super::animation::Animation;
 use crate::mesh::Mesh;
@@ -32,6 +35,8 @@ pub enum ExportError {
         vertex: u32,
         part: String,
     },
+    #[error("albedo image {image}: {reason}")]
+    Image { image: String, reason: String },
 }
 
 /// File name of one exported frame: `{id}_{frame:04}.obj`.
@@ -86,6 +91,12 @@ pub fn write_obj(mesh: &Mesh, comment: &[String], out: &mut impl Write) -> io::R
             writeln!(out, "v {} {} {}", p.x, p.y, p.z)?;
         }
     }
+    let with_uvs = mesh.uvs.len() == mesh.positions.len();
+    if with_uvs {
+        for [u, v] in &mesh.uvs {
+            writeln!(out, "vt {u} {}", 1.0 - v)?;
+        }
+    }
     let with_normals = mesh.normals.len() == mesh.positions.len();
     if with_normals {
         for n in &mesh.normals {
@@ -94,10 +105,11 @@ pub fn write_obj(mesh: &Mesh, comment: &[String], out: &mut impl Write) -> io::R
     }
     let face = |out: &mut dyn Write, t: usize| -> io::Result<()> {
         let [a, b, c] = [0, 1, 2].map(|k| mesh.indices[3 * t + k] + 1);
-        if with_normals {
-            writeln!(out, "f {a}//{a} {b}//{b} {c}//{c}")
-        } else {
-            writeln!(out, "f {a} {b} {c}")
+        match (with_uvs, with_normals) {
+            (true, true) => writeln!(out, "f {a}/{a}/{a} {b}/{b}/{b} {c}/{c}/{c}"),
+            (true, false) => writeln!(out, "f {a}/{a} {b}/{b} {c}/{c}"),
+            (false, true) => writeln!(out, "f {a}//{a} {b}//{b} {c}//{c}"),
+            (false, false) => writeln!(out, "f {a} {b} {c}"),
         }
     };
     let mut grouped = vec![false; mesh.triangle_count()];
@@ -143,6 +155,31 @@ mod tests {
         assert!(text.starts_with("# frame 0\nv 0 0 0\n"), "{text}");
         assert!(text.contains("v 0.1 0.2 0.3\n"));
         assert!(text.contains("o skin\nf 1//1 2//2 3//3\no ungrouped\nf 2//2 4//4 3//3\n"));
+    }
+
+    #[test]
+    fn texture_coordinates_are_written_flipped_with_or_without_normals() {
+        let mut m = Mesh {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+            uvs: vec![[0.0, 0.0], [1.0, 0.25], [0.5, 1.0]],
+            indices: vec![0, 1, 2],
+            ..Default::default()
+        };
+        let mut text = Vec::new();
+        write_obj(&m, &[], &mut text).unwrap();
+        let text = String::from_utf8(text).unwrap();
+        assert!(
+            text.ends_with("vt 0 1\nvt 1 0.75\nvt 0.5 0\no ungrouped\nf 1/1 2/2 3/3\n"),
+            "{text}"
+        );
+        m.recompute_normals();
+        let mut text = Vec::new();
+        write_obj(&m, &[], &mut text).unwrap();
+        let text = String::from_utf8(text).unwrap();
+        assert!(text.contains("vt 0.5 0\nvn 0 0 1\n"), "{text}");
+        assert!(text.ends_with("f 1/1/1 2/2/2 3/3/3\n"), "{text}");
+        let back = crate::rig::obj::parse_obj(text.as_bytes()).unwrap();
+        assert_eq!(back.uvs, m.uvs);
     }
 
     #[test]

@@ -174,6 +174,8 @@ fn components(mesh: &Mesh) -> Vec<Component> {
 /// other group keeping its name and the rest of its triangles (a group left empty is dropped).
 /// Vertices are written in the order the objects' faces first use them, so loading the text
 /// numbers them exactly as written. Colours are written as sRGB; normals are recomputed on load.
+/// A textured mesh keeps its texture coordinates: a `vt` after each `v` (OBJ's convention, v
+/// up from the image's bottom row) and faces `f a/a b/b c/c`.
 pub fn split_obj(mesh: &Mesh, eyes: &[FoundEye; 2], comment: &str) -> String {
     use std::fmt::Write;
     let mut in_eye = vec![None; mesh.triangle_count()];
@@ -216,6 +218,7 @@ pub fn split_obj(mesh: &Mesh, eyes: &[FoundEye; 2], comment: &str) -> String {
             1.055 * c.powf(1.0 / 2.4) - 0.055
         }
     };
+    let with_uvs = mesh.uvs.len() == mesh.positions.len();
     let mut written = 0u32;
     for (name, tris) in &objects {
         writeln!(out, "o {name}").unwrap();
@@ -239,11 +242,20 @@ pub fn split_obj(mesh: &Mesh, eyes: &[FoundEye; 2], comment: &str) -> String {
                         to_srgb(c[2])
                     )
                     .unwrap();
+                    if with_uvs {
+                        let uv = mesh.uvs[v as usize];
+                        writeln!(out, "vt {} {}", uv[0], 1.0 - uv[1]).unwrap();
+                    }
                     written += 1;
                     written
                 });
             }
-            writeln!(faces, "f {} {} {}", f[0], f[1], f[2]).unwrap();
+            if with_uvs {
+                let [a, b, c] = f;
+                writeln!(faces, "f {a}/{a} {b}/{b} {c}/{c}").unwrap();
+            } else {
+                writeln!(faces, "f {} {} {}", f[0], f[1], f[2]).unwrap();
+            }
         }
         out.push_str(&faces);
     }
