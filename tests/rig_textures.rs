@@ -365,3 +365,52 @@ fn rig_template_takes_the_images_the_obj_materials_name() {
     assert!(rig.mesh.group("skin").unwrap().albedo.is_some());
     assert!(rig.mesh.group("eye_l").unwrap().albedo.is_none());
 }
+
+#[test]
+fn a_textured_head_in_one_object_keeps_its_image_on_the_eyeballs_template_cuts_out() {
+    let dir = common::cli::fresh_dir("rig-textures", "one-object");
+    // One object, no vertex colours: the eyeballs are found as separate round parts.
+    let mut obj = String::from("mtllib head.mtl\no Head\nusemtl face\n");
+    for line in textured_obj(false).lines() {
+        if line.starts_with("o ") {
+            continue;
+        }
+        if line.starts_with("v ") {
+            let xyz: Vec<&str> = line.split_whitespace().take(4).collect();
+            obj.push_str(&xyz.join(" "));
+        } else {
+            obj.push_str(line);
+        }
+        obj.push('\n');
+    }
+    std::fs::write(dir.join("head.obj"), obj).unwrap();
+    std::fs::write(dir.join("head.mtl"), "newmtl face\nmap_Kd skin.png\n").unwrap();
+    std::fs::write(dir.join("skin.png"), png(2, 2, |_, _| [90, 160, 220])).unwrap();
+    let out = common::cli::facevo(&["rig", "template", common::cli::arg(&dir.join("head.obj"))]);
+    assert!(out.status.success(), "{}", common::cli::stderr(&out));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("head.rig.json")).unwrap()).unwrap();
+    assert_eq!(json["mesh"]["obj"], "head.eyes.obj");
+    assert_eq!(
+        json["mesh"]["textures"],
+        serde_json::json!({"Head": "skin.png", "eye_l": "skin.png", "eye_r": "skin.png"})
+    );
+    // The split OBJ still has no vertex colours, so the image shows untinted.
+    let split = std::fs::read_to_string(dir.join("head.eyes.obj")).unwrap();
+    let v = split.lines().find(|l| l.starts_with("v ")).unwrap();
+    assert_eq!(v.split_whitespace().count(), 4, "{v}");
+    let rig = load(&dir.join("head.rig.json"));
+    for name in ["Head", "eye_l", "eye_r"] {
+        let g = rig.mesh.group(name).unwrap();
+        assert!(g.albedo.is_some(), "{name}");
+        assert_eq!(
+            rig.mesh.colors[g.vertices.start as usize], [1.0; 3],
+            "{name}"
+        );
+    }
+    // One image for the three groups.
+    let maps: Vec<_> = ["Head", "eye_l", "eye_r"]
+        .map(|n| rig.mesh.group(n).unwrap().albedo.clone().unwrap())
+        .to_vec();
+    assert!(Arc::ptr_eq(&maps[0], &maps[1]) && Arc::ptr_eq(&maps[1], &maps[2]));
+}

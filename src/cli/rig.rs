@@ -149,7 +149,14 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
     let mut file = made.file;
     let mut notes = made.notes;
     let mesh_dir = mesh_path.parent().unwrap_or(Path::new(""));
-    for (group, image) in facevo::rig::textures::from_materials(&bytes, mesh_dir) {
+    let mut images = facevo::rig::textures::from_materials(&bytes, mesh_dir);
+    // Eyeballs cut out of a textured group keep its image.
+    for (eye, source) in &made.eye_sources {
+        if let Some((_, image)) = images.iter().find(|(g, _)| g == source).cloned() {
+            images.push((eye.clone(), image));
+        }
+    }
+    for (group, image) in images {
         if !file.mesh.groups.contains(&group) {
             continue;
         }

@@ -219,11 +219,22 @@ pub fn split_obj(mesh: &Mesh, eyes: &[FoundEye; 2], comment: &str) -> String {
         }
     };
     let with_uvs = mesh.uvs.len() == mesh.positions.len();
+    let default_color = super::obj::DEFAULT_SRGB.map(crate::frame::srgb_to_linear);
     let mut written = 0u32;
     for (name, tris) in &objects {
         writeln!(out, "o {name}").unwrap();
         let mut number: HashMap<u32, u32> = HashMap::new();
         let mut faces = String::new();
+        // A part whose OBJ had no vertex colours (all the reader's default) is written without
+        // them, so that reading it back tells the same: a textured part then shows its image
+        // untinted.
+        let uncolored = (tris.iter())
+            .flat_map(|&t| &mesh.indices[3 * t as usize..3 * t as usize + 3])
+            .all(|&v| {
+                mesh.colors
+                    .get(v as usize)
+                    .is_none_or(|c| *c == default_color)
+            });
         for &t in tris {
             let mut f = [0u32; 3];
             for (k, slot) in f.iter_mut().enumerate() {
@@ -231,17 +242,21 @@ pub fn split_obj(mesh: &Mesh, eyes: &[FoundEye; 2], comment: &str) -> String {
                 *slot = *number.entry(v).or_insert_with(|| {
                     let p = mesh.positions[v as usize];
                     let c = mesh.colors.get(v as usize).copied().unwrap_or([0.5; 3]);
-                    writeln!(
-                        out,
-                        "v {} {} {} {} {} {}",
-                        p.x,
-                        p.y,
-                        p.z,
-                        to_srgb(c[0]),
-                        to_srgb(c[1]),
-                        to_srgb(c[2])
-                    )
-                    .unwrap();
+                    if uncolored {
+                        writeln!(out, "v {} {} {}", p.x, p.y, p.z).unwrap();
+                    } else {
+                        writeln!(
+                            out,
+                            "v {} {} {} {} {} {}",
+                            p.x,
+                            p.y,
+                            p.z,
+                            to_srgb(c[0]),
+                            to_srgb(c[1]),
+                            to_srgb(c[2])
+                        )
+                        .unwrap();
+                    }
                     if with_uvs {
                         let uv = mesh.uvs[v as usize];
                         writeln!(out, "vt {} {}", uv[0], 1.0 - uv[1]).unwrap();

@@ -11,7 +11,7 @@ use glam::Vec3;
 use std::collections::HashMap;
 
 /// Colour of vertices in OBJs without vertex colours (sRGB mid grey-beige).
-const DEFAULT_SRGB: [f32; 3] = [0.8, 0.7, 0.62];
+pub(crate) const DEFAULT_SRGB: [f32; 3] = [0.8, 0.7, 0.62];
 
 /// Parses OBJ text into a mesh with smooth normals (gloss left empty for the rig to fill).
 /// `Err` carries tobj's message.

@@ -25,6 +25,8 @@ pub(super) fn attach(
     read: &ReadTexture,
 ) -> Vec<Problem> {
     let mut problems = Vec::new();
+    // One image per file, however many groups name it (uploaded once, embedded once).
+    let mut loaded: std::collections::HashMap<&str, Arc<AlbedoMap>> = Default::default();
     for (group, path) in &file.mesh.textures {
         let field = format!("mesh.textures.{group}");
         let mut bad = |file: &str, value: String, expected: String| {
@@ -52,6 +54,12 @@ pub(super) fn attach(
             );
             continue;
         }
+        if let Some(map) = loaded.get(path.as_str()) {
+            let map = map.clone();
+            whiten_uncolored(parsed, index);
+            parsed.mesh.groups[index].albedo = Some(map);
+            continue;
+        }
         let (shown, bytes) = match read(path) {
             Ok(read) => read,
             Err(reason) => {
@@ -70,14 +78,22 @@ pub(super) fn attach(
                 continue;
             }
         };
-        let g = &mut parsed.mesh.groups[index];
-        if !parsed.colored[index] {
-            let range = g.vertices.start as usize..g.vertices.end as usize;
-            parsed.mesh.colors[range].fill([1.0; 3]);
-        }
-        g.albedo = Some(Arc::new(map));
+        let map = Arc::new(map);
+        loaded.insert(path, map.clone());
+        whiten_uncolored(parsed, index);
+        parsed.mesh.groups[index].albedo = Some(map);
     }
     problems
+}
+
+/// A textured group without vertex colours in its OBJ gets white ones: its image alone gives
+/// its colour.
+fn whiten_uncolored(parsed: &mut ParsedObj, index: usize) {
+    if !parsed.colored[index] {
+        let g = &parsed.mesh.groups[index];
+        let range = g.vertices.start as usize..g.vertices.end as usize;
+        parsed.mesh.colors[range].fill([1.0; 3]);
+    }
 }
 
 /// The albedo images an OBJ's materials name (`mtllib`, `usemtl`, `map_Kd`) for its groups
