@@ -10,10 +10,11 @@ use std::process::ExitCode;
 /// What `export` writes.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ExportFormat {
-    /// DIR/ID_NNNN.obj per frame: `v x y z r g b` (sRGB colours), normals, one `o` per group.
+    /// DIR/ID_NNNN.obj per frame: `v x y z r g b` (sRGB colours), `vt` of a textured rig,
+    /// normals, one `o` per group.
     Obj,
-    /// DIR/ID.glb per individual: rest mesh, vertex colours, morph targets and a weights
-    /// animation, head and eyeball rotations, at --fps.
+    /// DIR/ID.glb per individual: rest mesh, vertex colours, a textured rig's coordinates and
+    /// images, morph targets and a weights animation, head and eyeball rotations, at --fps.
     Glb,
 }
 
@@ -23,11 +24,12 @@ pub const LONG_ABOUT: &str = "Write individuals' animations for 3D tools.\n\n\
 --format glb (glTF 2.0 binary): DIR/ID.glb per individual with the rest mesh, its vertex \
 colours (COLOR_0), one morph target per distinct posed face with a weights animation, and the \
 head and eyeballs as nodes whose rotations are animated, at --fps, for Blender (File > Import > \
-glTF 2.0), three.js and other glTF viewers.\n\n\
+glTF 2.0), three.js and other glTF viewers. A textured rig's images are embedded as PNG \
+(baseColorTexture, at TEXCOORD_0; viewers multiply them with COLOR_0, as facevo does).\n\n\
 --format obj (default): the posed mesh of every frame (or one frame) as DIR/ID_NNNN.obj. \
 Vertex order and groups are those of the rig's mesh: vertex i is OBJ vertex i+1 in every file, \
-each vertex carries its sRGB colour (`v x y z r g b`) and each group (skin, eye_l, eye_r, ...) \
-is an `o` object, so the frames can drive shape keys or a mesh cache in Blender.";
+each vertex carries its sRGB colour (`v x y z r g b`) and, for a textured rig, its `vt` \
+(faces `f v/vt/vn`), and each group (skin, eye_l, eye_r, ...) is an `o` object, so the frames can drive shape keys or a mesh cache in Blender.";
 
 #[derive(clap::Args)]
 #[command(

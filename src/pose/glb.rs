@@ -182,12 +182,13 @@ fn png(map: &AlbedoMap) -> Result<Vec<u8>, ExportError> {
     Ok(out)
 }
 
-/// The last component of an image's source path: its name in the file, without the folders
-/// of the machine that exported it.
+/// The image's file name without the folders of the machine that exported it, with the
+/// extension of what the file holds (a PNG, also for a JPEG source).
 fn image_name(map: &AlbedoMap) -> String {
     Path::new(&map.source)
-        .file_name()
-        .map_or_else(|| map.source.clone(), |n| n.to_string_lossy().into_owned())
+        .file_stem()
+        .map_or_else(|| "albedo".into(), |n| n.to_string_lossy().into_owned())
+        + ".png"
 }
 
 /// The binary chunk and the JSON that points into it.
