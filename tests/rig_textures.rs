@@ -76,13 +76,20 @@ fn textured_obj(split: bool) -> String {
 
 /// An sRGB PNG of `width × height` whose pixel (x, y) is `color(x, y)`.
 fn png(width: u32, height: u32, color: impl Fn(u32, u32) -> [u8; 3]) -> Vec<u8> {
+    encoded(width, height, color, image::ImageFormat::Png)
+}
+
+/// The same in another format.
+fn encoded(
+    width: u32,
+    height: u32,
+    color: impl Fn(u32, u32) -> [u8; 3],
+    format: image::ImageFormat,
+) -> Vec<u8> {
     let image = image::RgbImage::from_fn(width, height, |x, y| image::Rgb(color(x, y)));
     let mut bytes = Vec::new();
     image
-        .write_to(
-            &mut std::io::Cursor::new(&mut bytes),
-            image::ImageFormat::Png,
-        )
+        .write_to(&mut std::io::Cursor::new(&mut bytes), format)
         .unwrap();
     bytes
 }
@@ -187,14 +194,12 @@ fn every_wrong_texture_entry_is_named_with_its_file_and_what_was_expected() {
 
 #[test]
 fn a_jpeg_image_loads_too() {
-    let image = image::RgbImage::from_fn(16, 8, |x, _| image::Rgb([(x * 16) as u8, 128, 40]));
-    let mut jpeg = Vec::new();
-    image
-        .write_to(
-            &mut std::io::Cursor::new(&mut jpeg),
-            image::ImageFormat::Jpeg,
-        )
-        .unwrap();
+    let jpeg = encoded(
+        16,
+        8,
+        |x, _| [(x * 16) as u8, 128, 40],
+        image::ImageFormat::Jpeg,
+    );
     let rig = load(&textured_rig("jpeg", &jpeg, |_| {}));
     let map = rig.mesh.group("skin").unwrap().albedo.clone().unwrap();
     assert_eq!((map.width, map.height), (16, 8));

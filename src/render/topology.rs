@@ -417,6 +417,14 @@ mod tests {
         assert!(acmr(&ordered) < 0.8, "{}", acmr(&ordered));
     }
 
+    fn draw(range: Range<u32>, culled: bool, albedo: Option<usize>) -> Draw {
+        Draw {
+            range,
+            culled,
+            albedo,
+        }
+    }
+
     #[test]
     fn each_mip_level_is_half_the_one_above_averaged_in_linear_light() {
         // Black and white columns: the 1×1 level is their linear mean, sRGB 188, not 128.
@@ -470,18 +478,7 @@ mod tests {
         assert!(Arc::ptr_eq(&maps[0], &map));
         assert_eq!(
             draws,
-            [
-                Draw {
-                    range: 0..12,
-                    culled: true,
-                    albedo: None
-                },
-                Draw {
-                    range: 12..24,
-                    culled: true,
-                    albedo: Some(0)
-                },
-            ]
+            [draw(0..12, true, None), draw(12..24, true, Some(0))]
         );
         // Without the seam the split tetrahedron has a hole and is drawn double sided.
         let unwelded = Mesh {
@@ -521,21 +518,7 @@ mod tests {
         let (ordered, draws, maps) = draw_order(&m);
         let closed = 12;
         assert!(maps.is_empty());
-        assert_eq!(
-            draws,
-            [
-                Draw {
-                    range: 0..12,
-                    culled: true,
-                    albedo: None
-                },
-                Draw {
-                    range: 12..18,
-                    culled: false,
-                    albedo: None
-                },
-            ]
-        );
+        assert_eq!(draws, [draw(0..12, true, None), draw(12..18, false, None)]);
         // Reordered for the vertex cache: the same triangles, each with its own winding.
         let triangles = |i: &[u32]| {
             let mut t: Vec<[u32; 3]> = i.chunks(3).map(|t| [t[0], t[1], t[2]]).collect();

@@ -30,18 +30,22 @@ pub struct ParsedObj {
     pub textured: Vec<bool>,
 }
 
+/// How tobj reads every OBJ: one index per vertex (splitting a position with several `vt` or
+/// `vn`), faces fanned into triangles, points and lines left out. One setting, so that
+/// [`super::textures::from_materials`] sees the same groups as the rig.
+pub(crate) const LOAD_OPTIONS: tobj::LoadOptions = tobj::LoadOptions {
+    single_index: true,
+    triangulate: true,
+    ignore_points: true,
+    ignore_lines: true,
+};
+
 /// [`parse_obj`], also telling which groups had vertex colours and texture coordinates.
 /// Vertices that tobj split (where a position has several `vt` or `vn`) become
 /// [`Mesh::seams`].
 pub fn parse_obj_parts(bytes: &[u8]) -> Result<ParsedObj, String> {
-    let options = tobj::LoadOptions {
-        single_index: true,
-        triangulate: true,
-        ignore_points: true,
-        ignore_lines: true,
-    };
     let mut reader = std::io::BufReader::new(bytes);
-    let (models, _materials) = tobj::load_obj_buf(&mut reader, &options, |_| {
+    let (models, _materials) = tobj::load_obj_buf(&mut reader, &LOAD_OPTIONS, |_| {
         Ok((Vec::new(), Default::default()))
     })
     .map_err(|e| e.to_string())?;

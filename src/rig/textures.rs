@@ -101,15 +101,11 @@ fn whiten_uncolored(parsed: &mut ParsedObj, index: usize) {
 /// `obj_dir`; a group appears once (its first material with an image). What `facevo rig
 /// template` puts in `mesh.textures`.
 pub fn from_materials(obj: &[u8], obj_dir: &Path) -> Vec<(String, PathBuf)> {
-    let options = tobj::LoadOptions {
-        single_index: true,
-        triangulate: true,
-        ignore_points: true,
-        ignore_lines: true,
-    };
     let mut reader = std::io::BufReader::new(obj);
     let Ok((models, Ok(materials))) =
-        tobj::load_obj_buf(&mut reader, &options, |p| tobj::load_mtl(obj_dir.join(p)))
+        tobj::load_obj_buf(&mut reader, &super::obj::LOAD_OPTIONS, |p| {
+            tobj::load_mtl(obj_dir.join(p))
+        })
     else {
         return Vec::new();
     };
