@@ -419,3 +419,38 @@ fn a_textured_head_in_one_object_keeps_its_image_on_the_eyeballs_template_cuts_o
         .to_vec();
     assert!(Arc::ptr_eq(&maps[0], &maps[1]) && Arc::ptr_eq(&maps[1], &maps[2]));
 }
+
+#[test]
+fn a_posed_head_split_along_seams_shades_as_one_surface() {
+    // Every face with its own `vt`: every vertex split; a template rig for it, posed.
+    let text = textured_obj(true);
+    let mesh = facevo::rig::obj::parse_obj(text.as_bytes()).unwrap();
+    let made =
+        facevo::head::template::template_for(&mesh, "split.obj", "split.eyes.obj", "split.obj")
+            .unwrap();
+    let json = facevo::rig::file::to_json(&made.file);
+    let rig = Rig::from_sources(&json, text.as_bytes(), "split.rig.json", "split.obj").unwrap();
+    let poser = facevo::pose::Poser::new(&rig).unwrap();
+    let mut targets = facevo::pose::PoseTargets::neutral();
+    targets.key_points[6] = [0.8, 0.8, 0.0];
+    targets.key_points[9] = [0.0, -0.7, 0.0];
+    targets.head = [0.3, -0.4, 0.1];
+    let posed = poser.pose(&targets);
+    let moved = (posed.positions.iter().zip(&rig.mesh.positions))
+        .filter(|(a, b)| (**a - **b).length() > 0.5)
+        .count();
+    assert!(moved > 1000, "the pose moves the face ({moved} vertices)");
+    // The normals are the unsplit surface's: those of the posed positions over the welded
+    // triangles, the same on every copy.
+    let mut expected = posed.clone();
+    expected.recompute_normals();
+    let worst = (posed.normals.iter().zip(&expected.normals))
+        .map(|(a, b)| (*a - *b).length())
+        .fold(0.0f32, f32::max);
+    assert!(worst < 1e-3, "largest normal difference {worst}");
+    for set in &posed.seams {
+        assert!(set
+            .iter()
+            .all(|&v| posed.normals[v as usize] == posed.normals[set[0] as usize]));
+    }
+}

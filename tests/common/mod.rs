@@ -206,6 +206,22 @@ pub fn mean_flip(width: u32, height: u32, a: &[u8], b: &[u8]) -> f32 {
     nv_flip::FlipPool::from_image(&error).mean()
 }
 
+/// Channel differences up to this many 8-bit levels are rounding, not a change: llvmpipe's
+/// JIT rounds differently on different CPUs (the same Mesa and LLVM on an AMD EPYC and an
+/// Intel Xeon give 2.5 % of a face's pixels one or two levels apart, mean FLIP 0.0014, which a
+/// 0.001 threshold would fail). Such channels count as equal; anything further is compared by
+/// FLIP in full.
+pub const NOISE_LEVELS: u8 = 2;
+
+/// Sets each channel of `actual` within [`NOISE_LEVELS`] of `expected` to the expected value.
+pub fn snap_within_noise(expected: &[u8], actual: &mut [u8]) {
+    for (a, e) in actual.iter_mut().zip(expected) {
+        if a.abs_diff(*e) <= NOISE_LEVELS {
+            *a = *e;
+        }
+    }
+}
+
 /// Checks `frame` against `golden/<area>/<case>.png`; blesses it when asked.
 pub fn compare(area: &str, case: &str, frame: &Frame, adapter: &str) -> Comparison {
     let name = format!("{area}/{case}");
@@ -239,7 +255,8 @@ pub fn compare_with_golden(area: &str, case: &str, frame: &Frame, adapter: &str)
         (frame.width, frame.height),
         "{name}: golden size differs from the render"
     );
-    let (expected, actual) = (expected.into_raw(), rgb(frame));
+    let (expected, mut actual) = (expected.into_raw(), rgb(frame));
+    snap_within_noise(&expected, &mut actual);
     let error = nv_flip::flip(
         nv_flip::FlipImageRgb8::with_data(frame.width, frame.height, &expected),
         nv_flip::FlipImageRgb8::with_data(frame.width, frame.height, &actual),
