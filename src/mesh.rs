@@ -120,6 +120,52 @@ impl Mesh {
     pub fn is_textured(&self) -> bool {
         self.groups.iter().any(|g| g.albedo.is_some())
     }
+
+    /// Each group's triangles, then the triangles no group holds (a triangle in several groups'
+    /// ranges belongs to the first): the parts that drawing, simplifying and exporting keep
+    /// apart. `groups.len() + 1` lists.
+    pub fn triangle_sets(&self) -> Vec<Vec<u32>> {
+        let triangles = self.triangle_count();
+        let mut taken = vec![false; triangles];
+        let mut sets: Vec<Vec<u32>> = (self.groups.iter())
+            .map(|g| {
+                let end = (g.triangles.end as usize).min(triangles);
+                (g.triangles.start as usize..end)
+                    .filter(|&t| !std::mem::replace(&mut taken[t], true))
+                    .map(|t| t as u32)
+                    .collect()
+            })
+            .collect();
+        sets.push(
+            (0..triangles as u32)
+                .filter(|&t| !taken[t as usize])
+                .collect(),
+        );
+        sets
+    }
+
+    /// The groups' distinct albedo images (the same pixels count once) and per group the index
+    /// of its image; a mesh without [`Mesh::uvs`] for every vertex has none.
+    pub fn albedo_slots(&self) -> (Vec<Arc<AlbedoMap>>, Vec<Option<usize>>) {
+        let mut images: Vec<Arc<AlbedoMap>> = Vec::new();
+        let with_uvs = self.uvs.len() == self.positions.len();
+        let slots = (self.groups.iter())
+            .map(|g| {
+                let map = g.albedo.as_ref().filter(|_| with_uvs)?;
+                let same = |m: &Arc<AlbedoMap>| {
+                    Arc::ptr_eq(m, map)
+                        || (m.digest == map.digest
+                            && m.width == map.width
+                            && m.height == map.height)
+                };
+                Some(images.iter().position(same).unwrap_or_else(|| {
+                    images.push(map.clone());
+                    images.len() - 1
+                }))
+            })
+            .collect();
+        (images, slots)
+    }
 }
 
 /// Gives every vertex of each seam set the value of the set's first vertex (out-of-range

@@ -122,33 +122,11 @@ fn split(
 /// the index of its image, or `None` (vertex colours alone). A triangle belongs to the first
 /// group whose range holds it, as in the renderer. A mesh without [`Mesh::uvs`] has none.
 fn triangle_images(mesh: &Mesh) -> (Vec<Arc<AlbedoMap>>, Vec<Option<usize>>) {
-    let triangles = mesh.triangle_count();
-    let mut image_of = vec![None; triangles];
-    let mut images: Vec<Arc<AlbedoMap>> = Vec::new();
-    if mesh.uvs.len() != mesh.positions.len() {
-        return (images, image_of);
-    }
-    let mut taken = vec![false; triangles];
-    for g in &mesh.groups {
-        let end = (g.triangles.end as usize).min(triangles);
-        let image = g.albedo.as_ref().map(|map| {
-            // The same pixels (one image named by several groups) are embedded once.
-            let same = |m: &Arc<AlbedoMap>| {
-                Arc::ptr_eq(m, map)
-                    || (m.digest == map.digest && m.width == map.width && m.height == map.height)
-            };
-            match images.iter().position(same) {
-                Some(i) => i,
-                None => {
-                    images.push(map.clone());
-                    images.len() - 1
-                }
-            }
-        });
-        for t in g.triangles.start.min(end as u32) as usize..end {
-            if !std::mem::replace(&mut taken[t], true) {
-                image_of[t] = image;
-            }
+    let (images, slots) = mesh.albedo_slots();
+    let mut image_of = vec![None; mesh.triangle_count()];
+    for (set, slot) in mesh.triangle_sets().iter().zip(slots) {
+        for &t in set {
+            image_of[t as usize] = slot;
         }
     }
     (images, image_of)

@@ -196,21 +196,11 @@ pub fn simplify(mesh: &Mesh, target_triangles: usize, extra: &[(&[f32], f32)]) -
     }
     let locks = vec![false; n];
     let full = mesh.triangle_count().max(1);
-    let mut sets: Vec<(Option<&Group>, Vec<u32>)> = Vec::new();
-    let mut taken = vec![false; mesh.triangle_count()];
-    for g in &mesh.groups {
-        let range = g.triangles.start as usize..(g.triangles.end as usize).min(taken.len());
-        let tris: Vec<u32> = range
-            .filter(|&t| !std::mem::replace(&mut taken[t], true))
-            .flat_map(|t| mesh.indices[3 * t..3 * t + 3].iter().copied())
-            .collect();
-        sets.push((Some(g), tris));
-    }
-    let rest: Vec<u32> = (0..taken.len())
-        .filter(|&t| !taken[t])
-        .flat_map(|t| mesh.indices[3 * t..3 * t + 3].iter().copied())
+    let groups = mesh.groups.iter().map(Some).chain([None]);
+    let sets: Vec<(Option<&Group>, Vec<u32>)> = groups
+        .zip(mesh.triangle_sets())
+        .map(|(g, set)| (g, corner_indices(mesh, &set)))
         .collect();
-    sets.push((None, rest));
     let simplified: Vec<(Option<&Group>, Vec<u32>)> = sets
         .into_iter()
         .map(|(g, tris)| {
@@ -237,6 +227,17 @@ pub fn simplify(mesh: &Mesh, target_triangles: usize, extra: &[(&[f32], f32)]) -
         })
         .collect();
     compact(mesh, &simplified)
+}
+
+/// The vertex indices of the triangles `set` of `mesh`, three per triangle.
+pub(super) fn corner_indices(mesh: &Mesh, set: &[u32]) -> Vec<u32> {
+    (set.iter())
+        .flat_map(|&t| {
+            mesh.indices[3 * t as usize..3 * t as usize + 3]
+                .iter()
+                .copied()
+        })
+        .collect()
 }
 
 /// The entries at `keep` of a per-vertex attribute of `n` vertices; one of another length

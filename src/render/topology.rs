@@ -3,6 +3,7 @@
 //! change per frame).
 
 use super::gpu::Gpu;
+use super::lod::corner_indices;
 use super::RenderError;
 use crate::mesh::{is_closed, welded_indices, AlbedoMap, Mesh};
 use std::collections::HashMap;
@@ -271,51 +272,26 @@ impl Topology {
 /// mask, double sided. Closed draws come first, and in each, untextured triangles before each
 /// image's.
 fn draw_order(mesh: &Mesh) -> (Vec<u32>, Vec<Draw>, Vec<Arc<AlbedoMap>>) {
-    let triangles = mesh.triangle_count();
-    let mut taken = vec![false; triangles];
-    let mut maps: Vec<Arc<AlbedoMap>> = Vec::new();
-    // (triangles, image slot) per set.
-    let mut sets: Vec<(Vec<u32>, Option<usize>)> = Vec::new();
-    for g in &mesh.groups {
-        let end = (g.triangles.end as usize).min(triangles);
-        let set =
-            (g.triangles.start as usize..end).filter(|&t| !std::mem::replace(&mut taken[t], true));
-        let slot = g
-            .albedo
-            .as_ref()
-            .filter(|_| mesh.uvs.len() == mesh.positions.len())
-            .map(|map| match maps.iter().position(|m| Arc::ptr_eq(m, map)) {
-                Some(i) => i,
-                None => {
-                    maps.push(map.clone());
-                    maps.len() - 1
-                }
-            });
-        sets.push((set.map(|t| t as u32).collect(), slot));
-    }
-    sets.push((
-        (0..triangles)
-            .filter(|&t| !taken[t])
-            .map(|t| t as u32)
-            .collect(),
-        None,
-    ));
-    let indices_of = |set: &[u32]| -> Vec<u32> {
-        set.iter()
-            .flat_map(|&t| {
-                mesh.indices[3 * t as usize..3 * t as usize + 3]
-                    .iter()
-                    .copied()
-            })
-            .collect()
+    let (maps, slots) = mesh.albedo_slots();
+    // The ungrouped triangles (the last set) have no image.
+    let slots = slots.into_iter().chain([None]);
+    // Closedness over the welded surface, its index lists built once.
+    let welded = Mesh {
+        indices: welded_indices(&mesh.seams, &mesh.indices).into_owned(),
+        ..Mesh::default()
     };
     // Index lists keyed by (double sided, image slot + 1): sorted, that is the draw order.
     let mut lists: std::collections::BTreeMap<(bool, usize), Vec<u32>> = Default::default();
-    for (set, slot) in sets.iter().filter(|(s, _)| !s.is_empty()) {
-        let indices = indices_of(set);
-        let closed = is_closed(&welded_indices(&mesh.seams, &indices));
+    for (set, slot) in mesh.triangle_sets().iter().zip(slots) {
+        if set.is_empty() {
+            continue;
+        }
+        let closed = is_closed(&corner_indices(&welded, set));
         let key = (!closed, slot.map_or(0, |s| s + 1));
-        lists.entry(key).or_default().extend(indices);
+        lists
+            .entry(key)
+            .or_default()
+            .extend(corner_indices(mesh, set));
     }
     let mut all = Vec::new();
     let mut draws = Vec::new();
