@@ -298,7 +298,7 @@ mod tests {
             Vec3::X,
             Vec3::new(0.5, -1.0, 1.0),
         ];
-        let seams = find_seams(&positions, [0..6]);
+        let seams = find_seams(&positions, std::iter::once(0..6));
         assert_eq!(seams, [vec![0, 3], vec![1, 4]]);
         assert!(
             find_seams(&positions, [0..3, 3..6]).is_empty(),

@@ -123,8 +123,8 @@ fn mean_rgb(frame: &Frame, (x0, x1): (u32, u32), (y0, y1): (u32, u32)) -> [f32; 
     for y in y0..y1 {
         for x in x0..x1 {
             let p = 4 * (y * frame.width + x) as usize;
-            for k in 0..3 {
-                sum[k] += facevo::frame::srgb8_to_linear(frame.rgba[p + k]);
+            for (s, &c) in sum.iter_mut().zip(&frame.rgba[p..p + 3]) {
+                *s += facevo::frame::srgb8_to_linear(c);
             }
         }
     }

@@ -408,7 +408,7 @@ mod tests {
         let levels = mip_chain(2, 2, &rgba);
         assert_eq!(levels.len(), 2);
         assert_eq!(levels[1], (1, 1, vec![188, 188, 188, 255]));
-        let sizes: Vec<(u32, u32)> = mip_chain(5, 3, &vec![7; 4 * 15])
+        let sizes: Vec<(u32, u32)> = mip_chain(5, 3, &[7; 4 * 15])
             .iter()
             .map(|(w, h, texels)| {
                 assert_eq!(texels.len(), 4 * (w * h) as usize);
