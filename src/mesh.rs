@@ -56,11 +56,8 @@ impl AlbedoMap {
 impl std::fmt::Debug for AlbedoMap {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let hex: String = self.digest.iter().map(|b| format!("{b:02x}")).collect();
-        write!(
-            f,
-            "AlbedoMap({} {}x{} sha256 {hex})",
-            self.source, self.width, self.height
-        )
+        // Not the source path: the same rig named from another folder hashes the same.
+        write!(f, "AlbedoMap({}x{} sha256 {hex})", self.width, self.height)
     }
 }
 
@@ -184,29 +181,6 @@ pub fn copy_along_seams<T: Copy>(seams: &[Vec<u32>], values: &mut [T]) {
     }
 }
 
-/// Seam sets of `positions` within each of `ranges`: vertices at bit-identical positions.
-pub fn find_seams(
-    positions: &[Vec3],
-    ranges: impl IntoIterator<Item = Range<u32>>,
-) -> Vec<Vec<u32>> {
-    let mut seams = Vec::new();
-    for range in ranges {
-        let mut by_position: std::collections::HashMap<[u32; 3], Vec<u32>> = Default::default();
-        for v in range {
-            if let Some(p) = positions.get(v as usize) {
-                by_position
-                    .entry(p.to_array().map(f32::to_bits))
-                    .or_default()
-                    .push(v);
-            }
-        }
-        let mut sets: Vec<Vec<u32>> = by_position.into_values().filter(|s| s.len() > 1).collect();
-        sets.sort_unstable();
-        seams.extend(sets);
-    }
-    seams
-}
-
 /// `indices` with every seam vertex replaced by its set's first vertex: the surface's
 /// connectivity, as if the splits were not there.
 pub fn welded_indices<'a>(seams: &[Vec<u32>], indices: &'a [u32]) -> std::borrow::Cow<'a, [u32]> {
@@ -298,12 +272,7 @@ mod tests {
             Vec3::X,
             Vec3::new(0.5, -1.0, 1.0),
         ];
-        let seams = find_seams(&positions, std::iter::once(0..6));
-        assert_eq!(seams, [vec![0, 3], vec![1, 4]]);
-        assert!(
-            find_seams(&positions, [0..3, 3..6]).is_empty(),
-            "only within a range"
-        );
+        let seams = vec![vec![0, 3], vec![1, 4]];
         let split = Mesh {
             positions: positions.clone(),
             indices: vec![0, 1, 2, 4, 3, 5],

@@ -314,6 +314,13 @@ fn the_rig_hash_follows_the_image_pixels() {
         |_| {},
     ));
     assert_ne!(facevo::batch::rig_hash(&a), facevo::batch::rig_hash(&b));
+    // The same pixels in another folder (another path): the same hash.
+    let c = load(&textured_rig(
+        "hash-c",
+        &png(2, 2, |_, _| [10, 20, 30]),
+        |_| {},
+    ));
+    assert_eq!(facevo::batch::rig_hash(&a), facevo::batch::rig_hash(&c));
     let same = AlbedoMap::new("x", 1, 1, vec![1, 2, 3, 4]);
     let mut mesh = a.mesh.clone();
     mesh.groups[0].albedo = Some(Arc::new(same.clone()));
@@ -453,4 +460,133 @@ fn a_posed_head_split_along_seams_shades_as_one_surface() {
             .iter()
             .all(|&v| posed.normals[v as usize] == posed.normals[set[0] as usize]));
     }
+}
+
+#[test]
+fn a_truncated_jpeg_is_refused_not_filled_with_grey() {
+    let jpeg = encoded(
+        64,
+        64,
+        |x, y| [(x * 4) as u8, (y * 4) as u8, 90],
+        image::ImageFormat::Jpeg,
+    );
+    assert!(load(&textured_rig("jpeg-whole", &jpeg, |_| {}))
+        .mesh
+        .group("skin")
+        .unwrap()
+        .albedo
+        .is_some());
+    let cut = &jpeg[..jpeg.len() / 2];
+    let e = Rig::load(&textured_rig("jpeg-cut", cut, |_| {}))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("a complete JPEG image") && e.contains("truncated"),
+        "{e}"
+    );
+}
+
+#[test]
+fn an_image_goes_on_every_group_of_its_name_and_coordinates_without_one_are_dropped() {
+    // tobj starts a new group at each `usemtl` in an object: here the tongue is a second
+    // group named `skin`.
+    let image = png(2, 2, |_, _| [200, 100, 50]);
+    let rig = textured_rig("same-name", &image, |rig| {
+        let groups = rig["mesh"]["groups"].as_array_mut().unwrap();
+        groups.retain(|g| g != "tongue");
+        rig["gloss"]["groups"]
+            .as_object_mut()
+            .unwrap()
+            .remove("tongue");
+    });
+    let obj = std::fs::read_to_string(rig.with_file_name("head.obj")).unwrap();
+    std::fs::write(
+        rig.with_file_name("head.obj"),
+        obj.replace("o tongue", "o skin"),
+    )
+    .unwrap();
+    let loaded = load(&rig);
+    let skins: Vec<_> = (loaded.mesh.groups.iter())
+        .filter(|g| g.name == "skin")
+        .collect();
+    assert_eq!(skins.len(), 2);
+    assert!(
+        skins.iter().all(|g| g.albedo.is_some()),
+        "both groups named skin"
+    );
+    // The same OBJ, `vt` and all, with no image named: no coordinates are kept, so it
+    // simplifies and exports as an untextured head.
+    let plain = textured_rig("vt-only", &image, |rig| {
+        rig["mesh"]["textures"] = serde_json::json!({});
+    });
+    let loaded = load(&plain);
+    assert!(loaded.mesh.uvs.is_empty() && !loaded.mesh.is_textured());
+}
+
+/// The default head as one object `Head` with the materials `face` (the skin and the mouth)
+/// and `iris` (the eyeballs), in an MTL file with a one-value `Kd` line (valid MTL, on which
+/// tobj's own MTL reader panics).
+fn one_object_head(dir: &Path) -> PathBuf {
+    let mut obj = String::from("mtllib head.mtl\no Head\n");
+    for line in textured_obj(false).lines() {
+        if let Some(name) = line.strip_prefix("o ") {
+            let material = if name.starts_with("eye_") {
+                "iris"
+            } else {
+                "face"
+            };
+            obj.push_str(&format!("usemtl {material}\n"));
+            continue;
+        }
+        if line.starts_with("v ") {
+            let xyz: Vec<&str> = line.split_whitespace().take(4).collect();
+            obj.push_str(&xyz.join(" "));
+        } else {
+            obj.push_str(line);
+        }
+        obj.push('\n');
+    }
+    std::fs::write(dir.join("head.obj"), obj).unwrap();
+    std::fs::write(
+        dir.join("head.mtl"),
+        "newmtl face\nKd 0.8\nmap_Kd -s 1 1 1 skin.png\nnewmtl iris\nKd 0.5\nmap_Kd eye.png\n",
+    )
+    .unwrap();
+    std::fs::write(dir.join("skin.png"), png(2, 2, |_, _| [220, 170, 140])).unwrap();
+    std::fs::write(dir.join("eye.png"), png(2, 2, |_, _| [60, 90, 160])).unwrap();
+    dir.join("head.obj")
+}
+
+#[test]
+fn eyeballs_cut_out_of_a_head_with_two_materials_keep_their_own_image() {
+    let dir = common::cli::fresh_dir("rig-textures", "two-materials");
+    let obj = one_object_head(&dir);
+    let out = common::cli::facevo(&["rig", "template", common::cli::arg(&obj)]);
+    assert!(out.status.success(), "{}", common::cli::stderr(&out));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("head.rig.json")).unwrap()).unwrap();
+    assert_eq!(
+        json["mesh"]["textures"],
+        serde_json::json!({"Head": "skin.png", "eye_l": "eye.png", "eye_r": "eye.png"})
+    );
+    let check =
+        common::cli::facevo(&["rig", "check", common::cli::arg(&dir.join("head.rig.json"))]);
+    assert!(check.status.success(), "{}", common::cli::stderr(&check));
+}
+
+#[test]
+fn rig_template_notes_a_material_library_it_cannot_read() {
+    let dir = common::cli::fresh_dir("rig-textures", "no-library");
+    let obj = one_object_head(&dir);
+    std::fs::remove_file(dir.join("head.mtl")).unwrap();
+    let out = common::cli::facevo(&["rig", "template", common::cli::arg(&obj)]);
+    assert!(out.status.success(), "{}", common::cli::stderr(&out));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("the material library") && stdout.contains("head.mtl cannot be read"),
+        "{stdout}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("head.rig.json")).unwrap()).unwrap();
+    assert!(json["mesh"]["textures"].is_null(), "no images: {json}");
 }

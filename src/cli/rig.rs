@@ -79,6 +79,74 @@ fn check(rig: &str, out: Option<&Path>) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// The image each group of the template gets, by name: the image its triangles wear (from
+/// the OBJ's materials), leaving out the triangles cut out as eyeballs, which get the image
+/// they wore themselves. A rig names one image per group name, so a name whose triangles wear
+/// different images (or some none) gets none, with a note.
+fn template_images(
+    mesh: &facevo::mesh::Mesh,
+    materials: &facevo::rig::textures::MaterialImages,
+    eye_triangles: &[(String, Vec<u32>)],
+    notes: &mut Vec<String>,
+) -> Vec<(String, PathBuf)> {
+    let per_triangle = &materials.per_triangle;
+    if per_triangle.is_empty() {
+        return Vec::new();
+    }
+    if per_triangle.len() != mesh.triangle_count() {
+        notes.push(format!(
+            "the materials' faces ({}) do not match the mesh's triangles ({}): no images used",
+            per_triangle.len(),
+            mesh.triangle_count()
+        ));
+        return Vec::new();
+    }
+    let cut: std::collections::HashSet<u32> = eye_triangles
+        .iter()
+        .flat_map(|(_, t)| t.iter().copied())
+        .collect();
+    // The one image `triangles` all wear; `Err` when they wear different ones or some none.
+    let worn = |triangles: &mut dyn Iterator<Item = u32>| -> Result<Option<usize>, ()> {
+        let mut seen: Option<Option<usize>> = None;
+        for t in triangles {
+            let image = per_triangle[t as usize];
+            match seen {
+                None => seen = Some(image),
+                Some(s) if s != image => return Err(()),
+                Some(_) => {}
+            }
+        }
+        Ok(seen.flatten())
+    };
+    let mut names: Vec<&str> = Vec::new();
+    for g in &mesh.groups {
+        if !names.contains(&g.name.as_str()) {
+            names.push(&g.name);
+        }
+    }
+    let mut chosen = Vec::new();
+    let mut choose = |name: &str, image: Result<Option<usize>, ()>, chosen: &mut Vec<_>| match image
+    {
+        Ok(Some(k)) => chosen.push((name.to_string(), materials.images[k].clone())),
+        Ok(None) => {}
+        Err(()) => notes.push(format!(
+            "the faces of group {name} have different materials' images (or some none): \
+                 none is used (give each material its own object, `o`, to texture them)"
+        )),
+    };
+    for name in names {
+        let mut triangles = (mesh.groups.iter())
+            .filter(|g| g.name == name)
+            .flat_map(|g| g.triangles.clone())
+            .filter(|t| !cut.contains(t));
+        choose(name, worn(&mut triangles), &mut chosen);
+    }
+    for (eye, triangles) in eye_triangles {
+        choose(eye, worn(&mut triangles.iter().copied()), &mut chosen);
+    }
+    chosen
+}
+
 fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Result<ExitCode> {
     let bytes =
         std::fs::read(mesh_path).with_context(|| format!("cannot read {}", mesh_path.display()))?;
@@ -103,15 +171,16 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
     let same_dir = out.parent().map(Path::new).unwrap_or(Path::new(""))
         == mesh_path.parent().unwrap_or(Path::new(""));
     let obj_ref = if same_dir {
-        mesh_path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default()
+        PathBuf::from(mesh_path.file_name().unwrap_or_default())
     } else {
-        std::fs::canonicalize(mesh_path)
-            .unwrap_or_else(|_| mesh_path.to_path_buf())
-            .display()
-            .to_string()
+        std::fs::canonicalize(mesh_path).unwrap_or_else(|_| mesh_path.to_path_buf())
+    };
+    let Some(obj_ref) = obj_ref.to_str().map(str::to_string) else {
+        anyhow::bail!(
+            "{}: the path is not UTF-8, which a rig file (JSON) cannot hold; rename the mesh or \
+             its folder",
+            obj_ref.display()
+        );
     };
     // Used only when the eyeballs have to be split out of another group: next to the rig.
     let split_path = out.with_file_name(format!(
@@ -135,29 +204,31 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
         &split_ref,
         &mesh_path.display().to_string(),
     )?;
-    if let Some(text) = &made.split_obj {
-        if !force && std::fs::symlink_metadata(&split_path).is_ok() {
-            anyhow::bail!(
-                "{} already exists; refusing to replace it: pass --force to overwrite it, or \
-                 name the rig elsewhere with -o",
-                split_path.display()
-            );
-        }
-        facevo::fsutil::write_output(&split_path, text.as_bytes())
-            .with_context(|| format!("cannot write {}", split_path.display()))?;
-    }
     let mut file = made.file;
     let mut notes = made.notes;
+    // Textures from the OBJ's materials, worked out before anything is written.
     let mesh_dir = mesh_path.parent().unwrap_or(Path::new(""));
-    let mut images = facevo::rig::textures::from_materials(&bytes, mesh_dir);
-    // Eyeballs cut out of a textured group keep its image.
-    for (eye, source) in &made.eye_sources {
-        if let Some((_, image)) = images.iter().find(|(g, _)| g == source).cloned() {
-            images.push((eye.clone(), image));
-        }
+    let materials = facevo::rig::textures::from_materials(&bytes, mesh_dir);
+    notes.extend(materials.notes.iter().cloned());
+    // The OBJ the rig names: what `rig check` will read the texture coordinates from.
+    let rig_obj = match &made.split_obj {
+        Some(text) => facevo::rig::obj::parse_obj_parts(text.as_bytes()),
+        None => facevo::rig::obj::parse_obj_parts(&bytes),
     }
-    for (group, image) in images {
+    .map_err(|e| anyhow::anyhow!("{}: not a readable OBJ: {e}", mesh_path.display()))?;
+    for (group, image) in template_images(&mesh, &materials, &made.eye_triangles, &mut notes) {
         if !file.mesh.groups.contains(&group) {
+            continue;
+        }
+        let mut same_name = (rig_obj.mesh.groups.iter().zip(&rig_obj.textured))
+            .filter(|(g, _)| g.name == group)
+            .map(|(_, &textured)| textured);
+        if !same_name.all(|textured| textured) {
+            notes.push(format!(
+                "group {group}'s material names the image {}, which is not used: not every face \
+                 of the group has texture coordinates (`f v/vt …`)",
+                image.display()
+            ));
             continue;
         }
         let checked = std::fs::read(&image)
@@ -172,16 +243,32 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
         }
         // Relative to the rig's folder where the rig sits beside the OBJ, as `mesh.obj` is.
         let reference = match image.strip_prefix(mesh_dir) {
-            Ok(rel) if same_dir => rel.display().to_string(),
-            _ => std::fs::canonicalize(&image)
-                .unwrap_or(image.clone())
-                .display()
-                .to_string(),
+            Ok(rel) if same_dir => rel.to_path_buf(),
+            _ => std::fs::canonicalize(&image).unwrap_or(image.clone()),
+        };
+        let Some(reference) = reference.to_str() else {
+            notes.push(format!(
+                "group {group}'s material names the image {}, which is not used: its path is \
+                 not UTF-8, which a rig file (JSON) cannot hold",
+                image.display()
+            ));
+            continue;
         };
         notes.push(format!(
             "group {group} is textured with {reference} (its material's map_Kd)"
         ));
-        file.mesh.textures.insert(group, reference);
+        file.mesh.textures.insert(group, reference.to_string());
+    }
+    if let Some(text) = &made.split_obj {
+        if !force && std::fs::symlink_metadata(&split_path).is_ok() {
+            anyhow::bail!(
+                "{} already exists; refusing to replace it: pass --force to overwrite it, or \
+                 name the rig elsewhere with -o",
+                split_path.display()
+            );
+        }
+        facevo::fsutil::write_output(&split_path, text.as_bytes())
+            .with_context(|| format!("cannot write {}", split_path.display()))?;
     }
     facevo::fsutil::write_output(&out, facevo::rig::file::to_json(&file).as_bytes())
         .with_context(|| format!("cannot write {}", out.display()))?;

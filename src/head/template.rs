@@ -75,9 +75,9 @@ pub struct Template {
     pub split_obj: Option<String>,
     /// What the user should know (how the eyes were found, or that there are none).
     pub notes: Vec<String>,
-    /// With `split_obj`: for `eye_l` and `eye_r`, the group of the user's mesh each was cut
-    /// from (so a textured head's eyeballs keep its image).
-    pub eye_sources: Vec<(String, String)>,
+    /// With `split_obj`: for `eye_l` and `eye_r`, the triangles of the user's mesh each was
+    /// cut from (so a textured head's eyeballs keep the image those triangles wore).
+    pub eye_triangles: Vec<(String, Vec<u32>)>,
 }
 
 /// A template rig for `mesh` (read from `mesh_name`, named `obj` relative to the rig), checked
@@ -98,7 +98,7 @@ pub fn template_for(
     }
     let mut notes = Vec::new();
     let has_groups = mesh.group("eye_l").is_some() && mesh.group("eye_r").is_some();
-    let mut eye_sources = Vec::new();
+    let mut eye_triangles = Vec::new();
     let (file, rig_mesh, split) = if has_groups {
         let file = template_with(mesh, obj, &Eyes::DefaultGroups);
         (file, mesh.clone(), None)
@@ -119,11 +119,7 @@ pub fn template_for(
             found[1].radius
         ));
         for (name, eye) in ["eye_l", "eye_r"].into_iter().zip(&found) {
-            let source = (eye.triangles.first())
-                .and_then(|&t| mesh.groups.iter().find(|g| g.triangles.contains(&t)));
-            if let Some(g) = source {
-                eye_sources.push((name.to_string(), g.name.clone()));
-            }
+            eye_triangles.push((name.to_string(), eye.triangles.clone()));
         }
         let file = template_with(&split_mesh, split_obj, &Eyes::Found(found));
         (file, split_mesh, Some(text))
@@ -153,7 +149,7 @@ pub fn template_for(
         file,
         split_obj: split,
         notes,
-        eye_sources,
+        eye_triangles,
     })
 }
 

@@ -188,7 +188,12 @@ pub(super) fn mip_chain(width: u32, height: u32, rgba: &[u8]) -> Vec<(u32, u32, 
         let mut out = Vec::with_capacity(4 * nw * nh);
         for y in 0..nh {
             for x in 0..nw {
-                let (xs, ys) = (2 * x..(2 * x + 2).min(w), 2 * y..(2 * y + 2).min(h));
+                // An odd side's last texel of the level below takes three texels, not two,
+                // so the row or column left over is not dropped.
+                let span = |i: usize, n: usize, side: usize| {
+                    2 * i..if i + 1 == n { side } else { 2 * i + 2 }
+                };
+                let (xs, ys) = (span(x, nw, w), span(y, nh, h));
                 let mut sum = [0.0f32; 4];
                 let mut count = 0.0;
                 for sy in ys.clone() {
@@ -408,6 +413,15 @@ mod tests {
         let levels = mip_chain(2, 2, &rgba);
         assert_eq!(levels.len(), 2);
         assert_eq!(levels[1], (1, 1, vec![188, 188, 188, 255]));
+        // Odd sides: the last texel takes the row or column left over (a 3×3 image with a
+        // white last row and column is 5/9 white at 1×1, linear 0.556: sRGB 197).
+        let odd: Vec<u8> = (0..9)
+            .flat_map(|i| {
+                let c = if i % 3 == 2 || i / 3 == 2 { 255 } else { 0 };
+                [c, c, c, 255]
+            })
+            .collect();
+        assert_eq!(mip_chain(3, 3, &odd)[1], (1, 1, vec![197, 197, 197, 255]));
         let sizes: Vec<(u32, u32)> = mip_chain(5, 3, &[7; 4 * 15])
             .iter()
             .map(|(w, h, texels)| {

@@ -247,6 +247,11 @@ fn from_file(
         message,
     })?;
     let mut problems = textures::attach(file, &mut parsed, rig_name, obj_name, read_texture);
+    // Texture coordinates matter only with an image: a rig that names none simplifies and
+    // exports as an untextured one.
+    if !parsed.mesh.is_textured() {
+        parsed.mesh.uvs.clear();
+    }
     match validate::build_rig(file, parsed.mesh, rig_name, obj_name) {
         Ok(rig) if problems.is_empty() => Ok(rig),
         Ok(_) => Err(RigError::Invalid { problems }),

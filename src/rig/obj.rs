@@ -44,11 +44,9 @@ pub(crate) const LOAD_OPTIONS: tobj::LoadOptions = tobj::LoadOptions {
 /// Vertices that tobj split (where a position has several `vt` or `vn`) become
 /// [`Mesh::seams`].
 pub fn parse_obj_parts(bytes: &[u8]) -> Result<ParsedObj, String> {
-    let mut reader = std::io::BufReader::new(bytes);
-    let (models, _materials) = tobj::load_obj_buf(&mut reader, &LOAD_OPTIONS, |_| {
-        Ok((Vec::new(), Default::default()))
-    })
-    .map_err(|e| e.to_string())?;
+    check_vertex_colours(bytes)?;
+    let models = load(bytes, &LOAD_OPTIONS)?;
+    let seams = split_vertices(bytes, &models);
     let mut mesh = Mesh::default();
     let (mut colored, mut textured) = (Vec::new(), Vec::new());
     let mut uvs: Vec<[f32; 2]> = Vec::new();
@@ -91,16 +89,100 @@ pub fn parse_obj_parts(bytes: &[u8]) -> Result<ParsedObj, String> {
     if textured.iter().any(|&t| t) {
         mesh.uvs = uvs;
     }
-    mesh.seams = crate::mesh::find_seams(
-        &mesh.positions,
-        mesh.groups.iter().map(|g| g.vertices.clone()),
-    );
+    mesh.seams = seams;
     mesh.recompute_normals();
     Ok(ParsedObj {
         mesh,
         colored,
         textured,
     })
+}
+
+/// Vertex colours on some `v` lines but not on others: tobj reads them for every `v` line or
+/// none, and otherwise fails on a face with a message that names no line (or gives faces
+/// another vertex's colour). Named here with a line of each kind.
+fn check_vertex_colours(bytes: &[u8]) -> Result<(), String> {
+    let (mut coloured, mut plain) = (None, None);
+    for (n, line) in bytes.split(|&b| b == b'\n').enumerate() {
+        let line = String::from_utf8_lossy(line);
+        let mut words = line.split_whitespace();
+        if words.next() != Some("v") {
+            continue;
+        }
+        let slot = if words.count() >= 6 {
+            &mut coloured
+        } else {
+            &mut plain
+        };
+        slot.get_or_insert(n + 1);
+        if let (Some(c), Some(p)) = (coloured, plain) {
+            return Err(format!(
+                "line {c} gives its vertex a colour (`v x y z r g b`) but line {p} does not: \
+                 expected colours on every `v` line or on none"
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn load(bytes: &[u8], options: &tobj::LoadOptions) -> Result<Vec<tobj::Model>, String> {
+    let mut reader = std::io::BufReader::new(bytes);
+    let (models, _materials) = tobj::load_obj_buf(&mut reader, options, |_| {
+        Ok((Vec::new(), Default::default()))
+    })
+    .map_err(|e| e.to_string())?;
+    Ok(models)
+}
+
+/// The vertices tobj split (one `v` line used with several `vt` or `vn`), as sets of
+/// [`Mesh`] vertex numbers: found by reading the OBJ again with one index per attribute,
+/// where each face corner names its `v` line, and matching the corners. Two `v` lines at the
+/// same place stay apart (a closed lip slit must open). Empty where nothing was split, or if
+/// the two readings disagree (then no vertex is welded).
+fn split_vertices(bytes: &[u8], single: &[tobj::Model]) -> Vec<Vec<u32>> {
+    let splits = |m: &tobj::Model| m.mesh.texcoords.len() + m.mesh.normals.len() > 0;
+    if !single.iter().any(splits) {
+        return Vec::new();
+    }
+    let Ok(multi) = load(
+        bytes,
+        &tobj::LoadOptions {
+            single_index: false,
+            ..LOAD_OPTIONS
+        },
+    ) else {
+        return Vec::new();
+    };
+    if multi.len() != single.len() {
+        return Vec::new();
+    }
+    let mut seams = Vec::new();
+    let mut base = 0u32;
+    for (s, m) in single.iter().zip(&multi) {
+        let count = (s.mesh.positions.len() / 3) as u32;
+        if s.mesh.indices.len() != m.mesh.indices.len() {
+            return Vec::new();
+        }
+        // The `v` line (this object's numbering) of each vertex.
+        let mut line = vec![u32::MAX; count as usize];
+        for (&v, &p) in s.mesh.indices.iter().zip(&m.mesh.indices) {
+            match line.get_mut(v as usize) {
+                Some(slot) if *slot == u32::MAX || *slot == p => *slot = p,
+                _ => return Vec::new(),
+            }
+        }
+        let mut by_line: HashMap<u32, Vec<u32>> = HashMap::new();
+        for (v, &p) in line.iter().enumerate() {
+            if p != u32::MAX {
+                by_line.entry(p).or_default().push(base + v as u32);
+            }
+        }
+        let mut sets: Vec<Vec<u32>> = by_line.into_values().filter(|set| set.len() > 1).collect();
+        sets.sort_unstable();
+        seams.extend(sets);
+        base += count;
+    }
+    seams
 }
 
 /// Problems that make a mesh unusable for deformation: no triangles, non-finite positions,
@@ -142,6 +224,29 @@ pub fn mesh_problems(mesh: &Mesh, file: &str) -> Vec<Problem> {
                 format!("finite coordinates within ±{limit:e} (no NaN, infinity or overflow)"),
             ));
         }
+    }
+    // Texture coordinates far outside the image still repeat it; NaN or infinity would reach
+    // the sampler and the exports.
+    let bad_uvs: Vec<usize> = (mesh.uvs.iter().enumerate())
+        .filter(|(_, uv)| !uv.iter().all(|c| c.is_finite() && c.abs() <= limit))
+        .map(|(i, _)| i)
+        .collect();
+    for &i in bad_uvs.iter().take(12) {
+        let [u, v] = mesh.uvs[i];
+        problems.push(Problem::new(
+            file,
+            format!("vertex[{i}] vt"),
+            format!("({u}, {})", 1.0 - v),
+            format!("finite texture coordinates within ±{limit:e} (no NaN or infinity)"),
+        ));
+    }
+    if bad_uvs.len() > 12 {
+        problems.push(Problem::new(
+            file,
+            "vt",
+            format!("{} more with bad texture coordinates", bad_uvs.len() - 12),
+            "finite texture coordinates",
+        ));
     }
     let mut directed: HashMap<(u32, u32), u32> = HashMap::new();
     let mut undirected: HashMap<(u32, u32), u32> = HashMap::new();
@@ -208,6 +313,53 @@ mod tests {
         assert_eq!(mesh.colors[0], [1.0, 1.0, 1.0]);
         assert_eq!(mesh.colors[3], [0.0, 0.0, 0.0]);
         assert!(mesh_problems(&mesh, "x.obj").is_empty());
+    }
+
+    #[test]
+    fn only_vertices_that_tobj_split_are_seams() {
+        // A square of two triangles whose corner `v 2` has two `vt` (split into two vertices),
+        // and below it a second sheet whose own `v` lines lie exactly on the square's bottom
+        // edge (a closed lip slit): those stay apart.
+        let obj = "o top\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n\
+                   vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.5 0\n\
+                   f 1/1 2/2 3/3\nf 1/1 3/3 4/4\nf 2/5 3/3 1/1\n\
+                   o bottom\nv 0 0 0\nv 1 0 0\nv 0 -1 0\nf 5 6 7\n";
+        let parsed = parse_obj_parts(obj.as_bytes()).unwrap();
+        let m = &parsed.mesh;
+        assert_eq!(m.seams.len(), 1, "{:?}", m.seams);
+        let set = &m.seams[0];
+        assert_eq!(set.len(), 2);
+        assert!(
+            set.iter().all(|&v| m.positions[v as usize] == Vec3::X),
+            "{set:?}"
+        );
+        let bottom = m.group("bottom").unwrap().vertices.clone();
+        assert!(
+            m.seams.iter().flatten().all(|v| !bottom.contains(v)),
+            "another object's vertex at the same place is no seam: {:?}",
+            m.seams
+        );
+        // Without `vt` or `vn` nothing is split, and no seam is looked for.
+        let plain = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 0\nv 1 0 0\nv 0 -1 0\nf 1 2 3\nf 5 4 6\n";
+        assert!(parse_obj(plain.as_bytes()).unwrap().seams.is_empty());
+    }
+
+    #[test]
+    fn texture_coordinates_must_be_finite() {
+        let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt nan 1\nvt 1e39 0\nf 1/1 2/2 3/3\n";
+        let mesh = parse_obj(obj.as_bytes()).unwrap();
+        let problems = mesh_problems(&mesh, "x.obj");
+        let fields: Vec<&str> = problems.iter().map(|p| p.field.as_str()).collect();
+        assert_eq!(fields, ["vertex[1] vt", "vertex[2] vt"], "{problems:?}");
+        assert!(problems[0].value.contains("NaN"), "{problems:?}");
+    }
+
+    #[test]
+    fn colours_on_some_vertices_only_are_named_with_their_lines() {
+        let obj = "o skin\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n\
+                   o eye\nv 0 0 1 1 1 1\nv 1 0 1 1 1 1\nv 0 1 1 1 1 1\nf 4 5 6\n";
+        let e = parse_obj(obj.as_bytes()).unwrap_err();
+        assert!(e.contains("line 7") && e.contains("line 2"), "{e}");
     }
 
     #[test]

@@ -32,7 +32,11 @@ pub(super) fn attach(
         let mut bad = |file: &str, value: String, expected: String| {
             problems.push(Problem::new(file, field.clone(), value, expected))
         };
-        let Some(index) = parsed.mesh.groups.iter().position(|g| &g.name == group) else {
+        // Every group of that name (an OBJ may repeat one, e.g. per material).
+        let indices: Vec<usize> = (0..parsed.mesh.groups.len())
+            .filter(|&k| &parsed.mesh.groups[k].name == group)
+            .collect();
+        if indices.is_empty() {
             let names: Vec<String> = (parsed.mesh.groups.iter())
                 .map(|g| format!("{:?}", g.name))
                 .collect();
@@ -45,43 +49,44 @@ pub(super) fn attach(
                 ),
             );
             continue;
-        };
-        if !parsed.textured[index] {
+        }
+        if indices.iter().any(|&k| !parsed.textured[k]) {
             bad(
                 obj_name,
                 format!("group {group:?} without texture coordinates"),
-                format!("`vt` coordinates on the faces of group {group:?} (`f v/vt …`)"),
+                format!("`vt` coordinates on every face of group {group:?} (`f v/vt …`)"),
             );
             continue;
         }
-        if let Some(map) = loaded.get(path.as_str()) {
-            let map = map.clone();
-            whiten_uncolored(parsed, index);
-            parsed.mesh.groups[index].albedo = Some(map);
-            continue;
+        let map = match loaded.get(path.as_str()) {
+            Some(map) => map.clone(),
+            None => {
+                let (shown, bytes) = match read(path) {
+                    Ok(read) => read,
+                    Err(reason) => {
+                        bad(
+                            rig_name,
+                            format!("{path:?}"),
+                            format!("a readable image file ({reason})"),
+                        );
+                        continue;
+                    }
+                };
+                let map = match decode_image(&shown, &bytes) {
+                    Ok(map) => Arc::new(map),
+                    Err(expected) => {
+                        bad(&shown, format!("{path:?}"), expected);
+                        continue;
+                    }
+                };
+                loaded.insert(path, map.clone());
+                map
+            }
+        };
+        for k in indices {
+            whiten_uncolored(parsed, k);
+            parsed.mesh.groups[k].albedo = Some(map.clone());
         }
-        let (shown, bytes) = match read(path) {
-            Ok(read) => read,
-            Err(reason) => {
-                bad(
-                    rig_name,
-                    format!("{path:?}"),
-                    format!("a readable image file ({reason})"),
-                );
-                continue;
-            }
-        };
-        let map = match decode_image(&shown, &bytes) {
-            Ok(map) => map,
-            Err(expected) => {
-                bad(&shown, format!("{path:?}"), expected);
-                continue;
-            }
-        };
-        let map = Arc::new(map);
-        loaded.insert(path, map.clone());
-        whiten_uncolored(parsed, index);
-        parsed.mesh.groups[index].albedo = Some(map);
     }
     problems
 }
@@ -96,34 +101,120 @@ fn whiten_uncolored(parsed: &mut ParsedObj, index: usize) {
     }
 }
 
-/// The albedo images an OBJ's materials name (`mtllib`, `usemtl`, `map_Kd`) for its groups
-/// that have texture coordinates: (group, image path). MTL files and images are looked up in
-/// `obj_dir`; a group appears once (its first material with an image). What `facevo rig
-/// template` puts in `mesh.textures`.
-pub fn from_materials(obj: &[u8], obj_dir: &Path) -> Vec<(String, PathBuf)> {
+/// The albedo images an OBJ's materials name (`mtllib`, `usemtl`, `map_Kd`), and which of
+/// them each triangle wears, in the triangle numbering of [`super::obj::parse_obj_parts`].
+/// What `facevo rig template` puts in `mesh.textures`.
+#[derive(Debug, Default)]
+pub struct MaterialImages {
+    /// Image paths (MTL files and images are looked up in the OBJ's folder).
+    pub images: Vec<PathBuf>,
+    /// Per triangle: its material's image, where its part of the OBJ has texture coordinates.
+    /// Empty when the OBJ names no images or its materials could not be matched to its faces.
+    pub per_triangle: Vec<Option<usize>>,
+    /// Material libraries that could not be read.
+    pub notes: Vec<String>,
+}
+
+/// Reads `obj`'s materials (see [`MaterialImages`]). tobj starts a new part at each `usemtl`
+/// that names a known material; the parts keep the faces' order, so their triangles,
+/// concatenated, are the rig's triangles in its own numbering.
+pub fn from_materials(obj: &[u8], obj_dir: &Path) -> MaterialImages {
+    // tobj takes a `Fn` loader.
+    let notes = std::cell::RefCell::new(Vec::new());
     let mut reader = std::io::BufReader::new(obj);
-    let Ok((models, Ok(materials))) =
-        tobj::load_obj_buf(&mut reader, &super::obj::LOAD_OPTIONS, |p| {
-            tobj::load_mtl(obj_dir.join(p))
-        })
-    else {
-        return Vec::new();
+    let loaded = tobj::load_obj_buf(&mut reader, &super::obj::LOAD_OPTIONS, |p| {
+        read_mtl(&obj_dir.join(p), &mut notes.borrow_mut())
+    });
+    let mut out = MaterialImages {
+        notes: notes.into_inner(),
+        ..Default::default()
     };
-    let mut found: Vec<(String, PathBuf)> = Vec::new();
+    let Ok((models, Ok(materials))) = loaded else {
+        return out;
+    };
     for model in &models {
         let m = &model.mesh;
+        let has_uvs = !m.positions.is_empty() && m.texcoords.len() * 3 == m.positions.len() * 2;
         let image = (m.material_id)
             .and_then(|i| materials.get(i))
             .and_then(|mat| mat.diffuse_texture.as_deref())
-            .filter(|t| !t.trim().is_empty());
-        let has_uvs = !m.positions.is_empty() && m.texcoords.len() * 3 == m.positions.len() * 2;
-        if let Some(image) = image.filter(|_| has_uvs) {
-            if !found.iter().any(|(g, _)| g == &model.name) {
-                found.push((model.name.clone(), obj_dir.join(image.trim())));
+            .filter(|t| has_uvs && !t.trim().is_empty())
+            .map(|t| obj_dir.join(t.trim()));
+        let slot = image.map(|path| match out.images.iter().position(|p| *p == path) {
+            Some(k) => k,
+            None => {
+                out.images.push(path);
+                out.images.len() - 1
             }
+        });
+        let triangles = m.indices.len() / 3;
+        out.per_triangle
+            .extend(std::iter::repeat_n(slot, triangles));
+    }
+    if out.images.is_empty() {
+        out.per_triangle.clear();
+    }
+    out
+}
+
+/// The materials of the MTL file at `path` with their `map_Kd` images, read here rather than
+/// by tobj (whose MTL reader panics on some valid lines, such as `Kd 0.8`): only `newmtl` and
+/// `map_Kd` matter to a rig. An unreadable file gives no materials and a note.
+fn read_mtl(path: &Path, notes: &mut Vec<String>) -> tobj::MTLLoadResult {
+    let mut materials: Vec<tobj::Material> = Vec::new();
+    let text = match std::fs::read(path) {
+        Ok(bytes) => String::from_utf8_lossy(&bytes).into_owned(),
+        Err(e) => {
+            notes.push(format!(
+                "the material library {} cannot be read ({e}): no images from it",
+                path.display()
+            ));
+            return Ok((materials, Default::default()));
+        }
+    };
+    for line in text.lines() {
+        let line = line.trim();
+        let (keyword, rest) = line.split_once(char::is_whitespace).unwrap_or((line, ""));
+        let rest = rest.trim();
+        match keyword {
+            "newmtl" => materials.push(tobj::Material {
+                name: rest.to_string(),
+                ..Default::default()
+            }),
+            "map_Kd" if !rest.is_empty() => {
+                if let Some(material) = materials.last_mut() {
+                    material.diffuse_texture = Some(map_file(rest).to_string());
+                }
+            }
+            _ => {}
         }
     }
-    found
+    let mut result: tobj::MTLLoadResult = Ok((materials, Default::default()));
+    if let Ok((materials, names)) = &mut result {
+        for (i, m) in materials.iter().enumerate() {
+            names.entry(m.name.clone()).or_insert(i);
+        }
+    }
+    result
+}
+
+/// The file of a `map_Kd` statement: the whole rest of the line (names may hold spaces),
+/// or its last word when it starts with options (`-s 1 1 1 skin.png`).
+fn map_file(rest: &str) -> &str {
+    if rest.starts_with('-') {
+        rest.split_whitespace().last().unwrap_or(rest)
+    } else {
+        rest
+    }
+}
+
+/// Whether a JPEG's last scan is followed by the end-of-image marker (FF D9). The decoder
+/// fills what a truncated file lacks with grey rather than failing; entropy-coded data never
+/// holds FF D9 (a data byte FF is followed by 00), so the marker after the last start-of-scan
+/// (FF DA) is the file's own.
+fn jpeg_is_complete(bytes: &[u8]) -> bool {
+    let last_scan = bytes.windows(2).rposition(|w| w == [0xFF, 0xDA]);
+    last_scan.is_some_and(|at| bytes[at..].windows(2).any(|w| w == [0xFF, 0xD9]))
 }
 
 /// A PNG or JPEG file's pixels as 8-bit sRGB RGBA (`shown` names it in messages), or what was
@@ -135,6 +226,12 @@ pub fn decode_image(shown: &str, bytes: &[u8]) -> Result<AlbedoMap, String> {
         Ok(other) => return Err(expected(&format!("this is {other:?}"))),
         Err(e) => return Err(expected(&e)),
     };
+    if format == image::ImageFormat::Jpeg && !jpeg_is_complete(bytes) {
+        return Err(
+            "a complete JPEG image (this one ends before its end-of-image marker: truncated?)"
+                .to_string(),
+        );
+    }
     let reader = image::ImageReader::with_format(std::io::Cursor::new(bytes), format);
     let (width, height) = reader.into_dimensions().map_err(|e| expected(&e))?;
     if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE {
