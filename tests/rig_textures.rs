@@ -382,20 +382,7 @@ fn rig_template_takes_the_images_the_obj_materials_name() {
 fn a_textured_head_in_one_object_keeps_its_image_on_the_eyeballs_template_cuts_out() {
     let dir = common::cli::fresh_dir("rig-textures", "one-object");
     // One object, no vertex colours: the eyeballs are found as separate round parts.
-    let mut obj = String::from("mtllib head.mtl\no Head\nusemtl face\n");
-    for line in textured_obj(false).lines() {
-        if line.starts_with("o ") {
-            continue;
-        }
-        if line.starts_with("v ") {
-            let xyz: Vec<&str> = line.split_whitespace().take(4).collect();
-            obj.push_str(&xyz.join(" "));
-        } else {
-            obj.push_str(line);
-        }
-        obj.push('\n');
-    }
-    std::fs::write(dir.join("head.obj"), obj).unwrap();
+    std::fs::write(dir.join("head.obj"), one_object_obj(|_| "face")).unwrap();
     std::fs::write(dir.join("head.mtl"), "newmtl face\nmap_Kd skin.png\n").unwrap();
     std::fs::write(dir.join("skin.png"), png(2, 2, |_, _| [90, 160, 220])).unwrap();
     let out = common::cli::facevo(&["rig", "template", common::cli::arg(&dir.join("head.obj"))]);
@@ -523,19 +510,13 @@ fn an_image_goes_on_every_group_of_its_name_and_coordinates_without_one_are_drop
     assert!(loaded.mesh.uvs.is_empty() && !loaded.mesh.is_textured());
 }
 
-/// The default head as one object `Head` with the materials `face` (the skin and the mouth)
-/// and `iris` (the eyeballs), in an MTL file with a one-value `Kd` line (valid MTL, on which
-/// tobj's own MTL reader panics).
-fn one_object_head(dir: &Path) -> PathBuf {
+/// [`textured_obj`] as one object `Head` without vertex colours (`mtllib head.mtl`), each of
+/// the default head's parts starting with `usemtl material(part)`.
+fn one_object_obj(material: impl Fn(&str) -> &'static str) -> String {
     let mut obj = String::from("mtllib head.mtl\no Head\n");
     for line in textured_obj(false).lines() {
-        if let Some(name) = line.strip_prefix("o ") {
-            let material = if name.starts_with("eye_") {
-                "iris"
-            } else {
-                "face"
-            };
-            obj.push_str(&format!("usemtl {material}\n"));
+        if let Some(part) = line.strip_prefix("o ") {
+            obj.push_str(&format!("usemtl {}\n", material(part)));
             continue;
         }
         if line.starts_with("v ") {
@@ -546,7 +527,21 @@ fn one_object_head(dir: &Path) -> PathBuf {
         }
         obj.push('\n');
     }
-    std::fs::write(dir.join("head.obj"), obj).unwrap();
+    obj
+}
+
+/// The default head as one object `Head` with the materials `face` (the skin and the mouth)
+/// and `iris` (the eyeballs), in an MTL file with a one-value `Kd` line (valid MTL, on which
+/// tobj's own MTL reader panics).
+fn one_object_head(dir: &Path) -> PathBuf {
+    let material = |part: &str| {
+        if part.starts_with("eye_") {
+            "iris"
+        } else {
+            "face"
+        }
+    };
+    std::fs::write(dir.join("head.obj"), one_object_obj(material)).unwrap();
     std::fs::write(
         dir.join("head.mtl"),
         "newmtl face\nKd 0.8\nmap_Kd -s 1 1 1 skin.png\nnewmtl iris\nKd 0.5\nmap_Kd eye.png\n",
