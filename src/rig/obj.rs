@@ -32,7 +32,7 @@ pub struct ParsedObj {
 
 /// How tobj reads every OBJ: one index per vertex (splitting a position with several `vt` or
 /// `vn`), faces fanned into triangles, points and lines left out. One setting, so that
-/// [`super::textures::from_materials`] sees the same groups as the rig.
+/// [`super::textures::from_materials`] numbers the triangles as the rig does.
 pub(crate) const LOAD_OPTIONS: tobj::LoadOptions = tobj::LoadOptions {
     single_index: true,
     triangulate: true,
