@@ -581,6 +581,11 @@ fn rig_template_notes_a_material_library_it_cannot_read() {
         stdout.contains("the material library") && stdout.contains("head.mtl cannot be read"),
         "{stdout}"
     );
+    assert!(
+        stdout.contains("material face (usemtl, line ")
+            && stdout.contains("is in no material library: its faces get no image"),
+        "{stdout}"
+    );
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("head.rig.json")).unwrap()).unwrap();
     assert!(json["mesh"]["textures"].is_null(), "no images: {json}");

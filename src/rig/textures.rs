@@ -132,6 +132,7 @@ pub fn from_materials(obj: &[u8], obj_dir: &Path) -> MaterialImages {
     let Ok((models, Ok(materials))) = loaded else {
         return out;
     };
+    out.notes.extend(unknown_materials(obj, &materials));
     for model in &models {
         let m = &model.mesh;
         let has_uvs = !m.positions.is_empty() && m.texcoords.len() * 3 == m.positions.len() * 2;
@@ -155,6 +156,32 @@ pub fn from_materials(obj: &[u8], obj_dir: &Path) -> MaterialImages {
         out.per_triangle.clear();
     }
     out
+}
+
+/// A note for each material a `usemtl` line names that no material library defines (its
+/// faces get no image), with the line of its first use.
+fn unknown_materials(obj: &[u8], materials: &[tobj::Material]) -> Vec<String> {
+    let mut named: Vec<String> = Vec::new();
+    let mut notes = Vec::new();
+    for (n, line) in obj.split(|&b| b == b'\n').enumerate() {
+        let line = String::from_utf8_lossy(line);
+        let Some(name) = line.trim().strip_prefix("usemtl") else {
+            continue;
+        };
+        let name = name.trim();
+        if name.is_empty() || named.iter().any(|k| k == name) {
+            continue;
+        }
+        named.push(name.to_string());
+        if !materials.iter().any(|m| m.name == name) {
+            notes.push(format!(
+                "material {name} (usemtl, line {}) is in no material library: its faces get no \
+                 image",
+                n + 1
+            ));
+        }
+    }
+    notes
 }
 
 /// The materials of the MTL file at `path` with their `map_Kd` images, read here rather than
