@@ -118,6 +118,23 @@ impl Mesh {
         self.groups.iter().any(|g| g.albedo.is_some())
     }
 
+    /// Whether every vertex has texture coordinates ([`Mesh::uvs`]): what drawing an image,
+    /// simplifying with coordinates and writing `vt` / `TEXCOORD_0` need.
+    pub fn has_uvs(&self) -> bool {
+        !self.uvs.is_empty() && self.uvs.len() == self.positions.len()
+    }
+
+    /// The vertex indices of the triangles `set`, three per triangle.
+    pub fn corner_indices(&self, set: &[u32]) -> Vec<u32> {
+        (set.iter())
+            .flat_map(|&t| {
+                self.indices[3 * t as usize..3 * t as usize + 3]
+                    .iter()
+                    .copied()
+            })
+            .collect()
+    }
+
     /// Each group's triangles, then the triangles no group holds (a triangle in several groups'
     /// ranges belongs to the first): the parts that drawing, simplifying and exporting keep
     /// apart. `groups.len() + 1` lists.
@@ -145,7 +162,7 @@ impl Mesh {
     /// of its image; a mesh without [`Mesh::uvs`] for every vertex has none.
     pub fn albedo_slots(&self) -> (Vec<Arc<AlbedoMap>>, Vec<Option<usize>>) {
         let mut images: Vec<Arc<AlbedoMap>> = Vec::new();
-        let with_uvs = self.uvs.len() == self.positions.len();
+        let with_uvs = self.has_uvs();
         let slots = (self.groups.iter())
             .map(|g| {
                 let map = g.albedo.as_ref().filter(|_| with_uvs)?;

@@ -4,6 +4,8 @@
 //! viewer would (node transforms with the animated rotations, morph targets with the animated
 //! weights) at every frame and compared with the poser's own posed mesh, head and eyes included.
 
+mod common;
+
 use facevo::genome::Chromosome;
 use facevo::pose::{glb_bytes, Poser};
 use facevo::rig::Rig;
@@ -11,24 +13,19 @@ use facevo::timeline::{AnimationSettings, Easing};
 use glam::{Mat4, Quat, Vec3};
 use std::collections::HashMap;
 
-/// A chromosome whose animation turns the head and both eyes (seeded search, so the test never
-/// depends on luck).
+/// A chromosome whose animation turns the head and both eyes.
 fn moving_chromosome(poser: &Poser) -> Chromosome {
-    for seed in 0..200 {
-        let c = Chromosome::random(&mut facevo::rng::seeded(seed));
-        let anim = poser.animate(
-            &c.decode(),
-            &AnimationSettings::timing(3, Easing::Smoothstep),
-        );
-        let moves = (0..anim.frame_count()).any(|f| {
-            let t = anim.targets(f);
-            t.head.iter().all(|&a| a != 0.0) && t.eyes.iter().all(|e| e.gaze_h != 0.0)
-        });
-        if moves {
-            return c;
-        }
-    }
-    panic!("no seed below 200 turns the head on all axes and both eyes");
+    common::chromosome_where(
+        poser,
+        200,
+        "turns the head on all axes and both eyes",
+        |anim| {
+            (0..anim.frame_count()).any(|f| {
+                let t = anim.targets(f);
+                t.head.iter().all(|&a| a != 0.0) && t.eyes.iter().all(|e| e.gaze_h != 0.0)
+            })
+        },
+    )
 }
 
 fn element_size(a: &gltf::Accessor) -> usize {

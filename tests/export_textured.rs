@@ -5,6 +5,8 @@
 //! and, on every face primitive, the same attributes and morph targets as the untextured
 //! head's file; OBJ frames carry `vt` lines that read back to the rig's texture coordinates.
 
+mod common;
+
 use facevo::genome::Chromosome;
 use facevo::pose::{export_frames, glb_bytes, Animation, Poser};
 use facevo::rig::Rig;
@@ -138,21 +140,13 @@ fn skin_textured_rig(name: &str) -> Rig {
 
 /// A chromosome whose animation moves the face (so the file has morph targets).
 fn expressive(poser: &Poser) -> Chromosome {
-    for seed in 0..100 {
-        let c = Chromosome::random(&mut facevo::rng::seeded(seed));
-        let anim = poser.animate(
-            &c.decode(),
-            &AnimationSettings::timing(3, Easing::Smoothstep),
-        );
+    common::chromosome_where(poser, 100, "moves the face", |anim| {
         let mut rest = poser.rest_mesh().clone();
         let mut posed = rest.clone();
         anim.pose_into(0, &mut rest);
         anim.pose_into(anim.frame_count() / 2, &mut posed);
-        if rest.positions != posed.positions {
-            return c;
-        }
-    }
-    panic!("no seed below 100 moves the face");
+        rest.positions != posed.positions
+    })
 }
 
 fn animation<'a>(poser: &'a Poser, c: &Chromosome) -> Animation<'a> {

@@ -79,79 +79,12 @@ fn check(rig: &str, out: Option<&Path>) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The image each group of the template gets, by name: the image its triangles wear (from
-/// the OBJ's materials), leaving out the triangles cut out as eyeballs, which get the image
-/// they wore themselves. A rig names one image per group name, so a name whose triangles wear
-/// different images (or some none) gets none, with a note.
-fn template_images(
-    mesh: &facevo::mesh::Mesh,
-    materials: &facevo::rig::textures::MaterialImages,
-    eye_triangles: &[(String, Vec<u32>)],
-    notes: &mut Vec<String>,
-) -> Vec<(String, PathBuf)> {
-    let per_triangle = &materials.per_triangle;
-    if per_triangle.is_empty() {
-        return Vec::new();
-    }
-    if per_triangle.len() != mesh.triangle_count() {
-        notes.push(format!(
-            "the materials' faces ({}) do not match the mesh's triangles ({}): no images used",
-            per_triangle.len(),
-            mesh.triangle_count()
-        ));
-        return Vec::new();
-    }
-    let cut: std::collections::HashSet<u32> = eye_triangles
-        .iter()
-        .flat_map(|(_, t)| t.iter().copied())
-        .collect();
-    // The one image `triangles` all wear; `Err` when they wear different ones or some none.
-    let worn = |triangles: &mut dyn Iterator<Item = u32>| -> Result<Option<usize>, ()> {
-        let mut seen: Option<Option<usize>> = None;
-        for t in triangles {
-            let image = per_triangle[t as usize];
-            match seen {
-                None => seen = Some(image),
-                Some(s) if s != image => return Err(()),
-                Some(_) => {}
-            }
-        }
-        Ok(seen.flatten())
-    };
-    let mut names: Vec<&str> = Vec::new();
-    for g in &mesh.groups {
-        if !names.contains(&g.name.as_str()) {
-            names.push(&g.name);
-        }
-    }
-    let mut chosen = Vec::new();
-    let mut choose = |name: &str, image: Result<Option<usize>, ()>, chosen: &mut Vec<_>| match image
-    {
-        Ok(Some(k)) => chosen.push((name.to_string(), materials.images[k].clone())),
-        Ok(None) => {}
-        Err(()) => notes.push(format!(
-            "the faces of group {name} have different materials' images (or some none): \
-                 none is used (give each material its own object, `o`, to texture them)"
-        )),
-    };
-    for name in names {
-        let mut triangles = (mesh.groups.iter())
-            .filter(|g| g.name == name)
-            .flat_map(|g| g.triangles.clone())
-            .filter(|t| !cut.contains(t));
-        choose(name, worn(&mut triangles), &mut chosen);
-    }
-    for (eye, triangles) in eye_triangles {
-        choose(eye, worn(&mut triangles.iter().copied()), &mut chosen);
-    }
-    chosen
-}
-
 fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Result<ExitCode> {
     let bytes =
         std::fs::read(mesh_path).with_context(|| format!("cannot read {}", mesh_path.display()))?;
-    let mesh = facevo::rig::obj::parse_obj(&bytes)
+    let parsed = facevo::rig::obj::parse_obj_parts(&bytes)
         .map_err(|e| anyhow::anyhow!("{}: not a readable OBJ: {e}", mesh_path.display()))?;
+    let mesh = &parsed.mesh;
     let out = out.unwrap_or_else(|| mesh_path.with_extension("rig.json"));
     if facevo::fsutil::same_file(&out, mesh_path) {
         anyhow::bail!(
@@ -199,7 +132,7 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let made = facevo::head::template::template_for(
-        &mesh,
+        mesh,
         &obj_ref,
         &split_ref,
         &mesh_path.display().to_string(),
@@ -211,12 +144,20 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
     let materials = facevo::rig::textures::from_materials(&bytes, mesh_dir);
     notes.extend(materials.notes.iter().cloned());
     // The OBJ the rig names: what `rig check` will read the texture coordinates from.
+    let split_parsed;
     let rig_obj = match &made.split_obj {
-        Some(text) => facevo::rig::obj::parse_obj_parts(text.as_bytes()),
-        None => facevo::rig::obj::parse_obj_parts(&bytes),
-    }
-    .map_err(|e| anyhow::anyhow!("{}: not a readable OBJ: {e}", mesh_path.display()))?;
-    for (group, image) in template_images(&mesh, &materials, &made.eye_triangles, &mut notes) {
+        Some(text) => {
+            split_parsed = facevo::rig::obj::parse_obj_parts(text.as_bytes()).map_err(|e| {
+                anyhow::anyhow!("{}: not a readable OBJ: {e}", split_path.display())
+            })?;
+            &split_parsed
+        }
+        None => &parsed,
+    };
+    let (images, image_notes) =
+        facevo::rig::textures::images_by_group(mesh, &materials, &made.eye_triangles);
+    notes.extend(image_notes);
+    for (group, image) in images {
         if !file.mesh.groups.contains(&group) {
             continue;
         }

@@ -236,32 +236,28 @@ impl Builder {
             );
             (lo.to_array().to_vec(), hi.to_array().to_vec())
         });
-        self.accessor(
-            name,
-            bytemuck::cast_slice(data),
-            data.len(),
-            (
-                json::accessor::ComponentType::F32,
-                json::accessor::Type::Vec3,
-            ),
-            Some(json::buffer::Target::ArrayBuffer),
-            bounds,
-        )
+        let bytes = bytemuck::cast_slice(data);
+        self.vertex_floats(name, bytes, data.len(), json::accessor::Type::Vec3, bounds)
     }
 
     /// A VEC2 float vertex accessor (texture coordinates).
     fn vec2(&mut self, name: String, data: &[[f32; 2]]) -> json::Index<json::Accessor> {
-        self.accessor(
-            name,
-            bytemuck::cast_slice(data),
-            data.len(),
-            (
-                json::accessor::ComponentType::F32,
-                json::accessor::Type::Vec2,
-            ),
-            Some(json::buffer::Target::ArrayBuffer),
-            None,
-        )
+        let bytes = bytemuck::cast_slice(data);
+        self.vertex_floats(name, bytes, data.len(), json::accessor::Type::Vec2, None)
+    }
+
+    /// A float vertex attribute of `count` elements of `type_`.
+    fn vertex_floats(
+        &mut self,
+        name: String,
+        bytes: &[u8],
+        count: usize,
+        type_: json::accessor::Type,
+        bounds: Option<(Vec<f32>, Vec<f32>)>,
+    ) -> json::Index<json::Accessor> {
+        let component = json::accessor::ComponentType::F32;
+        let target = Some(json::buffer::Target::ArrayBuffer);
+        self.accessor(name, bytes, count, (component, type_), target, bounds)
     }
 
     /// A float accessor of animation data (`type_` SCALAR or VEC4); times get min/max.
@@ -405,7 +401,7 @@ pub fn glb_bytes(anim: &Animation<'_>, id: &str, fps: f32) -> Result<Vec<u8>, Ex
     // Albedo images: each embedded once as PNG, one texture each, one sampler for all (repeat,
     // trilinear: the renderer's).
     let (images, image_of) = triangle_images(rest);
-    let textured = rest.uvs.len() == rest.positions.len();
+    let textured = rest.has_uvs();
     let mut textures = Vec::with_capacity(images.len());
     if !images.is_empty() {
         use json::texture::{MagFilter, MinFilter, WrappingMode};
@@ -495,20 +491,19 @@ pub fn glb_bytes(anim: &Animation<'_>, id: &str, fps: f32) -> Result<Vec<u8>, Ex
         let eye = k != 0;
         let mut primitives = Vec::with_capacity(by_image.len());
         for (image, list) in &by_image {
+            let (kind, roughness) = if eye { ("eye", 0.15) } else { ("skin", 0.6) };
+            let material_name = match *image {
+                None => kind.to_string(),
+                Some(i) => format!("{kind} {}", image_name(&images[i])),
+            };
             let material = *materials.entry((eye, *image)).or_insert_with(|| {
-                let (kind, roughness) = if eye { ("eye", 0.15) } else { ("skin", 0.6) };
-                let name = match *image {
-                    None => kind.to_string(),
-                    Some(i) => format!("{kind} {}", image_name(&images[i])),
-                };
-                b.root
-                    .push(material(&name, roughness, image.map(|i| textures[i])))
+                let texture = image.map(|i| textures[i]);
+                b.root.push(material(&material_name, roughness, texture))
             });
             let name = if by_image.len() == 1 {
                 format!("{} indices", part.name)
             } else {
-                let m = &b.root.materials[material.value()];
-                format!("{} indices {}", part.name, m.name.as_deref().unwrap_or(""))
+                format!("{} indices {material_name}", part.name)
             };
             let indices = b.accessor(
                 name,

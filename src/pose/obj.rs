@@ -91,7 +91,7 @@ pub fn write_obj(mesh: &Mesh, comment: &[String], out: &mut impl Write) -> io::R
             writeln!(out, "v {} {} {}", p.x, p.y, p.z)?;
         }
     }
-    let with_uvs = mesh.uvs.len() == mesh.positions.len();
+    let with_uvs = mesh.has_uvs();
     if with_uvs {
         for [u, v] in &mesh.uvs {
             writeln!(out, "vt {u} {}", 1.0 - v)?;

@@ -176,7 +176,7 @@ pub fn simplify(mesh: &Mesh, target_triangles: usize, extra: &[(&[f32], f32)]) -
         .expect("stride 12 holds xyz");
     let mut weights = vec![COLOR_WEIGHT; 3];
     weights.extend([GLOSS_WEIGHT, NORMAL_WEIGHT, NORMAL_WEIGHT, NORMAL_WEIGHT]);
-    let with_uvs = mesh.uvs.len() == n;
+    let with_uvs = mesh.has_uvs();
     if with_uvs {
         weights.extend([UV_WEIGHT; 2]);
     }
@@ -199,7 +199,7 @@ pub fn simplify(mesh: &Mesh, target_triangles: usize, extra: &[(&[f32], f32)]) -
     let groups = mesh.groups.iter().map(Some).chain([None]);
     let sets: Vec<(Option<&Group>, Vec<u32>)> = groups
         .zip(mesh.triangle_sets())
-        .map(|(g, set)| (g, corner_indices(mesh, &set)))
+        .map(|(g, set)| (g, mesh.corner_indices(&set)))
         .collect();
     let simplified: Vec<(Option<&Group>, Vec<u32>)> = sets
         .into_iter()
@@ -227,17 +227,6 @@ pub fn simplify(mesh: &Mesh, target_triangles: usize, extra: &[(&[f32], f32)]) -
         })
         .collect();
     compact(mesh, &simplified)
-}
-
-/// The vertex indices of the triangles `set` of `mesh`, three per triangle.
-pub(super) fn corner_indices(mesh: &Mesh, set: &[u32]) -> Vec<u32> {
-    (set.iter())
-        .flat_map(|&t| {
-            mesh.indices[3 * t as usize..3 * t as usize + 3]
-                .iter()
-                .copied()
-        })
-        .collect()
 }
 
 /// The entries at `keep` of a per-vertex attribute of `n` vertices; one of another length

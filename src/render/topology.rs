@@ -3,7 +3,6 @@
 //! change per frame).
 
 use super::gpu::Gpu;
-use super::lod::corner_indices;
 use super::RenderError;
 use crate::mesh::{is_closed, welded_indices, AlbedoMap, Mesh};
 use std::collections::HashMap;
@@ -291,12 +290,12 @@ fn draw_order(mesh: &Mesh) -> (Vec<u32>, Vec<Draw>, Vec<Arc<AlbedoMap>>) {
         if set.is_empty() {
             continue;
         }
-        let closed = is_closed(&corner_indices(&welded, set));
+        let closed = is_closed(&welded.corner_indices(set));
         let key = (!closed, slot.map_or(0, |s| s + 1));
         lists
             .entry(key)
             .or_default()
-            .extend(corner_indices(mesh, set));
+            .extend(mesh.corner_indices(set));
     }
     let mut all = Vec::new();
     let mut draws = Vec::new();

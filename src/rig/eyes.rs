@@ -218,7 +218,7 @@ pub fn split_obj(mesh: &Mesh, eyes: &[FoundEye; 2], comment: &str) -> String {
             1.055 * c.powf(1.0 / 2.4) - 0.055
         }
     };
-    let with_uvs = mesh.uvs.len() == mesh.positions.len();
+    let with_uvs = mesh.has_uvs();
     let default_color = super::obj::DEFAULT_SRGB.map(crate::frame::srgb_to_linear);
     let mut written = 0u32;
     for (name, tris) in &objects {

@@ -4,7 +4,7 @@
 use super::error::Problem;
 use super::file::RigFile;
 use super::obj::ParsedObj;
-use crate::mesh::AlbedoMap;
+use crate::mesh::{AlbedoMap, Mesh};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -182,6 +182,60 @@ fn unknown_materials(obj: &[u8], materials: &[tobj::Material]) -> Vec<String> {
         }
     }
     notes
+}
+
+/// The image each group of a template rig gets, by name, and notes: the image the group's
+/// triangles wear ([`MaterialImages::per_triangle`] of `mesh`), leaving out the triangles cut
+/// out as eyeballs (`eye_triangles`), which get the image they wore themselves. A rig names
+/// one image per group name, so a name whose triangles wear different images (or some none)
+/// gets none, with a note.
+pub fn images_by_group(
+    mesh: &Mesh,
+    materials: &MaterialImages,
+    eye_triangles: &[(String, Vec<u32>)],
+) -> (Vec<(String, PathBuf)>, Vec<String>) {
+    let per_triangle = &materials.per_triangle;
+    let mut notes = Vec::new();
+    if per_triangle.is_empty() {
+        return (Vec::new(), notes);
+    }
+    if per_triangle.len() != mesh.triangle_count() {
+        notes.push(format!(
+            "the materials' faces ({}) do not match the mesh's triangles ({}): no images used",
+            per_triangle.len(),
+            mesh.triangle_count()
+        ));
+        return (Vec::new(), notes);
+    }
+    let cut: std::collections::HashSet<u32> = (eye_triangles.iter())
+        .flat_map(|(_, t)| t.iter().copied())
+        .collect();
+    // The triangles each group name keeps, then each eyeball's.
+    let mut parts: Vec<(String, Vec<u32>)> = Vec::new();
+    for g in &mesh.groups {
+        let kept = g.triangles.clone().filter(|t| !cut.contains(t));
+        match parts.iter_mut().find(|(name, _)| *name == g.name) {
+            Some((_, triangles)) => triangles.extend(kept),
+            None => parts.push((g.name.clone(), kept.collect())),
+        }
+    }
+    parts.extend(eye_triangles.iter().cloned());
+    let mut chosen = Vec::new();
+    for (name, triangles) in parts {
+        let mut worn = triangles.iter().map(|&t| per_triangle[t as usize]);
+        let Some(first) = worn.next() else {
+            continue;
+        };
+        if worn.any(|image| image != first) {
+            notes.push(format!(
+                "the faces of group {name} have different materials' images (or some none): \
+                 none is used (give each material its own object, `o`, to texture them)"
+            ));
+        } else if let Some(k) = first {
+            chosen.push((name, materials.images[k].clone()));
+        }
+    }
+    (chosen, notes)
 }
 
 /// The materials of the MTL file at `path` with their `map_Kd` images, read here rather than

@@ -345,6 +345,29 @@ pub fn default_head() -> &'static (facevo::rig::Rig, facevo::pose::Poser) {
     })
 }
 
+/// The first random chromosome (seeds 0, 1, … below `seeds`) whose three-second smoothstep
+/// animation on `poser` passes `wanted`: a seeded search, so a test never depends on luck.
+/// Panics naming `what` when none does.
+pub fn chromosome_where(
+    poser: &facevo::pose::Poser,
+    seeds: u64,
+    what: &str,
+    wanted: impl Fn(&facevo::pose::Animation) -> bool,
+) -> facevo::genome::Chromosome {
+    use facevo::timeline::{AnimationSettings, Easing};
+    for seed in 0..seeds {
+        let c = facevo::genome::Chromosome::random(&mut facevo::rng::seeded(seed));
+        let anim = poser.animate(
+            &c.decode(),
+            &AnimationSettings::timing(3, Easing::Smoothstep),
+        );
+        if wanted(&anim) {
+            return c;
+        }
+    }
+    panic!("no seed below {seeds} {what}");
+}
+
 /// Asserts that an error message names every one of `parts`.
 pub fn assert_names(message: &str, parts: &[&str]) {
     for p in parts {
