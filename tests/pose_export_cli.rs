@@ -111,6 +111,27 @@ fn export_glb_writes_one_file_per_individual() {
         let frames = times.count() as f64;
         assert!((last - (frames - 1.0) / 30.0).abs() < 1e-6, "{id}: {last}");
     }
+    // -q: the files, and nothing on stderr.
+    let quiet = dir.join("quiet");
+    let q = quiet.to_str().unwrap();
+    let r = facevo(&[
+        "export",
+        p,
+        "--format",
+        "glb",
+        "-o",
+        q,
+        "--frame-cap",
+        "2",
+        "-q",
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(
+        r.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    assert!(quiet.join("ind-003.glb").is_file());
     // --frame is an OBJ option; an unknown id is named.
     let r = facevo(&["export", p, "--format", "glb", "-o", o, "--frame", "1"]);
     assert!(!r.status.success());

@@ -1,7 +1,7 @@
 //! `facevo export`: individuals' animations for Blender, three.js and other tools: one glTF
 //! binary per individual, or the posed mesh per frame as OBJ.
 
-use super::common::{find_individual, AnimationOpts, RigOpt};
+use super::common::{find_individual, AnimationOpts, QuietOpt, RigOpt};
 use anyhow::Context;
 use facevo::pose::{export_frames, export_glb, Poser};
 use std::path::PathBuf;
@@ -57,6 +57,8 @@ pub struct ExportArgs {
     pub rig: RigOpt,
     #[command(flatten)]
     pub animation: AnimationOpts,
+    #[command(flatten)]
+    pub quiet: QuietOpt,
 }
 
 pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
@@ -92,6 +94,9 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
                 })?
                 .len(),
         };
+    }
+    if args.quiet.quiet {
+        return Ok(ExitCode::SUCCESS);
     }
     eprintln!(
         "facevo: wrote {files} {} file(s) for {} individual(s) to {}",
