@@ -590,3 +590,51 @@ fn rig_template_notes_a_material_library_it_cannot_read() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("head.rig.json")).unwrap()).unwrap();
     assert!(json["mesh"]["textures"].is_null(), "no images: {json}");
 }
+
+#[test]
+fn a_renderer_frees_images_no_mesh_holds_and_shares_equal_pixels() {
+    let red = png(8, 8, |_, _| [230, 40, 40]);
+    let rig = load(&textured_rig("release", &red, |_| {}));
+    let camera = Camera::from_hint(&rig.camera);
+    let Some(mut r) = common::renderer(RenderSettings::default()) else {
+        return;
+    };
+    // The same mesh with the skin's image swapped for `rgb` (a new image each call).
+    let with_image = |rgb: [u8; 3]| {
+        let mut mesh = rig.mesh.clone();
+        let rgba = [rgb[0], rgb[1], rgb[2], 255].repeat(64);
+        let skin = mesh.groups.iter_mut().find(|g| g.name == "skin").unwrap();
+        skin.albedo = Some(Arc::new(AlbedoMap::new("made.png", 8, 8, rgba)));
+        mesh
+    };
+    let first = r.render_mesh(&rig.mesh, &camera).unwrap();
+    assert_eq!(r.albedo_images_held(), 1);
+    let green = with_image([40, 230, 40]);
+    let green_frame = r.render_mesh(&green, &camera).unwrap();
+    assert_ne!(green_frame.rgba, first.rgba);
+    assert_eq!(
+        r.albedo_images_held(),
+        2,
+        "the red rig still holds its image"
+    );
+    // The red pixels again, in another image: shared with the rig's upload, not a third.
+    let red_again = with_image([230, 40, 40]);
+    assert_eq!(r.render_mesh(&red_again, &camera).unwrap().rgba, first.rgba);
+    assert_eq!(r.albedo_images_held(), 2);
+    drop(green);
+    let blue = with_image([40, 40, 230]);
+    r.render_mesh(&blue, &camera).unwrap();
+    assert_eq!(
+        r.albedo_images_held(),
+        2,
+        "green is freed once no mesh holds it"
+    );
+    drop((blue, red_again));
+    // Uploaded again after being freed, it draws the same picture.
+    let green = with_image([40, 230, 40]);
+    assert_eq!(
+        r.render_mesh(&green, &camera).unwrap().rgba,
+        green_frame.rgba
+    );
+    assert_eq!(r.albedo_images_held(), 2, "the rig's red and green");
+}

@@ -162,6 +162,12 @@ impl Renderer {
         self.gpu.description()
     }
 
+    /// How many albedo images this renderer keeps on the GPU: each is uploaded once and freed
+    /// at the next upload of a mesh after the last mesh holding it is dropped.
+    pub fn albedo_images_held(&self) -> usize {
+        self.pipelines.albedo.len()
+    }
+
     /// Renders `frames` (posed positions and normals of `topology`) as seen by `camera`.
     ///
     /// `topology`'s indices, colours and gloss are uploaded once here; its positions are unused.

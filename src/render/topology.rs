@@ -7,7 +7,7 @@ use super::RenderError;
 use crate::mesh::{is_closed, welded_indices, AlbedoMap, Mesh};
 use std::collections::HashMap;
 use std::ops::Range;
-use std::sync::Arc;
+use std::sync::{Arc, Weak};
 use wgpu::util::DeviceExt;
 
 const DEFAULT_ALBEDO: [f32; 3] = [0.5, 0.5, 0.5];
@@ -38,14 +38,16 @@ pub(super) struct Topology {
     pub albedo_groups: Vec<wgpu::BindGroup>,
 }
 
-/// Albedo images on the GPU, uploaded once per image for the renderer's life (a batch renders
-/// many animations of one rig), keyed by the shared image.
+/// Albedo images on the GPU, uploaded once per image (a batch renders many animations of one
+/// rig) and kept while some mesh still holds the image, so a renderer drawing many textured
+/// meshes in turn does not keep every image it ever saw.
 pub(super) struct AlbedoCache {
     pub layout: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
-    /// Keyed by the image's address; the `Arc` beside it keeps the image alive, so no other
-    /// image can take that address while it is here.
-    uploaded: HashMap<usize, (Arc<AlbedoMap>, wgpu::BindGroup)>,
+    /// Keyed by the pixels' digest, so the same pixels in another `Arc` (a rig loaded again)
+    /// are not uploaded twice; beside it every image that used the entry, which goes once no
+    /// mesh holds any of them.
+    uploaded: HashMap<[u8; 32], (Vec<Weak<AlbedoMap>>, wgpu::BindGroup)>,
 }
 
 impl AlbedoCache {
@@ -97,7 +99,13 @@ impl AlbedoCache {
         gpu: &Gpu,
         map: &Arc<AlbedoMap>,
     ) -> Result<wgpu::BindGroup, RenderError> {
-        if let Some((_, group)) = self.uploaded.get(&(Arc::as_ptr(map) as usize)) {
+        if let Some((users, group)) = self.uploaded.get_mut(&map.digest) {
+            if !users
+                .iter()
+                .any(|u| std::ptr::eq(u.as_ptr(), Arc::as_ptr(map)))
+            {
+                users.push(Arc::downgrade(map));
+            }
             return Ok(group.clone());
         }
         let max = gpu.device.limits().max_texture_dimension_2d;
@@ -169,8 +177,22 @@ impl AlbedoCache {
             ],
         });
         self.uploaded
-            .insert(Arc::as_ptr(map) as usize, (map.clone(), group.clone()));
+            .insert(map.digest, (vec![Arc::downgrade(map)], group.clone()));
         Ok(group)
+    }
+
+    /// Frees the images no mesh holds any more (the textures live on while a topology that
+    /// was drawn with them does: its bind groups hold them).
+    fn release_unused(&mut self) {
+        self.uploaded.retain(|_, (users, _)| {
+            users.retain(|u| u.strong_count() > 0);
+            !users.is_empty()
+        });
+    }
+
+    /// How many images are on the GPU.
+    pub fn len(&self) -> usize {
+        self.uploaded.len()
     }
 }
 
@@ -239,6 +261,7 @@ impl Topology {
                     usage,
                 })
         };
+        albedo.release_unused();
         let albedo_groups = maps
             .iter()
             .map(|map| albedo.bind_group(gpu, map))
