@@ -33,6 +33,11 @@ pub struct AlbedoMap {
     /// SHA-256 of the size and pixels, so that a rig's hash (and with it a batch's resume)
     /// sees a changed image.
     pub digest: [u8; 32],
+    /// The JPEG file these pixels were decoded from, when an exporter may embed it as it is
+    /// (colour or grey, no EXIF rotation, so every viewer shows the pixels the renderer
+    /// draws): a glTF then holds the photo, not a PNG ten times its size. `None` for PNG
+    /// sources and pixels made in memory.
+    pub jpeg: Option<Arc<[u8]>>,
 }
 
 impl AlbedoMap {
@@ -48,6 +53,15 @@ impl AlbedoMap {
             height,
             rgba,
             digest: h.finalize().into(),
+            jpeg: None,
+        }
+    }
+
+    /// These pixels, with the JPEG file they came from for exporters ([`AlbedoMap::jpeg`]).
+    pub fn with_jpeg(self, file: impl Into<Arc<[u8]>>) -> Self {
+        AlbedoMap {
+            jpeg: Some(file.into()),
+            ..self
         }
     }
 }

@@ -608,3 +608,53 @@ fn rig_template_split_keeps_texture_coordinates() {
     }
     assert!(split.group("eye_l").is_some() && split.group("eye_r").is_some());
 }
+
+#[test]
+fn a_jpeg_source_is_embedded_as_it_is_and_a_png_as_png() {
+    let (path, _) = textured_rig_files(
+        "jpeg",
+        &[
+            ("skin", "skin.jpg"),
+            ("eye_l", "eye.png"),
+            ("eye_r", "eye.png"),
+        ],
+    );
+    let mut jpeg = std::io::Cursor::new(Vec::new());
+    image::DynamicImage::ImageRgba8(skin_png())
+        .to_rgb8()
+        .write_to(&mut jpeg, image::ImageFormat::Jpeg)
+        .unwrap();
+    let jpeg = jpeg.into_inner();
+    std::fs::write(path.with_file_name("skin.jpg"), &jpeg).unwrap();
+    let rig = Rig::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let poser = Poser::new(&rig).unwrap();
+    let anim = animation(&poser, &expressive(&poser));
+    let glb = Glb::parse(&glb_bytes(&anim, "tex-jpeg", 24.0).unwrap());
+    let embedded: BTreeMap<String, (String, Vec<u8>)> = (glb.doc.images())
+        .map(|image| {
+            let gltf::image::Source::View { view, mime_type } = image.source() else {
+                panic!("{:?} is not in the binary chunk", image.name());
+            };
+            let file = glb.view_bytes(&view).to_vec();
+            (image.name().unwrap().into(), (mime_type.into(), file))
+        })
+        .collect();
+    let names: Vec<&String> = embedded.keys().collect();
+    assert_eq!(names, ["eye.png", "skin.jpg"]);
+    let (skin_type, skin_file) = &embedded["skin.jpg"];
+    assert_eq!((skin_type.as_str(), skin_file), ("image/jpeg", &jpeg));
+    let (eye_type, eye_file) = &embedded["eye.png"];
+    assert_eq!(eye_type, "image/png");
+    assert_eq!(
+        image::load_from_memory(eye_file).unwrap().to_rgba8(),
+        eye_png()
+    );
+    // The skin's texture is the JPEG's image.
+    let skin = (glb.doc.textures())
+        .find(|t| t.source().name() == Some("skin.jpg"))
+        .expect("a texture of skin.jpg");
+    assert!(glb.doc.materials().any(|m| {
+        (m.pbr_metallic_roughness().base_color_texture())
+            .is_some_and(|info| info.texture().index() == skin.index())
+    }));
+}

@@ -160,13 +160,23 @@ fn png(map: &AlbedoMap) -> Result<Vec<u8>, ExportError> {
     Ok(out)
 }
 
+/// The file embedded for `map` and its media type: the source JPEG as it is where it may be
+/// ([`AlbedoMap::jpeg`]), else the pixels as PNG.
+fn embedded(map: &AlbedoMap) -> Result<(Vec<u8>, &'static str), ExportError> {
+    match &map.jpeg {
+        Some(file) => Ok((file.to_vec(), "image/jpeg")),
+        None => Ok((png(map)?, "image/png")),
+    }
+}
+
 /// The image's file name without the folders of the machine that exported it, with the
-/// extension of what the file holds (a PNG, also for a JPEG source).
+/// extension of what the embedded file holds.
 fn image_name(map: &AlbedoMap) -> String {
+    let extension = if map.jpeg.is_some() { ".jpg" } else { ".png" };
     Path::new(&map.source)
         .file_stem()
         .map_or_else(|| "albedo".into(), |n| n.to_string_lossy().into_owned())
-        + ".png"
+        + extension
 }
 
 /// The binary chunk and the JSON that points into it.
@@ -398,7 +408,7 @@ pub fn glb_bytes(anim: &Animation<'_>, id: &str, fps: f32) -> Result<Vec<u8>, Ex
             ..Default::default()
         };
 
-    // Albedo images: each embedded once as PNG, one texture each, one sampler for all (repeat,
+    // Albedo images: each embedded once (a JPEG source as it is, else PNG), one texture each, one sampler for all (repeat,
     // trilinear: the renderer's).
     let (images, image_of) = triangle_images(rest);
     let textured = rest.has_uvs();
@@ -415,10 +425,11 @@ pub fn glb_bytes(anim: &Animation<'_>, id: &str, fps: f32) -> Result<Vec<u8>, Ex
             extras: Default::default(),
         });
         for map in &images {
-            let view = b.view(&png(map)?, None);
+            let (file, media_type) = embedded(map)?;
+            let view = b.view(&file, None);
             let image = b.root.push(json::Image {
                 buffer_view: Some(view),
-                mime_type: Some(json::image::MimeType("image/png".into())),
+                mime_type: Some(json::image::MimeType(media_type.into())),
                 name: Some(image_name(map)),
                 uri: None,
                 extensions: None,

@@ -313,18 +313,96 @@ pub fn decode_image(shown: &str, bytes: &[u8]) -> Result<AlbedoMap, String> {
                 .to_string(),
         );
     }
+    use image::ImageDecoder;
     let reader = image::ImageReader::with_format(std::io::Cursor::new(bytes), format);
-    let (width, height) = reader.into_dimensions().map_err(|e| expected(&e))?;
+    let mut decoder = reader.into_decoder().map_err(|e| expected(&e))?;
+    let (width, height) = decoder.dimensions();
     if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE {
         return Err(format!(
             "an image of 1 to {MAX_SIDE} pixels a side, not {width}x{height}"
         ));
     }
-    let image = image::load_from_memory_with_format(bytes, format).map_err(|e| expected(&e))?;
-    Ok(AlbedoMap::new(
-        shown,
-        width,
-        height,
-        image.to_rgba8().into_raw(),
-    ))
+    // The stored pixels are drawn as they are, whatever an EXIF tag says about turning them:
+    // texture coordinates are laid out on the stored image (Blender ignores the tag too).
+    let unturned = decoder.orientation().map_err(|e| expected(&e))?
+        == image::metadata::Orientation::NoTransforms;
+    let embeddable = format == image::ImageFormat::Jpeg
+        && unturned
+        && matches!(
+            decoder.original_color_type(),
+            image::ExtendedColorType::Rgb8 | image::ExtendedColorType::L8
+        );
+    let image = image::DynamicImage::from_decoder(decoder).map_err(|e| expected(&e))?;
+    let map = AlbedoMap::new(shown, width, height, image.to_rgba8().into_raw());
+    Ok(if embeddable {
+        map.with_jpeg(bytes)
+    } else {
+        map
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 6 × 4 image (not square: a turn would swap the sides) encoded as `format`.
+    fn encoded(format: image::ImageFormat, grey: bool) -> Vec<u8> {
+        let rgb =
+            image::RgbImage::from_fn(6, 4, |x, y| image::Rgb([40 * x as u8, 60 * y as u8, 90]));
+        let image = if grey {
+            image::DynamicImage::ImageLuma8(image::DynamicImage::ImageRgb8(rgb).to_luma8())
+        } else {
+            image::DynamicImage::ImageRgb8(rgb)
+        };
+        let mut out = std::io::Cursor::new(Vec::new());
+        image.write_to(&mut out, format).unwrap();
+        out.into_inner()
+    }
+
+    /// `jpeg` with an EXIF block right after its start marker whose orientation tag is `value`
+    /// (6: turn 90° clockwise to show).
+    fn with_exif_orientation(jpeg: &[u8], value: u16) -> Vec<u8> {
+        let mut tiff = b"II*\0".to_vec();
+        tiff.extend(8u32.to_le_bytes());
+        tiff.extend(1u16.to_le_bytes());
+        tiff.extend(0x0112u16.to_le_bytes());
+        tiff.extend(3u16.to_le_bytes());
+        tiff.extend(1u32.to_le_bytes());
+        tiff.extend(value.to_le_bytes());
+        tiff.extend([0, 0]);
+        tiff.extend(0u32.to_le_bytes());
+        let mut app1 = b"Exif\0\0".to_vec();
+        app1.extend(tiff);
+        let mut out = jpeg[..2].to_vec();
+        out.extend([0xFF, 0xE1]);
+        out.extend(((app1.len() + 2) as u16).to_be_bytes());
+        out.extend(app1);
+        out.extend(&jpeg[2..]);
+        out
+    }
+
+    #[test]
+    fn a_jpeg_keeps_its_file_for_exporters_unless_exif_turns_it() {
+        for grey in [false, true] {
+            let file = encoded(image::ImageFormat::Jpeg, grey);
+            let map = decode_image("a.jpg", &file).unwrap();
+            assert_eq!(map.jpeg.as_deref(), Some(file.as_slice()), "grey {grey}");
+            assert_eq!((map.width, map.height), (6, 4));
+        }
+        let plain = encoded(image::ImageFormat::Jpeg, false);
+        let upright = decode_image("a.jpg", &with_exif_orientation(&plain, 1)).unwrap();
+        assert!(upright.jpeg.is_some(), "orientation 1 turns nothing");
+        let turned = decode_image("b.jpg", &with_exif_orientation(&plain, 6)).unwrap();
+        assert!(
+            turned.jpeg.is_none(),
+            "a viewer would turn it: embed the pixels"
+        );
+        // Drawn as stored: the same pixels and sides as without the tag.
+        let stored = decode_image("c.jpg", &plain).unwrap();
+        assert_eq!((turned.width, turned.height), (6, 4));
+        assert_eq!(turned.rgba, stored.rgba);
+        assert_eq!(turned.digest, stored.digest);
+        let png = decode_image("d.png", &encoded(image::ImageFormat::Png, false)).unwrap();
+        assert!(png.jpeg.is_none());
+    }
 }
