@@ -128,12 +128,17 @@ fn mouth_inside(q: Vec3) -> f32 {
     let in_slit =
         (q.y - mouth_slit_y(q.x)).abs() < MOUTH_SLIT_HALF_GAP + 0.6 && q.x < MOUTH_HALF_WIDTH + 1.0;
     let slit = if in_slit {
-        0.35 + 0.65
-            * smoothstep(
-                MOUTH_CAVITY_CENTER.z + 30.0,
-                MOUTH_CAVITY_CENTER.z + 24.0,
-                q.z,
-            )
+        // Fading out before the slit's rounded end: the skin where the lips join at the
+        // corners stays skin, instead of a dark notch beyond the opening.
+        let corner = 1.0 - smoothstep(MOUTH_HALF_WIDTH - 3.0, MOUTH_HALF_WIDTH - 0.5, q.x);
+        corner
+            * (0.35
+                + 0.65
+                    * smoothstep(
+                        MOUTH_CAVITY_CENTER.z + 30.0,
+                        MOUTH_CAVITY_CENTER.z + 24.0,
+                        q.z,
+                    ))
     } else {
         0.0
     };
