@@ -323,9 +323,12 @@ pub fn decode_image(shown: &str, bytes: &[u8]) -> Result<AlbedoMap, String> {
         ));
     }
     // The stored pixels are drawn as they are, whatever an EXIF tag says about turning them:
-    // texture coordinates are laid out on the stored image (Blender ignores the tag too).
-    let unturned = decoder.orientation().map_err(|e| expected(&e))?
-        == image::metadata::Orientation::NoTransforms;
+    // texture coordinates are laid out on the stored image (Blender ignores the tag too). A
+    // tag that cannot be read turns nothing (for viewers either) and refuses nothing.
+    let unturned = matches!(
+        decoder.orientation(),
+        Ok(image::metadata::Orientation::NoTransforms)
+    );
     let embeddable = format == image::ImageFormat::Jpeg
         && unturned
         && matches!(
@@ -402,6 +405,13 @@ mod tests {
         assert_eq!((turned.width, turned.height), (6, 4));
         assert_eq!(turned.rgba, stored.rgba);
         assert_eq!(turned.digest, stored.digest);
+        // An EXIF block that is not TIFF data: the image still loads, as stored.
+        let mut broken = with_exif_orientation(&plain, 6);
+        let at = broken.windows(4).position(|w| w == b"II*\0").unwrap();
+        broken[at..at + 2].copy_from_slice(b"ZZ");
+        let broken = decode_image("e.jpg", &broken).unwrap();
+        assert_eq!(broken.rgba, stored.rgba);
+        assert!(broken.jpeg.is_some(), "an unreadable tag turns nothing");
         let png = decode_image("d.png", &encoded(image::ImageFormat::Png, false)).unwrap();
         assert!(png.jpeg.is_none());
     }
