@@ -24,8 +24,9 @@ pub const LONG_ABOUT: &str = "Write individuals' animations for 3D tools.\n\n\
 --format glb (glTF 2.0 binary): DIR/ID.glb per individual with the rest mesh, its vertex \
 colours (COLOR_0), one morph target per distinct posed face with a weights animation, and the \
 head and eyeballs as nodes whose rotations are animated, at --fps, for Blender (File > Import > \
-glTF 2.0), three.js and other glTF viewers. A textured rig's images are embedded (a JPEG file as it \
-is, others as PNG; baseColorTexture, at TEXCOORD_0; viewers multiply them with COLOR_0, as facevo does).\n\n\
+glTF 2.0), three.js and other glTF viewers. A textured rig's images are embedded (a JPEG \
+file as it is, others as PNG; baseColorTexture, at TEXCOORD_0; viewers multiply them with \
+COLOR_0, as facevo does).\n\n\
 --format obj (default): the posed mesh of every frame (or one frame) as DIR/ID_NNNN.obj. \
 Vertex order and groups are those of the rig's mesh: vertex i is OBJ vertex i+1 in every file, \
 each vertex carries its sRGB colour (`v x y z r g b`) and, for a textured rig, its `vt` \

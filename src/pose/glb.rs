@@ -408,8 +408,8 @@ pub fn glb_bytes(anim: &Animation<'_>, id: &str, fps: f32) -> Result<Vec<u8>, Ex
             ..Default::default()
         };
 
-    // Albedo images: each embedded once (a JPEG source as it is, else PNG), one texture each, one sampler for all (repeat,
-    // trilinear: the renderer's).
+    // Albedo images: each embedded once (a JPEG source as it is, else PNG), one texture each,
+    // one sampler for all (repeat, trilinear: the renderer's).
     let (images, image_of) = triangle_images(rest);
     let textured = rest.has_uvs();
     let mut textures = Vec::with_capacity(images.len());

@@ -5,6 +5,7 @@ use super::error::Problem;
 use super::file::RigFile;
 use super::obj::ParsedObj;
 use crate::mesh::{AlbedoMap, Mesh};
+use image::ImageDecoder;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -313,7 +314,6 @@ pub fn decode_image(shown: &str, bytes: &[u8]) -> Result<AlbedoMap, String> {
                 .to_string(),
         );
     }
-    use image::ImageDecoder;
     let reader = image::ImageReader::with_format(std::io::Cursor::new(bytes), format);
     let mut decoder = reader.into_decoder().map_err(|e| expected(&e))?;
     let (width, height) = decoder.dimensions();
