@@ -638,3 +638,73 @@ fn a_renderer_frees_images_no_mesh_holds_and_shares_equal_pixels() {
     );
     assert_eq!(r.albedo_images_held(), 2, "the rig's red and green");
 }
+
+/// A unit square facing the camera with texture coordinates on the middle of the image
+/// (0.245 … 0.755: island edges that do not fall on the mip levels' 2×2 blocks), `image` on it.
+fn textured_square(image: Arc<AlbedoMap>) -> Mesh {
+    use facevo::mesh::Group;
+    use glam::Vec3;
+    let (a, b) = (0.245, 0.755);
+    Mesh {
+        positions: vec![
+            Vec3::new(-0.5, -0.5, 0.0),
+            Vec3::new(0.5, -0.5, 0.0),
+            Vec3::new(0.5, 0.5, 0.0),
+            Vec3::new(-0.5, 0.5, 0.0),
+        ],
+        normals: vec![Vec3::Z; 4],
+        colors: vec![[1.0; 3]; 4],
+        gloss: vec![0.0; 4],
+        uvs: vec![[a, b], [b, b], [b, a], [a, a]],
+        indices: vec![0, 1, 2, 0, 2, 3],
+        groups: vec![Group {
+            name: "square".into(),
+            vertices: 0..4,
+            triangles: 0..2,
+            albedo: Some(image),
+        }],
+        ..Mesh::default()
+    }
+}
+
+#[test]
+fn what_lies_outside_the_texture_coordinates_never_shows() {
+    // A 1024² image drawn about 20 pixels wide: the renderer samples its coarse mip levels,
+    // where a plain 2×2 mean would mix the black around the island into the square's edges.
+    let side = 1024u32;
+    let image = |gutter: [u8; 3]| {
+        let inside = |i: u32| (250..774).contains(&i);
+        let rgba = (0..side * side)
+            .flat_map(|i| {
+                let c = if inside(i % side) && inside(i / side) {
+                    [190, 140, 90]
+                } else {
+                    gutter
+                };
+                [c[0], c[1], c[2], 255]
+            })
+            .collect();
+        Arc::new(AlbedoMap::new("island.png", side, side, rgba))
+    };
+    let camera = Camera::framing(
+        glam::Vec3::new(-6.0, -6.0, 0.0),
+        glam::Vec3::new(6.0, 6.0, 0.0),
+        30.0,
+    );
+    let Some(black) = render(&textured_square(image([0, 0, 0])), &camera) else {
+        return;
+    };
+    let same = render(&textured_square(image([190, 140, 90])), &camera).unwrap();
+    let drawn = (same.rgba.chunks(4))
+        .filter(|p| p[..3] != same.rgba[..3])
+        .count();
+    assert!(drawn > 100, "the square covers {drawn} pixels");
+    let worst = (black.rgba.iter().zip(&same.rgba))
+        .map(|(a, b)| a.abs_diff(*b))
+        .max()
+        .unwrap();
+    assert!(
+        worst <= 2,
+        "a black gutter changed a pixel by {worst} levels"
+    );
+}

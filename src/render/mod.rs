@@ -14,6 +14,7 @@ mod camera;
 mod gpu;
 mod lights;
 mod lod;
+mod mips;
 mod pipeline;
 mod readback;
 mod stream;

@@ -3,6 +3,7 @@
 //! change per frame).
 
 use super::gpu::Gpu;
+use super::mips::{mip_chain, Coverage};
 use super::RenderError;
 use crate::mesh::{is_closed, welded_indices, AlbedoMap, Mesh};
 use std::collections::HashMap;
@@ -44,10 +45,17 @@ pub(super) struct Topology {
 pub(super) struct AlbedoCache {
     pub layout: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
-    /// Keyed by the pixels' digest, so the same pixels in another `Arc` (a rig loaded again)
+    /// Keyed by the pixels' digest and the texels the mesh's coordinates reach (which shape
+    /// the mip levels, [`Coverage`]), so the same pixels in another `Arc` (a rig loaded again)
     /// are not uploaded twice; beside it every image that used the entry, which goes once no
     /// mesh holds any of them.
-    uploaded: HashMap<[u8; 32], (Vec<Weak<AlbedoMap>>, wgpu::BindGroup)>,
+    uploaded: HashMap<([u8; 32], [u8; 32]), Upload>,
+}
+
+/// One image on the GPU and the images (equal pixels) that use it.
+struct Upload {
+    users: Vec<Weak<AlbedoMap>>,
+    group: wgpu::BindGroup,
 }
 
 impl AlbedoCache {
@@ -93,13 +101,16 @@ impl AlbedoCache {
         }
     }
 
-    /// The bind group of `map`, uploading it with its mip chain the first time.
+    /// The bind group of `map` as `coverage` reaches it, uploading it with its mip chain the
+    /// first time.
     fn bind_group(
         &mut self,
         gpu: &Gpu,
         map: &Arc<AlbedoMap>,
+        coverage: &Coverage,
     ) -> Result<wgpu::BindGroup, RenderError> {
-        if let Some((users, group)) = self.uploaded.get_mut(&map.digest) {
+        let key = (map.digest, coverage.digest());
+        if let Some(Upload { users, group }) = self.uploaded.get_mut(&key) {
             if !users
                 .iter()
                 .any(|u| std::ptr::eq(u.as_ptr(), Arc::as_ptr(map)))
@@ -125,7 +136,7 @@ impl AlbedoCache {
                 map.height
             )));
         }
-        let levels = mip_chain(map.width, map.height, &map.rgba);
+        let levels = mip_chain(map.width, map.height, &map.rgba, coverage);
         let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("facevo albedo map"),
             size: wgpu::Extent3d {
@@ -176,17 +187,23 @@ impl AlbedoCache {
                 },
             ],
         });
-        self.uploaded
-            .insert(map.digest, (vec![Arc::downgrade(map)], group.clone()));
+        let users = vec![Arc::downgrade(map)];
+        (self.uploaded).insert(
+            key,
+            Upload {
+                users,
+                group: group.clone(),
+            },
+        );
         Ok(group)
     }
 
     /// Frees the images no mesh holds any more (the textures live on while a topology that
     /// was drawn with them does: its bind groups hold them).
     fn release_unused(&mut self) {
-        self.uploaded.retain(|_, (users, _)| {
-            users.retain(|u| u.strong_count() > 0);
-            !users.is_empty()
+        self.uploaded.retain(|_, upload| {
+            upload.users.retain(|u| u.strong_count() > 0);
+            !upload.users.is_empty()
         });
     }
 
@@ -194,50 +211,6 @@ impl AlbedoCache {
     pub fn len(&self) -> usize {
         self.uploaded.len()
     }
-}
-
-/// The mip chain of an sRGB RGBA image, level 0 first, each level half the one before (at
-/// least 1 pixel), every texel the mean of up to 2×2 texels of the level above in linear light
-/// (averaging sRGB values would darken fine detail such as brows and lashes).
-pub(super) fn mip_chain(width: u32, height: u32, rgba: &[u8]) -> Vec<(u32, u32, Vec<u8>)> {
-    let decode: Vec<f32> = (0..=255u8).map(crate::frame::srgb8_to_linear).collect();
-    let encode = |c: f32| (crate::frame::linear_to_srgb(c) * 255.0).round() as u8;
-    let mut levels = vec![(width, height, rgba.to_vec())];
-    while let Some((w, h, above)) = levels.last().filter(|(w, h, _)| *w > 1 || *h > 1) {
-        let (w, h) = (*w as usize, *h as usize);
-        let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
-        let mut out = Vec::with_capacity(4 * nw * nh);
-        for y in 0..nh {
-            for x in 0..nw {
-                // An odd side's last texel of the level below takes three texels, not two,
-                // so the row or column left over is not dropped.
-                let span = |i: usize, n: usize, side: usize| {
-                    2 * i..if i + 1 == n { side } else { 2 * i + 2 }
-                };
-                let (xs, ys) = (span(x, nw, w), span(y, nh, h));
-                let mut sum = [0.0f32; 4];
-                let mut count = 0.0;
-                for sy in ys.clone() {
-                    for sx in xs.clone() {
-                        let t = &above[4 * (sy * w + sx)..4 * (sy * w + sx) + 4];
-                        for k in 0..3 {
-                            sum[k] += decode[t[k] as usize];
-                        }
-                        sum[3] += f32::from(t[3]) / 255.0;
-                        count += 1.0;
-                    }
-                }
-                out.extend([
-                    encode(sum[0] / count),
-                    encode(sum[1] / count),
-                    encode(sum[2] / count),
-                    (sum[3] / count * 255.0).round() as u8,
-                ]);
-            }
-        }
-        levels.push((nw as u32, nh as u32, out));
-    }
-    levels
 }
 
 impl Topology {
@@ -262,9 +235,8 @@ impl Topology {
                 })
         };
         albedo.release_unused();
-        let albedo_groups = maps
-            .iter()
-            .map(|map| albedo.bind_group(gpu, map))
+        let albedo_groups = (maps.iter().zip(coverages(mesh, &maps)))
+            .map(|(map, coverage)| albedo.bind_group(gpu, map, &coverage))
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Topology {
             vertex_count: mesh.positions.len(),
@@ -289,6 +261,23 @@ impl Topology {
             albedo_groups,
         })
     }
+}
+
+/// For each of `maps` (the mesh's images, [`Mesh::albedo_slots`] order), the texels its
+/// groups' triangles reach.
+fn coverages(mesh: &Mesh, maps: &[Arc<AlbedoMap>]) -> Vec<Coverage> {
+    let (_, slots) = mesh.albedo_slots();
+    (0..maps.len())
+        .map(|slot| {
+            let triangles = (mesh.groups.iter().zip(&slots))
+                .filter(|(_, s)| **s == Some(slot))
+                .flat_map(|(g, _)| g.triangles.clone())
+                .filter_map(|t| mesh.indices.get(3 * t as usize..3 * t as usize + 3))
+                .map(|c| [c[0], c[1], c[2]]);
+            let map = &maps[slot];
+            Coverage::of_triangles(map.width, map.height, &mesh.uvs, triangles)
+        })
+        .collect()
 }
 
 /// `mesh`'s triangles reordered into draws, the draws, and the albedo images they index. The
@@ -426,33 +415,6 @@ mod tests {
             culled,
             albedo,
         }
-    }
-
-    #[test]
-    fn each_mip_level_is_half_the_one_above_averaged_in_linear_light() {
-        // Black and white columns: the 1×1 level is their linear mean, sRGB 188, not 128.
-        let rgba = [[0, 0, 0, 255], [255, 255, 255, 255]].repeat(2).concat();
-        let levels = mip_chain(2, 2, &rgba);
-        assert_eq!(levels.len(), 2);
-        assert_eq!(levels[1], (1, 1, vec![188, 188, 188, 255]));
-        // Odd sides: the last texel takes the row or column left over (a 3×3 image with a
-        // white last row and column is 5/9 white at 1×1, linear 0.556: sRGB 197).
-        let odd: Vec<u8> = (0..9)
-            .flat_map(|i| {
-                let c = if i % 3 == 2 || i / 3 == 2 { 255 } else { 0 };
-                [c, c, c, 255]
-            })
-            .collect();
-        assert_eq!(mip_chain(3, 3, &odd)[1], (1, 1, vec![197, 197, 197, 255]));
-        let sizes: Vec<(u32, u32)> = mip_chain(5, 3, &[7; 4 * 15])
-            .iter()
-            .map(|(w, h, texels)| {
-                assert_eq!(texels.len(), 4 * (w * h) as usize);
-                assert!(texels.iter().all(|&t| t == 7), "a flat image stays flat");
-                (*w, *h)
-            })
-            .collect();
-        assert_eq!(sizes, [(5, 3), (2, 1), (1, 1)]);
     }
 
     #[test]
