@@ -35,7 +35,7 @@ pub struct AlbedoMap {
     pub digest: [u8; 32],
     /// The JPEG file these pixels were decoded from, when an exporter may embed it as it is
     /// (colour or grey, no EXIF rotation, so every viewer shows the pixels the renderer
-    /// draws): a glTF then holds the photo, not a PNG ten times its size. `None` for PNG
+    /// draws): a glTF then holds the photo, not a PNG of its pixels several times larger. `None` for PNG
     /// sources and pixels made in memory.
     pub jpeg: Option<Arc<[u8]>>,
 }
