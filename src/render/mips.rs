@@ -36,6 +36,9 @@ impl Coverage {
     ) -> Self {
         let (w, h) = (width as usize, height as usize);
         let mut reached = vec![false; w * h];
+        // Texel tests left: layouts that cover the image many times over (a tiling texture,
+        // each quad on all of it) reach every texel anyway, and are not worth the time.
+        let mut budget = 16.0 * (w * h) as f64;
         for corners in triangles {
             let p = corners.map(|v| {
                 let [u, v] = uvs.get(v as usize).copied().unwrap_or([f32::NAN; 2]);
@@ -50,8 +53,9 @@ impl Coverage {
                 (lo, hi)
             });
             let span = (hi[0] - lo[0]) * (hi[1] - lo[1]);
-            if !span.is_finite() || span > 4.0 * (w * h) as f64 {
-                // Not a position (a library user's NaN) or the image many times over.
+            budget -= span;
+            if !span.is_finite() || budget < 0.0 {
+                // Not a position (a library user's NaN), or the image many times over.
                 return Coverage::full(width, height);
             }
             let area = cross(p[0], p[1], p[2]);
@@ -340,6 +344,10 @@ mod tests {
         let wrapped = Coverage::of_triangles(32, 32, &uvs, [[0, 1, 2]]);
         assert!(wrapped.reached[16 * 32 + 6]);
         assert!(!wrapped.reached[16 * 32 + 20]);
+        // A tiling layout, every triangle on the whole image: given up on, all reached.
+        let tiles = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]];
+        let tiled = Coverage::of_triangles(32, 32, &tiles, (0..100).map(|_| [0, 1, 2]));
+        assert!(tiled.reached.iter().all(|&r| r));
         // Coordinates that are not numbers: everything counts as reached.
         let nan = Coverage::of_triangles(32, 32, &[[f32::NAN; 2]; 3], [[0, 1, 2]]);
         assert!(nan.reached.iter().all(|&r| r));
