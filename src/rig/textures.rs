@@ -299,6 +299,29 @@ fn jpeg_is_complete(bytes: &[u8]) -> bool {
     last_scan.is_some_and(|at| bytes[at..].windows(2).any(|w| w == [0xFF, 0xD9]))
 }
 
+/// A JPEG's sample precision and channel count, from its first frame header (SOF0–SOF15 but
+/// DHT, JPG and DAC, which share the marker range); `None` when there is none.
+fn jpeg_frame(bytes: &[u8]) -> Option<(u8, u8)> {
+    let mut at = 2;
+    while at + 4 <= bytes.len() {
+        if bytes[at] != 0xFF {
+            return None;
+        }
+        if bytes[at + 1] == 0xFF {
+            // A fill byte before a marker.
+            at += 1;
+            continue;
+        }
+        let marker = bytes[at + 1];
+        let length = usize::from(u16::from_be_bytes([bytes[at + 2], bytes[at + 3]]));
+        if (0xC0..=0xCF).contains(&marker) && ![0xC4, 0xC8, 0xCC].contains(&marker) {
+            return Some((*bytes.get(at + 4)?, *bytes.get(at + 9)?));
+        }
+        at += 2 + length;
+    }
+    None
+}
+
 /// A PNG or JPEG file's pixels as 8-bit sRGB RGBA (`shown` names it in messages), or what was
 /// expected of it.
 pub fn decode_image(shown: &str, bytes: &[u8]) -> Result<AlbedoMap, String> {
@@ -329,12 +352,11 @@ pub fn decode_image(shown: &str, bytes: &[u8]) -> Result<AlbedoMap, String> {
         decoder.orientation(),
         Ok(image::metadata::Orientation::NoTransforms)
     );
+    // glTF viewers take 8-bit JPEGs of 1 or 3 channels; the decoder turns CMYK into RGB
+    // without saying so, so the frame header is read.
     let embeddable = format == image::ImageFormat::Jpeg
         && unturned
-        && matches!(
-            decoder.original_color_type(),
-            image::ExtendedColorType::Rgb8 | image::ExtendedColorType::L8
-        );
+        && matches!(jpeg_frame(bytes), Some((8, 1 | 3)));
     let image = image::DynamicImage::from_decoder(decoder).map_err(|e| expected(&e))?;
     let map = AlbedoMap::new(shown, width, height, image.to_rgba8().into_raw());
     Ok(if embeddable {
@@ -414,5 +436,16 @@ mod tests {
         assert!(broken.jpeg.is_some(), "an unreadable tag turns nothing");
         let png = decode_image("d.png", &encoded(image::ImageFormat::Png, false)).unwrap();
         assert!(png.jpeg.is_none());
+        // Four channels (CMYK): drawn, but exported as PNG.
+        let cmyk = include_bytes!("../../tests/corpus/inputs/cmyk.jpg");
+        assert_eq!(jpeg_frame(cmyk), Some((8, 4)));
+        let map = decode_image("f.jpg", cmyk).unwrap();
+        assert_eq!((map.width, map.height), (8, 6));
+        assert!(map.jpeg.is_none());
+        assert_eq!(jpeg_frame(&plain), Some((8, 3)));
+        assert_eq!(
+            jpeg_frame(&encoded(image::ImageFormat::Jpeg, true)),
+            Some((8, 1))
+        );
     }
 }
