@@ -44,18 +44,15 @@ impl Coverage {
                 let [u, v] = uvs.get(v as usize).copied().unwrap_or([f32::NAN; 2]);
                 [f64::from(u) * w as f64, f64::from(v) * h as f64]
             });
-            let (lo, hi) = (0..2).fold(([f64::MAX; 2], [f64::MIN; 2]), |(lo, hi), k| {
-                let c = p.map(|q| q[k]);
-                let mut lo = lo;
-                let mut hi = hi;
-                lo[k] = c.iter().cloned().fold(f64::MAX, f64::min) - 1.0;
-                hi[k] = c.iter().cloned().fold(f64::MIN, f64::max) + 1.0;
-                (lo, hi)
-            });
-            let span = (hi[0] - lo[0]) * (hi[1] - lo[1]);
-            budget -= span;
-            if !span.is_finite() || budget < 0.0 {
-                // Not a position (a library user's NaN), or the image many times over.
+            if !p.iter().flatten().all(|c| c.is_finite()) {
+                // Not a position (a library user's NaN): as if every texel were reached.
+                return Coverage::full(width, height);
+            }
+            let axis = |k: usize| p.map(|q| q[k]);
+            let lo = [0, 1].map(|k| axis(k).into_iter().fold(f64::INFINITY, f64::min) - 1.0);
+            let hi = [0, 1].map(|k| axis(k).into_iter().fold(f64::NEG_INFINITY, f64::max) + 1.0);
+            budget -= (hi[0] - lo[0]) * (hi[1] - lo[1]);
+            if budget < 0.0 {
                 return Coverage::full(width, height);
             }
             let area = cross(p[0], p[1], p[2]);
