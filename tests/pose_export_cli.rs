@@ -87,18 +87,21 @@ fn export_glb_writes_one_file_per_individual() {
         .success());
     let out = dir.join("glb");
     let o = out.to_str().unwrap();
-    let r = facevo(&[
-        "export",
-        p,
-        "--format",
-        "glb",
-        "-o",
-        o,
-        "--frame-cap",
-        "2",
-        "--fps",
-        "30",
-    ]);
+    // `export POP --format glb -o DIR --frame-cap 2` and `more`.
+    let export_glb = |dir: &str, more: &[&str]| {
+        let args = [
+            "export",
+            p,
+            "--format",
+            "glb",
+            "-o",
+            dir,
+            "--frame-cap",
+            "2",
+        ];
+        facevo(&[&args[..], more].concat())
+    };
+    let r = export_glb(o, &["--fps", "30"]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert!(String::from_utf8_lossy(&r.stderr).contains("3 glTF file(s) for 3 individual(s)"));
     for id in ["ind-001", "ind-002", "ind-003"] {
@@ -114,17 +117,7 @@ fn export_glb_writes_one_file_per_individual() {
     // -q: the files, and nothing on stderr.
     let quiet = dir.join("quiet");
     let q = quiet.to_str().unwrap();
-    let r = facevo(&[
-        "export",
-        p,
-        "--format",
-        "glb",
-        "-o",
-        q,
-        "--frame-cap",
-        "2",
-        "-q",
-    ]);
+    let r = export_glb(q, &["-q"]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert!(
         r.stderr.is_empty(),

@@ -161,10 +161,7 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
         if !file.mesh.groups.contains(&group) {
             continue;
         }
-        let mut same_name = (rig_obj.mesh.groups.iter().zip(&rig_obj.textured))
-            .filter(|(g, _)| g.name == group)
-            .map(|(_, &textured)| textured);
-        if !same_name.all(|textured| textured) {
+        if !rig_obj.textured_everywhere(&group) {
             notes.push(format!(
                 "group {group}'s material names the image {}, which is not used: not every face \
                  of the group has texture coordinates (`f v/vt …`)",

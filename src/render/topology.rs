@@ -235,8 +235,11 @@ impl Topology {
                 })
         };
         albedo.release_unused();
-        let albedo_groups = (maps.iter().zip(coverages(mesh, &maps)))
-            .map(|(map, coverage)| albedo.bind_group(gpu, map, &coverage))
+        let albedo_groups = (maps.iter().enumerate())
+            .map(|(slot, map)| {
+                let coverage = coverage(mesh, map, &indices, &draws, slot);
+                albedo.bind_group(gpu, map, &coverage)
+            })
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Topology {
             vertex_count: mesh.positions.len(),
@@ -263,21 +266,20 @@ impl Topology {
     }
 }
 
-/// For each of `maps` (the mesh's images, [`Mesh::albedo_slots`] order), the texels its
-/// groups' triangles reach.
-fn coverages(mesh: &Mesh, maps: &[Arc<AlbedoMap>]) -> Vec<Coverage> {
-    let (_, slots) = mesh.albedo_slots();
-    (0..maps.len())
-        .map(|slot| {
-            let triangles = (mesh.groups.iter().zip(&slots))
-                .filter(|(_, s)| **s == Some(slot))
-                .flat_map(|(g, _)| g.triangles.clone())
-                .filter_map(|t| mesh.indices.get(3 * t as usize..3 * t as usize + 3))
-                .map(|c| [c[0], c[1], c[2]]);
-            let map = &maps[slot];
-            Coverage::of_triangles(map.width, map.height, &mesh.uvs, triangles)
-        })
-        .collect()
+/// The texels of `map` that the triangles drawn with it (image `slot` of `draws` over
+/// `indices`) reach.
+fn coverage(
+    mesh: &Mesh,
+    map: &AlbedoMap,
+    indices: &[u32],
+    draws: &[Draw],
+    slot: usize,
+) -> Coverage {
+    let triangles = (draws.iter())
+        .filter(|d| d.albedo == Some(slot))
+        .flat_map(|d| indices[d.range.start as usize..d.range.end as usize].chunks_exact(3))
+        .map(|c| [c[0], c[1], c[2]]);
+    Coverage::of_triangles(map.width, map.height, &mesh.uvs, triangles)
 }
 
 /// `mesh`'s triangles reordered into draws, the draws, and the albedo images they index. The

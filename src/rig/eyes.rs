@@ -210,14 +210,6 @@ pub fn split_obj(mesh: &Mesh, eyes: &[FoundEye; 2], comment: &str) -> String {
     for line in comment.lines() {
         writeln!(out, "# {line}").unwrap();
     }
-    let to_srgb = |c: f32| {
-        let c = c.clamp(0.0, 1.0);
-        if c <= 0.003_130_8 {
-            12.92 * c
-        } else {
-            1.055 * c.powf(1.0 / 2.4) - 0.055
-        }
-    };
     let with_uvs = mesh.has_uvs();
     let default_color = super::obj::DEFAULT_SRGB.map(crate::frame::srgb_to_linear);
     let mut written = 0u32;
@@ -228,13 +220,11 @@ pub fn split_obj(mesh: &Mesh, eyes: &[FoundEye; 2], comment: &str) -> String {
         // A part whose OBJ had no vertex colours (all the reader's default) is written without
         // them, so that reading it back tells the same: a textured part then shows its image
         // untinted.
-        let uncolored = (tris.iter())
-            .flat_map(|&t| &mesh.indices[3 * t as usize..3 * t as usize + 3])
-            .all(|&v| {
-                mesh.colors
-                    .get(v as usize)
-                    .is_none_or(|c| *c == default_color)
-            });
+        let uncolored = (mesh.corner_indices(tris).iter()).all(|&v| {
+            mesh.colors
+                .get(v as usize)
+                .is_none_or(|c| *c == default_color)
+        });
         for &t in tris {
             let mut f = [0u32; 3];
             for (k, slot) in f.iter_mut().enumerate() {
@@ -245,17 +235,8 @@ pub fn split_obj(mesh: &Mesh, eyes: &[FoundEye; 2], comment: &str) -> String {
                     if uncolored {
                         writeln!(out, "v {} {} {}", p.x, p.y, p.z).unwrap();
                     } else {
-                        writeln!(
-                            out,
-                            "v {} {} {} {} {} {}",
-                            p.x,
-                            p.y,
-                            p.z,
-                            to_srgb(c[0]),
-                            to_srgb(c[1]),
-                            to_srgb(c[2])
-                        )
-                        .unwrap();
+                        let [r, g, b] = c.map(crate::frame::linear_to_srgb);
+                        writeln!(out, "v {} {} {} {r} {g} {b}", p.x, p.y, p.z).unwrap();
                     }
                     if with_uvs {
                         let uv = mesh.uvs[v as usize];

@@ -30,6 +30,16 @@ pub struct ParsedObj {
     pub textured: Vec<bool>,
 }
 
+impl ParsedObj {
+    /// Whether every group named `name` (an OBJ may repeat one) has texture coordinates on all
+    /// its faces: what an image on that name needs.
+    pub fn textured_everywhere(&self, name: &str) -> bool {
+        (self.mesh.groups.iter().zip(&self.textured))
+            .filter(|(g, _)| g.name == name)
+            .all(|(_, &textured)| textured)
+    }
+}
+
 /// How tobj reads every OBJ: one index per vertex (splitting a position with several `vt` or
 /// `vn`), faces fanned into triangles, points and lines left out. One setting, so that
 /// [`super::textures::from_materials`] numbers the triangles as the rig does.

@@ -51,7 +51,7 @@ pub(super) fn attach(
             );
             continue;
         }
-        if indices.iter().any(|&k| !parsed.textured[k]) {
+        if !parsed.textured_everywhere(group) {
             bad(
                 obj_name,
                 format!("group {group:?} without texture coordinates"),
@@ -271,13 +271,11 @@ fn read_mtl(path: &Path, notes: &mut Vec<String>) -> tobj::MTLLoadResult {
             _ => {}
         }
     }
-    let mut result: tobj::MTLLoadResult = Ok((materials, Default::default()));
-    if let Ok((materials, names)) = &mut result {
-        for (i, m) in materials.iter().enumerate() {
-            names.entry(m.name.clone()).or_insert(i);
-        }
-    }
-    result
+    // By name; the first material of a name wins (collected last to first).
+    let names = (materials.iter().enumerate().rev())
+        .map(|(i, m)| (m.name.clone(), i))
+        .collect();
+    Ok((materials, names))
 }
 
 /// The file of a `map_Kd` statement: the whole rest of the line (names may hold spaces),
