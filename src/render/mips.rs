@@ -73,21 +73,31 @@ impl Coverage {
             reached,
         }
     }
+}
 
-    /// The texels reached, packed, for telling coverages apart (the same image on meshes laid
-    /// out differently gets its own mip levels).
+/// Where a mesh puts an image: its texture coordinates and the corners of the triangles drawn
+/// with it, from which [`Coverage`] is made. Its digest keys an upload, so the animations of a
+/// batch, each uploading the rig's mesh again, find their image without rasterising anew.
+pub(super) struct Layout<'a> {
+    pub uvs: &'a [[f32; 2]],
+    /// Three vertex indices per triangle.
+    pub corners: Vec<u32>,
+}
+
+impl Layout<'_> {
     pub fn digest(&self) -> [u8; 32] {
         use sha2::Digest;
         let mut h = sha2::Sha256::new();
-        h.update((self.width as u64).to_le_bytes());
-        h.update((self.height as u64).to_le_bytes());
-        for chunk in self.reached.chunks(8) {
-            h.update([chunk
-                .iter()
-                .enumerate()
-                .fold(0u8, |b, (k, &r)| b | (u8::from(r) << k))]);
-        }
+        h.update(bytemuck::cast_slice::<[f32; 2], u8>(self.uvs));
+        h.update((self.uvs.len() as u64).to_le_bytes());
+        h.update(bytemuck::cast_slice::<u32, u8>(&self.corners));
         h.finalize().into()
+    }
+
+    /// The texels of a `width × height` image these triangles reach.
+    pub fn coverage(&self, width: u32, height: u32) -> Coverage {
+        let triangles = self.corners.chunks_exact(3).map(|c| [c[0], c[1], c[2]]);
+        Coverage::of_triangles(width, height, self.uvs, triangles)
     }
 }
 
@@ -333,9 +343,19 @@ mod tests {
 
     #[test]
     fn coverages_tell_layouts_apart_and_wrap_like_the_sampler() {
+        // Layouts are told apart: the same coordinates and triangles give the same key and
+        // the same texels; other coordinates another key.
         let (_, coverage) = island();
-        assert_eq!(coverage.digest(), island().1.digest());
-        assert_ne!(coverage.digest(), Coverage::full(32, 32).digest());
+        let (a, b) = (7.5 / 32.0, 22.5 / 32.0);
+        let uvs = [[a, a], [b, a], [b, b], [a, b]];
+        let layout = |uvs| Layout {
+            uvs,
+            corners: vec![0, 1, 2, 0, 2, 3],
+        };
+        assert_eq!(layout(&uvs).digest(), layout(&uvs).digest());
+        assert_eq!(layout(&uvs).coverage(32, 32).reached, coverage.reached);
+        let moved = uvs.map(|[u, v]| [u + 0.25, v]);
+        assert_ne!(layout(&moved).digest(), layout(&uvs).digest());
         // A triangle past the right edge (u 1.1 … 1.3) reaches texels at u 0.1 … 0.3.
         let uvs = [[1.1, 0.5], [1.3, 0.5], [1.2, 0.6]];
         let wrapped = Coverage::of_triangles(32, 32, &uvs, [[0, 1, 2]]);

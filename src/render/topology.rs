@@ -3,7 +3,7 @@
 //! change per frame).
 
 use super::gpu::Gpu;
-use super::mips::{mip_chain, Coverage};
+use super::mips::{mip_chain, Layout};
 use super::RenderError;
 use crate::mesh::{is_closed, welded_indices, AlbedoMap, Mesh};
 use std::collections::HashMap;
@@ -45,9 +45,9 @@ pub(super) struct Topology {
 pub(super) struct AlbedoCache {
     pub layout: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
-    /// Keyed by the pixels' digest and the texels the mesh's coordinates reach (which shape
-    /// the mip levels, [`Coverage`]), so the same pixels in another `Arc` (a rig loaded again)
-    /// are not uploaded twice; beside it every image that used the entry, which goes once no
+    /// Keyed by the pixels' digest and the mesh's layout of them ([`Layout`], which shapes the
+    /// mip levels), so the same pixels in another `Arc` (a rig loaded again) are not uploaded
+    /// twice; beside it every image that used the entry, which goes once no
     /// mesh holds any of them.
     uploaded: HashMap<([u8; 32], [u8; 32]), Upload>,
 }
@@ -101,15 +101,15 @@ impl AlbedoCache {
         }
     }
 
-    /// The bind group of `map` as `coverage` reaches it, uploading it with its mip chain the
-    /// first time.
+    /// The bind group of `map` as `layout` puts it on a mesh, uploading it with its mip chain
+    /// the first time.
     fn bind_group(
         &mut self,
         gpu: &Gpu,
         map: &Arc<AlbedoMap>,
-        coverage: &Coverage,
+        layout: &Layout,
     ) -> Result<wgpu::BindGroup, RenderError> {
-        let key = (map.digest, coverage.digest());
+        let key = (map.digest, layout.digest());
         if let Some(Upload { users, group }) = self.uploaded.get_mut(&key) {
             if !users
                 .iter()
@@ -136,7 +136,8 @@ impl AlbedoCache {
                 map.height
             )));
         }
-        let levels = mip_chain(map.width, map.height, &map.rgba, coverage);
+        let coverage = layout.coverage(map.width, map.height);
+        let levels = mip_chain(map.width, map.height, &map.rgba, &coverage);
         let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("facevo albedo map"),
             size: wgpu::Extent3d {
@@ -237,8 +238,11 @@ impl Topology {
         albedo.release_unused();
         let albedo_groups = (maps.iter().enumerate())
             .map(|(slot, map)| {
-                let coverage = coverage(mesh, map, &indices, &draws, slot);
-                albedo.bind_group(gpu, map, &coverage)
+                let layout = Layout {
+                    uvs: &mesh.uvs,
+                    corners: image_corners(&indices, &draws, slot),
+                };
+                albedo.bind_group(gpu, map, &layout)
             })
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Topology {
@@ -266,20 +270,13 @@ impl Topology {
     }
 }
 
-/// The texels of `map` that the triangles drawn with it (image `slot` of `draws` over
-/// `indices`) reach.
-fn coverage(
-    mesh: &Mesh,
-    map: &AlbedoMap,
-    indices: &[u32],
-    draws: &[Draw],
-    slot: usize,
-) -> Coverage {
-    let triangles = (draws.iter())
+/// The corners of the triangles drawn with image `slot` (of `draws` over `indices`).
+fn image_corners(indices: &[u32], draws: &[Draw], slot: usize) -> Vec<u32> {
+    (draws.iter())
         .filter(|d| d.albedo == Some(slot))
-        .flat_map(|d| indices[d.range.start as usize..d.range.end as usize].chunks_exact(3))
-        .map(|c| [c[0], c[1], c[2]]);
-    Coverage::of_triangles(map.width, map.height, &mesh.uvs, triangles)
+        .flat_map(|d| &indices[d.range.start as usize..d.range.end as usize])
+        .copied()
+        .collect()
 }
 
 /// `mesh`'s triangles reordered into draws, the draws, and the albedo images they index. The
