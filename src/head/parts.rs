@@ -172,13 +172,19 @@ pub fn mouth_cavity_ellipsoid() -> (Vec3, Vec3) {
     (CAVITY_PART_CENTER, CAVITY_PART_RADII)
 }
 
-// Near-neutral white: warmer enamel turns greenish grey under the cool fill light that lights
-// the inside of the mouth.
-const ENAMEL: [f32; 3] = [1.0, 0.98, 0.94];
-const ENAMEL_GAP: [f32; 3] = [0.72, 0.68, 0.62];
+// Warm ivory: the cool fill is the only light on teeth in the lips' key shadow, and under it
+// a neutral white read as blue-grey; ivory reads as warm grey there and stays white in the key.
+const ENAMEL: [f32; 3] = [1.0, 0.95, 0.86];
+const ENAMEL_GAP: [f32; 3] = [0.70, 0.62, 0.52];
+const ENAMEL_BACK: [f32; 3] = [0.66, 0.60, 0.52];
 const GUM: [f32; 3] = [0.80, 0.45, 0.45];
 const TONGUE_TOP: [f32; 3] = [0.78, 0.40, 0.40];
 const TONGUE_UNDER: [f32; 3] = [0.48, 0.19, 0.21];
+
+/// Each shell's width over its spacing along the arch: the rounded shells then overlap and
+/// neighbouring teeth meet at their contact points, instead of leaving dark gaps to the mouth's
+/// interior between them (a gap-toothed look at the midline).
+const CONTACT: f32 = 1.15;
 
 /// One tooth: width along the arch, thickness at the biting edge and at the gum, crown height
 /// (edge → gum line), lingual tilt of the root per mm of height.
@@ -285,6 +291,9 @@ fn one_tooth(arch: &DentalArch, theta: f32, t: &Tooth, up: f32) -> PaintedMesh {
     let centre = edge + axis * half;
     // Right-handed (tangent, normal, −axis) keeps the winding outward.
     let flip = tangent.cross(normal).dot(-axis) < 0.0;
+    // Teeth further back along the arch sit deeper in the cheeks' shade, which no light in
+    // the rig casts (only the key has a shadow map): their enamel is painted darker.
+    let back = smooth01((theta.abs() - 0.45) / 0.9);
     let e = 0.45;
     let boxy = |c: f32| c.signum() * c.abs().powf(e);
     lat_long(
@@ -300,13 +309,13 @@ fn one_tooth(arch: &DentalArch, theta: f32, t: &Tooth, up: f32) -> PaintedMesh {
             // The root leans back (lingually), the crown bulges slightly forward.
             let lean = -normal * (t.tilt * half * (a + 1.0));
             let p = centre
-                + tangent * (0.5 * t.width * u)
+                + tangent * (0.5 * t.width * CONTACT * u)
                 + normal * (0.5 * thickness * v)
                 + axis * (half * a)
                 + lean;
             let gum = (a - 0.78).max(0.0) / 0.12;
             let side = azimuth.cos().abs().powi(4) * (polar.sin() > 0.3) as u8 as f32;
-            let c = mix(ENAMEL, ENAMEL_GAP, side);
+            let c = mix(mix(ENAMEL, ENAMEL_GAP, side), ENAMEL_BACK, back);
             (p, mix(c, GUM, gum.min(1.0)))
         },
     )
@@ -410,6 +419,58 @@ mod tests {
         let lo_z = front(&lo).map(|p| p.z).fold(f32::MIN, f32::max);
         assert!(lo_z < up_z - 1.0, "lower front {lo_z} vs upper {up_z}");
         assert!(tongue().mesh.indices.len() / 3 <= 300);
+    }
+
+    /// Neighbouring shells overlap along the arch (no dark gap to the mouth's interior between
+    /// two teeth, at the midline either), and the enamel darkens toward the back.
+    #[test]
+    fn neighbouring_teeth_meet_and_back_teeth_are_darker() {
+        let luma = |c: &[f32; 3]| 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+        for part in [teeth_upper(), teeth_lower()] {
+            let m = &part.mesh;
+            let shell = |k: usize| &m.positions[26 * k..26 * (k + 1)];
+            let centre = |k: usize| shell(k).iter().copied().sum::<Vec3>() / 26.0;
+            for k in 0..9 {
+                let (a, b) = (centre(k), centre(k + 1));
+                let along = (b - a).normalize();
+                let mid = (a + b) * 0.5;
+                let reach_a = shell(k)
+                    .iter()
+                    .map(|p| (*p - mid).dot(along))
+                    .fold(f32::MIN, f32::max);
+                let reach_b = shell(k + 1)
+                    .iter()
+                    .map(|p| (*p - mid).dot(along))
+                    .fold(f32::MAX, f32::min);
+                let overlap = reach_a - reach_b;
+                assert!(
+                    overlap > 0.3,
+                    "teeth {k} and {}: overlap {overlap} mm",
+                    k + 1
+                );
+            }
+            let mean = |k: usize| {
+                part.colors[26 * k..26 * (k + 1)]
+                    .iter()
+                    .map(luma)
+                    .sum::<f32>()
+                    / 26.0
+            };
+            // Shells 0 and 9 are the molars, 4 and 5 the central incisors.
+            for (molar, incisor) in [(0, 4), (9, 5)] {
+                assert!(
+                    mean(molar) < mean(incisor) - 0.1,
+                    "{} vs {}",
+                    mean(molar),
+                    mean(incisor)
+                );
+            }
+            // Ivory, not neutral: red over green over blue by a margin on the front teeth.
+            let front = &part.colors[26 * 4..26 * 6];
+            let channel = |i: usize| front.iter().map(|c| c[i]).sum::<f32>() / 52.0;
+            let (r, g, b) = (channel(0), channel(1), channel(2));
+            assert!(r > g + 0.02 && g > b + 0.05, "front enamel ({r}, {g}, {b})");
+        }
     }
 
     /// Teeth and tongue lie in the carved mouth cavity: outside the skin's solid (so nothing
