@@ -24,23 +24,19 @@ pub struct Group {
 /// An albedo image for a textured part (named by a rig file's `mesh.textures`).
 #[derive(Clone, PartialEq)]
 pub struct AlbedoMap {
-    /// Where it came from (a file path), for messages and exports.
-    pub source: String,
-    pub width: u32,
-    pub height: u32,
-    /// 8-bit sRGB RGBA, row 0 at the top; `4 * width * height` bytes.
-    pub rgba: Vec<u8>,
-    /// SHA-256 of the size and pixels, so that a rig's hash (and with it a batch's resume)
-    /// sees a changed image.
-    pub digest: [u8; 32],
-    /// The JPEG file these pixels were decoded from, when an exporter may embed it as it is
-    /// (colour or grey, no EXIF rotation, so every viewer shows the pixels the renderer
-    /// draws): a glTF then holds the photo, not a PNG of its pixels several times larger. `None` for PNG
-    /// sources and pixels made in memory.
-    pub jpeg: Option<Arc<[u8]>>,
+    source: String,
+    width: u32,
+    height: u32,
+    rgba: Vec<u8>,
+    digest: [u8; 32],
+    jpeg: Option<Arc<[u8]>>,
 }
 
+/// The fields are private so that the digest always covers the pixels: the rig's hash (a
+/// batch's resume) and the renderer's image cache both trust it.
 impl AlbedoMap {
+    /// `rgba`: 8-bit sRGB RGBA, row 0 at the top, `4 * width * height` bytes (the renderer and
+    /// the exporters refuse other lengths with an error naming `source`).
     pub fn new(source: impl Into<String>, width: u32, height: u32, rgba: Vec<u8>) -> Self {
         use sha2::Digest;
         let mut h = sha2::Sha256::new();
@@ -63,6 +59,37 @@ impl AlbedoMap {
             jpeg: Some(file.into()),
             ..self
         }
+    }
+
+    /// Where it came from (a file path), for messages and exports.
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// 8-bit sRGB RGBA, row 0 at the top.
+    pub fn rgba(&self) -> &[u8] {
+        &self.rgba
+    }
+
+    /// SHA-256 of the size and pixels, so that a rig's hash sees a changed image.
+    pub fn digest(&self) -> [u8; 32] {
+        self.digest
+    }
+
+    /// The JPEG file these pixels were decoded from, when an exporter may embed it as it is
+    /// (colour or grey, no EXIF rotation, so every viewer shows the pixels the renderer draws):
+    /// a glTF then holds the photo, not a PNG of its pixels several times larger. `None` for
+    /// PNG sources and pixels made in memory.
+    pub fn jpeg(&self) -> Option<&[u8]> {
+        self.jpeg.as_deref()
     }
 }
 

@@ -148,10 +148,10 @@ fn a_textured_rig_loads_with_its_image_on_its_group() {
     assert_eq!(mesh.uvs.len(), mesh.positions.len());
     let skin = mesh.group("skin").unwrap();
     let map = skin.albedo.as_ref().expect("skin has its image");
-    assert_eq!((map.width, map.height), (4, 2));
-    assert_eq!(&map.rgba[..4], &[255, 0, 0, 255]);
-    assert_eq!(&map.rgba[12..16], &[0, 0, 255, 255]);
-    assert!(map.source.ends_with("skin.png"), "{}", map.source);
+    assert_eq!((map.width(), map.height()), (4, 2));
+    assert_eq!(&map.rgba()[..4], &[255, 0, 0, 255]);
+    assert_eq!(&map.rgba()[12..16], &[0, 0, 255, 255]);
+    assert!(map.source().ends_with("skin.png"), "{}", map.source());
     assert!(mesh.group("eye_l").unwrap().albedo.is_none());
     // One `vt` per `v`: nothing split, so the rig's numbering holds and there are no seams.
     assert!(mesh.seams.is_empty());
@@ -202,10 +202,10 @@ fn a_jpeg_image_loads_too() {
     );
     let rig = load(&textured_rig("jpeg", &jpeg, |_| {}));
     let map = rig.mesh.group("skin").unwrap().albedo.clone().unwrap();
-    assert_eq!((map.width, map.height), (16, 8));
+    assert_eq!((map.width(), map.height()), (16, 8));
     // Lossy, but close: the green channel was 128 everywhere.
     assert!(map
-        .rgba
+        .rgba()
         .chunks(4)
         .all(|p| p[1].abs_diff(128) < 8 && p[3] == 255));
 }

@@ -136,24 +136,24 @@ fn triangle_images(mesh: &Mesh) -> (Vec<Arc<AlbedoMap>>, Vec<Option<usize>>) {
 fn png(map: &AlbedoMap) -> Result<Vec<u8>, ExportError> {
     use image::ImageEncoder;
     let bad = |reason: String| ExportError::Image {
-        image: map.source.clone(),
+        image: map.source().to_string(),
         reason,
     };
-    let expected = 4 * map.width as u64 * map.height as u64;
-    if map.width == 0 || map.height == 0 || map.rgba.len() as u64 != expected {
+    let expected = 4 * map.width() as u64 * map.height() as u64;
+    if map.width() == 0 || map.height() == 0 || map.rgba().len() as u64 != expected {
         return Err(bad(format!(
             "{} bytes of RGBA for {}x{} pixels, expected {expected}",
-            map.rgba.len(),
-            map.width,
-            map.height
+            map.rgba().len(),
+            map.width(),
+            map.height()
         )));
     }
     let mut out = Vec::new();
     image::codecs::png::PngEncoder::new(&mut out)
         .write_image(
-            &map.rgba,
-            map.width,
-            map.height,
+            map.rgba(),
+            map.width(),
+            map.height(),
             image::ExtendedColorType::Rgba8,
         )
         .map_err(|e| bad(e.to_string()))?;
@@ -163,7 +163,7 @@ fn png(map: &AlbedoMap) -> Result<Vec<u8>, ExportError> {
 /// The file embedded for `map` and its media type: the source JPEG as it is where it may be
 /// ([`AlbedoMap::jpeg`]), else the pixels as PNG.
 fn embedded(map: &AlbedoMap) -> Result<(Vec<u8>, &'static str), ExportError> {
-    match &map.jpeg {
+    match map.jpeg() {
         Some(file) => Ok((file.to_vec(), "image/jpeg")),
         None => Ok((png(map)?, "image/png")),
     }
@@ -172,8 +172,8 @@ fn embedded(map: &AlbedoMap) -> Result<(Vec<u8>, &'static str), ExportError> {
 /// The image's file name without the folders of the machine that exported it, with the
 /// extension of what the embedded file holds.
 fn image_name(map: &AlbedoMap) -> String {
-    let extension = if map.jpeg.is_some() { ".jpg" } else { ".png" };
-    Path::new(&map.source)
+    let extension = if map.jpeg().is_some() { ".jpg" } else { ".png" };
+    Path::new(map.source())
         .file_stem()
         .map_or_else(|| "albedo".into(), |n| n.to_string_lossy().into_owned())
         + extension

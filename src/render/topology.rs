@@ -109,7 +109,7 @@ impl AlbedoCache {
         map: &Arc<AlbedoMap>,
         layout: &Layout,
     ) -> Result<wgpu::BindGroup, RenderError> {
-        let key = (map.digest, layout.digest());
+        let key = (map.digest(), layout.digest());
         if let Some(Upload { users, group }) = self.uploaded.get_mut(&key) {
             if !users
                 .iter()
@@ -120,29 +120,31 @@ impl AlbedoCache {
             return Ok(group.clone());
         }
         let max = gpu.device.limits().max_texture_dimension_2d;
-        if map.width == 0 || map.height == 0 || map.width > max || map.height > max {
+        if map.width() == 0 || map.height() == 0 || map.width() > max || map.height() > max {
             return Err(RenderError::Mesh(format!(
                 "albedo image {} is {}x{}: expected 1 to {max} pixels a side on this adapter",
-                map.source, map.width, map.height
+                map.source(),
+                map.width(),
+                map.height()
             )));
         }
-        if map.rgba.len() != 4 * map.width as usize * map.height as usize {
+        if map.rgba().len() != 4 * map.width() as usize * map.height() as usize {
             return Err(RenderError::Mesh(format!(
                 "albedo image {} has {} bytes, expected {} for {}x{} RGBA",
-                map.source,
-                map.rgba.len(),
-                4 * map.width as usize * map.height as usize,
-                map.width,
-                map.height
+                map.source(),
+                map.rgba().len(),
+                4 * map.width() as usize * map.height() as usize,
+                map.width(),
+                map.height()
             )));
         }
-        let coverage = layout.coverage(map.width, map.height);
-        let levels = mip_chain(map.width, map.height, &map.rgba, &coverage);
+        let coverage = layout.coverage(map.width(), map.height());
+        let levels = mip_chain(map.width(), map.height(), map.rgba(), &coverage);
         let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("facevo albedo map"),
             size: wgpu::Extent3d {
-                width: map.width,
-                height: map.height,
+                width: map.width(),
+                height: map.height(),
                 depth_or_array_layers: 1,
             },
             mip_level_count: levels.len() as u32,

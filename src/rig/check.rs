@@ -29,7 +29,12 @@ pub fn summary(rig: &Rig) -> String {
     .unwrap();
     for g in m.groups.iter().filter(|g| g.name != super::NO_EYES_GROUP) {
         let texture = match &g.albedo {
-            Some(map) => format!("  texture {} ({}x{})", map.source, map.width, map.height),
+            Some(map) => format!(
+                "  texture {} ({}x{})",
+                map.source(),
+                map.width(),
+                map.height()
+            ),
             None => String::new(),
         };
         writeln!(

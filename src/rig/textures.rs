@@ -409,37 +409,37 @@ mod tests {
         for grey in [false, true] {
             let file = encoded(image::ImageFormat::Jpeg, grey);
             let map = decode_image("a.jpg", &file).unwrap();
-            assert_eq!(map.jpeg.as_deref(), Some(file.as_slice()), "grey {grey}");
-            assert_eq!((map.width, map.height), (6, 4));
+            assert_eq!(map.jpeg(), Some(file.as_slice()), "grey {grey}");
+            assert_eq!((map.width(), map.height()), (6, 4));
         }
         let plain = encoded(image::ImageFormat::Jpeg, false);
         let upright = decode_image("a.jpg", &with_exif_orientation(&plain, 1)).unwrap();
-        assert!(upright.jpeg.is_some(), "orientation 1 turns nothing");
+        assert!(upright.jpeg().is_some(), "orientation 1 turns nothing");
         let turned = decode_image("b.jpg", &with_exif_orientation(&plain, 6)).unwrap();
         assert!(
-            turned.jpeg.is_none(),
+            turned.jpeg().is_none(),
             "a viewer would turn it: embed the pixels"
         );
         // Drawn as stored: the same pixels and sides as without the tag.
         let stored = decode_image("c.jpg", &plain).unwrap();
-        assert_eq!((turned.width, turned.height), (6, 4));
-        assert_eq!(turned.rgba, stored.rgba);
-        assert_eq!(turned.digest, stored.digest);
+        assert_eq!((turned.width(), turned.height()), (6, 4));
+        assert_eq!(turned.rgba(), stored.rgba());
+        assert_eq!(turned.digest(), stored.digest());
         // An EXIF block that is not TIFF data: the image still loads, as stored.
         let mut broken = with_exif_orientation(&plain, 6);
         let at = broken.windows(4).position(|w| w == b"II*\0").unwrap();
         broken[at..at + 2].copy_from_slice(b"ZZ");
         let broken = decode_image("e.jpg", &broken).unwrap();
-        assert_eq!(broken.rgba, stored.rgba);
-        assert!(broken.jpeg.is_some(), "an unreadable tag turns nothing");
+        assert_eq!(broken.rgba(), stored.rgba());
+        assert!(broken.jpeg().is_some(), "an unreadable tag turns nothing");
         let png = decode_image("d.png", &encoded(image::ImageFormat::Png, false)).unwrap();
-        assert!(png.jpeg.is_none());
+        assert!(png.jpeg().is_none());
         // Four channels (CMYK): drawn, but exported as PNG.
         let cmyk = include_bytes!("../../tests/corpus/inputs/cmyk.jpg");
         assert_eq!(jpeg_frame(cmyk), Some((8, 4)));
         let map = decode_image("f.jpg", cmyk).unwrap();
-        assert_eq!((map.width, map.height), (8, 6));
-        assert!(map.jpeg.is_none());
+        assert_eq!((map.width(), map.height()), (8, 6));
+        assert!(map.jpeg().is_none());
         assert_eq!(jpeg_frame(&plain), Some((8, 3)));
         assert_eq!(
             jpeg_frame(&encoded(image::ImageFormat::Jpeg, true)),
