@@ -134,24 +134,7 @@ pub(super) fn mip_chain(
     rgba: &[u8],
     coverage: &Coverage,
 ) -> Vec<(u32, u32, Vec<u8>)> {
-    let decode: Vec<f32> = (0..=255u8).map(crate::frame::srgb8_to_linear).collect();
-    let encode = |c: [f32; 4]| {
-        let srgb = |c: f32| (crate::frame::linear_to_srgb(c) * 255.0).round() as u8;
-        [
-            srgb(c[0]),
-            srgb(c[1]),
-            srgb(c[2]),
-            (c[3] * 255.0).round() as u8,
-        ]
-    };
-    let linear = |t: &[u8]| {
-        [
-            decode[t[0] as usize],
-            decode[t[1] as usize],
-            decode[t[2] as usize],
-            f32::from(t[3]) / 255.0,
-        ]
-    };
+    let srgb = Srgb8::new();
     let (w0, h0) = (width as usize, height as usize);
     let mut valid = if coverage.width == w0 && coverage.height == h0 {
         coverage.reached.clone()
@@ -159,7 +142,7 @@ pub(super) fn mip_chain(
         vec![true; w0 * h0]
     };
     let mut level0 = rgba.to_vec();
-    fill_rings(w0, h0, &mut level0, &mut valid, &linear, &encode);
+    fill_rings(w0, h0, &mut level0, &mut valid, &srgb);
     let mut levels = vec![(width, height, level0)];
     while let Some((w, h, above)) = levels.last().filter(|(w, h, _)| *w > 1 || *h > 1) {
         let (w, h) = (*w as usize, *h as usize);
@@ -182,34 +165,60 @@ pub(super) fn mip_chain(
                 let mut sum = [0.0f32; 4];
                 let mut count = 0.0;
                 for t in children().filter(|&t| valid[t] || !any_valid) {
-                    let c = linear(&above[4 * t..4 * t + 4]);
+                    let c = srgb.linear(&above[4 * t..4 * t + 4]);
                     for k in 0..4 {
                         sum[k] += c[k];
                     }
                     count += 1.0;
                 }
-                out.extend(encode(sum.map(|s| s / count)));
+                out.extend(Srgb8::encode(sum.map(|s| s / count)));
                 next_valid.push(any_valid);
             }
         }
-        fill_rings(nw, nh, &mut out, &mut next_valid, &linear, &encode);
+        fill_rings(nw, nh, &mut out, &mut next_valid, &srgb);
         valid = next_valid;
         levels.push((nw as u32, nh as u32, out));
     }
     levels
 }
 
+/// 8-bit sRGB RGBA texels to linear light and back (alpha stays linear); decoding through a
+/// table, as every texel of a large image is read several times.
+struct Srgb8 {
+    decode: Vec<f32>,
+}
+
+impl Srgb8 {
+    fn new() -> Self {
+        Srgb8 {
+            decode: (0..=255u8).map(crate::frame::srgb8_to_linear).collect(),
+        }
+    }
+
+    fn linear(&self, t: &[u8]) -> [f32; 4] {
+        [
+            self.decode[t[0] as usize],
+            self.decode[t[1] as usize],
+            self.decode[t[2] as usize],
+            f32::from(t[3]) / 255.0,
+        ]
+    }
+
+    fn encode(c: [f32; 4]) -> [u8; 4] {
+        let srgb = |c: f32| (crate::frame::linear_to_srgb(c) * 255.0).round() as u8;
+        [
+            srgb(c[0]),
+            srgb(c[1]),
+            srgb(c[2]),
+            (c[3] * 255.0).round() as u8,
+        ]
+    }
+}
+
 /// Gives the [`RINGS`] rings of invalid texels around the valid ones (8-neighbours, wrapping
 /// as the sampler repeats) the linear mean of their valid neighbours, ring by ring, and marks
 /// them valid.
-fn fill_rings(
-    w: usize,
-    h: usize,
-    texels: &mut [u8],
-    valid: &mut [bool],
-    linear: &dyn Fn(&[u8]) -> [f32; 4],
-    encode: &dyn Fn([f32; 4]) -> [u8; 4],
-) {
+fn fill_rings(w: usize, h: usize, texels: &mut [u8], valid: &mut [bool], srgb: &Srgb8) {
     if valid.iter().all(|&v| v) || !valid.iter().any(|&v| v) {
         return;
     }
@@ -230,7 +239,7 @@ fn fill_rings(
                     for &nx in columns {
                         let t = ny * w + nx;
                         if before[t] {
-                            let c = linear(&texels[4 * t..4 * t + 4]);
+                            let c = srgb.linear(&texels[4 * t..4 * t + 4]);
                             for k in 0..4 {
                                 sum[k] += c[k];
                             }
@@ -239,7 +248,7 @@ fn fill_rings(
                     }
                 }
                 if count > 0.0 {
-                    filled.push((y * w + x, encode(sum.map(|s| s / count))));
+                    filled.push((y * w + x, Srgb8::encode(sum.map(|s| s / count))));
                 }
             }
         }
