@@ -286,6 +286,57 @@ pub fn same_file(a: &Path, b: &Path) -> bool {
     )
 }
 
+/// Refuses `-o output` when it would replace a file the command reads: one of `inputs`
+/// (each with what it is, for the message; through symlinks and hard links), or any path
+/// inside one of `dirs` (a session or study directory, whose files facevo manages). `-` and
+/// devices written through are never refused.
+pub fn refuse_overwriting_inputs(
+    output: &Path,
+    inputs: &[(&str, &Path)],
+    dirs: &[(&str, &Path)],
+) -> io::Result<()> {
+    let target = match output_target(output)? {
+        OutputTarget::Replace(p) => p,
+        OutputTarget::Stdout | OutputTarget::Through(_) => return Ok(()),
+    };
+    let refuse = |what: &str, input: &Path, how: &str| {
+        Err(io::Error::new(
+            io::ErrorKind::AlreadyExists,
+            format!(
+                "{}: {how} the {what} {}, which this command reads; refusing to write over it \
+                 (name a file elsewhere with -o)",
+                output.display(),
+                input.display()
+            ),
+        ))
+    };
+    for &(what, input) in inputs {
+        if same_file(&target, input) {
+            return refuse(what, input, "is");
+        }
+    }
+    // Where the file is or would be: its folder resolved (it may not exist yet).
+    let resolved = match (target.parent(), target.file_name()) {
+        (Some(parent), Some(name)) => {
+            let parent = if parent.as_os_str().is_empty() {
+                Path::new(".")
+            } else {
+                parent
+            };
+            std::fs::canonicalize(parent).map(|p| p.join(name)).ok()
+        }
+        _ => None,
+    };
+    for &(what, dir) in dirs {
+        if let (Some(file), Ok(dir_path)) = (&resolved, std::fs::canonicalize(dir)) {
+            if file.starts_with(&dir_path) {
+                return refuse(what, dir, "is inside");
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Whether `dir` exists and holds anything: a session or study is only created in a new or
 /// empty folder, so nothing already there is overwritten.
 pub fn is_nonempty_dir(dir: &Path) -> io::Result<bool> {
@@ -365,6 +416,47 @@ mod tests {
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).unwrap();
         d
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn outputs_over_inputs_or_inside_managed_folders_are_refused() {
+        let dir = dir("inputs");
+        let input = dir.join("skin.png");
+        std::fs::write(&input, "texture").unwrap();
+        let link = dir.join("alias.png");
+        std::os::unix::fs::symlink(&input, &link).unwrap();
+        let session = dir.join("s");
+        std::fs::create_dir_all(session.join("gen-001")).unwrap();
+        let inputs = [("texture", input.as_path())];
+        let dirs = [("session", session.as_path())];
+        let check = |out: &Path| refuse_overwriting_inputs(out, &inputs, &dirs);
+        for out in [&input, &link] {
+            let e = check(out).unwrap_err().to_string();
+            assert!(
+                e.contains("is the texture") && e.contains("skin.png"),
+                "{e}"
+            );
+        }
+        for out in [
+            session.join("session.json"),
+            session.join("gen-001/new.tsv"),
+            dir.join("s/../s/x.csv"),
+        ] {
+            let e = check(&out).unwrap_err().to_string();
+            assert!(e.contains("is inside the session"), "{e}");
+        }
+        // Elsewhere, standard output and devices are fine; nothing was written.
+        for out in [
+            dir.join("out.png"),
+            dir.join("s.csv"),
+            "-".into(),
+            "/dev/null".into(),
+        ] {
+            check(&out).unwrap();
+        }
+        assert_eq!(std::fs::read(&input).unwrap(), b"texture");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

@@ -708,3 +708,54 @@ fn what_lies_outside_the_texture_coordinates_never_shows() {
         "a black gutter changed a pixel by {worst} levels"
     );
 }
+
+/// `rig check -o` and `sheet -o` never write over the files the rig reads (its JSON, its
+/// OBJ, its images), also through a symlink; the files stay as they were.
+#[test]
+fn outputs_over_the_rigs_own_files_are_refused() {
+    use common::cli::{arg as s, facevo, stderr};
+    let image = png(4, 4, |_, _| [200, 120, 90]);
+    let rig = textured_rig("own-files", &image, |_| {});
+    let dir = rig.parent().unwrap();
+    let files = ["head.rig.json", "head.obj", "skin.png"].map(|n| dir.join(n));
+    let before: Vec<Vec<u8>> = files.iter().map(|f| std::fs::read(f).unwrap()).collect();
+    let alias = dir.join("alias.png");
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(&files[2], &alias).unwrap();
+    let pop = dir.join("pop.tsv");
+    std::fs::write(&pop, facevo(&["random", "-n", "1", "--seed", "1"]).stdout).unwrap();
+    let mut targets: Vec<&Path> = files.iter().map(PathBuf::as_path).collect();
+    if cfg!(unix) {
+        targets.push(&alias);
+    }
+    for out in targets {
+        for args in [
+            vec!["rig", "check", s(&rig), "-o", s(out)],
+            vec![
+                "sheet",
+                s(&pop),
+                "--rig",
+                s(&rig),
+                "-o",
+                s(out),
+                "--size",
+                "32",
+            ],
+        ] {
+            let o = facevo(&args);
+            assert!(!o.status.success(), "{args:?} succeeded");
+            let e = stderr(&o);
+            assert!(e.contains("which this command reads"), "{args:?}: {e}");
+        }
+    }
+    let after: Vec<Vec<u8>> = files.iter().map(|f| std::fs::read(f).unwrap()).collect();
+    assert_eq!(before, after);
+    let o = facevo(&["rig", "check", s(&rig), "-o", s(&files[2])]);
+    assert!(
+        stderr(&o).contains("is the rig's texture"),
+        "{}",
+        stderr(&o)
+    );
+    let o = facevo(&["sheet", s(&pop), "--rig", s(&rig), "-o", s(&files[1])]);
+    assert!(stderr(&o).contains("is the rig's mesh"), "{}", stderr(&o));
+}

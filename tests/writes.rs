@@ -625,3 +625,95 @@ fn session_next_removes_stale_population_temporaries() {
     assert!(gen2.join("population.tsv").exists());
     assert!(!stale.exists(), "the stale temporary is still there");
 }
+
+// ---- -o never names a file of the session or study the command reads ----
+
+#[test]
+fn users_from_a_session_and_study_export_never_write_into_their_directory() {
+    let root = fresh_dir("writes", "own-dirs");
+    let session = root.join("s");
+    let o = facevo(&[
+        "session",
+        "new",
+        s(&session),
+        "--seed",
+        "7",
+        "-N",
+        "3",
+        "--size",
+        "32",
+        "--frame-cap",
+        "1",
+        "-q",
+    ]);
+    if !gpu_available(&o) {
+        return;
+    }
+    ok(o);
+    let study = root.join("st");
+    ok(facevo(&[
+        "study",
+        "new",
+        s(&study),
+        "--arms",
+        "uniform,exclusion",
+        "-N",
+        "3",
+        "--size",
+        "32",
+        "--frame-cap",
+        "1",
+        "-q",
+    ]));
+    ok(facevo(&["study", "invite", s(&study), "ann"]));
+    let snapshot = |d: &Path| -> Vec<(PathBuf, Vec<u8>)> {
+        let mut files = Vec::new();
+        let mut stack = vec![d.to_path_buf()];
+        while let Some(p) = stack.pop() {
+            for e in std::fs::read_dir(&p).unwrap() {
+                let path = e.unwrap().path();
+                if path.is_dir() {
+                    stack.push(path);
+                } else {
+                    files.push((path.clone(), std::fs::read(&path).unwrap()));
+                }
+            }
+        }
+        files.sort();
+        files
+    };
+    let (session_before, study_before) = (snapshot(&session), snapshot(&study));
+    for out in [session.join("session.json"), session.join("users.tsv")] {
+        let o = facevo(&["users", "--from", s(&session), "-o", s(&out)]);
+        assert!(!o.status.success());
+        assert!(
+            stderr(&o).contains("inside the session directory"),
+            "{}",
+            stderr(&o)
+        );
+    }
+    for out in [
+        study.join("secrets.json"),
+        study.join("study.json"),
+        study.join("x.csv"),
+    ] {
+        let o = facevo(&["study", "export", s(&study), "-o", s(&out)]);
+        assert!(!o.status.success());
+        assert!(
+            stderr(&o).contains("inside the study directory"),
+            "{}",
+            stderr(&o)
+        );
+    }
+    assert_eq!(snapshot(&session), session_before);
+    assert_eq!(snapshot(&study), study_before);
+    // Outside them both work.
+    ok(facevo(&[
+        "study",
+        "export",
+        s(&study),
+        "-o",
+        s(&root.join("ratings.csv")),
+    ]));
+    ok(facevo(&["study", "status", s(&study)]));
+}

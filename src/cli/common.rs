@@ -181,6 +181,20 @@ impl RigOpt {
     }
 }
 
+/// Refuses `-o output` over a file this command reads: the files of rig `rig` (none for
+/// `default`) and `others` (each with what it is).
+pub fn refuse_overwriting_rig(
+    output: &Path,
+    rig: &Path,
+    others: &[(&str, &Path)],
+) -> anyhow::Result<()> {
+    let rig_files = Rig::input_files(rig);
+    let mut inputs: Vec<(&str, &Path)> = others.to_vec();
+    inputs.extend(rig_files.iter().map(|(what, p)| (*what, p.as_path())));
+    facevo::fsutil::refuse_overwriting_inputs(output, &inputs, &[])?;
+    Ok(())
+}
+
 /// `-j/--jobs` (`--threads` is its old spelling on `experiment`).
 #[derive(clap::Args, Clone, Debug)]
 pub struct JobsOpt {

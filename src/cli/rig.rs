@@ -54,6 +54,7 @@ fn check(rig: &str, out: Option<&Path>) -> anyhow::Result<ExitCode> {
     let (loaded, _) = Rig::load_or_default(Some(Path::new(rig)))?;
     print!("{}", facevo::rig::check::summary(&loaded));
     if let Some(out) = out {
+        super::common::refuse_overwriting_rig(out, Path::new(rig), &[])?;
         match out.extension().and_then(|e| e.to_str()) {
             Some("svg") => {
                 facevo::fsutil::write_output(out, facevo::rig::check::svg(&loaded).as_bytes())

@@ -8,7 +8,7 @@ use facevo::batch::contact_sheet;
 use facevo::batch::{Outcome, Progress};
 use facevo::encode::{gif_bytes, GifOptions};
 use facevo::population::read_file;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
@@ -36,14 +36,16 @@ pub struct SheetArgs {
 
 pub fn run(args: SheetArgs) -> anyhow::Result<ExitCode> {
     args.rendering.animation.fps.check_gif();
-    if let Some(input) = args.file.as_deref().filter(|f| f.as_os_str() != "-") {
-        anyhow::ensure!(
-            !facevo::fsutil::same_file(input, &args.output),
-            "{}: is the input population {}; refusing to write the sheet over its input",
-            args.output.display(),
-            input.display()
-        );
-    }
+    let population = args.file.as_deref().filter(|f| f.as_os_str() != "-");
+    let rig = args.rendering.rig.rig.as_deref();
+    super::common::refuse_overwriting_rig(
+        &args.output,
+        rig.unwrap_or(Path::new(facevo::rig::DEFAULT_LABEL)),
+        &population
+            .map(|p| ("input population", p))
+            .into_iter()
+            .collect::<Vec<_>>(),
+    )?;
     let inds = match &args.file {
         Some(f) => read_file(f)?,
         None => demo_population(),

@@ -240,6 +240,7 @@ fn advance(a: AdvanceArgs) -> anyhow::Result<ExitCode> {
 
 fn export(a: ExportArgs) -> anyhow::Result<ExitCode> {
     let study = Study::open(&a.dir)?;
+    facevo::fsutil::refuse_overwriting_inputs(&a.output, &[], &[("study directory", &a.dir)])?;
     let rows = study.export()?;
     let json = a.output.extension().is_some_and(|e| e == "json");
     let text = if json {

@@ -4,7 +4,7 @@ use super::output::write_output;
 use anyhow::Context;
 use facevo::iga::archetypes::ArchetypeSet;
 use facevo::population::write_text;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
@@ -41,13 +41,14 @@ pub fn load_archetypes(path: Option<&std::path::Path>) -> anyhow::Result<Archety
 }
 
 pub fn run(args: UsersArgs) -> anyhow::Result<ExitCode> {
-    if let (Some(input), Some(output)) = (&args.archetypes, &args.output) {
-        anyhow::ensure!(
-            !facevo::fsutil::same_file(input, output),
-            "{}: is the input archetype file {}; refusing to write the users over their input",
-            output.display(),
-            input.display()
-        );
+    if let Some(output) = &args.output {
+        let inputs: Vec<(&str, &Path)> = (args.archetypes.iter())
+            .map(|a| ("input archetype file", a.as_path()))
+            .collect();
+        let dirs: Vec<(&str, &Path)> = (args.from.iter())
+            .map(|d| ("session directory", d.as_path()))
+            .collect();
+        facevo::fsutil::refuse_overwriting_inputs(output, &inputs, &dirs)?;
     }
     if let Some(dir) = &args.from {
         let users = facevo::session::Session::open(dir)?.library_users()?;

@@ -187,6 +187,27 @@ impl Rig {
         )
     }
 
+    /// The files [`Rig::load`] reads for `path`, each with what it is: the rig file, its OBJ
+    /// and its textures (as far as the rig file can be parsed; nothing for `default`). A
+    /// command that writes `-o FILE` refuses these.
+    pub fn input_files(path: &std::path::Path) -> Vec<(&'static str, std::path::PathBuf)> {
+        if path == std::path::Path::new(DEFAULT_LABEL) {
+            return Vec::new();
+        }
+        let mut files = vec![("rig file", path.to_path_buf())];
+        let folder = path.parent().unwrap_or(std::path::Path::new(""));
+        let parsed = std::fs::read(path)
+            .ok()
+            .and_then(|json| parse_file(&String::from_utf8_lossy(&json), "").ok());
+        if let Some(file) = parsed {
+            files.push(("rig's mesh", folder.join(&file.mesh.obj)));
+            for name in file.mesh.textures.values() {
+                files.push(("rig's texture", folder.join(name)));
+            }
+        }
+        files
+    }
+
     /// Builds a rig from in-memory rig JSON and OBJ bytes; the names label error messages.
     /// Such a rig has no folder, so `mesh.textures` must be empty (see [`Rig::load`]).
     pub fn from_sources(

@@ -299,8 +299,18 @@ impl Study {
     }
 
     /// The tokens (`secrets.json`, readable by its owner only).
+    ///
+    /// Names become file names (`submissions/gen-NNN/NAME.json`) and tokens open pages, so an
+    /// edited file is checked: every name a valid id, names and tokens distinct, no token
+    /// empty or the admin's.
     pub fn secrets(&self) -> Result<Secrets, StudyError> {
-        read_json(&self.dir.join("secrets.json"))
+        let path = self.dir.join("secrets.json");
+        let secrets: Secrets = read_json(&path)?;
+        check_secrets(&secrets).map_err(|message| StudyError::Invalid {
+            path: path.display().to_string(),
+            message,
+        })?;
+        Ok(secrets)
     }
 
     fn write_secrets(&self, secrets: &Secrets) -> Result<(), StudyError> {
@@ -632,6 +642,35 @@ fn check_arms(arms: &[String]) -> Result<(), StudyError> {
         }
         if !seen.insert(a) {
             return Err(StudyError::BadArms(format!("{a:?} is given twice")));
+        }
+    }
+    Ok(())
+}
+
+/// The checks of [`Study::secrets`], naming the offending entry.
+fn check_secrets(secrets: &Secrets) -> Result<(), String> {
+    if secrets.admin_token.is_empty() {
+        return Err("admin_token is empty".into());
+    }
+    let mut names = BTreeSet::new();
+    let mut tokens = BTreeSet::from([secrets.admin_token.as_str()]);
+    for (k, p) in secrets.participants.iter().enumerate() {
+        crate::population::validate_id(&p.name)
+            .map_err(|e| format!("participants[{k}].name: {e}"))?;
+        if !names.insert(p.name.as_str()) {
+            return Err(format!(
+                "participants[{k}].name {:?} is listed twice",
+                p.name
+            ));
+        }
+        if p.token.is_empty() {
+            return Err(format!("participants[{k}].token ({:?}) is empty", p.name));
+        }
+        if !tokens.insert(p.token.as_str()) {
+            return Err(format!(
+                "participants[{k}].token ({:?}) is the admin's or another participant's token",
+                p.name
+            ));
         }
     }
     Ok(())

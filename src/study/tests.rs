@@ -187,3 +187,47 @@ fn bad_arms_and_existing_directories_are_refused() {
     ));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// An edited `secrets.json` is checked where it is read: a name that is not an id (it becomes
+/// a file name under `submissions/`), a repeated name and a shared token are refused, naming
+/// the entry; nothing is written.
+#[test]
+fn edited_secrets_with_a_path_as_name_or_shared_tokens_are_refused() {
+    let dir = tmp("secrets");
+    let study = Study::create(&dir, &arms(), &template(2)).unwrap();
+    study.invite(&names(&["ann", "bob"])).unwrap();
+    let path = dir.join("secrets.json");
+    let good = std::fs::read_to_string(&path).unwrap();
+    let secrets = study.secrets().unwrap();
+    let edit = |f: &dyn Fn(&mut Secrets)| {
+        let mut s = secrets.clone();
+        f(&mut s);
+        std::fs::write(&path, serde_json::to_string(&s).unwrap()).unwrap();
+        let err = study.secrets().unwrap_err().to_string();
+        assert!(err.contains("secrets.json"), "{err}");
+        err
+    };
+    let err = edit(&|s| s.participants[1].name = "../../study".into());
+    assert!(
+        err.contains("participants[1].name") && err.contains("bad id"),
+        "{err}"
+    );
+    let err = edit(&|s| s.participants[1].name = "ann".into());
+    assert!(
+        err.contains("participants[1].name \"ann\" is listed twice"),
+        "{err}"
+    );
+    let err = edit(&|s| s.participants[1].token = s.participants[0].token.clone());
+    assert!(err.contains("participants[1].token"), "{err}");
+    let err = edit(&|s| s.participants[0].token = s.admin_token.clone());
+    assert!(err.contains("participants[0].token"), "{err}");
+    let err = edit(&|s| s.participants[0].token.clear());
+    assert!(err.contains("is empty"), "{err}");
+    // Invites go through the same read: nothing is added to a bad file.
+    let bad = std::fs::read_to_string(&path).unwrap();
+    assert!(study.invite(&names(&["cat"])).is_err());
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), bad);
+    std::fs::write(&path, good).unwrap();
+    assert_eq!(study.secrets().unwrap(), secrets);
+    let _ = std::fs::remove_dir_all(&dir);
+}
