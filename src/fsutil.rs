@@ -337,6 +337,27 @@ pub fn refuse_overwriting_inputs(
     Ok(())
 }
 
+/// Reads a whole input file of at most `limit` bytes. Endless or huge inputs (`/dev/zero`, a
+/// wrong file) end in an error naming the path after `limit + 1` bytes, instead of filling
+/// memory.
+pub fn read_limited(path: &Path, limit: u64) -> io::Result<Vec<u8>> {
+    use std::io::Read;
+    let file = File::open(path)?;
+    let mut bytes = Vec::new();
+    file.take(limit + 1).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > limit {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidData,
+            format!(
+                "more than {} MiB: expected an input file of at most that size (is it the \
+                 right file?)",
+                limit >> 20
+            ),
+        ));
+    }
+    Ok(bytes)
+}
+
 /// Whether `dir` exists and holds anything: a session or study is only created in a new or
 /// empty folder, so nothing already there is overwritten.
 pub fn is_nonempty_dir(dir: &Path) -> io::Result<bool> {
@@ -416,6 +437,22 @@ mod tests {
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).unwrap();
         d
+    }
+
+    #[test]
+    fn limited_reads_stop_after_the_limit() {
+        let dir = dir("limited");
+        let file = dir.join("f");
+        std::fs::write(&file, [7u8; 1000]).unwrap();
+        assert_eq!(read_limited(&file, 1000).unwrap().len(), 1000);
+        let e = read_limited(&file, 999).unwrap_err();
+        assert_eq!(e.kind(), io::ErrorKind::InvalidData);
+        #[cfg(unix)]
+        {
+            let e = read_limited(Path::new("/dev/zero"), 3 << 20).unwrap_err();
+            assert!(e.to_string().contains("more than 3 MiB"), "{e}");
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[cfg(unix)]

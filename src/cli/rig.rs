@@ -81,8 +81,8 @@ fn check(rig: &str, out: Option<&Path>) -> anyhow::Result<ExitCode> {
 }
 
 fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Result<ExitCode> {
-    let bytes =
-        std::fs::read(mesh_path).with_context(|| format!("cannot read {}", mesh_path.display()))?;
+    let bytes = facevo::fsutil::read_limited(mesh_path, facevo::rig::MAX_OBJ_BYTES)
+        .with_context(|| format!("cannot read {}", mesh_path.display()))?;
     let parsed = facevo::rig::obj::parse_obj_parts(&bytes)
         .map_err(|e| anyhow::anyhow!("{}: not a readable OBJ: {e}", mesh_path.display()))?;
     let mesh = &parsed.mesh;
@@ -170,7 +170,7 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
             ));
             continue;
         }
-        let checked = std::fs::read(&image)
+        let checked = facevo::fsutil::read_limited(&image, facevo::rig::MAX_IMAGE_BYTES)
             .map_err(|e| format!("a readable image file ({e})"))
             .and_then(|b| facevo::rig::textures::decode_image(&image.display().to_string(), &b));
         if let Err(reason) = checked {

@@ -9,7 +9,7 @@ pub use parse::{parse, parse_genes, strip_bom, MAX_LINE_BYTES};
 
 use crate::genome::Chromosome;
 use std::fmt;
-use std::io::{self, Read, Write};
+use std::io::{self, BufRead, Read, Write};
 use std::path::Path;
 
 /// Problems reported per file before the rest are only counted.
@@ -87,21 +87,81 @@ fn format_problems(file: &str, problems: &[Problem], more: usize) -> String {
 }
 
 /// Reads and validates a population file; `-` reads standard input.
+///
+/// Read line by line, so that endless input ends in an error instead of filling memory: a
+/// line longer than [`MAX_READ_LINE_BYTES`] (`/dev/zero`) stops the reading there, and so do
+/// [`parse::STOP_AFTER_PROBLEMS`] problems (`yes |`).
 pub fn read_file(path: &Path) -> Result<Vec<Individual>, PopulationError> {
     let name = path.display().to_string();
     let io_err = |source| PopulationError::Io {
         file: name.clone(),
         source,
     };
-    let text = if name == "-" {
-        let mut s = String::new();
-        io::stdin().read_to_string(&mut s).map_err(io_err)?;
-        s
+    let (reader, source): (Box<dyn io::BufRead>, &str) = if name == "-" {
+        (Box::new(io::stdin().lock()), "<stdin>")
     } else {
-        std::fs::read_to_string(path).map_err(io_err)?
+        let file = std::fs::File::open(path).map_err(io_err)?;
+        (Box::new(io::BufReader::new(file)), &name)
     };
-    let source = if name == "-" { "<stdin>" } else { &name };
-    parse(&text, source)
+    read_lines(reader, source).map_err(io_err)?
+}
+
+/// The longest line [`read_file`] reads, comment included: four times [`MAX_LINE_BYTES`],
+/// room for long comments.
+pub const MAX_READ_LINE_BYTES: usize = 4 * MAX_LINE_BYTES;
+
+fn read_lines(
+    mut reader: impl io::BufRead,
+    source: &str,
+) -> io::Result<Result<Vec<Individual>, PopulationError>> {
+    let mut parser = parse::Parser::default();
+    let mut buf = Vec::new();
+    for n in 1.. {
+        buf.clear();
+        let read = (&mut reader)
+            .take(MAX_READ_LINE_BYTES as u64 + 1)
+            .read_until(b'\n', &mut buf)?;
+        if read == 0 {
+            break;
+        }
+        let ended = buf.last() == Some(&b'\n');
+        if !ended && buf.len() > MAX_READ_LINE_BYTES {
+            let message = format!(
+                "line is longer than {MAX_READ_LINE_BYTES} bytes: expected at most \
+                 {MAX_LINE_BYTES} bytes without its comment; stopped reading here"
+            );
+            parser.stopped(n, message);
+            break;
+        }
+        let mut bytes = buf.as_slice();
+        if ended {
+            bytes = &bytes[..bytes.len() - 1];
+        }
+        let bytes = bytes.strip_suffix(b"\r").unwrap_or(bytes);
+        let bytes = if n == 1 {
+            bytes.strip_prefix("\u{feff}".as_bytes()).unwrap_or(bytes)
+        } else {
+            bytes
+        };
+        match std::str::from_utf8(bytes) {
+            Ok(line) => parser.line(n, line),
+            Err(e) => parser.reading_problem(
+                n,
+                format!("not UTF-8 text (byte {} of the line)", e.valid_up_to() + 1),
+            ),
+        }
+        if parser.problem_count() >= parse::STOP_AFTER_PROBLEMS {
+            parser.stopped(
+                n,
+                format!(
+                    "stopped reading here after {} problems",
+                    parse::STOP_AFTER_PROBLEMS
+                ),
+            );
+            break;
+        }
+    }
+    Ok(parser.finish(source))
 }
 
 /// Checks an id: `[A-Za-z0-9][A-Za-z0-9._-]{0,63}`, so it is always a safe file name (no path
@@ -158,6 +218,49 @@ pub fn write_jsonl(w: &mut impl Write, inds: &[Individual]) -> io::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `y` lines without end, like `yes`.
+    struct Yes;
+    impl Read for Yes {
+        fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+            for (i, b) in buf.iter_mut().enumerate() {
+                *b = if i % 2 == 0 { b'y' } else { b'\n' };
+            }
+            Ok(buf.len() & !1)
+        }
+    }
+
+    #[test]
+    fn endless_input_ends_in_an_error_that_says_where_reading_stopped() {
+        let text = |r: Result<Vec<Individual>, PopulationError>| r.unwrap_err().to_string();
+        let e = text(read_lines(io::BufReader::new(io::repeat(0)), "zero").unwrap());
+        assert!(
+            e.contains("zero:line 1: line is longer than 262144 bytes") && e.contains("stopped"),
+            "{e}"
+        );
+        let e = text(read_lines(io::BufReader::new(Yes), "yes").unwrap());
+        assert!(
+            e.contains("yes:line 1000: stopped reading here after 1000 problems"),
+            "{e}"
+        );
+        assert!(e.contains("yes:line 1: expected 134 gene values"), "{e}");
+        // What reads as before: CRLF, a BOM, comments, a blank line; a bad byte names its line.
+        let mut file = "\u{feff}# a comment\r\n\r\n".to_string();
+        let inds = sample(2);
+        let mut written = Vec::new();
+        write_text(&mut written, &inds, "made here").unwrap();
+        file.push_str(&String::from_utf8(written).unwrap().replace('\n', "\r\n"));
+        let read = read_lines(file.as_bytes(), "ok").unwrap().unwrap();
+        assert_eq!(read, parse(&file, "ok").unwrap());
+        let genes = |v: &[Individual]| -> Vec<(String, Chromosome)> {
+            v.iter()
+                .map(|i| (i.id.clone(), i.chromosome.clone()))
+                .collect()
+        };
+        assert_eq!(genes(&read), genes(&inds));
+        let e = text(read_lines(&b"x 1 2\n\xff\n"[..], "bytes").unwrap());
+        assert!(e.contains("bytes:line 2: not UTF-8 text"), "{e}");
+    }
 
     fn sample(n: usize) -> Vec<Individual> {
         let mut rng = crate::rng::seeded(3);

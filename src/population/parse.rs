@@ -34,20 +34,37 @@ struct Field<'a> {
 /// Parses a whole population file. `source` names it in messages. Text or JSON Lines is chosen
 /// by the first non-comment character (`{` → JSON Lines).
 pub fn parse(text: &str, source: &str) -> Result<Vec<Individual>, PopulationError> {
-    let mut problems = Problems::default();
+    let mut parser = Parser::default();
     // A UTF-8 byte order mark (spreadsheets and Windows editors write one) is not content.
-    let text = strip_bom(text);
-    let lines: Vec<(usize, &str)> = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, strip_comment(l).trim()))
-        .filter(|(_, l)| !l.is_empty())
-        .collect();
-    let json = lines.first().is_some_and(|(_, l)| l.starts_with('{'));
-    let mut inds = Vec::with_capacity(lines.len());
-    for &(n, line) in &lines {
+    for (i, line) in strip_bom(text).lines().enumerate() {
+        parser.line(i + 1, line);
+    }
+    parser.finish(source)
+}
+
+/// Problems after which a reader stops reading: an endless stream of bad lines (`yes |`)
+/// ends with an error instead of growing without end.
+pub(super) const STOP_AFTER_PROBLEMS: usize = 1_000;
+
+/// A population file parsed line by line, so a reader can feed it as it reads.
+#[derive(Default)]
+pub(super) struct Parser {
+    problems: Problems,
+    inds: Vec<Individual>,
+    /// JSON Lines or text, from the first line with content.
+    json: Option<bool>,
+}
+
+impl Parser {
+    /// Line `n` (1-based) as read, without its line ending.
+    pub(super) fn line(&mut self, n: usize, raw: &str) {
+        let line = strip_comment(raw).trim();
+        if line.is_empty() {
+            return;
+        }
+        let json = *self.json.get_or_insert(line.starts_with('{'));
         if line.len() > MAX_LINE_BYTES {
-            problems.push(
+            self.problems.push(
                 n,
                 None,
                 format!(
@@ -56,31 +73,53 @@ pub fn parse(text: &str, source: &str) -> Result<Vec<Individual>, PopulationErro
                     line.len()
                 ),
             );
-            continue;
+            return;
         }
         let parsed = if json {
-            parse_json_line(n, line, &mut problems)
+            parse_json_line(n, line, &mut self.problems)
         } else {
-            parse_text_line(n, line, &mut problems)
+            parse_text_line(n, line, &mut self.problems)
         };
-        inds.extend(parsed);
+        self.inds.extend(parsed);
     }
-    if lines.is_empty() {
-        problems.push(
-            0,
-            None,
-            "no individuals (the file is empty or all comments)".into(),
-        );
+
+    /// Problems found so far.
+    pub(super) fn problem_count(&self) -> usize {
+        self.problems.list.len() + self.problems.more
     }
-    check_unique_ids(&inds, &mut problems);
-    if problems.list.is_empty() {
-        Ok(inds)
-    } else {
-        Err(PopulationError::Invalid {
-            file: source.to_string(),
-            problems: problems.list,
-            more: problems.more,
-        })
+
+    /// A problem of the reading itself (a line too long to read, not UTF-8).
+    pub(super) fn reading_problem(&mut self, n: usize, message: String) {
+        self.problems.push(n, None, message);
+    }
+
+    /// Why reading stopped at line `n`: always listed, even past [`MAX_PROBLEMS`].
+    pub(super) fn stopped(&mut self, n: usize, message: String) {
+        self.problems.list.push(Problem {
+            line: n,
+            column: None,
+            message,
+        });
+    }
+
+    pub(super) fn finish(mut self, source: &str) -> Result<Vec<Individual>, PopulationError> {
+        if self.json.is_none() && self.problems.list.is_empty() {
+            self.problems.push(
+                0,
+                None,
+                "no individuals (the file is empty or all comments)".into(),
+            );
+        }
+        check_unique_ids(&self.inds, &mut self.problems);
+        if self.problems.list.is_empty() {
+            Ok(self.inds)
+        } else {
+            Err(PopulationError::Invalid {
+                file: source.to_string(),
+                problems: self.problems.list,
+                more: self.problems.more,
+            })
+        }
     }
 }
 

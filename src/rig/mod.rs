@@ -149,6 +149,13 @@ impl Rig {
 /// The name of the embedded default head wherever a rig file could be named.
 pub const DEFAULT_LABEL: &str = "default";
 
+/// The largest rig file, OBJ and image file a rig reads (a read stops there with an error
+/// naming the file): far above any real head (the default head's are 0.6, 1 and 0 MiB), far
+/// below what an endless input such as `/dev/zero` would take from memory.
+pub const MAX_RIG_FILE_BYTES: u64 = 256 << 20;
+pub const MAX_OBJ_BYTES: u64 = 1 << 30;
+pub const MAX_IMAGE_BYTES: u64 = 512 << 20;
+
 /// The embedded default head (written by `facevo asset build-head`; see `src/head`).
 pub const DEFAULT_RIG_JSON: &str = include_str!("../../assets/head.rig.json");
 pub const DEFAULT_OBJ: &[u8] = include_bytes!("../../assets/head.obj");
@@ -158,23 +165,23 @@ impl Rig {
     /// (relative to the rig file's folder), and validates them; every problem found is reported
     /// with its file, field and value.
     pub fn load(path: &std::path::Path) -> Result<Rig, RigError> {
-        let read = |p: &std::path::Path| {
-            std::fs::read(p).map_err(|source| RigError::Io {
+        let read = |p: &std::path::Path, limit| {
+            crate::fsutil::read_limited(p, limit).map_err(|source| RigError::Io {
                 path: p.to_path_buf(),
                 source,
             })
         };
-        let json = read(path)?;
+        let json = read(path, MAX_RIG_FILE_BYTES)?;
         let json = String::from_utf8_lossy(&json);
         let rig_name = path.display().to_string();
         let file = parse_file(&json, &rig_name)?;
         let folder = path.parent().unwrap_or(std::path::Path::new(""));
         let obj_path = folder.join(&file.mesh.obj);
-        let obj = read(&obj_path)?;
+        let obj = read(&obj_path, MAX_OBJ_BYTES)?;
         let read_texture = |name: &str| {
             let p = folder.join(name);
             let shown = p.display().to_string();
-            std::fs::read(&p)
+            crate::fsutil::read_limited(&p, MAX_IMAGE_BYTES)
                 .map(|bytes| (shown, bytes))
                 .map_err(|e| e.to_string())
         };
@@ -196,7 +203,7 @@ impl Rig {
         }
         let mut files = vec![("rig file", path.to_path_buf())];
         let folder = path.parent().unwrap_or(std::path::Path::new(""));
-        let parsed = std::fs::read(path)
+        let parsed = crate::fsutil::read_limited(path, MAX_RIG_FILE_BYTES)
             .ok()
             .and_then(|json| parse_file(&String::from_utf8_lossy(&json), "").ok());
         if let Some(file) = parsed {

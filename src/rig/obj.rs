@@ -108,6 +108,24 @@ pub fn parse_obj_parts(bytes: &[u8]) -> Result<ParsedObj, String> {
     })
 }
 
+/// A `v` line's colour: three numbers in [0, 1] (sRGB). A NaN would reach every output (an
+/// OBJ export writes it, a glTF's colour accessor holds it), and 0–255 colours would all
+/// clamp to white; a rounding margin of 0.001 is allowed.
+fn check_colour(line: usize, rgb: &[&str]) -> Result<(), String> {
+    let ok = |w: &&str| {
+        w.parse::<f32>()
+            .is_ok_and(|c| (-1e-3..=1.0 + 1e-3).contains(&c))
+    };
+    if rgb.iter().all(ok) {
+        return Ok(());
+    }
+    Err(format!(
+        "line {line}: vertex colour {}: expected three numbers in [0, 1] (sRGB; colours given \
+         in 0–255 must be divided by 255)",
+        rgb.join(" ")
+    ))
+}
+
 /// Vertex colours on some `v` lines but not on others: tobj reads them for every `v` line or
 /// none, and otherwise fails on a face with a message that names no line (or gives faces
 /// another vertex's colour). Named here with a line of each kind.
@@ -119,7 +137,9 @@ fn check_vertex_colours(bytes: &[u8]) -> Result<(), String> {
         if words.next() != Some("v") {
             continue;
         }
-        let slot = if words.count() >= 6 {
+        let numbers: Vec<&str> = words.collect();
+        let slot = if numbers.len() >= 6 {
+            check_colour(n + 1, &numbers[3..6])?;
             &mut coloured
         } else {
             &mut plain
@@ -370,6 +390,23 @@ mod tests {
                    o eye\nv 0 0 1 1 1 1\nv 1 0 1 1 1 1\nv 0 1 1 1 1 1\nf 4 5 6\n";
         let e = parse_obj(obj.as_bytes()).unwrap_err();
         assert!(e.contains("line 7") && e.contains("line 2"), "{e}");
+    }
+
+    #[test]
+    fn colours_that_are_not_numbers_in_0_to_1_are_named_with_their_line() {
+        for (bad, shown) in [
+            ("nan 0 0", "nan 0 0"),
+            ("0 inf 0", "0 inf 0"),
+            ("255 128 0", "255 128 0"),
+            ("0.5 -0.2 0", "0.5 -0.2 0"),
+        ] {
+            let obj = format!("v 0 0 0 1 1 1\nv 1 0 0 {bad}\nv 0 1 0 1 1 1\nf 1 2 3\n");
+            let e = parse_obj(obj.as_bytes()).unwrap_err();
+            assert!(e.contains(&format!("line 2: vertex colour {shown}")), "{e}");
+        }
+        // Rounding just past the ends is kept.
+        let obj = "v 0 0 0 1.0004 0 -0.0002\nv 1 0 0 1 1 1\nv 0 1 0 1 1 1\nf 1 2 3\n";
+        assert!(parse_obj(obj.as_bytes()).is_ok());
     }
 
     #[test]

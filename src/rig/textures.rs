@@ -244,7 +244,7 @@ pub fn images_by_group(
 /// `map_Kd` matter to a rig. An unreadable file gives no materials and a note.
 fn read_mtl(path: &Path, notes: &mut Vec<String>) -> tobj::MTLLoadResult {
     let mut materials: Vec<tobj::Material> = Vec::new();
-    let text = match std::fs::read(path) {
+    let text = match crate::fsutil::read_limited(path, super::MAX_RIG_FILE_BYTES) {
         Ok(bytes) => String::from_utf8_lossy(&bytes).into_owned(),
         Err(e) => {
             notes.push(format!(
