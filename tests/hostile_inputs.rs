@@ -74,6 +74,73 @@ fn a_json_key_given_twice_is_an_error_naming_the_key_and_line() {
     }
 }
 
+/// Endless inputs end in an error saying where reading stopped: `/dev/zero` (one line
+/// without end) and a stream of bad lines on standard input (as from `yes`).
+#[test]
+fn endless_inputs_end_in_an_error_that_says_where_reading_stopped() {
+    #[cfg(unix)]
+    {
+        let out = facevo_within(&["inspect", "/dev/zero"], Duration::from_secs(30));
+        let e = fails(&out);
+        assert!(
+            e.contains("/dev/zero:line 1: line is longer than 262144 bytes")
+                && e.contains("stopped"),
+            "{e}"
+        );
+    }
+    let mut child = Command::new(env!("CARGO_BIN_EXE_facevo"))
+        .args(["inspect", "-"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    // More than the reader takes; it stops reading, so the rest may meet a closed pipe.
+    let writer = std::thread::spawn(move || {
+        use std::io::Write;
+        let _ = stdin.write_all(&b"y\n".repeat(200_000));
+    });
+    let out = child.wait_with_output().unwrap();
+    writer.join().unwrap();
+    let e = fails(&out);
+    assert!(
+        e.contains("<stdin>:line 1000: stopped reading here after 1000 problems"),
+        "{e}"
+    );
+}
+
+/// A NaN (or a 0–255 value) as an OBJ vertex colour is named with its line, not drawn or
+/// exported.
+#[test]
+fn vertex_colours_outside_0_to_1_are_named_with_their_line() {
+    let dir = fresh_dir("hostile", "nan-colour");
+    let obj = String::from_utf8(facevo::rig::DEFAULT_OBJ.to_vec()).unwrap();
+    let n = obj.lines().position(|l| l.starts_with("v ")).unwrap();
+    for bad in ["nan 0 0", "255 128 0"] {
+        let lines: Vec<String> = (obj.lines().enumerate())
+            .map(|(i, l)| {
+                if i == n {
+                    let xyz: Vec<&str> = l.split_whitespace().take(4).collect();
+                    format!("{} {bad}", xyz.join(" "))
+                } else {
+                    l.to_string()
+                }
+            })
+            .collect();
+        std::fs::write(dir.join("head.obj"), lines.join("\n") + "\n").unwrap();
+        std::fs::write(dir.join("head.rig.json"), facevo::rig::DEFAULT_RIG_JSON).unwrap();
+        let e = fails(&facevo(&["rig", "check", s(&dir.join("head.rig.json"))]));
+        assert!(
+            e.contains(&format!(
+                "line {}: vertex colour {bad}: expected three numbers in [0, 1]",
+                n + 1
+            )),
+            "{e}"
+        );
+    }
+}
+
 #[test]
 fn a_huge_line_is_refused_quickly_with_its_length() {
     let dir = fresh_dir("hostile", "long-line");

@@ -148,6 +148,13 @@ fn invite(a: InviteArgs) -> anyhow::Result<ExitCode> {
             facevo::population::validate_id(name).map_err(|e| {
                 anyhow::anyhow!("--participants {}:line {}: {e}", file.display(), i + 1)
             })?;
+            if names.iter().any(|n| n == name) {
+                anyhow::bail!(
+                    "--participants {}:line {}: {name:?} is named twice in this invitation",
+                    file.display(),
+                    i + 1
+                );
+            }
             names.push(name.to_string());
         }
     }

@@ -225,6 +225,24 @@ pub fn parse_genes(text: &str, source: &str) -> Result<Chromosome, PopulationErr
 
 fn parse_text_line(n: usize, line: &str, problems: &mut Problems) -> Option<Individual> {
     let f = fields(line);
+    // 134 fields of which the first is not a number: an id and one gene too few, not 134
+    // genes of which the first is bad.
+    let id_first = (f.first()).is_some_and(|x| {
+        x.text.starts_with(|c: char| c.is_ascii_alphabetic()) && x.text.parse::<f64>().is_err()
+    });
+    if f.len() == GENE_COUNT && id_first && validate_id(f[0].text).is_ok() {
+        problems.push(
+            n,
+            None,
+            format!(
+                "expected {GENE_COUNT} gene values after the id {:?}, found {} (or \
+                 {GENE_COUNT} values without an id)",
+                f[0].text,
+                GENE_COUNT - 1
+            ),
+        );
+        return None;
+    }
     let (id, genes) = match f.len() {
         GENE_COUNT => (format!("ind-{n:03}"), &f[..]),
         c if c == GENE_COUNT + 1 => {
@@ -494,6 +512,25 @@ mod tests {
         assert_eq!(p.len(), 1);
         assert!(p[0].to_string().starts_with("line 1: "), "{}", p[0]);
         assert!(p[0].message.contains("found 133 fields"), "{}", p[0]);
+    }
+
+    #[test]
+    fn an_id_with_one_gene_too_few_is_named_as_such() {
+        let mut g = zeros()[..133].to_vec();
+        g.insert(0, "ind-007".into());
+        let p = problems_of(&line_of(&g));
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert!(
+            p[0].message
+                .contains("134 gene values after the id \"ind-007\", found 133"),
+            "{}",
+            p[0]
+        );
+        // A bad first gene that is no id-like word is still reported as a gene.
+        let mut g = zeros();
+        g[0] = "0.5x".into();
+        let p = problems_of(&line_of(&g));
+        assert!(p[0].message.contains("gene 1"), "{}", p[0]);
     }
 
     #[test]

@@ -56,6 +56,8 @@ pub enum StudyError {
     BadName(String),
     #[error("participant {0:?} is already invited")]
     AlreadyInvited(String),
+    #[error("participant {0:?} is named twice in this invitation: each name once")]
+    NamedTwice(String),
     #[error("unknown participant {0:?}")]
     UnknownParticipant(String),
     /// A submit for a generation that is not the current one.
@@ -329,15 +331,17 @@ impl Study {
     pub fn invite(&self, names: &[String]) -> Result<Vec<Participant>, StudyError> {
         let _lock = self.lock()?;
         let mut secrets = self.secrets()?;
-        let mut seen: BTreeSet<&str> = secrets
-            .participants
-            .iter()
+        let invited: BTreeSet<&str> = (secrets.participants.iter())
             .map(|p| p.name.as_str())
             .collect();
+        let mut named = BTreeSet::new();
         for name in names {
             crate::population::validate_id(name).map_err(StudyError::BadName)?;
-            if !seen.insert(name) {
+            if invited.contains(name.as_str()) {
                 return Err(StudyError::AlreadyInvited(name.clone()));
+            }
+            if !named.insert(name) {
+                return Err(StudyError::NamedTwice(name.clone()));
             }
         }
         let new = names

@@ -76,6 +76,10 @@ fn submits_are_validated_stored_replaced_and_exported() {
         Err(StudyError::AlreadyInvited(_))
     ));
     assert!(matches!(
+        study.invite(&names(&["cat", "cat"])),
+        Err(StudyError::NamedTwice(_))
+    ));
+    assert!(matches!(
         study.invite(&names(&["../x"])),
         Err(StudyError::BadName(_))
     ));
