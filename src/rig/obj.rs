@@ -128,14 +128,26 @@ fn check_colour(line: usize, rgb: &[&str]) -> Result<(), String> {
 
 /// Vertex colours on some `v` lines but not on others: tobj reads them for every `v` line or
 /// none, and otherwise fails on a face with a message that names no line (or gives faces
-/// another vertex's colour). Named here with a line of each kind.
+/// another vertex's colour). Named here with a line of each kind. Also faces of fewer than
+/// three corners, which tobj drops without a word.
 fn check_vertex_colours(bytes: &[u8]) -> Result<(), String> {
     let (mut coloured, mut plain) = (None, None);
     for (n, line) in bytes.split(|&b| b == b'\n').enumerate() {
         let line = String::from_utf8_lossy(line);
-        let mut words = line.split_whitespace();
-        if words.next() != Some("v") {
-            continue;
+        let mut words = line.split('#').next().unwrap_or("").split_whitespace();
+        match words.next() {
+            Some("v") => {}
+            Some("f") => {
+                let corners = words.count();
+                if corners < 3 {
+                    return Err(format!(
+                        "line {}: a face of {corners} corners: expected at least 3",
+                        n + 1
+                    ));
+                }
+                continue;
+            }
+            _ => continue,
         }
         let numbers: Vec<&str> = words.collect();
         let slot = if numbers.len() >= 6 {
@@ -160,8 +172,71 @@ fn load(bytes: &[u8], options: &tobj::LoadOptions) -> Result<Vec<tobj::Model>, S
     let (models, _materials) = tobj::load_obj_buf(&mut reader, options, |_| {
         Ok((Vec::new(), Default::default()))
     })
-    .map_err(|e| e.to_string())?;
+    .map_err(|e| match first_bad_line(bytes) {
+        Some(at) => format!("{at} ({e})"),
+        None => e.to_string(),
+    })?;
     Ok(models)
+}
+
+/// Where tobj's error lies (its messages name no line): the first line that is not UTF-8,
+/// a `v`, `vt` or `vn` line with a word that is not a number, or a face corner that is not
+/// `v`, `v/vt`, `v//vn` or `v/vt/vn` with indices of existing lines (1-based, or negative
+/// counting back). Only run when tobj fails.
+fn first_bad_line(bytes: &[u8]) -> Option<String> {
+    let lines: Vec<&[u8]> = bytes.split(|&b| b == b'\n').collect();
+    let count = |key: &str| {
+        (lines.iter())
+            .filter(|l| l.split(|b| b.is_ascii_whitespace()).next() == Some(key.as_bytes()))
+            .count() as i64
+    };
+    let totals = [count("v"), count("vt"), count("vn")];
+    let mut seen = [0i64; 3];
+    for (n, raw) in lines.iter().enumerate() {
+        let n = n + 1;
+        let Ok(line) = std::str::from_utf8(raw) else {
+            return Some(format!("line {n}: not UTF-8 text"));
+        };
+        // Not cut at `#`: tobj reads a comment after data as data, so that is the error.
+        let mut words = line.split_whitespace();
+        let key = words.next();
+        let kind = ["v", "vt", "vn"].iter().position(|k| Some(*k) == key);
+        if let Some(k) = kind {
+            seen[k] += 1;
+            if let Some(w) = words.find(|w| w.parse::<f32>().is_err()) {
+                return Some(format!(
+                    "line {n}: {:?} in `{}` is not a number",
+                    w,
+                    line.trim()
+                ));
+            }
+            continue;
+        }
+        if key != Some("f") {
+            continue;
+        }
+        for corner in words {
+            let parts: Vec<&str> = corner.split('/').collect();
+            let bad = |why: String| Some(format!("line {n}: face corner {corner:?} {why}"));
+            if parts.len() > 3 || parts[0].is_empty() {
+                return bad("is not v, v/vt, v//vn or v/vt/vn".into());
+            }
+            for (k, part) in parts.iter().enumerate().filter(|(_, p)| !p.is_empty()) {
+                let Ok(i) = part.parse::<i64>() else {
+                    return bad(format!("has {part:?}, not a whole number"));
+                };
+                let resolved = if i < 0 { seen[k] + 1 + i } else { i };
+                if i == 0 || resolved < 1 || resolved > totals[k] {
+                    let what = ["v", "vt", "vn"][k];
+                    return bad(format!(
+                        "names {what} {i}, but the file has {} `{what}` lines",
+                        totals[k]
+                    ));
+                }
+            }
+        }
+    }
+    None
 }
 
 /// The vertices tobj split (one `v` line used with several `vt` or `vn`), as sets of
@@ -407,6 +482,43 @@ mod tests {
         // Rounding just past the ends is kept.
         let obj = "v 0 0 0 1.0004 0 -0.0002\nv 1 0 0 1 1 1\nv 0 1 0 1 1 1\nf 1 2 3\n";
         assert!(parse_obj(obj.as_bytes()).is_ok());
+    }
+
+    #[test]
+    fn what_tobj_cannot_read_is_named_with_its_line() {
+        let tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\n";
+        for (face, expected) in [
+            (
+                "f 1 2 9",
+                "line 5: face corner \"9\" names v 9, but the file has 3 `v` lines",
+            ),
+            (
+                "f 1 2 a",
+                "line 5: face corner \"a\" has \"a\", not a whole number",
+            ),
+            (
+                "f 1/2 2/1 3/1",
+                "line 5: face corner \"1/2\" names vt 2, but the file has 1",
+            ),
+            ("f 1 2 -4", "line 5: face corner \"-4\" names v -4"),
+            ("f 1 2", "line 5: a face of 2 corners: expected at least 3"),
+        ] {
+            let e = parse_obj(format!("{tri}{face}\n").as_bytes()).unwrap_err();
+            assert!(e.contains(expected), "{face}: {e}");
+        }
+        let e = parse_obj(b"v 0 0 0\nv 1 x 0\nv 0 1 0\nf 1 2 3\n").unwrap_err();
+        assert!(
+            e.contains("line 2: \"x\" in `v 1 x 0` is not a number"),
+            "{e}"
+        );
+        let e = parse_obj(b"v 0 0 0\n\xff\xfe\nv 1 0 0\nv 0 1 0\nf 1 3 4\n").unwrap_err();
+        assert!(e.contains("line 2: not UTF-8 text"), "{e}");
+        // Relative indices and comment lines read as before; a comment after a face is data
+        // to tobj, so that is what is named.
+        let mesh = parse_obj(format!("{tri}# the last three\nf -3 -2 -1\n").as_bytes()).unwrap();
+        assert_eq!(mesh.indices.len(), 3);
+        let e = parse_obj(format!("{tri}f 1 2 3 # a comment\n").as_bytes()).unwrap_err();
+        assert!(e.contains("line 5: face corner \"#\""), "{e}");
     }
 
     #[test]
