@@ -240,3 +240,58 @@ fn rate_and_next_answer_in_json() {
         "{e}"
     );
 }
+
+/// A `session new` or `study new` whose first generation cannot be rendered (here: no such adapter) leaves
+/// nothing behind, in a new folder and in an empty one, so the same command can be run again.
+#[test]
+fn a_session_whose_first_render_fails_is_not_left_half_made() {
+    let root = std::env::temp_dir().join(format!("facevo-session-undo-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    std::fs::create_dir_all(root.join("empty")).unwrap();
+    for (dir, existed) in [(root.join("new"), false), (root.join("empty"), true)] {
+        let out = facevo(&[
+            "session",
+            "new",
+            s(&dir),
+            "--seed",
+            "1",
+            "-N",
+            "3",
+            "--size",
+            "32",
+            "--frame-cap",
+            "1",
+            "--adapter",
+            "no-such-adapter",
+        ]);
+        assert!(!out.status.success());
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(e.contains("the session was not created"), "{e}");
+        if existed {
+            assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "{e}");
+        } else {
+            assert!(!dir.exists(), "{e}");
+        }
+    }
+    // The same for a study.
+    let study = root.join("study");
+    let out = facevo(&[
+        "study",
+        "new",
+        s(&study),
+        "--arms",
+        "uniform",
+        "-N",
+        "3",
+        "--size",
+        "32",
+        "--frame-cap",
+        "1",
+        "--adapter",
+        "no-such-adapter",
+    ]);
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(e.contains("the study was not created"), "{e}");
+    assert!(!study.exists());
+    let _ = std::fs::remove_dir_all(&root);
+}

@@ -181,6 +181,60 @@ impl RigOpt {
     }
 }
 
+/// A session or study directory being created (it must be new or empty): if its first
+/// generation cannot be rendered (no such adapter, a full disk), [`Creating::undo_on_error`]
+/// takes back what the command wrote, so the same command can simply be run again.
+pub struct Creating<'a> {
+    dir: &'a Path,
+    what: &'static str,
+    existed: bool,
+}
+
+impl<'a> Creating<'a> {
+    /// Call before creating `dir`.
+    pub fn new(dir: &'a Path, what: &'static str) -> Self {
+        Creating {
+            dir,
+            what,
+            existed: dir.exists(),
+        }
+    }
+
+    pub fn undo_on_error<T, E: Into<anyhow::Error>>(
+        &self,
+        result: Result<T, E>,
+    ) -> anyhow::Result<T> {
+        let e = match result {
+            Ok(v) => return Ok(v),
+            Err(e) => e.into(),
+        };
+        let undone = if self.existed {
+            std::fs::read_dir(self.dir).and_then(|entries| {
+                entries.into_iter().try_for_each(|entry| {
+                    let path = entry?.path();
+                    if path.is_dir() {
+                        std::fs::remove_dir_all(path)
+                    } else {
+                        std::fs::remove_file(path)
+                    }
+                })
+            })
+        } else {
+            std::fs::remove_dir_all(self.dir)
+        };
+        let (dir, what) = (self.dir.display(), self.what);
+        Err(match undone {
+            Ok(()) => e.context(format!(
+                "{dir}: generation 1 could not be rendered, so the {what} was not created"
+            )),
+            Err(u) => e.context(format!(
+                "{dir}: generation 1 could not be rendered, and removing the half-made {what} \
+                 failed ({u}): delete it before creating it again"
+            )),
+        })
+    }
+}
+
 /// Refuses `-o output` over a file this command reads: the files of rig `rig` (none for
 /// `default`) and `others` (each with what it is).
 pub fn refuse_overwriting_rig(

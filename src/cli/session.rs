@@ -121,8 +121,9 @@ pub fn run(args: SessionArgs) -> anyhow::Result<ExitCode> {
 fn new(a: NewArgs) -> anyhow::Result<ExitCode> {
     let operator = a.operator.zone.settings(&a.operator.operator);
     let settings = a.session.settings(a.seed, operator)?;
+    let created = super::common::Creating::new(&a.dir, "session");
     let session = Session::create(&a.dir, settings)?;
-    a.run.render_current(&session)?;
+    created.undo_on_error(a.run.render_current(&session))?;
     let render_dir = session.render_dir(1);
     if a.run.json.json {
         println!(

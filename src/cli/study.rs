@@ -116,9 +116,10 @@ pub fn run(args: StudyArgs) -> anyhow::Result<ExitCode> {
 
 fn new(a: NewArgs) -> anyhow::Result<ExitCode> {
     let template = a.session.settings(a.seed, a.zone.settings("uniform"))?;
+    let created = super::common::Creating::new(&a.dir, "study");
     let study = Study::create(&a.dir, &a.arms, &template)?;
     let (adapter, jobs) = (a.run.adapter.adapter.clone(), a.run.jobs.threads());
-    study.render_all(1, adapter, jobs, &progress(&a.run))?;
+    created.undo_on_error(study.render_all(1, adapter, jobs, &progress(&a.run)))?;
     if a.json.json {
         println!(
             "{}",
