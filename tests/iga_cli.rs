@@ -184,3 +184,35 @@ fn experiment_operators_writes_csv_svg_and_prints_table_4() {
     let t4 = std::fs::read_to_string(dir.join("table4.csv")).unwrap();
     assert_eq!(t4.lines().count(), 3);
 }
+
+/// A shorter run into the folder of a longer one is refused before it writes anything: the
+/// longer run's later generations would stay beside the new ones.
+#[test]
+fn evolve_refuses_a_folder_with_later_generations_of_another_run() {
+    let dir = tmpdir("evolve-stale");
+    let out = dir.join("run");
+    let evolve = |g: &str, seed: &str| {
+        facevo(&[
+            "evolve",
+            "-N",
+            "4",
+            "-G",
+            g,
+            "--seed",
+            seed,
+            "-q",
+            "-o",
+            out.to_str().unwrap(),
+        ])
+    };
+    ok(&evolve("3", "1"));
+    let before = std::fs::read(out.join("gen-001.tsv")).unwrap();
+    let o = evolve("2", "2");
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("holds gen-003.tsv from an earlier run"), "{e}");
+    assert_eq!(std::fs::read(out.join("gen-001.tsv")).unwrap(), before);
+    // As many generations or more replace every file.
+    ok(&evolve("3", "2"));
+    assert_ne!(std::fs::read(out.join("gen-001.tsv")).unwrap(), before);
+}

@@ -51,6 +51,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     let op = args.operator.operator()?;
     let config = args.run.config(op)?;
     let (users, source) = args.users.load()?;
+    refuse_later_generations(&args.output, config.generations)?;
     create_dir(&args.output)?;
     let mut rng = facevo::rng::seeded(args.seed);
     let mut failure: Option<anyhow::Error> = None;
@@ -129,4 +130,45 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
         return run_render(&jobs, &request, &rig, workers, args.quiet.quiet, false);
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// An earlier run into `dir` with more generations left `gen-NNN.tsv` (and `render/gen-NNN/`)
+/// past `generations`; this run would not replace them, leaving two runs mixed in one folder.
+/// Refused, naming them, before anything is written.
+fn refuse_later_generations(dir: &std::path::Path, generations: usize) -> anyhow::Result<()> {
+    let later = |folder: &std::path::Path, suffix: &str| -> Vec<String> {
+        let Ok(entries) = std::fs::read_dir(folder) else {
+            return Vec::new();
+        };
+        let mut names: Vec<String> = (entries.flatten())
+            .filter_map(|e| e.file_name().into_string().ok())
+            .filter(|n| {
+                (n.strip_prefix("gen-").and_then(|r| r.strip_suffix(suffix)))
+                    .and_then(|g| g.parse::<usize>().ok())
+                    .is_some_and(|g| g > generations)
+            })
+            .collect();
+        names.sort();
+        names
+    };
+    let mut stale = later(dir, ".tsv");
+    stale.extend(
+        later(&dir.join("render"), "")
+            .iter()
+            .map(|n| format!("render/{n}/")),
+    );
+    if let (Some(first), Some(last)) = (stale.first(), stale.last()) {
+        anyhow::bail!(
+            "{}: holds {first}{} from an earlier run with more generations than this one's \
+             {generations}; they would stay beside this run's files: remove them, or write \
+             elsewhere with -o",
+            dir.display(),
+            if stale.len() > 1 {
+                format!(" … {last}")
+            } else {
+                String::new()
+            }
+        );
+    }
+    Ok(())
 }
