@@ -113,6 +113,8 @@ pub enum ManifestError {
         line: usize,
         message: String,
     },
+    #[error("{path}: {message}")]
+    Invalid { path: String, message: String },
     #[error("{0}")]
     Shards(String),
     /// Some shards are missing or unfinished; merging the rest is allowed on request.
@@ -168,6 +170,10 @@ impl Manifest {
                 found: m.facevo_manifest,
             });
         }
+        check_entries(&m.individuals).map_err(|message| ManifestError::Invalid {
+            path: p.clone(),
+            message,
+        })?;
         // Read as the current version: older entries simply lack what was added since.
         Ok(Some(Manifest {
             facevo_manifest: MANIFEST_VERSION,
@@ -257,6 +263,37 @@ pub fn read_manifests(dir: &Path, prefix: &str) -> Result<Vec<(String, Manifest)
     Ok(out)
 }
 
+/// What facevo itself writes in a manifest, checked where one is read (a merge copies entries
+/// into the manifest other programs read): ids are ids, names `ID` or `STEM/ID`, output paths
+/// relative and inside the output directory.
+fn check_entries(entries: &[Entry]) -> Result<(), String> {
+    let inside = |path: &str| {
+        let p = Path::new(path);
+        !path.is_empty()
+            && p.components()
+                .all(|c| matches!(c, std::path::Component::Normal(_)))
+    };
+    for (k, e) in entries.iter().enumerate() {
+        crate::population::validate_id(&e.id).map_err(|m| format!("individuals[{k}].id: {m}"))?;
+        if !inside(&e.name) || e.name.split('/').count() > 2 {
+            return Err(format!(
+                "individuals[{k}].name {:?}: expected ID or STEM/ID inside the output directory",
+                e.name
+            ));
+        }
+        for (j, o) in e.outputs.iter().enumerate() {
+            if !inside(&o.path) {
+                return Err(format!(
+                    "individuals[{k}].outputs[{j}].path {:?}: expected a path inside the output \
+                     directory (relative, no `..`)",
+                    o.path
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// File name of the manifest a run writes: `manifest.json`, or per shard
 /// `manifest.shard-I-of-N.json` (merge them with `facevo manifest merge DIR`).
 pub fn manifest_file_name(shard: Option<crate::batch::Shard>) -> String {
@@ -324,6 +361,57 @@ pub(crate) mod tests {
         other.width = 128;
         let b = Manifest::new(other);
         assert!(Manifest::merge(&[("a".into(), a), ("b".into(), b)]).is_err());
+    }
+
+    #[test]
+    fn entries_that_reach_outside_the_output_directory_are_refused_on_read() {
+        let dir =
+            std::env::temp_dir().join(format!("facevo-manifest-check-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("manifest.json");
+        let with = |f: &dyn Fn(&mut Entry)| {
+            let mut e = entry("a");
+            e.outputs = vec![OutputRecord {
+                format: "gif".into(),
+                path: "a.gif".into(),
+                frames: 3,
+                width: 64,
+                height: 64,
+                fps: 20,
+                bytes: 1,
+                sha256: None,
+            }];
+            f(&mut e);
+            let mut m = Manifest::new(settings());
+            m.upsert([e]);
+            std::fs::write(&path, m.to_json()).unwrap();
+            Manifest::read(&path).map(|_| ()).map_err(|e| e.to_string())
+        };
+        with(&|_| ()).unwrap();
+        with(&|e| e.name = "stem/a".into()).unwrap();
+        with(&|e| e.outputs[0].path = "a/".into()).unwrap();
+        for (edit, field) in [
+            (
+                &(|e: &mut Entry| e.id = "../x".into()) as &dyn Fn(&mut Entry),
+                "individuals[0].id",
+            ),
+            (
+                &|e: &mut Entry| e.name = "../x".into(),
+                "individuals[0].name",
+            ),
+            (
+                &|e: &mut Entry| e.outputs[0].path = "/etc/passwd".into(),
+                "outputs[0].path",
+            ),
+            (
+                &|e: &mut Entry| e.outputs[0].path = "../victim.txt".into(),
+                "outputs[0].path",
+            ),
+        ] {
+            let e = with(edit).unwrap_err();
+            assert!(e.contains("manifest.json") && e.contains(field), "{e}");
+        }
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]
