@@ -276,6 +276,18 @@ impl Study {
                 message: "generation = 0: expected 1 or more".into(),
             });
         }
+        // An advance breeds every arm before it commits, so no arm is ever behind the study.
+        let bred = self.arms.iter().map(Session::generation).min().unwrap_or(1);
+        if state.generation > bred {
+            return Err(StudyError::Invalid {
+                path: path.display().to_string(),
+                message: format!(
+                    "generation = {}: expected at most {bred}, the generation every arm's \
+                     session has reached",
+                    state.generation
+                ),
+            });
+        }
         Ok(state)
     }
 

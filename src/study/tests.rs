@@ -227,6 +227,17 @@ fn edited_secrets_with_a_path_as_name_or_shared_tokens_are_refused() {
     assert!(err.contains("participants[0].token"), "{err}");
     let err = edit(&|s| s.participants[0].token.clear());
     assert!(err.contains("is empty"), "{err}");
+    // A committed generation no arm has reached is refused too.
+    let state_path = dir.join("state.json");
+    let state = std::fs::read_to_string(&state_path).unwrap();
+    std::fs::write(
+        &state_path,
+        state.replace("\"generation\": 1", "\"generation\": 99"),
+    )
+    .unwrap();
+    let err = study.state().unwrap_err().to_string();
+    assert!(err.contains("generation = 99: expected at most 1"), "{err}");
+    std::fs::write(&state_path, state).unwrap();
     // Invites go through the same read: nothing is added to a bad file.
     let bad = std::fs::read_to_string(&path).unwrap();
     assert!(study.invite(&names(&["cat"])).is_err());
