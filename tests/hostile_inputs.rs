@@ -207,6 +207,21 @@ fn counts_are_bounded_with_a_clear_error() {
     }
 }
 
+#[test]
+fn a_study_base_url_must_be_an_http_address() {
+    for (url, expected) in [
+        ("not a url", "starting with http:// or https://"),
+        ("ftp://lab", "starting with http:// or https://"),
+        ("http://", "expected http(s)://HOST"),
+        ("http://lab/a b", "without spaces"),
+    ] {
+        let out = facevo(&["study", "invite", "no-study", "ann", "--base-url", url]);
+        let e = fails(&out);
+        assert_eq!(out.status.code(), Some(2), "{url}: {e}");
+        assert!(e.contains(expected), "{url}: {e}");
+    }
+}
+
 // ---- command-line messages --------------------------------------------------------------
 
 #[test]

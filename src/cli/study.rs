@@ -74,7 +74,7 @@ pub struct InviteArgs {
     #[arg(long, value_name = "FILE")]
     pub participants: Option<PathBuf>,
     /// Where participants reach `facevo serve`, for the printed links.
-    #[arg(long, default_value = "http://127.0.0.1:8080")]
+    #[arg(long, default_value = "http://127.0.0.1:8080", value_parser = parse_base_url)]
     pub base_url: String,
     #[command(flatten)]
     pub json: JsonOpt,
@@ -264,4 +264,20 @@ fn export(a: ExportArgs) -> anyhow::Result<ExitCode> {
         eprintln!("{} ratings written to {}", rows.len(), a.output.display());
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `--base-url`: an http(s) address with a host, and nothing after the path (the links add
+/// `/p/TOKEN`).
+fn parse_base_url(s: &str) -> Result<String, String> {
+    let rest = (s
+        .strip_prefix("http://")
+        .or_else(|| s.strip_prefix("https://")))
+    .ok_or_else(|| format!("{s:?}: expected an address starting with http:// or https://"))?;
+    let host = rest.split('/').next().unwrap_or("");
+    if host.is_empty() || s.contains(char::is_whitespace) || s.contains(['?', '#']) {
+        return Err(format!(
+            "{s:?}: expected http(s)://HOST[:PORT][/PATH], without spaces, `?` or `#`"
+        ));
+    }
+    Ok(s.to_string())
 }
