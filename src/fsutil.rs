@@ -338,8 +338,8 @@ pub fn refuse_overwriting_inputs(
 }
 
 /// Reads a whole input file of at most `limit` bytes. Endless or huge inputs (`/dev/zero`, a
-/// wrong file) end in an error naming the path after `limit + 1` bytes, instead of filling
-/// memory.
+/// wrong file) end in an error after `limit + 1` bytes instead of filling memory (callers add
+/// the path).
 pub fn read_limited(path: &Path, limit: u64) -> io::Result<Vec<u8>> {
     use std::io::Read;
     let file = File::open(path)?;
@@ -349,13 +349,18 @@ pub fn read_limited(path: &Path, limit: u64) -> io::Result<Vec<u8>> {
         return Err(io::Error::new(
             io::ErrorKind::InvalidData,
             format!(
-                "more than {} MiB: expected an input file of at most that size (is it the \
-                 right file?)",
-                limit >> 20
+                "more than {limit} bytes: expected an input file of at most that size (is it \
+                 the right file?)"
             ),
         ));
     }
     Ok(bytes)
+}
+
+/// [`read_limited`] for text: not UTF-8 is an error too.
+pub fn read_limited_text(path: &Path, limit: u64) -> io::Result<String> {
+    String::from_utf8(read_limited(path, limit)?)
+        .map_err(|e| io::Error::new(io::ErrorKind::InvalidData, format!("not UTF-8 text: {e}")))
 }
 
 /// Whether `dir` exists and holds anything: a session or study is only created in a new or
@@ -450,7 +455,7 @@ mod tests {
         #[cfg(unix)]
         {
             let e = read_limited(Path::new("/dev/zero"), 3 << 20).unwrap_err();
-            assert!(e.to_string().contains("more than 3 MiB"), "{e}");
+            assert!(e.to_string().contains("more than 3145728 bytes"), "{e}");
         }
         std::fs::remove_dir_all(&dir).unwrap();
     }

@@ -21,7 +21,9 @@ pub struct Group {
     pub albedo: Option<Arc<AlbedoMap>>,
 }
 
-/// An albedo image for a textured part (named by a rig file's `mesh.textures`).
+/// An albedo image for a textured part (named by a rig file's `mesh.textures`). The fields
+/// are private so that the digest always covers the pixels: the rig's hash (a batch's resume)
+/// and the renderer's image cache both trust it.
 #[derive(Clone, PartialEq)]
 pub struct AlbedoMap {
     source: String,
@@ -32,8 +34,6 @@ pub struct AlbedoMap {
     jpeg: Option<Arc<[u8]>>,
 }
 
-/// The fields are private so that the digest always covers the pixels: the rig's hash (a
-/// batch's resume) and the renderer's image cache both trust it.
 impl AlbedoMap {
     /// `rgba`: 8-bit sRGB RGBA, row 0 at the top, `4 * width * height` bytes (the renderer and
     /// the exporters refuse other lengths with an error naming `source`).

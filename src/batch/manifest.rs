@@ -264,8 +264,8 @@ pub fn read_manifests(dir: &Path, prefix: &str) -> Result<Vec<(String, Manifest)
 }
 
 /// What facevo itself writes in a manifest, checked where one is read (a merge copies entries
-/// into the manifest other programs read): ids are ids, names `ID` or `STEM/ID`, output paths
-/// relative and inside the output directory.
+/// into the manifest other programs read): ids are ids, names one or two plain components
+/// (`ID` or `STEM/ID`), output paths relative and inside the output directory.
 fn check_entries(entries: &[Entry]) -> Result<(), String> {
     let inside = |path: &str| {
         let p = Path::new(path);

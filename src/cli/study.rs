@@ -139,7 +139,7 @@ fn invite(a: InviteArgs) -> anyhow::Result<ExitCode> {
     let study = Study::open(&a.dir)?;
     let mut names = a.names.clone();
     if let Some(file) = &a.participants {
-        let text = std::fs::read_to_string(file)
+        let text = facevo::fsutil::read_limited_text(file, 64 << 20)
             .with_context(|| format!("--participants {}", file.display()))?;
         for (i, line) in text.lines().enumerate() {
             let name = line.split('#').next().unwrap_or("").trim();
@@ -274,7 +274,11 @@ fn parse_base_url(s: &str) -> Result<String, String> {
         .or_else(|| s.strip_prefix("https://")))
     .ok_or_else(|| format!("{s:?}: expected an address starting with http:// or https://"))?;
     let host = rest.split('/').next().unwrap_or("");
-    if host.is_empty() || s.contains(char::is_whitespace) || s.contains(['?', '#']) {
+    if host.is_empty()
+        || host.starts_with(':')
+        || s.contains(char::is_whitespace)
+        || s.contains(['?', '#'])
+    {
         return Err(format!(
             "{s:?}: expected http(s)://HOST[:PORT][/PATH], without spaces, `?` or `#`"
         ));

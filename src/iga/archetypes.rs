@@ -214,9 +214,12 @@ impl ArchetypeSet {
     /// Reads and checks an archetype file.
     pub fn read_file(path: &Path) -> Result<Self, ArchetypeError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ArchetypeError::Io {
-            file: file.clone(),
-            source,
+        // A designed set is a few kilobytes; 64 MiB only stops a wrong or endless file.
+        let text = crate::fsutil::read_limited_text(path, 64 << 20).map_err(|source| {
+            ArchetypeError::Io {
+                file: file.clone(),
+                source,
+            }
         })?;
         Self::parse(&text, &file)
     }

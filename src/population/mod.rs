@@ -90,7 +90,8 @@ fn format_problems(file: &str, problems: &[Problem], more: usize) -> String {
 ///
 /// Read line by line, so that endless input ends in an error instead of filling memory: a
 /// line longer than [`MAX_READ_LINE_BYTES`] (`/dev/zero`) stops the reading there, and so do
-/// [`parse::STOP_AFTER_PROBLEMS`] problems (`yes |`).
+/// [`parse::STOP_AFTER_PROBLEMS`] problems (`yes |`) and more than [`MAX_INDIVIDUALS`]
+/// individuals.
 pub fn read_file(path: &Path) -> Result<Vec<Individual>, PopulationError> {
     let name = path.display().to_string();
     let io_err = |source| PopulationError::Io {
@@ -103,8 +104,12 @@ pub fn read_file(path: &Path) -> Result<Vec<Individual>, PopulationError> {
         let file = std::fs::File::open(path).map_err(io_err)?;
         (Box::new(io::BufReader::new(file)), &name)
     };
-    read_lines(reader, source).map_err(io_err)?
+    read_lines(reader, source, MAX_INDIVIDUALS).map_err(io_err)?
 }
+
+/// The most individuals [`read_file`] reads from one file (about 1 GB in memory), so an
+/// endless stream of valid lines ends too.
+pub const MAX_INDIVIDUALS: usize = 1_000_000;
 
 /// The longest line [`read_file`] reads, comment included: four times [`MAX_LINE_BYTES`],
 /// room for long comments.
@@ -113,19 +118,21 @@ pub const MAX_READ_LINE_BYTES: usize = 4 * MAX_LINE_BYTES;
 fn read_lines(
     mut reader: impl io::BufRead,
     source: &str,
+    max_individuals: usize,
 ) -> io::Result<Result<Vec<Individual>, PopulationError>> {
     let mut parser = parse::Parser::default();
     let mut buf = Vec::new();
     for n in 1.. {
         buf.clear();
         let read = (&mut reader)
-            .take(MAX_READ_LINE_BYTES as u64 + 1)
+            .take(MAX_READ_LINE_BYTES as u64 + 2)
             .read_until(b'\n', &mut buf)?;
         if read == 0 {
             break;
         }
         let ended = buf.last() == Some(&b'\n');
-        if !ended && buf.len() > MAX_READ_LINE_BYTES {
+        // (+ 1: room for a `\r` before the `\n` that did not fit.)
+        if !ended && buf.len() > MAX_READ_LINE_BYTES + 1 {
             let message = format!(
                 "line is longer than {MAX_READ_LINE_BYTES} bytes: expected at most \
                  {MAX_LINE_BYTES} bytes without its comment; stopped reading here"
@@ -149,6 +156,16 @@ fn read_lines(
                 n,
                 format!("not UTF-8 text (byte {} of the line)", e.valid_up_to() + 1),
             ),
+        }
+        if parser.individual_count() > max_individuals {
+            parser.stopped(
+                n,
+                format!(
+                    "more than {max_individuals} individuals: expected at most that many in one \
+                     file; stopped reading here"
+                ),
+            );
+            break;
         }
         if parser.problem_count() >= parse::STOP_AFTER_PROBLEMS {
             parser.stopped(
@@ -233,12 +250,13 @@ mod tests {
     #[test]
     fn endless_input_ends_in_an_error_that_says_where_reading_stopped() {
         let text = |r: Result<Vec<Individual>, PopulationError>| r.unwrap_err().to_string();
-        let e = text(read_lines(io::BufReader::new(io::repeat(0)), "zero").unwrap());
+        let e =
+            text(read_lines(io::BufReader::new(io::repeat(0)), "zero", MAX_INDIVIDUALS).unwrap());
         assert!(
             e.contains("zero:line 1: line is longer than 262144 bytes") && e.contains("stopped"),
             "{e}"
         );
-        let e = text(read_lines(io::BufReader::new(Yes), "yes").unwrap());
+        let e = text(read_lines(io::BufReader::new(Yes), "yes", MAX_INDIVIDUALS).unwrap());
         assert!(
             e.contains("yes:line 1000: stopped reading here after 1000 problems"),
             "{e}"
@@ -250,7 +268,9 @@ mod tests {
         let mut written = Vec::new();
         write_text(&mut written, &inds, "made here").unwrap();
         file.push_str(&String::from_utf8(written).unwrap().replace('\n', "\r\n"));
-        let read = read_lines(file.as_bytes(), "ok").unwrap().unwrap();
+        let read = read_lines(file.as_bytes(), "ok", MAX_INDIVIDUALS)
+            .unwrap()
+            .unwrap();
         assert_eq!(read, parse(&file, "ok").unwrap());
         let genes = |v: &[Individual]| -> Vec<(String, Chromosome)> {
             v.iter()
@@ -258,8 +278,34 @@ mod tests {
                 .collect()
         };
         assert_eq!(genes(&read), genes(&inds));
-        let e = text(read_lines(&b"x 1 2\n\xff\n"[..], "bytes").unwrap());
+        let e = text(read_lines(&b"x 1 2\n\xff\n"[..], "bytes", MAX_INDIVIDUALS).unwrap());
         assert!(e.contains("bytes:line 2: not UTF-8 text"), "{e}");
+        // Valid lines without end stop at the individual limit; one id repeated without end
+        // stops at the problem limit, each repeat counted as it is read.
+        let mut line = Vec::new();
+        write_text(&mut line, &sample(1), "").unwrap();
+        let line = String::from_utf8(line).unwrap();
+        let one = line
+            .lines()
+            .find(|l| l.starts_with("x0"))
+            .unwrap()
+            .to_string();
+        let unnamed = one.split_once('\t').unwrap().1.to_string() + "\n";
+        let many = |line: &str| line.repeat(5_000);
+        let e = text(read_lines(many(&unnamed).as_bytes(), "valid", 100).unwrap());
+        assert!(
+            e.contains("valid:line 101: more than 100 individuals") && e.contains("stopped"),
+            "{e}"
+        );
+        let e = text(read_lines(many(&(one + "\n")).as_bytes(), "dup", MAX_INDIVIDUALS).unwrap());
+        assert!(
+            e.contains("dup:line 2: duplicate id \"x0\" (first used on line 1)"),
+            "{e}"
+        );
+        assert!(
+            e.contains("dup:line 1001: stopped reading here after 1000 problems"),
+            "{e}"
+        );
     }
 
     fn sample(n: usize) -> Vec<Individual> {

@@ -53,6 +53,8 @@ pub(super) struct Parser {
     inds: Vec<Individual>,
     /// JSON Lines or text, from the first line with content.
     json: Option<bool>,
+    /// Each id and the line it was first used on: a repeat is a problem as soon as it is read.
+    first_use: HashMap<String, usize>,
 }
 
 impl Parser {
@@ -80,7 +82,20 @@ impl Parser {
         } else {
             parse_text_line(n, line, &mut self.problems)
         };
-        self.inds.extend(parsed);
+        if let Some(ind) = parsed {
+            if let Some(&first) = self.first_use.get(&ind.id) {
+                let message = format!("duplicate id {:?} (first used on line {first})", ind.id);
+                self.problems.push(ind.line, None, message);
+            } else {
+                self.first_use.insert(ind.id.clone(), ind.line);
+            }
+            self.inds.push(ind);
+        }
+    }
+
+    /// Individuals read so far.
+    pub(super) fn individual_count(&self) -> usize {
+        self.inds.len()
     }
 
     /// Problems found so far.
@@ -110,7 +125,6 @@ impl Parser {
                 "no individuals (the file is empty or all comments)".into(),
             );
         }
-        check_unique_ids(&self.inds, &mut self.problems);
         if self.problems.list.is_empty() {
             Ok(self.inds)
         } else {
@@ -456,21 +470,6 @@ fn finish(
         line: n,
         extra: Default::default(),
     })
-}
-
-fn check_unique_ids(inds: &[Individual], problems: &mut Problems) {
-    let mut first: HashMap<&str, usize> = HashMap::new();
-    for ind in inds {
-        if let Some(&l) = first.get(ind.id.as_str()) {
-            problems.push(
-                ind.line,
-                None,
-                format!("duplicate id {:?} (first used on line {l})", ind.id),
-            );
-        } else {
-            first.insert(&ind.id, ind.line);
-        }
-    }
 }
 
 #[cfg(test)]

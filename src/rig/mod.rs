@@ -149,11 +149,14 @@ impl Rig {
 /// The name of the embedded default head wherever a rig file could be named.
 pub const DEFAULT_LABEL: &str = "default";
 
-/// The largest rig file, OBJ and image file a rig reads (a read stops there with an error
-/// naming the file): far above any real head (the default head's are 0.6, 1 and 0 MiB), far
-/// below what an endless input such as `/dev/zero` would take from memory.
+// The largest files a rig reads (a read stops there with an error naming the file): far above
+// any real head (the default head's rig file is 0.6 MB, its OBJ 1 MB), far below what an
+// endless input such as `/dev/zero` would take from memory.
+/// The largest rig file (`*.rig.json`) read.
 pub const MAX_RIG_FILE_BYTES: u64 = 256 << 20;
+/// The largest OBJ read.
 pub const MAX_OBJ_BYTES: u64 = 1 << 30;
+/// The largest image file (`mesh.textures`) read.
 pub const MAX_IMAGE_BYTES: u64 = 512 << 20;
 
 /// The embedded default head (written by `facevo asset build-head`; see `src/head`).

@@ -54,7 +54,7 @@ pub(crate) const LOAD_OPTIONS: tobj::LoadOptions = tobj::LoadOptions {
 /// Vertices that tobj split (where a position has several `vt` or `vn`) become
 /// [`Mesh::seams`].
 pub fn parse_obj_parts(bytes: &[u8]) -> Result<ParsedObj, String> {
-    check_vertex_colours(bytes)?;
+    check_lines(bytes)?;
     let models = load(bytes, &LOAD_OPTIONS)?;
     let seams = split_vertices(bytes, &models);
     let mut mesh = Mesh::default();
@@ -130,7 +130,7 @@ fn check_colour(line: usize, rgb: &[&str]) -> Result<(), String> {
 /// none, and otherwise fails on a face with a message that names no line (or gives faces
 /// another vertex's colour). Named here with a line of each kind. Also faces of fewer than
 /// three corners, which tobj drops without a word.
-fn check_vertex_colours(bytes: &[u8]) -> Result<(), String> {
+fn check_lines(bytes: &[u8]) -> Result<(), String> {
     let (mut coloured, mut plain) = (None, None);
     for (n, line) in bytes.split(|&b| b == b'\n').enumerate() {
         let line = String::from_utf8_lossy(line);
@@ -141,8 +141,9 @@ fn check_vertex_colours(bytes: &[u8]) -> Result<(), String> {
                 let corners = words.count();
                 if corners < 3 {
                     return Err(format!(
-                        "line {}: a face of {corners} corners: expected at least 3",
-                        n + 1
+                        "line {}: a face of {corners} corner{}: expected at least 3",
+                        n + 1,
+                        if corners == 1 { "" } else { "s" }
                     ));
                 }
                 continue;
@@ -185,9 +186,13 @@ fn load(bytes: &[u8], options: &tobj::LoadOptions) -> Result<Vec<tobj::Model>, S
 /// counting back). Only run when tobj fails.
 fn first_bad_line(bytes: &[u8]) -> Option<String> {
     let lines: Vec<&[u8]> = bytes.split(|&b| b == b'\n').collect();
+    let first_word = |l: &[u8]| {
+        let text = String::from_utf8_lossy(l);
+        text.split_whitespace().next().map(str::to_string)
+    };
     let count = |key: &str| {
         (lines.iter())
-            .filter(|l| l.split(|b| b.is_ascii_whitespace()).next() == Some(key.as_bytes()))
+            .filter(|l| first_word(l).as_deref() == Some(key))
             .count() as i64
     };
     let totals = [count("v"), count("vt"), count("vn")];
@@ -203,7 +208,9 @@ fn first_bad_line(bytes: &[u8]) -> Option<String> {
         let kind = ["v", "vt", "vn"].iter().position(|k| Some(*k) == key);
         if let Some(k) = kind {
             seen[k] += 1;
-            if let Some(w) = words.find(|w| w.parse::<f32>().is_err()) {
+            // tobj reads the numbers it needs and ignores a trailing comment.
+            let mut numbers = words.take_while(|w| !w.starts_with('#'));
+            if let Some(w) = numbers.find(|w| w.parse::<f32>().is_err()) {
                 return Some(format!(
                     "line {n}: {:?} in `{}` is not a number",
                     w,
@@ -221,7 +228,9 @@ fn first_bad_line(bytes: &[u8]) -> Option<String> {
             if parts.len() > 3 || parts[0].is_empty() {
                 return bad("is not v, v/vt, v//vn or v/vt/vn".into());
             }
-            for (k, part) in parts.iter().enumerate().filter(|(_, p)| !p.is_empty()) {
+            // tobj ignores `vt` and `vn` indices when the file has no such lines.
+            let named = |&(k, p): &(usize, &&str)| !p.is_empty() && (k == 0 || totals[k] > 0);
+            for (k, part) in parts.iter().enumerate().filter(named) {
                 let Ok(i) = part.parse::<i64>() else {
                     return bad(format!("has {part:?}, not a whole number"));
                 };
@@ -513,6 +522,13 @@ mod tests {
         );
         let e = parse_obj(b"v 0 0 0\n\xff\xfe\nv 1 0 0\nv 0 1 0\nf 1 3 4\n").unwrap_err();
         assert!(e.contains("line 2: not UTF-8 text"), "{e}");
+        // Indented lines count as lines; `vt` indices without `vt` lines are not the fault.
+        let e =
+            parse_obj(b"  v 0 0 0\n  v 1 0 0\n  v 0 1 0\nf 1/5 2/5 3/5\nf 1 2 9\n").unwrap_err();
+        assert!(
+            e.contains("line 5: face corner \"9\" names v 9, but the file has 3"),
+            "{e}"
+        );
         // Relative indices and comment lines read as before; a comment after a face is data
         // to tobj, so that is what is named.
         let mesh = parse_obj(format!("{tri}# the last three\nf -3 -2 -1\n").as_bytes()).unwrap();
