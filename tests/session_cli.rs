@@ -2,7 +2,7 @@
 //! an interrupted `next`, and bad input that changes nothing.
 
 mod common;
-use common::cli::{facevo, gpu_available};
+use common::cli::{facevo, gpu_available, TINY_SESSION};
 
 use facevo::population::read_file;
 use facevo::session::Session;
@@ -249,21 +249,15 @@ fn a_session_whose_first_render_fails_is_not_left_half_made() {
     let _ = std::fs::remove_dir_all(&root);
     std::fs::create_dir_all(root.join("empty")).unwrap();
     for (dir, existed) in [(root.join("new"), false), (root.join("empty"), true)] {
-        let out = facevo(&[
-            "session",
-            "new",
-            s(&dir),
-            "--seed",
-            "1",
-            "-N",
-            "3",
-            "--size",
-            "32",
-            "--frame-cap",
-            "1",
-            "--adapter",
-            "no-such-adapter",
-        ]);
+        let dir_arg = s(&dir);
+        let bad = ["--adapter", "no-such-adapter"];
+        let args = [
+            &["session", "new", dir_arg, "--seed", "1"][..],
+            &TINY_SESSION,
+            &bad,
+        ]
+        .concat();
+        let out = facevo(&args);
         assert!(!out.status.success());
         let e = String::from_utf8_lossy(&out.stderr);
         assert!(e.contains("the session was not created"), "{e}");
@@ -275,21 +269,14 @@ fn a_session_whose_first_render_fails_is_not_left_half_made() {
     }
     // The same for a study.
     let study = root.join("study");
-    let out = facevo(&[
-        "study",
-        "new",
-        s(&study),
-        "--arms",
-        "uniform",
-        "-N",
-        "3",
-        "--size",
-        "32",
-        "--frame-cap",
-        "1",
-        "--adapter",
-        "no-such-adapter",
-    ]);
+    let bad = ["--adapter", "no-such-adapter"];
+    let args = [
+        &["study", "new", s(&study), "--arms", "uniform"][..],
+        &TINY_SESSION,
+        &bad,
+    ]
+    .concat();
+    let out = facevo(&args);
     let e = String::from_utf8_lossy(&out.stderr);
     assert!(e.contains("the study was not created"), "{e}");
     assert!(!study.exists());

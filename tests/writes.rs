@@ -5,7 +5,9 @@
 #![cfg(unix)]
 
 mod common;
-use common::cli::{arg as s, corpus_file, facevo, fresh_dir, gpu_available, ok, stderr};
+use common::cli::{
+    arg as s, corpus_file, facevo, fresh_dir, gpu_available, ok, stderr, TINY_SESSION,
+};
 
 use std::os::unix::fs::FileTypeExt;
 use std::path::{Path, PathBuf};
@@ -632,39 +634,21 @@ fn session_next_removes_stale_population_temporaries() {
 fn users_from_a_session_and_study_export_never_write_into_their_directory() {
     let root = fresh_dir("writes", "own-dirs");
     let session = root.join("s");
-    let o = facevo(&[
-        "session",
-        "new",
-        s(&session),
-        "--seed",
-        "7",
-        "-N",
-        "3",
-        "--size",
-        "32",
-        "--frame-cap",
-        "1",
-        "-q",
-    ]);
+    let args = [
+        &["session", "new", s(&session), "--seed", "7", "-q"][..],
+        &TINY_SESSION,
+    ]
+    .concat();
+    let o = facevo(&args);
     if !gpu_available(&o) {
         return;
     }
     ok(o);
     let study = root.join("st");
-    ok(facevo(&[
-        "study",
-        "new",
-        s(&study),
-        "--arms",
-        "uniform,exclusion",
-        "-N",
-        "3",
-        "--size",
-        "32",
-        "--frame-cap",
-        "1",
-        "-q",
-    ]));
+    let arms = ["--arms", "uniform,exclusion", "-q"];
+    ok(facevo(
+        &[&["study", "new", s(&study)][..], &arms, &TINY_SESSION].concat(),
+    ));
     ok(facevo(&["study", "invite", s(&study), "ann"]));
     let snapshot = |d: &Path| -> Vec<(PathBuf, Vec<u8>)> {
         let mut files = Vec::new();

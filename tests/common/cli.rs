@@ -56,3 +56,7 @@ pub fn ok(out: Output) -> Output {
     assert!(out.status.success(), "{}", stderr(&out));
     out
 }
+
+/// The smallest session or study worth creating in a test: 3 individuals, 32² frames, one
+/// frame per process.
+pub const TINY_SESSION: [&str; 6] = ["-N", "3", "--size", "32", "--frame-cap", "1"];
