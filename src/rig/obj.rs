@@ -208,13 +208,23 @@ fn first_bad_line(bytes: &[u8]) -> Option<String> {
         let kind = ["v", "vt", "vn"].iter().position(|k| Some(*k) == key);
         if let Some(k) = kind {
             seen[k] += 1;
-            // tobj reads the numbers it needs and ignores a trailing comment.
-            let mut numbers = words.take_while(|w| !w.starts_with('#'));
-            if let Some(w) = numbers.find(|w| w.parse::<f32>().is_err()) {
+            // tobj needs the first 3 (`v`, `vn`) or 2 (`vt`) words to be numbers, and reads
+            // what follows only for `v` colours (checked by `check_lines`).
+            let needed = [3, 2, 3][k];
+            let numbers: Vec<&str> = words.take(needed).collect();
+            if let Some(w) = numbers.iter().find(|w| w.parse::<f32>().is_err()) {
                 return Some(format!(
                     "line {n}: {:?} in `{}` is not a number",
                     w,
                     line.trim()
+                ));
+            }
+            if numbers.len() < needed {
+                return Some(format!(
+                    "line {n}: `{}` has {} number{}: expected at least {needed}",
+                    line.trim(),
+                    numbers.len(),
+                    if numbers.len() == 1 { "" } else { "s" }
                 ));
             }
             continue;
@@ -515,6 +525,16 @@ mod tests {
             let e = parse_obj(format!("{tri}{face}\n").as_bytes()).unwrap_err();
             assert!(e.contains(expected), "{face}: {e}");
         }
+        let e = parse_obj(b"v 0 0 0\nv 1 2\nv 0 1 0\nf 1 2 3\n").unwrap_err();
+        assert!(
+            e.contains("line 2: `v 1 2` has 2 numbers: expected at least 3"),
+            "{e}"
+        );
+        let e = parse_obj(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0 junk\nvt 0\nf 1 2 3\n").unwrap_err();
+        assert!(
+            e.contains("line 5: `vt 0` has 1 number: expected at least 2"),
+            "{e}"
+        );
         let e = parse_obj(b"v 0 0 0\nv 1 x 0\nv 0 1 0\nf 1 2 3\n").unwrap_err();
         assert!(
             e.contains("line 2: \"x\" in `v 1 x 0` is not a number"),
