@@ -357,6 +357,10 @@ pub fn read_limited(path: &Path, limit: u64) -> io::Result<Vec<u8>> {
     Ok(bytes)
 }
 
+/// The largest small text input read whole (an archetype file, a list of participants: a few
+/// kilobytes): the limit only stops a wrong or endless file.
+pub const MAX_TEXT_INPUT_BYTES: u64 = 64 << 20;
+
 /// [`read_limited`] for text: not UTF-8 is an error too.
 pub fn read_limited_text(path: &Path, limit: u64) -> io::Result<String> {
     String::from_utf8(read_limited(path, limit)?)

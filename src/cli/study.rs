@@ -139,7 +139,8 @@ fn invite(a: InviteArgs) -> anyhow::Result<ExitCode> {
     let study = Study::open(&a.dir)?;
     let mut names = a.names.clone();
     if let Some(file) = &a.participants {
-        let text = facevo::fsutil::read_limited_text(file, 64 << 20)
+        let mut seen: std::collections::HashSet<String> = names.iter().cloned().collect();
+        let text = facevo::fsutil::read_limited_text(file, facevo::fsutil::MAX_TEXT_INPUT_BYTES)
             .with_context(|| format!("--participants {}", file.display()))?;
         for (i, line) in text.lines().enumerate() {
             let name = line.split('#').next().unwrap_or("").trim();
@@ -149,7 +150,7 @@ fn invite(a: InviteArgs) -> anyhow::Result<ExitCode> {
             facevo::population::validate_id(name).map_err(|e| {
                 anyhow::anyhow!("--participants {}:line {}: {e}", file.display(), i + 1)
             })?;
-            if names.iter().any(|n| n == name) {
+            if !seen.insert(name.to_string()) {
                 anyhow::bail!(
                     "--participants {}:line {}: {name:?} is named twice in this invitation",
                     file.display(),

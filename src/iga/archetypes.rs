@@ -214,13 +214,11 @@ impl ArchetypeSet {
     /// Reads and checks an archetype file.
     pub fn read_file(path: &Path) -> Result<Self, ArchetypeError> {
         let file = path.display().to_string();
-        // A designed set is a few kilobytes; 64 MiB only stops a wrong or endless file.
-        let text = crate::fsutil::read_limited_text(path, 64 << 20).map_err(|source| {
-            ArchetypeError::Io {
+        let text = crate::fsutil::read_limited_text(path, crate::fsutil::MAX_TEXT_INPUT_BYTES)
+            .map_err(|source| ArchetypeError::Io {
                 file: file.clone(),
                 source,
-            }
-        })?;
+            })?;
         Self::parse(&text, &file)
     }
 

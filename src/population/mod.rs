@@ -145,12 +145,8 @@ fn read_lines(
             bytes = &bytes[..bytes.len() - 1];
         }
         let bytes = bytes.strip_suffix(b"\r").unwrap_or(bytes);
-        let bytes = if n == 1 {
-            bytes.strip_prefix("\u{feff}".as_bytes()).unwrap_or(bytes)
-        } else {
-            bytes
-        };
         match std::str::from_utf8(bytes) {
+            Ok(line) if n == 1 => parser.line(n, strip_bom(line)),
             Ok(line) => parser.line(n, line),
             Err(e) => parser.reading_problem(
                 n,

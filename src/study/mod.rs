@@ -237,7 +237,7 @@ impl Study {
             settings,
             arms,
         };
-        study.state()?;
+        study.check_state()?;
         study.secrets()?;
         if !study.advancing()? {
             study.reapply_submissions()?;
@@ -276,6 +276,14 @@ impl Study {
                 message: "generation = 0: expected 1 or more".into(),
             });
         }
+        Ok(state)
+    }
+
+    /// [`Study::state`], also checked against the arms (once, on open: it reads every arm's
+    /// generations from disk).
+    fn check_state(&self) -> Result<StudyState, StudyError> {
+        let state = self.state()?;
+        let path = self.dir.join("state.json");
         // An advance breeds every arm before it commits, so no arm is ever behind the study.
         let bred = self.arms.iter().map(Session::generation).min().unwrap_or(1);
         if state.generation > bred {

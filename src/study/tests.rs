@@ -235,7 +235,7 @@ fn edited_secrets_with_a_path_as_name_or_shared_tokens_are_refused() {
         state.replace("\"generation\": 1", "\"generation\": 99"),
     )
     .unwrap();
-    let err = study.state().unwrap_err().to_string();
+    let err = Study::open(&dir).unwrap_err().to_string();
     assert!(err.contains("generation = 99: expected at most 1"), "{err}");
     std::fs::write(&state_path, state).unwrap();
     // Invites go through the same read: nothing is added to a bad file.
