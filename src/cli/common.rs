@@ -153,9 +153,14 @@ impl RenderOpts {
     /// open theirs through a [`BatchRequest`]).
     pub fn open_renderer(&self) -> anyhow::Result<(LoadedRig, AnimationRenderer)> {
         let rig = self.rig.load()?;
-        let renderer = AnimationRenderer::new(&rig.rig, self.look.settings())
-            .with_context(|| format!("cannot set up rendering of rig {}", rig.label))?;
+        let renderer = self.renderer_for(&rig)?;
         Ok((rig, renderer))
+    }
+
+    /// A renderer of these settings for a rig loaded already.
+    pub fn renderer_for(&self, rig: &LoadedRig) -> anyhow::Result<AnimationRenderer> {
+        AnimationRenderer::new(&rig.rig, self.look.settings())
+            .with_context(|| format!("cannot set up rendering of rig {}", rig.label))
     }
 }
 
@@ -167,17 +172,18 @@ pub struct RigOpt {
     pub rig: Option<PathBuf>,
 }
 
-/// A loaded rig with the label the manifest records.
+/// A loaded rig with the label the manifest records and the files it was read from.
 pub struct LoadedRig {
     pub rig: Rig,
     pub label: String,
+    pub inputs: facevo::rig::RigInputs,
 }
 
 impl RigOpt {
     /// The rig named by `--rig`, or the embedded default head.
     pub fn load(&self) -> anyhow::Result<LoadedRig> {
-        let (rig, label) = Rig::load_or_default(self.rig.as_deref())?;
-        Ok(LoadedRig { rig, label })
+        let (rig, label, inputs) = Rig::load_or_default_with_inputs(self.rig.as_deref())?;
+        Ok(LoadedRig { rig, label, inputs })
     }
 }
 
@@ -235,16 +241,15 @@ impl<'a> Creating<'a> {
     }
 }
 
-/// Refuses `-o output` over a file this command reads: the files of rig `rig` (none for
-/// `default`) and `others` (each with what it is).
+/// Refuses `-o output` over a file this command reads: the files `rig` was loaded from (none
+/// for the embedded head) and `others` (each with what it is).
 pub fn refuse_overwriting_rig(
     output: &Path,
-    rig: &Path,
+    rig: &facevo::rig::RigInputs,
     others: &[(&str, &Path)],
 ) -> anyhow::Result<()> {
-    let rig_files = Rig::input_files(rig);
     let mut inputs: Vec<(&str, &Path)> = others.to_vec();
-    inputs.extend(rig_files.iter().map(|(what, p)| (*what, p.as_path())));
+    inputs.extend(rig.iter().map(|(what, p)| (*what, p.as_path())));
     facevo::fsutil::refuse_overwriting_inputs(output, &inputs, &[])?;
     Ok(())
 }

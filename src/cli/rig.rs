@@ -51,10 +51,10 @@ pub fn run(args: RigArgs) -> anyhow::Result<ExitCode> {
 }
 
 fn check(rig: &str, out: Option<&Path>) -> anyhow::Result<ExitCode> {
-    let (loaded, _) = Rig::load_or_default(Some(Path::new(rig)))?;
+    let (loaded, _, inputs) = Rig::load_or_default_with_inputs(Some(Path::new(rig)))?;
     print!("{}", facevo::rig::check::summary(&loaded));
     if let Some(out) = out {
-        super::common::refuse_overwriting_rig(out, Path::new(rig), &[])?;
+        super::common::refuse_overwriting_rig(out, &inputs, &[])?;
         match out.extension().and_then(|e| e.to_str()) {
             Some("svg") => {
                 facevo::fsutil::write_output(out, facevo::rig::check::svg(&loaded).as_bytes())

@@ -8,7 +8,7 @@ use facevo::batch::contact_sheet;
 use facevo::batch::{Outcome, Progress};
 use facevo::encode::{gif_bytes, GifOptions};
 use facevo::population::read_file;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
@@ -37,10 +37,10 @@ pub struct SheetArgs {
 pub fn run(args: SheetArgs) -> anyhow::Result<ExitCode> {
     args.rendering.animation.fps.check_gif();
     let population = args.file.as_deref().filter(|f| f.as_os_str() != "-");
-    let rig = args.rendering.rig.rig.as_deref();
+    let rig = args.rendering.rig.load()?;
     super::common::refuse_overwriting_rig(
         &args.output,
-        rig.unwrap_or(Path::new(facevo::rig::DEFAULT_LABEL)),
+        &rig.inputs,
         &population
             .map(|p| ("input population", p))
             .into_iter()
@@ -50,7 +50,7 @@ pub fn run(args: SheetArgs) -> anyhow::Result<ExitCode> {
         Some(f) => read_file(f)?,
         None => demo_population(),
     };
-    let (_, mut renderer) = args.rendering.open_renderer()?;
+    let mut renderer = args.rendering.renderer_for(&rig)?;
     let animation = args.rendering.animation.settings();
     let mut progress = BatchProgress::new(args.quiet.quiet);
     progress.start(inds.len());

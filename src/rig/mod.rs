@@ -159,6 +159,10 @@ pub const MAX_OBJ_BYTES: u64 = 1 << 30;
 /// The largest image file (`mesh.textures`) read.
 pub const MAX_IMAGE_BYTES: u64 = 512 << 20;
 
+/// The files a rig was loaded from, each with what it is (`rig file`, `rig's mesh`,
+/// `rig's texture`).
+pub type RigInputs = Vec<(&'static str, std::path::PathBuf)>;
+
 /// The embedded default head (written by `facevo asset build-head`; see `src/head`).
 pub const DEFAULT_RIG_JSON: &str = include_str!("../../assets/head.rig.json");
 pub const DEFAULT_OBJ: &[u8] = include_bytes!("../../assets/head.obj");
@@ -168,6 +172,12 @@ impl Rig {
     /// (relative to the rig file's folder), and validates them; every problem found is reported
     /// with its file, field and value.
     pub fn load(path: &std::path::Path) -> Result<Rig, RigError> {
+        Ok(Rig::load_with_inputs(path)?.0)
+    }
+
+    /// [`Rig::load`], with the files it read, each with what it is: the rig file, its OBJ and
+    /// its images (a command that writes `-o FILE` refuses these).
+    pub fn load_with_inputs(path: &std::path::Path) -> Result<(Rig, RigInputs), RigError> {
         let read = |p: &std::path::Path, limit| {
             crate::fsutil::read_limited(p, limit).map_err(|source| RigError::Io {
                 path: p.to_path_buf(),
@@ -188,34 +198,20 @@ impl Rig {
                 .map(|bytes| (shown, bytes))
                 .map_err(|e| e.to_string())
         };
-        from_file(
+        let rig = from_file(
             &file,
             &obj,
             &rig_name,
             &obj_path.display().to_string(),
             &read_texture,
-        )
-    }
-
-    /// The files [`Rig::load`] reads for `path`, each with what it is: the rig file, its OBJ
-    /// and its textures (as far as the rig file can be parsed; nothing for `default`). A
-    /// command that writes `-o FILE` refuses these.
-    pub fn input_files(path: &std::path::Path) -> Vec<(&'static str, std::path::PathBuf)> {
-        if path == std::path::Path::new(DEFAULT_LABEL) {
-            return Vec::new();
-        }
-        let mut files = vec![("rig file", path.to_path_buf())];
-        let folder = path.parent().unwrap_or(std::path::Path::new(""));
-        let parsed = crate::fsutil::read_limited(path, MAX_RIG_FILE_BYTES)
-            .ok()
-            .and_then(|json| parse_file(&String::from_utf8_lossy(&json), "").ok());
-        if let Some(file) = parsed {
-            files.push(("rig's mesh", folder.join(&file.mesh.obj)));
-            for name in file.mesh.textures.values() {
-                files.push(("rig's texture", folder.join(name)));
-            }
-        }
-        files
+        )?;
+        let mut inputs = vec![
+            ("rig file", path.to_path_buf()),
+            ("rig's mesh", obj_path.clone()),
+        ];
+        inputs
+            .extend((file.mesh.textures.values()).map(|name| ("rig's texture", folder.join(name))));
+        Ok((rig, inputs))
     }
 
     /// Builds a rig from in-memory rig JSON and OBJ bytes; the names label error messages.
@@ -235,9 +231,21 @@ impl Rig {
     /// the embedded default head (label `default`), anything else a rig file (label: the path
     /// as given).
     pub fn load_or_default(path: Option<&std::path::Path>) -> Result<(Rig, String), RigError> {
+        let (rig, label, _) = Rig::load_or_default_with_inputs(path)?;
+        Ok((rig, label))
+    }
+
+    /// [`Rig::load_or_default`], with the files read ([`Rig::load_with_inputs`]; none for the
+    /// embedded head).
+    pub fn load_or_default_with_inputs(
+        path: Option<&std::path::Path>,
+    ) -> Result<(Rig, String, RigInputs), RigError> {
         match path.filter(|p| *p != std::path::Path::new(DEFAULT_LABEL)) {
-            None => Ok((Rig::default_head(), DEFAULT_LABEL.to_string())),
-            Some(p) => Ok((Rig::load(p)?, p.display().to_string())),
+            None => Ok((Rig::default_head(), DEFAULT_LABEL.to_string(), Vec::new())),
+            Some(p) => {
+                let (rig, inputs) = Rig::load_with_inputs(p)?;
+                Ok((rig, p.display().to_string(), inputs))
+            }
         }
     }
 
