@@ -132,12 +132,12 @@ pub(super) fn mip_chain(
     width: u32,
     height: u32,
     rgba: &[u8],
-    coverage: &Coverage,
+    coverage: Coverage,
 ) -> Vec<(u32, u32, Vec<u8>)> {
     let srgb = Srgb8::new();
     let (w0, h0) = (width as usize, height as usize);
     let mut valid = if coverage.width == w0 && coverage.height == h0 {
-        coverage.reached.clone()
+        coverage.reached
     } else {
         vec![true; w0 * h0]
     };
@@ -162,16 +162,8 @@ pub(super) fn mip_chain(
                         .flat_map(|sy| xs.clone().map(move |sx| sy * w + sx))
                 };
                 let any_valid = children().any(|t| valid[t]);
-                let mut sum = [0.0f32; 4];
-                let mut count = 0.0;
-                for t in children().filter(|&t| valid[t] || !any_valid) {
-                    let c = srgb.linear(&above[4 * t..4 * t + 4]);
-                    for k in 0..4 {
-                        sum[k] += c[k];
-                    }
-                    count += 1.0;
-                }
-                out.extend(Srgb8::encode(sum.map(|s| s / count)));
+                let used = children().filter(|&t| valid[t] || !any_valid);
+                out.extend(srgb.mean(above, used).expect("every texel has children"));
                 next_valid.push(any_valid);
             }
         }
@@ -204,6 +196,20 @@ impl Srgb8 {
         ]
     }
 
+    /// The linear-light mean of texels `indices` of `texels`, encoded; `None` for no texels.
+    fn mean(&self, texels: &[u8], indices: impl Iterator<Item = usize>) -> Option<[u8; 4]> {
+        let mut sum = [0.0f32; 4];
+        let mut count = 0.0;
+        for t in indices {
+            let c = self.linear(&texels[4 * t..4 * t + 4]);
+            for k in 0..4 {
+                sum[k] += c[k];
+            }
+            count += 1.0;
+        }
+        (count > 0.0).then(|| Srgb8::encode(sum.map(|s| s / count)))
+    }
+
     fn encode(c: [f32; 4]) -> [u8; 4] {
         let srgb = |c: f32| (crate::frame::linear_to_srgb(c) * 255.0).round() as u8;
         [
@@ -233,22 +239,11 @@ fn fill_rings(w: usize, h: usize, texels: &mut [u8], valid: &mut [bool], srgb: &
                 if before[y * w + x] {
                     continue;
                 }
-                let mut sum = [0.0f32; 4];
-                let mut count = 0.0;
-                for &ny in rows {
-                    for &nx in columns {
-                        let t = ny * w + nx;
-                        if before[t] {
-                            let c = srgb.linear(&texels[4 * t..4 * t + 4]);
-                            for k in 0..4 {
-                                sum[k] += c[k];
-                            }
-                            count += 1.0;
-                        }
-                    }
-                }
-                if count > 0.0 {
-                    filled.push((y * w + x, Srgb8::encode(sum.map(|s| s / count))));
+                let neighbours = (rows.iter())
+                    .flat_map(|&ny| columns.iter().map(move |&nx| ny * w + nx))
+                    .filter(|&t| before[t]);
+                if let Some(c) = srgb.mean(texels, neighbours) {
+                    filled.push((y * w + x, c));
                 }
             }
         }
@@ -264,7 +259,7 @@ mod tests {
     use super::*;
 
     fn full_chain(w: u32, h: u32, rgba: &[u8]) -> Vec<(u32, u32, Vec<u8>)> {
-        mip_chain(w, h, rgba, &Coverage::full(w, h))
+        mip_chain(w, h, rgba, Coverage::full(w, h))
     }
 
     #[test]
@@ -320,7 +315,7 @@ mod tests {
         let reached = |x: usize, y: usize| coverage.reached[y * 32 + x];
         assert!(reached(7, 7) && reached(22, 22) && reached(7, 15));
         assert!(!reached(6, 15) && !reached(23, 15) && !reached(15, 23) && !reached(0, 0));
-        let levels = mip_chain(32, 32, &rgba, &coverage);
+        let levels = mip_chain(32, 32, &rgba, coverage);
         assert_eq!(levels.len(), 6);
         let texel = |levels: &[(u32, u32, Vec<u8>)], l: usize, x: usize, y: usize| {
             let (w, _, t) = &levels[l];

@@ -139,7 +139,7 @@ impl AlbedoCache {
             )));
         }
         let coverage = layout.coverage(map.width(), map.height());
-        let levels = mip_chain(map.width(), map.height(), map.rgba(), &coverage);
+        let levels = mip_chain(map.width(), map.height(), map.rgba(), coverage);
         let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("facevo albedo map"),
             size: wgpu::Extent3d {
