@@ -2,7 +2,7 @@
 //! outputs under an injected failure, resume, shards, and input rejected before any output.
 
 mod common;
-use common::cli::{facevo, gpu_available};
+use common::cli::{facevo, files, gpu_available};
 
 use std::path::{Path, PathBuf};
 use std::process::Output;
@@ -24,24 +24,6 @@ fn render(pop: &Path, out: &Path, extra: &[&str]) -> Output {
     args.extend(SMALL);
     args.extend(extra);
     facevo(&args)
-}
-
-/// All files under `dir` (relative path → bytes), manifests and temporaries included.
-fn files(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
-    let mut out = std::collections::BTreeMap::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                let rel = p.strip_prefix(dir).unwrap().display().to_string();
-                out.insert(rel, std::fs::read(&p).unwrap());
-            }
-        }
-    }
-    out
 }
 
 fn population(dir: &Path, n: &str) -> PathBuf {

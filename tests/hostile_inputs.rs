@@ -3,7 +3,7 @@
 //! a panic, a silent misreading or a partial write. No GPU needed.
 
 mod common;
-use common::cli::{arg as s, corpus_file, facevo, fresh_dir, ok, stderr};
+use common::cli::{arg as s, corpus_file, facevo, fails, fresh_dir, ok};
 use facevo::timeline::AnimationSettings;
 
 use std::path::{Path, PathBuf};
@@ -16,17 +16,6 @@ fn corpus(name: &str) -> PathBuf {
 
 fn stdout(out: &Output) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-/// The command failed with a message (exit 1 or 2) and did not panic.
-fn fails(out: &Output) -> String {
-    let e = stderr(out);
-    assert!(!out.status.success(), "expected a failure: {e}");
-    assert!(
-        !e.contains("panicked") && !e.contains("RUST_BACKTRACE"),
-        "a panic: {e}"
-    );
-    e
 }
 
 /// Runs facevo, killing it after `limit` (a quadratic parser took minutes).

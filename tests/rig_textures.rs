@@ -713,7 +713,7 @@ fn what_lies_outside_the_texture_coordinates_never_shows() {
 /// OBJ, its images), also through a symlink; the files stay as they were.
 #[test]
 fn outputs_over_the_rigs_own_files_are_refused() {
-    use common::cli::{arg as s, facevo, stderr};
+    use common::cli::{arg as s, facevo, fails};
     let image = png(4, 4, |_, _| [200, 120, 90]);
     let rig = textured_rig("own-files", &image, |_| {});
     let dir = rig.parent().unwrap();
@@ -742,20 +742,21 @@ fn outputs_over_the_rigs_own_files_are_refused() {
                 "32",
             ],
         ] {
-            let o = facevo(&args);
-            assert!(!o.status.success(), "{args:?} succeeded");
-            let e = stderr(&o);
+            let e = fails(&facevo(&args));
             assert!(e.contains("which this command reads"), "{args:?}: {e}");
         }
     }
     let after: Vec<Vec<u8>> = files.iter().map(|f| std::fs::read(f).unwrap()).collect();
     assert_eq!(before, after);
-    let o = facevo(&["rig", "check", s(&rig), "-o", s(&files[2])]);
-    assert!(
-        stderr(&o).contains("is the rig's texture"),
-        "{}",
-        stderr(&o)
-    );
-    let o = facevo(&["sheet", s(&pop), "--rig", s(&rig), "-o", s(&files[1])]);
-    assert!(stderr(&o).contains("is the rig's mesh"), "{}", stderr(&o));
+    let e = fails(&facevo(&["rig", "check", s(&rig), "-o", s(&files[2])]));
+    assert!(e.contains("is the rig's texture"), "{e}");
+    let e = fails(&facevo(&[
+        "sheet",
+        s(&pop),
+        "--rig",
+        s(&rig),
+        "-o",
+        s(&files[1]),
+    ]));
+    assert!(e.contains("is the rig's mesh"), "{e}");
 }

@@ -245,8 +245,7 @@ fn rate_and_next_answer_in_json() {
 /// nothing behind, in a new folder and in an empty one, so the same command can be run again.
 #[test]
 fn a_session_whose_first_render_fails_is_not_left_half_made() {
-    let root = std::env::temp_dir().join(format!("facevo-session-undo-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&root);
+    let root = common::cli::fresh_dir("session", "undo");
     std::fs::create_dir_all(root.join("empty")).unwrap();
     for (dir, existed) in [(root.join("new"), false), (root.join("empty"), true)] {
         let dir_arg = s(&dir);

@@ -6,7 +6,7 @@
 
 mod common;
 use common::cli::{
-    arg as s, corpus_file, facevo, fresh_dir, gpu_available, ok, stderr, TINY_SESSION,
+    arg as s, corpus_file, facevo, fails, files, fresh_dir, gpu_available, ok, stderr, TINY_SESSION,
 };
 
 use std::os::unix::fs::FileTypeExt;
@@ -650,47 +650,21 @@ fn users_from_a_session_and_study_export_never_write_into_their_directory() {
         &[&["study", "new", s(&study)][..], &arms, &TINY_SESSION].concat(),
     ));
     ok(facevo(&["study", "invite", s(&study), "ann"]));
-    let snapshot = |d: &Path| -> Vec<(PathBuf, Vec<u8>)> {
-        let mut files = Vec::new();
-        let mut stack = vec![d.to_path_buf()];
-        while let Some(p) = stack.pop() {
-            for e in std::fs::read_dir(&p).unwrap() {
-                let path = e.unwrap().path();
-                if path.is_dir() {
-                    stack.push(path);
-                } else {
-                    files.push((path.clone(), std::fs::read(&path).unwrap()));
-                }
-            }
-        }
-        files.sort();
-        files
-    };
-    let (session_before, study_before) = (snapshot(&session), snapshot(&study));
+    let (session_before, study_before) = (files(&session), files(&study));
     for out in [session.join("session.json"), session.join("users.tsv")] {
-        let o = facevo(&["users", "--from", s(&session), "-o", s(&out)]);
-        assert!(!o.status.success());
-        assert!(
-            stderr(&o).contains("inside the session directory"),
-            "{}",
-            stderr(&o)
-        );
+        let e = fails(&facevo(&["users", "--from", s(&session), "-o", s(&out)]));
+        assert!(e.contains("inside the session directory"), "{e}");
     }
     for out in [
         study.join("secrets.json"),
         study.join("study.json"),
         study.join("x.csv"),
     ] {
-        let o = facevo(&["study", "export", s(&study), "-o", s(&out)]);
-        assert!(!o.status.success());
-        assert!(
-            stderr(&o).contains("inside the study directory"),
-            "{}",
-            stderr(&o)
-        );
+        let e = fails(&facevo(&["study", "export", s(&study), "-o", s(&out)]));
+        assert!(e.contains("inside the study directory"), "{e}");
     }
-    assert_eq!(snapshot(&session), session_before);
-    assert_eq!(snapshot(&study), study_before);
+    assert_eq!(files(&session), session_before);
+    assert_eq!(files(&study), study_before);
     // Outside them both work.
     ok(facevo(&[
         "study",

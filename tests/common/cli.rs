@@ -1,6 +1,6 @@
 //! Running the `facevo` binary from integration tests.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// Runs `facevo ARGS…` and captures its output.
@@ -60,3 +60,32 @@ pub fn ok(out: Output) -> Output {
 /// The smallest session or study worth creating in a test: 3 individuals, 32² frames, one
 /// frame per process.
 pub const TINY_SESSION: [&str; 6] = ["-N", "3", "--size", "32", "--frame-cap", "1"];
+
+/// All files under `dir` (relative path → bytes), manifests and temporaries included.
+pub fn files(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    let mut out = std::collections::BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let rel = p.strip_prefix(dir).unwrap().display().to_string();
+                out.insert(rel, std::fs::read(&p).unwrap());
+            }
+        }
+    }
+    out
+}
+
+/// The command failed with a message (exit 1 or 2) and did not panic.
+pub fn fails(out: &Output) -> String {
+    let e = stderr(out);
+    assert!(!out.status.success(), "expected a failure: {e}");
+    assert!(
+        !e.contains("panicked") && !e.contains("RUST_BACKTRACE"),
+        "a panic: {e}"
+    );
+    e
+}
