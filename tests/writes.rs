@@ -276,6 +276,25 @@ fn rig_template_refuses_to_overwrite_without_force_and_never_over_its_input() {
     ok(facevo(&["rig", "check", s(&rig)]));
 }
 
+#[test]
+fn rig_template_never_writes_the_rig_over_the_eyeballs_it_splits_out() {
+    // Eyeballs under other names: the template splits them into STEM.eyes.obj beside the rig.
+    let dir = fresh_dir("writes", "template-eyes");
+    let obj = dir.join("h.obj");
+    let renamed = String::from_utf8_lossy(facevo::rig::DEFAULT_OBJ)
+        .replace("\no eye_l", "\no ball1")
+        .replace("\no eye_r", "\no ball2");
+    std::fs::write(&obj, &renamed).unwrap();
+    let eyes = dir.join("h.eyes.obj");
+    let e = fails(&facevo(&["rig", "template", s(&obj), "-o", s(&eyes)]));
+    assert!(e.contains("eyeballs") && e.contains("-o"), "{e}");
+    assert!(!eyes.exists(), "nothing is written");
+    let rig = dir.join("h.rig.json");
+    ok(facevo(&["rig", "template", s(&obj), "-o", s(&rig)]));
+    assert!(std::fs::read_to_string(&eyes).unwrap().contains("o eye_l"));
+    ok(facevo(&["rig", "check", s(&rig)]));
+}
+
 // ---- item 12: output-name collisions are found in the plan, before anything renders ----
 
 #[test]
@@ -526,6 +545,33 @@ fn outputs_are_checked_by_content_and_foreign_files_are_kept() {
         .unwrap()
         .len();
     assert_eq!(still, pngs, "the earlier format's frames were deleted");
+
+    // Other settings with fewer frames replace the manifest; the longer animation's last
+    // frames (recorded there) go; the user's file and the unrecorded PNG frames stay.
+    let exrs = |id: &str| facevo::fsutil::files_with_extension(&out.join(id), "exr").unwrap();
+    let before = exrs("ind-001").len();
+    let fewer = [
+        "--format",
+        "exr",
+        "--size",
+        "48",
+        "--msaa",
+        "1",
+        "--frame-cap",
+        "1",
+    ];
+    ok(facevo(
+        &[&["render", s(&pop), "-o", s(&out), "-q"][..], &fewer].concat(),
+    ));
+    let m = manifest(&out);
+    for e in m["individuals"].as_array().unwrap() {
+        let id = e["name"].as_str().unwrap();
+        assert_eq!(exrs(id).len() as u64, e["frames"].as_u64().unwrap(), "{id}");
+    }
+    assert!(exrs("ind-001").len() < before, "{before} frames before");
+    let pngs_now = facevo::fsutil::files_with_extension(&out.join("ind-001"), "png").unwrap();
+    assert_eq!(pngs_now.len(), pngs);
+    assert_eq!(std::fs::read(out.join("ind-001/notes.txt")).unwrap(), notes);
 }
 
 #[test]
@@ -674,4 +720,67 @@ fn users_from_a_session_and_study_export_never_write_into_their_directory() {
         s(&root.join("ratings.csv")),
     ]));
     ok(facevo(&["study", "status", s(&study)]));
+}
+
+/// Runs facevo with standard output a pipe whose reader is already gone: every write fails
+/// with a broken pipe, as when `| head` stops reading.
+fn with_closed_stdout(args: &[&str]) -> Output {
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    Command::new(env!("CARGO_BIN_EXE_facevo"))
+        .args(args)
+        .stdout(writer)
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn a_reader_that_stops_early_ends_every_command_quietly() {
+    // A closed pipe is a normal end (exit 0, nothing on stderr), never a panic: for the
+    // commands that print with `println!`-style text as for those that stream a file.
+    let dir = fresh_dir("writes", "closed-stdout");
+    let pop = population(&dir, "pop.tsv", 2, "1", "ind");
+    let quiet = |args: &[&str]| {
+        let o = with_closed_stdout(args);
+        let e = stderr(&o);
+        assert!(
+            o.status.success() && e.is_empty(),
+            "{args:?}: {:?} {e}",
+            o.status
+        );
+    };
+    quiet(&["random", "-n", "5", "--seed", "1"]);
+    quiet(&["inspect", s(&pop)]);
+    quiet(&["inspect", s(&pop), "--json"]);
+    quiet(&["rig", "check", "default"]);
+    quiet(&["users", "-n", "2", "--seed", "1"]);
+    let session = dir.join("session");
+    let o = with_closed_stdout(
+        &[
+            &["session", "new", s(&session), "--seed", "7", "--json"][..],
+            &TINY_SESSION,
+        ]
+        .concat(),
+    );
+    if !gpu_available(&o) {
+        return;
+    }
+    assert!(
+        o.status.success() && !stderr(&o).contains("panicked"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(session.join("generations/gen-001/population.tsv").exists());
+    quiet(&["session", "status", s(&session)]);
+    quiet(&[
+        "session",
+        "rate",
+        s(&session),
+        "--user",
+        "ann",
+        "--save",
+        "g001-01",
+        "--json",
+    ]);
 }

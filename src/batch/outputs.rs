@@ -102,9 +102,9 @@ fn frame_file(i: usize, ext: &str) -> String {
 }
 
 /// Writes `frames` under `out_dir` as `name` in every chosen format; returns one record per
-/// format. `previous` are the outputs the manifest recorded for `name` before (same settings):
-/// frames of a sequence they list beyond the new frame count are removed; nothing else in a
-/// frame folder is ever touched. `inject_failure` makes the write fail half-way (tests of
+/// format. `previous` are the outputs the manifests recorded for `name` before (under any
+/// settings): frames of a sequence they list beyond the new frame count are removed; nothing
+/// else in a frame folder is ever touched. `inject_failure` makes the write fail half-way (tests of
 /// crash safety). Errors name the file.
 pub fn write_outputs(
     out_dir: &Path,

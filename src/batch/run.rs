@@ -7,9 +7,11 @@ use super::outputs::{outputs_present, write_outputs};
 use super::plan::check_outputs;
 use super::request::BatchRequest;
 use super::{
-    manifest_file_name, read_manifests, render_hash, Entry, Job, Manifest, RenderSettingsRecord,
+    manifest_file_name, read_manifests, render_hash, Entry, Job, Manifest, OutputRecord,
+    RenderSettingsRecord,
 };
 use crate::animation::AnimationRenderer;
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{mpsc, Condvar, Mutex};
@@ -96,15 +98,25 @@ fn io_error(path: &Path) -> impl Fn(std::io::Error) -> BatchError + '_ {
     }
 }
 
-/// Entries of every manifest in `dir` (whole and shard manifests) rendered with `settings`.
-fn previous_entries(dir: &Path, settings: &RenderSettingsRecord) -> Result<Manifest, BatchError> {
-    let mut out = Manifest::new(settings.clone());
+/// What the manifests in `dir` (whole and shard manifests) recorded: the entries rendered with
+/// `settings` (a rerun may skip them), and per output name every output recorded under any
+/// settings (the frames of a sequence beyond a re-render's count are stale, whichever settings
+/// made them).
+fn previous_entries(
+    dir: &Path,
+    settings: &RenderSettingsRecord,
+) -> Result<(Manifest, HashMap<String, Vec<OutputRecord>>), BatchError> {
+    let mut same = Manifest::new(settings.clone());
+    let mut recorded: HashMap<String, Vec<OutputRecord>> = HashMap::new();
     for (_, m) in read_manifests(dir, "manifest")? {
+        for e in &m.individuals {
+            (recorded.entry(e.name.clone()).or_default()).extend(e.outputs.iter().cloned());
+        }
         if &m.settings == settings {
-            out.upsert(m.individuals);
+            same.upsert(m.individuals);
         }
     }
-    Ok(out)
+    Ok((same, recorded))
 }
 
 /// GPU workers when the user names none: one per core, at most 4. On two cores two workers
@@ -220,7 +232,7 @@ pub fn run_batch(
         _ => Manifest::new(settings.clone()),
     };
     remove_stale_temporaries(out, &mine, &manifest_name)?;
-    let previous = previous_entries(out, settings)?;
+    let (previous, recorded) = previous_entries(out, settings)?;
     journal.start(settings)?;
     let mut summary = Summary {
         manifest: manifest_path.clone(),
@@ -246,7 +258,10 @@ pub fn run_batch(
                 summary.skipped += 1;
                 progress.done(&job.name, &Outcome::Skipped);
             }
-            e => todo.push((job, hash, e.map(|e| e.outputs.clone()).unwrap_or_default())),
+            _ => {
+                let outputs = recorded.get(&job.name).cloned().unwrap_or_default();
+                todo.push((job, hash, outputs));
+            }
         }
     }
 

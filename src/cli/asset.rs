@@ -37,7 +37,7 @@ pub fn run(args: AssetArgs) -> anyhow::Result<ExitCode> {
                 let path = out.join(name);
                 std::fs::write(&path, text)
                     .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
-                println!("wrote {} ({} bytes)", path.display(), text.len());
+                outln!("wrote {} ({} bytes)", path.display(), text.len());
             }
             Ok(ExitCode::SUCCESS)
         }

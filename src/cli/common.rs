@@ -526,7 +526,7 @@ pub fn run_render(
             .iter()
             .map(|(n, e)| serde_json::json!({"name": n, "error": e}))
             .collect();
-        println!(
+        outln!(
             "{}",
             serde_json::json!({
                 "rendered": summary.rendered, "skipped": summary.skipped, "failed": failed,

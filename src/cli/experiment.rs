@@ -89,7 +89,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
             &trend_figure_svg(&runs)?,
         )?;
         runs_above.push_str(&runs.runs_above_rows());
-        print_sim_i(&runs);
+        print_sim_i(&runs)?;
         if name == "operators" {
             write_file(&args.output.join("table4.csv"), runs.table4_csv())?;
             write_file(
@@ -100,7 +100,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
                 &args.output.join("operators-runs-above-0.60.svg"),
                 &runs_above_svg(&runs, true)?,
             )?;
-            println!("{}", runs.table4_text());
+            outln!("{}", runs.table4_text());
         }
     }
     write_file(&args.output.join("runs_above.csv"), &runs_above)?;
@@ -108,32 +108,34 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
 }
 
 /// A short terminal summary: mean simI and mean F at a few generations per setting.
-fn print_sim_i(runs: &ExperimentRuns) {
+fn print_sim_i(runs: &ExperimentRuns) -> std::io::Result<()> {
     let summary = runs.summary();
     let g = runs.generations();
     let at: Vec<usize> = [1, 5, 10, 20, 30, 40, 50]
         .into_iter()
         .filter(|&x| x <= g)
         .collect();
-    println!(
+    outln!(
         "{} ({}): mean simI (mean F) by generation",
-        runs.experiment.name, runs.experiment.figure
+        runs.experiment.name,
+        runs.experiment.figure
     );
-    print!("{:>12}", "setting");
+    out!("{:>12}", "setting");
     for t in &at {
-        print!("  {:>13}", format!("gen {t}"));
+        out!("  {:>13}", format!("gen {t}"));
     }
-    println!();
+    outln!();
     for (setting, rows) in runs.experiment.settings.iter().zip(&summary) {
-        print!("{:>12}", setting.label);
+        out!("{:>12}", setting.label);
         for &t in &at {
             let r = &rows[t - 1];
-            print!(
+            out!(
                 "  {:>13}",
                 format!("{:.3} ({:.1})", r.sim_i.mean, r.mean_f.mean)
             );
         }
-        println!();
+        outln!();
     }
-    println!();
+    outln!();
+    Ok(())
 }

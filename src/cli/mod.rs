@@ -3,6 +3,23 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+/// `println!` that hands a failed write of standard output (a reader that closed the pipe)
+/// back to the command as an error, which `main` ends on quietly, instead of panicking.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout(), $($arg)*)?
+    }};
+}
+
+/// `print!` by the rule of [`outln!`].
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        write!(std::io::stdout(), $($arg)*)?
+    }};
+}
+
 mod asset;
 mod common;
 mod evolve;
@@ -39,7 +56,7 @@ pub enum Command {
     Random(random::RandomArgs),
     /// Show decoded genes and frame counts of a population file.
     Inspect(inspect::InspectArgs),
-    /// Render population files (or one chromosome) to GIF / PNG / EXR.
+    /// Render population files (or one chromosome) to GIF, APNG, WebP, PNG or EXR frames.
     Render(render::RenderArgs),
     /// Render a population into one animated contact sheet (GIF) labelled with ids.
     Sheet(sheet::SheetArgs),

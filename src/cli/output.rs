@@ -11,6 +11,7 @@ pub fn write_output(
     path: Option<&Path>,
     write: impl FnOnce(&mut dyn Write) -> io::Result<()>,
 ) -> anyhow::Result<()> {
+    // The kind stays, so that a reader closing the pipe ends the command as `main` says.
     facevo::fsutil::write_output_with(path.unwrap_or(Path::new("-")), write)
-        .map_err(|e| anyhow::anyhow!("cannot write {e}"))
+        .map_err(|e| io::Error::new(e.kind(), format!("cannot write {e}")).into())
 }

@@ -52,7 +52,7 @@ pub fn run(args: RigArgs) -> anyhow::Result<ExitCode> {
 
 fn check(rig: &str, out: Option<&Path>) -> anyhow::Result<ExitCode> {
     let (loaded, _, inputs) = Rig::load_or_default_with_inputs(Some(Path::new(rig)))?;
-    print!("{}", facevo::rig::check::summary(&loaded));
+    out!("{}", facevo::rig::check::summary(&loaded));
     if let Some(out) = out {
         super::common::refuse_overwriting_rig(out, &inputs, &[])?;
         match out.extension().and_then(|e| e.to_str()) {
@@ -75,7 +75,7 @@ fn check(rig: &str, out: Option<&Path>) -> anyhow::Result<ExitCode> {
                 out.display()
             ),
         }
-        println!("wrote {}", out.display());
+        outln!("wrote {}", out.display());
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -87,13 +87,8 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
         .map_err(|e| anyhow::anyhow!("{}: not a readable OBJ: {e}", mesh_path.display()))?;
     let mesh = &parsed.mesh;
     let out = out.unwrap_or_else(|| mesh_path.with_extension("rig.json"));
-    if facevo::fsutil::same_file(&out, mesh_path) {
-        anyhow::bail!(
-            "{}: is the input mesh {}; refusing to write the rig over its input (name another file with -o)",
-            out.display(),
-            mesh_path.display()
-        );
-    }
+    let input = [("input mesh", mesh_path)];
+    facevo::fsutil::refuse_overwriting_inputs(&out, &input, &[])?;
     if !force && std::fs::symlink_metadata(&out).is_ok() {
         anyhow::bail!(
             "{} already exists (it may be a hand-tuned rig); refusing to replace it: pass --force \
@@ -121,13 +116,7 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
         "{}.eyes.obj",
         mesh_path.file_stem().unwrap_or_default().to_string_lossy()
     ));
-    if facevo::fsutil::same_file(&split_path, mesh_path) {
-        anyhow::bail!(
-            "{}: is the input mesh; refusing to write the split eyeballs over it (name the rig \
-             elsewhere with -o)",
-            split_path.display()
-        );
-    }
+    facevo::fsutil::refuse_overwriting_inputs(&split_path, &input, &[])?;
     let split_ref = split_path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -138,6 +127,16 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
         &split_ref,
         &mesh_path.display().to_string(),
     )?;
+    if made.split_obj.is_some()
+        && (split_path == out || facevo::fsutil::same_file(&split_path, &out))
+    {
+        anyhow::bail!(
+            "{}: is where the eyeballs split out of {} go; refusing to write the rig over them \
+             (name the rig another file with -o)",
+            out.display(),
+            mesh_path.display()
+        );
+    }
     let mut file = made.file;
     let mut notes = made.notes;
     // Textures from the OBJ's materials, worked out before anything is written.
@@ -212,9 +211,9 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
     facevo::fsutil::write_output(&out, facevo::rig::file::to_json(&file).as_bytes())
         .with_context(|| format!("cannot write {}", out.display()))?;
     for note in &notes {
-        println!("note: {note}");
+        outln!("note: {note}");
     }
-    println!(
+    outln!(
         "wrote {} (a guess: check it with `facevo rig check {} -o check.svg`)",
         out.display(),
         out.display()

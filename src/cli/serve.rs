@@ -39,7 +39,7 @@ pub fn run(a: ServeArgs) -> anyhow::Result<ExitCode> {
     let addr = server.addr()?;
     let admin_url = format!("http://{addr}/admin/{admin}");
     if a.json.json {
-        println!(
+        outln!(
             "{}",
             serde_json::json!({"address": addr.to_string(), "admin": admin_url})
         );

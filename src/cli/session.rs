@@ -126,7 +126,7 @@ fn new(a: NewArgs) -> anyhow::Result<ExitCode> {
     created.undo_on_error(a.run.render_current(&session))?;
     let render_dir = session.render_dir(1);
     if a.run.json.json {
-        println!(
+        outln!(
             "{}",
             serde_json::json!({"generation": 1, "render_dir": render_dir.display().to_string()})
         );
@@ -151,7 +151,7 @@ fn rate(a: RateArgs) -> anyhow::Result<ExitCode> {
         (None, None) => bail!("give --user NAME or --import FILE"),
     };
     if a.json.json {
-        println!("{}", serde_json::json!({ "ratings": ratings }));
+        outln!("{}", serde_json::json!({ "ratings": ratings }));
     }
     for r in &ratings {
         if r.none {
@@ -191,7 +191,7 @@ fn next(a: NextArgs) -> anyhow::Result<ExitCode> {
     };
     let dir = session.render_dir(shown);
     if a.run.json.json {
-        println!(
+        outln!(
             "{}",
             serde_json::json!({
                 "generation": shown, "render_dir": dir.display().to_string(),
@@ -229,14 +229,14 @@ fn status(a: StatusArgs) -> anyhow::Result<ExitCode> {
                 v
             })
             .collect();
-        println!(
+        outln!(
             "{}",
             serde_json::json!({"generation": session.generation(), "generations": list})
         );
         return Ok(ExitCode::SUCCESS);
     }
     let s = session.settings();
-    println!(
+    outln!(
         "session {}: generation {}, N = {}, operator {}, seed {}",
         a.dir.display(),
         session.generation(),
@@ -250,7 +250,7 @@ fn status(a: StatusArgs) -> anyhow::Result<ExitCode> {
             .iter()
             .map(|(u, c, s)| format!("{u} ({c} collected, {s} saved)"))
             .collect();
-        println!(
+        outln!(
             "  gen {:>3}  simI {:.3}  {}",
             g.generation,
             g.sim_i,
@@ -261,7 +261,7 @@ fn status(a: StatusArgs) -> anyhow::Result<ExitCode> {
             }
         );
         for bad in &g.bad_ratings {
-            println!("           unusable rating file: {bad}");
+            outln!("           unusable rating file: {bad}");
         }
     }
     Ok(ExitCode::SUCCESS)

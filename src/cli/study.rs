@@ -121,7 +121,7 @@ fn new(a: NewArgs) -> anyhow::Result<ExitCode> {
     let (adapter, jobs) = (a.run.adapter.adapter.clone(), a.run.jobs.threads());
     created.undo_on_error(study.render_all(1, adapter, jobs, &progress(&a.run)))?;
     if a.json.json {
-        println!(
+        outln!(
             "{}",
             serde_json::json!({"generation": 1, "arms": study.settings().arms})
         );
@@ -167,9 +167,9 @@ fn invite(a: InviteArgs) -> anyhow::Result<ExitCode> {
     for p in study.invite(&names)? {
         let link = format!("{base}/p/{}", p.token);
         if a.json.json {
-            println!("{}", serde_json::json!({"name": p.name, "link": link}));
+            outln!("{}", serde_json::json!({"name": p.name, "link": link}));
         } else {
-            println!("{}\t{link}", p.name);
+            outln!("{}\t{link}", p.name);
         }
     }
     eprintln!("each link is private: send it to that participant only");
@@ -197,7 +197,7 @@ fn status(a: StatusArgs) -> anyhow::Result<ExitCode> {
             .iter()
             .map(|(n, s)| serde_json::json!({"name": n, "submitted": s}))
             .collect();
-        println!(
+        outln!(
             "{}",
             serde_json::json!({
                 "generation": g, "advancing": advancing, "auto_advance": state.auto_advance,
@@ -206,7 +206,7 @@ fn status(a: StatusArgs) -> anyhow::Result<ExitCode> {
         );
         return Ok(ExitCode::SUCCESS);
     }
-    println!(
+    outln!(
         "study {}: generation {g}{}, arms {}",
         a.dir.display(),
         if advancing {
@@ -217,14 +217,14 @@ fn status(a: StatusArgs) -> anyhow::Result<ExitCode> {
         study.settings().arms.join(", ")
     );
     let done = people.iter().filter(|p| p.1).count();
-    println!("  submitted: {done} of {}", people.len());
+    outln!("  submitted: {done} of {}", people.len());
     for (name, s) in &people {
-        println!("    {name}: {}", if *s { "submitted" } else { "not yet" });
+        outln!("    {name}: {}", if *s { "submitted" } else { "not yet" });
     }
     let fmt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
-    println!("  arm        gen  F_mean  F_max  simI");
+    outln!("  arm        gen  F_mean  F_max  simI");
     for m in &metrics {
-        println!(
+        outln!(
             "  {:<10} {:>3}  {:>6}  {:>5}  {:.3}",
             m.arm,
             m.generation,
@@ -241,7 +241,7 @@ fn advance(a: AdvanceArgs) -> anyhow::Result<ExitCode> {
     let (adapter, jobs) = (a.run.adapter.adapter.clone(), a.run.jobs.threads());
     let g = study.advance(adapter, jobs, &progress(&a.run))?;
     if a.json.json {
-        println!("{}", serde_json::json!({ "generation": g }));
+        outln!("{}", serde_json::json!({ "generation": g }));
     }
     eprintln!("generation {g} is bred and rendered in every arm");
     Ok(ExitCode::SUCCESS)
@@ -258,7 +258,7 @@ fn export(a: ExportArgs) -> anyhow::Result<ExitCode> {
         export_csv(&rows)
     };
     if a.output.as_os_str() == "-" {
-        print!("{text}");
+        out!("{text}");
     } else {
         facevo::fsutil::write_output(&a.output, text.as_bytes())
             .with_context(|| format!("-o {}", a.output.display()))?;

@@ -79,17 +79,35 @@ impl Coverage {
 /// with it, from which [`Coverage`] is made. Its digest keys an upload, so the animations of a
 /// batch, each uploading the rig's mesh again, find their image without rasterising anew.
 pub(super) struct Layout<'a> {
-    pub uvs: &'a [[f32; 2]],
+    pub uvs: &'a Uvs<'a>,
     /// Three vertex indices per triangle.
     pub corners: Vec<u32>,
+}
+
+/// A mesh's texture coordinates with their digest, taken once for all the images on them.
+pub(super) struct Uvs<'a> {
+    coords: &'a [[f32; 2]],
+    digest: [u8; 32],
+}
+
+impl<'a> Uvs<'a> {
+    pub fn new(coords: &'a [[f32; 2]]) -> Self {
+        use sha2::Digest;
+        let mut h = sha2::Sha256::new();
+        h.update(bytemuck::cast_slice::<[f32; 2], u8>(coords));
+        h.update((coords.len() as u64).to_le_bytes());
+        Uvs {
+            coords,
+            digest: h.finalize().into(),
+        }
+    }
 }
 
 impl Layout<'_> {
     pub fn digest(&self) -> [u8; 32] {
         use sha2::Digest;
         let mut h = sha2::Sha256::new();
-        h.update(bytemuck::cast_slice::<[f32; 2], u8>(self.uvs));
-        h.update((self.uvs.len() as u64).to_le_bytes());
+        h.update(self.uvs.digest);
         h.update(bytemuck::cast_slice::<u32, u8>(&self.corners));
         h.finalize().into()
     }
@@ -97,7 +115,7 @@ impl Layout<'_> {
     /// The texels of a `width × height` image these triangles reach.
     pub fn coverage(&self, width: u32, height: u32) -> Coverage {
         let triangles = self.corners.chunks_exact(3).map(|c| [c[0], c[1], c[2]]);
-        Coverage::of_triangles(width, height, self.uvs, triangles)
+        Coverage::of_triangles(width, height, self.uvs.coords, triangles)
     }
 }
 
@@ -352,14 +370,21 @@ mod tests {
         let (_, coverage) = island();
         let (a, b) = (7.5 / 32.0, 22.5 / 32.0);
         let uvs = [[a, a], [b, a], [b, b], [a, b]];
-        let layout = |uvs| Layout {
-            uvs,
-            corners: vec![0, 1, 2, 0, 2, 3],
+        let digest = |uvs: &[[f32; 2]], corners: Vec<u32>| {
+            let uvs = Uvs::new(uvs);
+            Layout { uvs: &uvs, corners }.digest()
         };
-        assert_eq!(layout(&uvs).digest(), layout(&uvs).digest());
-        assert_eq!(layout(&uvs).coverage(32, 32).reached, coverage.reached);
+        let square = || vec![0, 1, 2, 0, 2, 3];
+        assert_eq!(digest(&uvs, square()), digest(&uvs, square()));
+        let on_uvs = Uvs::new(&uvs);
+        let layout = Layout {
+            uvs: &on_uvs,
+            corners: square(),
+        };
+        assert_eq!(layout.coverage(32, 32).reached, coverage.reached);
         let moved = uvs.map(|[u, v]| [u + 0.25, v]);
-        assert_ne!(layout(&moved).digest(), layout(&uvs).digest());
+        assert_ne!(digest(&moved, square()), digest(&uvs, square()));
+        assert_ne!(digest(&uvs, vec![0, 1, 2]), digest(&uvs, square()));
         // A triangle past the right edge (u 1.1 … 1.3) reaches texels at u 0.1 … 0.3.
         let uvs = [[1.1, 0.5], [1.3, 0.5], [1.2, 0.6]];
         let wrapped = Coverage::of_triangles(32, 32, &uvs, [[0, 1, 2]]);

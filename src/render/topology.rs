@@ -3,7 +3,7 @@
 //! change per frame).
 
 use super::gpu::Gpu;
-use super::mips::{mip_chain, Layout};
+use super::mips::{mip_chain, Layout, Uvs};
 use super::RenderError;
 use crate::mesh::{is_closed, welded_indices, AlbedoMap, Mesh};
 use std::collections::HashMap;
@@ -238,10 +238,12 @@ impl Topology {
                 })
         };
         albedo.release_unused();
+        // Hashed once here for all the images (none: nothing to hash).
+        let uvs = Uvs::new(if maps.is_empty() { &[] } else { &mesh.uvs });
         let albedo_groups = (maps.iter().enumerate())
             .map(|(slot, map)| {
                 let layout = Layout {
-                    uvs: &mesh.uvs,
+                    uvs: &uvs,
                     corners: image_corners(&indices, &draws, slot),
                 };
                 albedo.bind_group(gpu, map, &layout)

@@ -211,7 +211,7 @@ fn first_bad_line(bytes: &[u8]) -> Option<String> {
             // tobj needs the first 3 (`v`, `vn`) or 2 (`vt`) words to be numbers, and reads
             // what follows only for `v` colours (checked by `check_lines`).
             let needed = [3, 2, 3][k];
-            let numbers: Vec<&str> = words.take(needed).collect();
+            let numbers: Vec<&str> = words.by_ref().take(needed).collect();
             if let Some(w) = numbers.iter().find(|w| w.parse::<f32>().is_err()) {
                 return Some(format!(
                     "line {n}: {:?} in `{}` is not a number",
@@ -227,9 +227,26 @@ fn first_bad_line(bytes: &[u8]) -> Option<String> {
                     if numbers.len() == 1 { "" } else { "s" }
                 ));
             }
+            if k == 0 {
+                if let Some(why) = bad_vertex_tail(&words.collect::<Vec<_>>()) {
+                    return Some(format!("line {n}: `{}` {why}", line.trim()));
+                }
+            }
             continue;
         }
-        if key != Some("f") {
+        if key == Some("usemtl")
+            && line
+                .split_once(' ')
+                .is_none_or(|(_, m)| m.trim().is_empty())
+        {
+            return Some(format!(
+                "line {n}: `usemtl` without a material name after a space"
+            ));
+        }
+        // tobj parses the corners of lines (`l`) as of faces, and fails on the same words,
+        // but checks their indices only for faces (it leaves lines out).
+        let face = key == Some("f");
+        if !face && key != Some("l") {
             continue;
         }
         for corner in words {
@@ -244,6 +261,9 @@ fn first_bad_line(bytes: &[u8]) -> Option<String> {
                 let Ok(i) = part.parse::<i64>() else {
                     return bad(format!("has {part:?}, not a whole number"));
                 };
+                if !face {
+                    continue;
+                }
                 let resolved = if i < 0 { seen[k] + 1 + i } else { i };
                 if i == 0 || resolved < 1 || resolved > totals[k] {
                     let what = ["v", "vt", "vn"][k];
@@ -256,6 +276,33 @@ fn first_bad_line(bytes: &[u8]) -> Option<String> {
         }
     }
     None
+}
+
+/// What is wrong with the words after a `v` line's x y z, as tobj reads them: none, a w
+/// (a non-zero number that divides x y z) or three colour values (checked by
+/// `check_lines`); a trailing comment counts as words.
+fn bad_vertex_tail(rest: &[&str]) -> Option<String> {
+    let why = match rest {
+        [] | [_, _, _] => None,
+        [w] => match w.parse::<f32>() {
+            Err(_) => Some(format!(
+                "has {w:?} after x y z: expected a number (w) there"
+            )),
+            Ok(w) if w == 0.0 => Some("has a w of 0: expected a non-zero w, or none".into()),
+            Ok(_) => None,
+        },
+        _ => Some(format!(
+            "has {} values: expected 3 (x y z), 4 (x y z w) or 6 (x y z r g b)",
+            3 + rest.len()
+        )),
+    }?;
+    Some(if rest.iter().any(|w| w.starts_with('#')) {
+        format!(
+            "{why} (a `#` comment after the values is read as values: put it on a line of its own)"
+        )
+    } else {
+        why
+    })
 }
 
 /// The vertices tobj split (one `v` line used with several `vt` or `vn`), as sets of
@@ -555,6 +602,31 @@ mod tests {
         assert_eq!(mesh.indices.len(), 3);
         let e = parse_obj(format!("{tri}f 1 2 3 # a comment\n").as_bytes()).unwrap_err();
         assert!(e.contains("line 5: face corner \"#\""), "{e}");
+        // What follows x y z on a `v` line: a w (non-zero), or three colour values.
+        let f = "f 1 2 3\n";
+        for (v2, expected) in [
+            ("v 1 0 0 0", "line 2: `v 1 0 0 0` has a w of 0: expected a non-zero w"),
+            ("v 1 0 0 w", "line 2: `v 1 0 0 w` has \"w\" after x y z: expected a number"),
+            ("v 1 0 0 1 1", "line 2: `v 1 0 0 1 1` has 5 values: expected 3 (x y z)"),
+            ("v 1 0 0 # right", "has 5 values: expected 3 (x y z), 4 (x y z w) or 6 (x y z r g b) (a `#` comment after the values is read as values"),
+        ] {
+            let e = parse_obj(format!("v 0 0 0\n{v2}\nv 0 1 0\n{f}").as_bytes()).unwrap_err();
+            assert!(e.contains(expected), "{v2}: {e}");
+        }
+        let seven = "v 0 0 0 1 1 1 1\nv 1 0 0 1 1 1 1\nv 0 1 0 1 1 1 1\n";
+        let e = parse_obj(format!("{seven}{f}").as_bytes()).unwrap_err();
+        assert!(e.contains("line 1: `v 0 0 0 1 1 1 1` has 7 values"), "{e}");
+        let mesh = parse_obj(format!("v 0 0 0\nv 2 0 0 2\nv 0 1 0\n{f}").as_bytes()).unwrap();
+        assert_eq!(mesh.positions[1], Vec3::X, "w divides x y z");
+        // Lines (`l`) are left out, but tobj reads their corners' words as a face's.
+        let e = parse_obj(format!("{tri}l 1 x\n{f}").as_bytes()).unwrap_err();
+        assert!(e.contains("line 5: face corner \"x\" has \"x\""), "{e}");
+        assert!(parse_obj(format!("{tri}l 1 9\n{f}").as_bytes()).is_ok());
+        let e = parse_obj(format!("{tri}usemtl\n{f}").as_bytes()).unwrap_err();
+        assert!(
+            e.contains("line 5: `usemtl` without a material name"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -54,10 +54,10 @@ pub enum SessionError {
     Population(#[from] PopulationError),
     #[error("rendering: {0}")]
     Render(String),
-    /// Rating files that cannot be used (corrupt, or not a rating of this generation), each
-    /// named with every problem.
-    #[error("{}", bad_ratings(.0))]
-    BadRatings(Vec<String>),
+    /// Rating files that cannot be used (corrupt, or not a rating of this generation): how
+    /// many, and every problem as "FILE: problem".
+    #[error("{}", bad_ratings(*.files, .problems))]
+    BadRatings { files: usize, problems: Vec<String> },
     #[error("generation {0} has no ratings yet: rate it first, or evolve it with equal fitness")]
     Unrated(usize),
 }
@@ -97,12 +97,11 @@ pub struct GenerationStatus {
     pub bad_ratings: Vec<String>,
 }
 
-fn bad_ratings(problems: &[String]) -> String {
+fn bad_ratings(files: usize, problems: &[String]) -> String {
     format!(
-        "{} unusable rating file{} (fix or remove {}):\n  {}",
-        problems.len(),
-        if problems.len() == 1 { "" } else { "s" },
-        if problems.len() == 1 { "it" } else { "them" },
+        "{files} unusable rating file{} (fix or remove {}):\n  {}",
+        if files == 1 { "" } else { "s" },
+        if files == 1 { "it" } else { "them" },
         problems.join("\n  ")
     )
 }
@@ -192,9 +191,23 @@ impl Session {
         g
     }
 
-    /// The individuals of generation `g`.
+    /// The individuals of generation `g`: `population_size` of them, as every generation of
+    /// a session has (a file edited to another size would breed a generation of that size).
     pub fn population(&self, g: usize) -> Result<Vec<Individual>, SessionError> {
-        Ok(population::read_file(&self.population_path(g))?)
+        let path = self.population_path(g);
+        let pop = population::read_file(&path)?;
+        let expected = self.settings.population_size;
+        if pop.len() != expected {
+            return Err(SessionError::Settings {
+                path: path.display().to_string(),
+                message: format!(
+                    "{} individuals, but session.json's population_size is {expected}: expected \
+                     {expected} in every generation",
+                    pop.len()
+                ),
+            });
+        }
+        Ok(pop)
     }
 
     /// The ids of generation `g`'s individuals, in file order.
@@ -206,38 +219,46 @@ impl Session {
     /// `user` is its name, its `generation` is `g`, its ids are `g`'s, it has a choice or
     /// `"none": true`); any unusable file is an error listing every one of them.
     pub fn ratings(&self, g: usize) -> Result<Vec<Rating>, SessionError> {
-        let (ratings, bad) = self.ratings_checked(g)?;
-        if bad.is_empty() {
+        let (ratings, files, problems) = self.ratings_and_problems(g)?;
+        if problems.is_empty() {
             Ok(ratings)
         } else {
-            Err(SessionError::BadRatings(bad))
+            Err(SessionError::BadRatings { files, problems })
         }
     }
 
     /// The usable ratings of generation `g` (sorted by user) and, separately, a "FILE: problem"
     /// line per problem of the unusable files, so one corrupt file does not hide the others.
     pub fn ratings_checked(&self, g: usize) -> Result<(Vec<Rating>, Vec<String>), SessionError> {
+        let (ratings, _, problems) = self.ratings_and_problems(g)?;
+        Ok((ratings, problems))
+    }
+
+    /// [`Session::ratings_checked`], also counting the unusable files.
+    fn ratings_and_problems(
+        &self,
+        g: usize,
+    ) -> Result<(Vec<Rating>, usize, Vec<String>), SessionError> {
         let dir = self.generation_dir(g).join("ratings");
         let mut out = Vec::new();
-        let mut bad = Vec::new();
+        let (mut files, mut bad) = (0, Vec::new());
         let paths = crate::fsutil::files_with_extension(&dir, "json").map_err(io_err(&dir))?;
         if paths.is_empty() {
-            return Ok((out, bad));
+            return Ok((out, files, bad));
         }
         let pop = self.population(g)?;
         let known: HashSet<&str> = pop.iter().map(|i| i.id.as_str()).collect();
         for path in paths {
             match self.read_rating(&path, g, &known) {
                 Ok(r) => out.push(r),
-                Err(problems) => bad.extend(
-                    problems
-                        .into_iter()
-                        .map(|p| format!("{}: {p}", path.display())),
-                ),
+                Err(problems) => {
+                    files += 1;
+                    bad.extend((problems.into_iter()).map(|p| format!("{}: {p}", path.display())));
+                }
             }
         }
         out.sort_by(|a, b| a.user.cmp(&b.user));
-        Ok((out, bad))
+        Ok((out, files, bad))
     }
 
     /// `DIR/generations/gen-NNN/ratings/USER.json`.
@@ -331,17 +352,17 @@ impl Session {
     pub fn import_ratings(&self, csv: &Path) -> Result<Vec<Rating>, SessionError> {
         let text = std::fs::read_to_string(csv).map_err(io_err(csv))?;
         let name = csv.display().to_string();
-        let records = parse_csv_records(&text, &name).map_err(SessionError::BadIds)?;
+        // Every problem of every line, reported at once.
+        let (records, mut problems) = ratings::csv_records_and_problems(&text, &name);
         let _lock = self.lock(false)?;
         let g = self.generation();
         let pops = (1..=g)
             .map(|t| self.population(t))
             .collect::<Result<Vec<_>, _>>()?;
         let known: HashSet<&str> = pops[g - 1].iter().map(|i| i.id.as_str()).collect();
-        let mut problems = Vec::new();
         for r in &records {
             if let Err(e) = validate_id(&r.user) {
-                problems.push(format!("{name}:line {}: user name: {e}", r.line));
+                problems.push((r.line, format!("{name}:line {}: user name: {e}", r.line)));
             }
             if !r.id.is_empty() && !known.contains(r.id.as_str()) {
                 let why = match generation_of_id(&r.id) {
@@ -350,13 +371,17 @@ impl Session {
                     }
                     _ => format!("is not in generation {g}"),
                 };
-                problems.push(format!("{name}:line {}: id {:?} {why}", r.line, r.id));
+                problems.push((
+                    r.line,
+                    format!("{name}:line {}: id {:?} {why}", r.line, r.id),
+                ));
             }
         }
+        let (users, grouped) = ratings::group_records(&records, &name);
+        problems.extend(grouped);
         if !problems.is_empty() {
-            return Err(SessionError::BadIds(problems.join("\n")));
+            return Err(SessionError::BadIds(ratings::join_problems(problems)));
         }
-        let users = ratings::group_records(&records, &name).map_err(SessionError::BadIds)?;
         // Each user's files are their own, so they are written by several threads: the time
         // goes into each write's fsync, and overlapping them is several times faster for many
         // users (the threads wait on the disk, not the CPU).
@@ -549,12 +574,12 @@ impl Session {
                 }
                 let known: HashSet<&str> = pops[g - 1].iter().map(|i| i.id.as_str()).collect();
                 own = self.read_rating(&path, g, &known).map_err(|problems| {
-                    SessionError::BadRatings(
-                        problems
-                            .into_iter()
+                    SessionError::BadRatings {
+                        files: 1,
+                        problems: (problems.into_iter())
                             .map(|p| format!("{}: {p}", path.display()))
                             .collect(),
-                    )
+                    }
                 })?;
                 &own
             };

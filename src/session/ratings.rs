@@ -186,6 +186,28 @@ fn csv_fields(line: &str) -> Result<Vec<String>, String> {
 /// `user,id,action`, blank lines and `#` comments are skipped; fields may be quoted. Every
 /// problem is reported with its line; a file without any rating is an error.
 pub fn parse_csv_records(text: &str, file: &str) -> Result<Vec<CsvRecord>, String> {
+    let (records, problems) = csv_records_and_problems(text, file);
+    if problems.is_empty() {
+        Ok(records)
+    } else {
+        Err(join_problems(problems))
+    }
+}
+
+/// Problems with their lines (0: the whole file), one per line in line order.
+pub(crate) type LineProblems = Vec<(usize, String)>;
+
+/// Joins problems into one message, in line order (a stable sort: one line's problems stay in
+/// the order they were found).
+pub(crate) fn join_problems(mut problems: LineProblems) -> String {
+    problems.sort_by_key(|(line, _)| *line);
+    let lines: Vec<String> = problems.into_iter().map(|(_, p)| p).collect();
+    lines.join("\n")
+}
+
+/// [`parse_csv_records`]'s records and every problem, so that a caller can add its own checks
+/// of the same lines and report them all at once.
+pub(crate) fn csv_records_and_problems(text: &str, file: &str) -> (Vec<CsvRecord>, LineProblems) {
     let text = crate::population::strip_bom(text);
     let mut records = Vec::new();
     let mut problems = Vec::new();
@@ -197,17 +219,20 @@ pub fn parse_csv_records(text: &str, file: &str) -> Result<Vec<CsvRecord>, Strin
             continue;
         }
         if line.len() > crate::population::MAX_LINE_BYTES {
-            problems.push(format!(
-                "{file}:line {n}: {} bytes: expected at most {}",
-                line.len(),
-                crate::population::MAX_LINE_BYTES
+            problems.push((
+                n,
+                format!(
+                    "{file}:line {n}: {} bytes: expected at most {}",
+                    line.len(),
+                    crate::population::MAX_LINE_BYTES
+                ),
             ));
             continue;
         }
         let f = match csv_fields(line) {
             Ok(f) => f,
             Err(e) => {
-                problems.push(format!("{file}:line {n}: {e}"));
+                problems.push((n, format!("{file}:line {n}: {e}")));
                 continue;
             }
         };
@@ -219,24 +244,27 @@ pub fn parse_csv_records(text: &str, file: &str) -> Result<Vec<CsvRecord>, Strin
         let [user, id, action]: [String; 3] = match f.try_into() {
             Ok(three) => three,
             Err(f) => {
-                problems.push(format!(
-                    "{file}:line {n}: expected 3 fields user,id,action, found {}",
-                    f.len()
+                problems.push((
+                    n,
+                    format!(
+                        "{file}:line {n}: expected 3 fields user,id,action, found {}",
+                        f.len()
+                    ),
                 ));
                 continue;
             }
         };
         match action.as_str() {
-            "collect" | "save" if id.is_empty() => problems.push(format!(
+            "collect" | "save" if id.is_empty() => problems.push((n, format!(
                 "{file}:line {n}: id is empty: expected an id of the current generation for action {action}"
-            )),
-            "none" if !id.is_empty() => problems.push(format!(
+            ))),
+            "none" if !id.is_empty() => problems.push((n, format!(
                 "{file}:line {n}: id {id:?} with action none: expected an empty id (user,,none)"
-            )),
+            ))),
             "collect" | "save" | "none" => {}
-            other => problems.push(format!(
+            other => problems.push((n, format!(
                 "{file}:line {n}: action {other:?}: expected collect, save or none"
-            )),
+            ))),
         }
         records.push(CsvRecord {
             line: n,
@@ -246,15 +274,11 @@ pub fn parse_csv_records(text: &str, file: &str) -> Result<Vec<CsvRecord>, Strin
         });
     }
     if problems.is_empty() && records.is_empty() {
-        problems.push(format!(
+        problems.push((0, format!(
             "{file}: no ratings (the file is empty or has only a header and comments): expected user,id,action lines"
-        ));
+        )));
     }
-    if problems.is_empty() {
-        Ok(records)
-    } else {
-        Err(problems.join("\n"))
-    }
+    (records, problems)
 }
 
 /// Parses a ratings CSV (see [`parse_csv_records`]) and groups it by user: (user, collects,
@@ -262,14 +286,19 @@ pub fn parse_csv_records(text: &str, file: &str) -> Result<Vec<CsvRecord>, Strin
 /// `none` together with choices for the same user is an error.
 pub fn parse_csv(text: &str, file: &str) -> Result<Vec<ImportedRating>, String> {
     let records = parse_csv_records(text, file)?;
-    group_records(&records, file)
+    let (users, problems) = group_records(&records, file);
+    if problems.is_empty() {
+        Ok(users)
+    } else {
+        Err(join_problems(problems))
+    }
 }
 
 /// Groups checked CSV records by user (linear in the number of lines).
 pub(crate) fn group_records(
     records: &[CsvRecord],
     file: &str,
-) -> Result<Vec<ImportedRating>, String> {
+) -> (Vec<ImportedRating>, LineProblems) {
     let mut index: std::collections::HashMap<&str, usize> = Default::default();
     let mut users: Vec<ImportedRating> = Vec::new();
     // Per user: the line of a `none` and of the first choice, to report a contradiction.
@@ -290,21 +319,15 @@ pub(crate) fn group_records(
         }
         lines[k].1.get_or_insert(r.line);
     }
-    let problems: Vec<String> = users
-        .iter()
-        .zip(&lines)
+    let problems = (users.iter().zip(&lines))
         .filter_map(|((user, _, _), l)| match *l {
-            (Some(none), Some(choice)) => Some(format!(
+            (Some(none), Some(choice)) => Some((none, format!(
                 "{file}:line {none}: user {user:?} liked none, but chose on line {choice}: expected one or the other"
-            )),
+            ))),
             _ => None,
         })
         .collect();
-    if problems.is_empty() {
-        Ok(users)
-    } else {
-        Err(problems.join("\n"))
-    }
+    (users, problems)
 }
 
 #[cfg(test)]

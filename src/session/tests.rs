@@ -173,6 +173,78 @@ fn an_interrupted_next_recovers() {
 }
 
 #[test]
+fn an_import_reports_every_problem_of_every_line_at_once() {
+    let dir = tmp("import-all");
+    let s = Session::create(&dir, settings(3)).unwrap();
+    let csv = dir.join("r.csv");
+    std::fs::write(
+        &csv,
+        "gus,g001-01,save\ngus,,none\nhal,g002-01,collect\n../x,g001-01,save\n\
+         ivy,g001-01,like\nivy,g001-01\n",
+    )
+    .unwrap();
+    let e = s.import_ratings(&csv).unwrap_err().to_string();
+    let lines: Vec<&str> = e.lines().collect();
+    let at = |n: usize| format!("r.csv:line {n}: ");
+    assert_eq!(lines.len(), 5, "{e}");
+    for (k, (n, what)) in [
+        (2, "liked none, but chose on line 1"),
+        (3, "belongs to generation 2"),
+        (4, "user name"),
+        (5, "action \"like\""),
+        (6, "expected 3 fields"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        assert!(
+            lines[k].contains(&at(n)) && lines[k].contains(what),
+            "{n}: {e}"
+        );
+    }
+    assert!(s.ratings(1).unwrap().is_empty(), "nothing is written");
+}
+
+#[test]
+fn unusable_rating_files_are_counted_as_files_with_every_problem_listed() {
+    let dir = tmp("bad-files");
+    let s = Session::create(&dir, settings(3)).unwrap();
+    let ratings = s.generation_dir(1).join("ratings");
+    std::fs::create_dir_all(&ratings).unwrap();
+    // Two problems in one file (another user, another generation), one in the other.
+    let other = r#"{"user": "bob", "generation": 2, "collect": ["g001-01"], "save": []}"#;
+    std::fs::write(ratings.join("ann.json"), other).unwrap();
+    std::fs::write(ratings.join("cat.json"), "not json").unwrap();
+    let e = s.next(false).unwrap_err().to_string();
+    assert!(e.starts_with("2 unusable rating files"), "{e}");
+    assert_eq!(e.lines().count(), 4, "a line per problem: {e}");
+    assert!(e.contains("ann.json: ") && e.contains("cat.json: "), "{e}");
+}
+
+#[test]
+fn a_generation_of_another_size_than_the_settings_is_refused() {
+    // session.json edited to another population_size (or a population file cut short) would
+    // otherwise breed a generation of the file's size.
+    let dir = tmp("size");
+    let s = Session::create(&dir, settings(2)).unwrap();
+    s.rate("ann", &ids(&["g001-01"]), &[]).unwrap();
+    let path = dir.join("session.json");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let edited = text.replace("\"population_size\": 6", "\"population_size\": 8");
+    assert_ne!(text, edited);
+    std::fs::write(&path, edited).unwrap();
+    let s = Session::open(&dir).unwrap();
+    let e = s.next(false).unwrap_err().to_string();
+    assert!(
+        e.contains("gen-001") && e.contains("population.tsv") && e.contains("6 individuals"),
+        "{e}"
+    );
+    assert!(e.contains("population_size is 8"), "{e}");
+    assert_eq!(s.generation(), 1, "nothing bred");
+    assert!(s.status().is_err());
+}
+
+#[test]
 fn settings_ranges_are_the_command_lines() {
     assert_eq!(settings(1).validate(), Ok(()));
     let with = |f: &dyn Fn(&mut SessionSettings)| {
