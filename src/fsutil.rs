@@ -382,7 +382,7 @@ pub fn check_writable_dir(dir: &Path) -> io::Result<()> {
             format!("{}: output directory not writable: {e}", dir.display()),
         )
     };
-    std::fs::create_dir_all(dir).map_err(not_writable)?;
+    create_output_dir(dir).map_err(not_writable)?;
     let probe = temp_path_for(&dir.join(".facevo-probe"));
     let result = File::options()
         .write(true)
@@ -391,6 +391,21 @@ pub fn check_writable_dir(dir: &Path) -> io::Result<()> {
         .and_then(|mut f| f.write_all(b"probe"));
     let _ = std::fs::remove_file(&probe);
     result.map_err(not_writable)
+}
+
+/// Creates output directory `dir` (and its parents) if missing. Something else in its place
+/// is an error that says what it is. The errors do not repeat the path: callers name it.
+pub fn create_output_dir(dir: &Path) -> io::Result<()> {
+    match std::fs::metadata(dir) {
+        Ok(m) if !m.is_dir() => Err(io::Error::new(
+            io::ErrorKind::AlreadyExists,
+            format!(
+                "it is {}, expected a directory to write into (name a new or existing one)",
+                kind_of(m.file_type())
+            ),
+        )),
+        _ => std::fs::create_dir_all(dir),
+    }
 }
 
 /// An advisory lock on `path` (created if missing): exclusive or shared. When another process

@@ -1,21 +1,53 @@
 //! The `facevo` command line: parses, validates into library calls, maps errors to exit codes.
 
 use clap::Parser;
+use std::process::ExitCode;
 
 mod cli;
 
-fn main() -> std::process::ExitCode {
+/// Exit code of a bad option or value (the parser's and [`cli::UsageError`]).
+const USAGE: u8 = 2;
+
+fn main() -> ExitCode {
     quiet_mesa_runtime_dir();
-    let args = cli::Cli::parse();
+    let args = match cli::Cli::try_parse() {
+        Ok(args) => args,
+        Err(e) => return parse_failure(e),
+    };
     match cli::run(args) {
         Ok(code) => code,
         // A closed pipe (`facevo inspect … | head`) is a normal end, not an error.
-        Err(e) if is_broken_pipe(&e) => std::process::ExitCode::SUCCESS,
+        Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("facevo: {}{}", message(&e), flag_hint(&e));
-            std::process::ExitCode::FAILURE
+            if e.chain().any(|c| c.is::<cli::UsageError>()) {
+                ExitCode::from(USAGE)
+            } else {
+                ExitCode::FAILURE
+            }
         }
     }
+}
+
+/// `--help` and `--version` print as the parser does; its errors are written as every other
+/// error is (`facevo: …`, with its hint to `--help`), exit code 2.
+fn parse_failure(e: clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    match e.kind() {
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+        // `facevo study` without a subcommand: the help, on stderr.
+        ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+            let _ = e.print();
+            return ExitCode::from(USAGE);
+        }
+        _ => {}
+    }
+    let text = e.render().to_string();
+    eprint!("facevo: {}", text.strip_prefix("error: ").unwrap_or(&text));
+    ExitCode::from(USAGE)
 }
 
 /// The error and its causes joined by ": ", like `{:#}`, but leaving out a cause whose text

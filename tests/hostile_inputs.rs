@@ -197,6 +197,81 @@ fn counts_are_bounded_with_a_clear_error() {
 }
 
 #[test]
+fn bad_option_values_are_usage_errors_with_the_facevo_prefix() {
+    // Whether the parser or a later check finds it: `facevo: …` on stderr, exit code 2,
+    // nothing written.
+    let dir = fresh_dir("hostile", "usage");
+    let pop = dir.join("pop.tsv");
+    ok(facevo(&["random", "-n", "1", "-o", s(&pop)]));
+    let out_dir = dir.join("out");
+    for (args, expected) in [
+        (vec!["random", "-n", "0"], "'--count <COUNT>'"),
+        (
+            vec!["evolve", "--pm", "1.5", "-o", s(&out_dir)],
+            "'--pm <PM>'",
+        ),
+        (vec!["evolve", "--k=-1", "-o", s(&out_dir)], "k = -1"),
+        (
+            vec!["study", "new", s(&out_dir), "--arms", "foo"],
+            "\"foo\"",
+        ),
+        (
+            vec!["study", "new", s(&out_dir), "--arms", "shared,shared"],
+            "shared",
+        ),
+        (vec!["render", "-o", s(&out_dir)], "nothing to render"),
+        (
+            vec![
+                "export",
+                s(&pop),
+                "-o",
+                s(&out_dir),
+                "--format",
+                "glb",
+                "--frame",
+                "1",
+            ],
+            "--frame applies",
+        ),
+    ] {
+        let out = facevo(&args);
+        let e = fails(&out);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {e}");
+        assert!(
+            e.starts_with("facevo: ") && e.contains(expected),
+            "{args:?}: {e}"
+        );
+        assert!(!out_dir.exists(), "{args:?} wrote {}", out_dir.display());
+    }
+    // Help and version are not errors.
+    for args in [&["render", "--help"][..], &["--version"]] {
+        let out = facevo(args);
+        assert!(out.status.success() && !out.stdout.is_empty(), "{args:?}");
+    }
+}
+
+#[test]
+fn an_output_folder_that_is_a_file_is_named_as_one() {
+    let dir = fresh_dir("hostile", "out-file");
+    let pop = dir.join("pop.tsv");
+    ok(facevo(&["random", "-n", "1", "-o", s(&pop)]));
+    let file = dir.join("afile");
+    std::fs::write(&file, "mine").unwrap();
+    for args in [
+        vec!["export", s(&pop), "-o", s(&file)],
+        vec!["render", s(&pop), "-o", s(&file)],
+        vec!["evolve", "-G", "1", "-o", s(&file)],
+    ] {
+        let e = fails(&facevo(&args));
+        assert!(
+            e.contains("is a regular file, expected a directory"),
+            "{args:?}: {e}"
+        );
+        assert_eq!(std::fs::read(&file).unwrap(), b"mine");
+    }
+}
+
+#[test]
 fn a_study_base_url_must_be_an_http_address() {
     for (url, expected) in [
         ("not a url", "starting with http:// or https://"),

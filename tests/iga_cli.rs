@@ -129,7 +129,8 @@ fn evolve_refuses_bad_parameters_by_name() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("k = 0"));
     let out = facevo(&["evolve", "--pm", "2", "-o", dir.to_str().unwrap()]);
-    assert!(String::from_utf8_lossy(&out.stderr).contains("pm = 2"));
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(e.contains("'--pm <PM>'") && e.contains("a number from 0 to 1"), "{e}");
     let out = facevo(&[
         "evolve",
         "--users",
@@ -215,4 +216,15 @@ fn evolve_refuses_a_folder_with_later_generations_of_another_run() {
     // As many generations or more replace every file.
     ok(&evolve("3", "2"));
     assert_ne!(std::fs::read(out.join("gen-001.tsv")).unwrap(), before);
+    // A file it cannot write (a folder in its place) is found before the first generation.
+    let replaced = std::fs::read(out.join("gen-001.tsv")).unwrap();
+    std::fs::remove_file(out.join("metrics.csv")).unwrap();
+    std::fs::create_dir(out.join("metrics.csv")).unwrap();
+    let o = evolve("3", "3");
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && e.contains("metrics.csv: is a directory"),
+        "{e}"
+    );
+    assert_eq!(std::fs::read(out.join("gen-001.tsv")).unwrap(), replaced);
 }

@@ -69,7 +69,12 @@ fn two_users_rate_and_the_next_generation_carries_the_fittest() {
         &["--collect", "g001-02,g001-06", "--save", "g001-04"],
     );
     rate(&dir, "bob", &["--collect", "g001-02", "--save", "g001-04"]);
-    ok(facevo(&["session", "next", s(&dir), "-q"]));
+    let quiet = ok(facevo(&["session", "next", s(&dir), "-q"]));
+    assert!(
+        quiet.stderr.is_empty(),
+        "-q: {}",
+        String::from_utf8_lossy(&quiet.stderr)
+    );
     let session = Session::open(&dir).unwrap();
     assert_eq!(session.generation(), 2);
     let gen1 = read_file(&session.population_path(1)).unwrap();

@@ -45,7 +45,7 @@ fn stream_rgba_and_y4m_have_the_documented_sizes() {
     let mut args = vec!["stream", p, "--format", "y4m"];
     args.extend(common);
     let y4m = facevo(&args);
-    let head = b"YUV4MPEG2 W40 H32 F20:1 Ip A1:1 C444\n";
+    let head = b"YUV4MPEG2 W40 H32 F20:1 Ip A1:1 C444 XCOLORRANGE=LIMITED\n";
     assert!(y4m.stdout.starts_with(head));
     assert_eq!(y4m.stdout.len(), head.len() + n * (6 + 3 * 40 * 32));
     let missing = facevo(&["stream", p, "--id", "nope"]);

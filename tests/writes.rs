@@ -689,12 +689,14 @@ fn users_from_a_session_and_study_export_never_write_into_their_directory() {
     if !gpu_available(&o) {
         return;
     }
-    ok(o);
+    // -q: nothing on stderr, the closing line included.
+    assert!(ok(o).stderr.is_empty());
     let study = root.join("st");
     let arms = ["--arms", "uniform,exclusion", "-q"];
-    ok(facevo(
+    let o = ok(facevo(
         &[&["study", "new", s(&study)][..], &arms, &TINY_SESSION].concat(),
     ));
+    assert!(o.stderr.is_empty(), "{}", stderr(&o));
     ok(facevo(&["study", "invite", s(&study), "ann"]));
     let (session_before, study_before) = (files(&session), files(&study));
     for out in [session.join("session.json"), session.join("users.tsv")] {
@@ -783,4 +785,34 @@ fn a_reader_that_stops_early_ends_every_command_quietly() {
         "g001-01",
         "--json",
     ]);
+}
+
+#[test]
+fn time_spent_waiting_for_another_run_is_not_in_the_summary() {
+    // Another run holds the directory's lock for 4 s; this one waits, then renders one tiny
+    // animation (well under a second) and reports only its own time.
+    let dir = fresh_dir("writes", "lock-wait");
+    let pop = population(&dir, "pop.tsv", 1, "1", "ind");
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let lock = facevo::fsutil::lock_file(&out.join(".facevo.lock"), true, || {}).unwrap();
+    let release = std::thread::spawn(move || {
+        std::thread::sleep(std::time::Duration::from_secs(4));
+        drop(lock);
+    });
+    let began = std::time::Instant::now();
+    let o = render(&[&pop], &out, &["--json"]);
+    let waited = began.elapsed().as_secs_f64();
+    release.join().unwrap();
+    if !gpu_available(&o) {
+        return;
+    }
+    let o = ok(o);
+    assert!(
+        waited > 3.5,
+        "{waited} s: the run did not wait for the lock"
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let seconds = v["seconds"].as_f64().unwrap();
+    assert!(seconds < 3.0, "{seconds} s: the 4 s wait was counted");
 }

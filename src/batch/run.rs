@@ -46,6 +46,8 @@ pub struct Summary {
     pub failed: Vec<(String, String)>,
     /// Frames rendered (not counting skipped individuals).
     pub frames: u64,
+    /// Wall time from the output directory's locks taken (time waiting for another run is
+    /// not counted) to the manifest written.
     pub seconds: f64,
     /// The manifest written.
     pub manifest: PathBuf,
@@ -165,7 +167,6 @@ pub fn run_batch(
     config: &BatchRequest,
     progress: &mut dyn Progress,
 ) -> Result<Summary, BatchError> {
-    let start = Instant::now();
     let adapter = renderers
         .first()
         .ok_or(BatchError::NoRenderer)?
@@ -189,6 +190,7 @@ pub fn run_batch(
     let manifest_path = out.join(&manifest_name);
     let (mut journal, recovered) =
         Journal::open(&journal_path(&manifest_path), &mut |p| progress.waiting(p))?;
+    let start = Instant::now();
     // A run killed before it finished: its journal joins its manifest first.
     let mut existing = Manifest::read(&manifest_path)?;
     if let Some(r) = recovered {

@@ -27,8 +27,7 @@ pub enum AssetCommand {
 pub fn run(args: AssetArgs) -> anyhow::Result<ExitCode> {
     match args.command {
         AssetCommand::BuildHead { out } => {
-            std::fs::create_dir_all(&out)
-                .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", out.display()))?;
+            super::common::create_dir(&out)?;
             let assets = facevo::head::build();
             for (name, text) in [
                 (facevo::head::OBJ_NAME, &assets.obj),

@@ -53,14 +53,15 @@ pub struct FpsOpt {
 
 impl FpsOpt {
     /// `--fps` above the GIF range is a usage error for commands that write GIFs.
-    pub fn check_gif(&self) {
+    pub fn check_gif(&self) -> anyhow::Result<()> {
         if !AnimationSettings::GIF_FPS.contains(&self.fps) {
             let max = AnimationSettings::GIF_FPS.end();
-            usage_error(format!(
+            return Err(usage_error(format!(
                 "invalid value '{}' for '--fps <FPS>': GIFs play at most {max} frames per second (expected 1..={max}; APNG, WebP, PNG/EXR and streams allow up to 240)",
                 self.fps
-            ));
+            )));
         }
+        Ok(())
     }
 }
 
@@ -338,12 +339,8 @@ impl ZoneOpts {
 impl OperatorOpts {
     /// The operator the options describe (s, k, f only matter for exclusion zones).
     pub fn operator(&self) -> anyhow::Result<MutationOperator> {
-        Ok(MutationOperator::from_name(
-            &self.operator,
-            self.zone.s,
-            self.zone.k,
-            &self.zone.f,
-        )?)
+        MutationOperator::from_name(&self.operator, self.zone.s, self.zone.k, &self.zone.f)
+            .map_err(usage_error)
     }
 }
 
@@ -354,11 +351,11 @@ pub struct BreedingOpts {
     #[arg(short = 'N', long = "population", default_value_t = EvolutionConfig::PAPER_POPULATION_SIZE,
           value_parser = count_in(*facevo::iga::evolution::POPULATION_SIZE.start(), *facevo::iga::evolution::POPULATION_SIZE.end()))]
     pub population: usize,
-    /// Crossover probability pc.
-    #[arg(long, default_value_t = BreedingConfig::PAPER_CROSSOVER_RATE)]
+    /// Crossover probability pc, 0 to 1.
+    #[arg(long, default_value_t = BreedingConfig::PAPER_CROSSOVER_RATE, value_parser = parse_probability)]
     pub pc: f64,
-    /// Per-gene mutation probability pm.
-    #[arg(long, default_value_t = BreedingConfig::PAPER_MUTATION_RATE)]
+    /// Per-gene mutation probability pm, 0 to 1.
+    #[arg(long, default_value_t = BreedingConfig::PAPER_MUTATION_RATE, value_parser = parse_probability)]
     pub pm: f64,
 }
 
@@ -386,7 +383,7 @@ impl SessionOpts {
         seed: u64,
         operator: facevo::session::OperatorSettings,
     ) -> anyhow::Result<facevo::session::SessionSettings> {
-        self.fps.check_gif();
+        self.fps.check_gif()?;
         let rig = match self
             .rig
             .rig
@@ -440,7 +437,7 @@ impl LoopOptions {
             },
             weights: SimilarityWeights::paper(),
         };
-        config.validate()?;
+        config.validate().map_err(usage_error)?;
         Ok(config)
     }
 }
@@ -561,7 +558,7 @@ pub fn find_individual<'a>(
 }
 
 pub fn create_dir(dir: &Path) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir)
+    facevo::fsutil::create_output_dir(dir)
         .with_context(|| format!("cannot create directory {}", dir.display()))
 }
 
@@ -586,6 +583,16 @@ pub fn parse_count(s: &str) -> Result<usize, String> {
 
 /// A parser for a whole number in `lo..=hi` whose error says so (a count with no upper bound
 /// aborted with an allocation failure).
+/// A probability: a number from 0 to 1.
+pub fn parse_probability(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(p) if (0.0..=1.0).contains(&p) => Ok(p),
+        _ => Err(format!(
+            "{s:?}: expected a probability, a number from 0 to 1"
+        )),
+    }
+}
+
 pub fn count_in(
     lo: usize,
     hi: usize,
@@ -646,13 +653,9 @@ pub fn parse_colour(s: &str) -> Result<[u8; 4], String> {
     ])
 }
 
-/// Ends the process like clap does for a bad option (message on stderr, exit code 2).
-pub fn usage_error(message: String) -> ! {
-    clap::Error::raw(
-        clap::error::ErrorKind::ValueValidation,
-        format!("{message}\n"),
-    )
-    .exit()
+/// A bad option value or combination (exit code 2, like the parser's own errors).
+pub fn usage_error(message: impl std::fmt::Display) -> anyhow::Error {
+    super::UsageError(message.to_string()).into()
 }
 
 /// The built-in demo population: the designed individuals of `assets/demo.json`.

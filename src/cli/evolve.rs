@@ -46,12 +46,33 @@ pub struct EvolveArgs {
 
 pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     if args.render {
-        args.rendering.animation.fps.check_gif();
+        args.rendering.animation.fps.check_gif()?;
     }
     let op = args.operator.operator()?;
     let config = args.run.config(op)?;
     let (users, source) = args.users.load()?;
     refuse_later_generations(&args.output, config.generations)?;
+    // Every file this run writes, and the rig it renders with, checked before the first is
+    // written: a run that stops half-way would leave its generations mixed with a folder's
+    // earlier ones.
+    let mut targets: Vec<PathBuf> = (1..=config.generations)
+        .map(|t| args.output.join(format!("gen-{t:03}.tsv")))
+        .collect();
+    targets.push(args.output.join("metrics.csv"));
+    // `write_file` renames over each: only a folder in the way stops it.
+    if let Some(folder) =
+        (targets.iter()).find(|p| std::fs::symlink_metadata(p).is_ok_and(|m| m.is_dir()))
+    {
+        anyhow::bail!(
+            "cannot write {}: is a directory, expected a file to write (nothing was written)",
+            folder.display()
+        );
+    }
+    let rig = if args.render {
+        Some(args.rendering.rig.load()?)
+    } else {
+        None
+    };
     create_dir(&args.output)?;
     let mut rng = facevo::rng::seeded(args.seed);
     let mut failure: Option<anyhow::Error> = None;
@@ -114,8 +135,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
             last.total_saves
         );
     }
-    if args.render {
-        let rig = args.rendering.rig.load()?;
+    if let Some(rig) = rig {
         let jobs = plan(std::slice::from_ref(&args.output))?;
         let mut request = BatchRequest::new(
             &args.output.join("render"),

@@ -64,7 +64,9 @@ pub struct ExportArgs {
 
 pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     if args.frame.is_some() && args.format == ExportFormat::Glb {
-        anyhow::bail!("--frame applies to --format obj; a .glb holds the whole animation");
+        return Err(super::common::usage_error(
+            "--frame applies to --format obj; a .glb holds the whole animation",
+        ));
     }
     let inds = facevo::population::read_file(&args.file)?;
     let chosen: Vec<_> = match &args.id {
@@ -73,8 +75,7 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     };
     let rig = args.rig.load()?;
     let poser = Poser::new(&rig.rig).with_context(|| format!("rig {}", rig.label))?;
-    std::fs::create_dir_all(&args.output)
-        .with_context(|| format!("cannot create {}", args.output.display()))?;
+    super::common::create_dir(&args.output)?;
     // A glTF's keyframes carry the fps; OBJ frames are numbered, so only the timing matters.
     let timing = args.animation.settings();
     let mut files = 0;

@@ -20,6 +20,12 @@ macro_rules! out {
     }};
 }
 
+/// A bad option value or combination found after parsing: reported as `facevo: …` with exit
+/// code 2, as the parser's own errors are.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct UsageError(pub String);
+
 mod asset;
 mod common;
 mod evolve;

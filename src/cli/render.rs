@@ -2,7 +2,6 @@
 //! parallel, resumable and shardable, with a manifest.
 
 use super::common::{demo_population, run_render, JobsOpt, JsonOpt, QuietOpt, RenderOpts};
-use anyhow::bail;
 use facevo::batch::{default_gpu_workers, plan, BatchRequest, Formats, Job, Shard};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -80,7 +79,7 @@ fn genes_job(text: &str, id: &str) -> anyhow::Result<Job> {
 /// Validates every input, then renders.
 pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     if args.format.gif {
-        args.rendering.animation.fps.check_gif();
+        args.rendering.animation.fps.check_gif()?;
     }
     let jobs = if let Some(g) = &args.genes {
         vec![genes_job(g, &args.id)?]
@@ -96,7 +95,9 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
             })
             .collect()
     } else if args.inputs.is_empty() {
-        bail!("nothing to render: give population files, --demo or --genes (see --help)");
+        return Err(super::common::usage_error(
+            "nothing to render: give population files, --demo or --genes (see --help)",
+        ));
     } else {
         plan(&args.inputs)?
     };

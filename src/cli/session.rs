@@ -1,8 +1,7 @@
 //! `facevo session …`: evolution driven by real people's ratings.
 
-use super::common::{GenerationRunOpts, JsonOpt, OperatorOpts, SessionOpts};
+use super::common::{usage_error, GenerationRunOpts, JsonOpt, OperatorOpts, SessionOpts};
 use super::progress::BatchProgress;
-use anyhow::bail;
 use facevo::session::Session;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -121,6 +120,7 @@ pub fn run(args: SessionArgs) -> anyhow::Result<ExitCode> {
 fn new(a: NewArgs) -> anyhow::Result<ExitCode> {
     let operator = a.operator.zone.settings(&a.operator.operator);
     let settings = a.session.settings(a.seed, operator)?;
+    settings.validate().map_err(usage_error)?;
     let created = super::common::Creating::new(&a.dir, "session");
     let session = Session::create(&a.dir, settings)?;
     created.undo_on_error(a.run.render_current(&session))?;
@@ -131,11 +131,13 @@ fn new(a: NewArgs) -> anyhow::Result<ExitCode> {
             serde_json::json!({"generation": 1, "render_dir": render_dir.display().to_string()})
         );
     }
-    eprintln!(
-        "session {} created: generation 1 is in {}",
-        a.dir.display(),
-        render_dir.display()
-    );
+    if !a.run.run.quiet.quiet {
+        eprintln!(
+            "session {} created: generation 1 is in {}",
+            a.dir.display(),
+            render_dir.display()
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }
 
@@ -144,11 +146,13 @@ fn rate(a: RateArgs) -> anyhow::Result<ExitCode> {
     let ratings = match (&a.import, &a.user) {
         (Some(csv), _) => session.import_ratings(csv)?,
         (None, Some(user)) if a.none => vec![session.rate_none(user)?],
-        (None, Some(user)) if a.collect.is_empty() && a.save.is_empty() => bail!(
-            "user {user:?} chose nothing: give --collect and/or --save ids, or --none if they saw the generation and liked none"
-        ),
+        (None, Some(user)) if a.collect.is_empty() && a.save.is_empty() => {
+            return Err(usage_error(format!(
+                "user {user:?} chose nothing: give --collect and/or --save ids, or --none if they saw the generation and liked none"
+            )))
+        }
         (None, Some(user)) => vec![session.rate(user, &a.collect, &a.save)?],
-        (None, None) => bail!("give --user NAME or --import FILE"),
+        (None, None) => return Err(usage_error("give --user NAME or --import FILE")),
     };
     if a.json.json {
         outln!("{}", serde_json::json!({ "ratings": ratings }));
@@ -204,7 +208,7 @@ fn next(a: NextArgs) -> anyhow::Result<ExitCode> {
             "generation {g} was not fully rendered (interrupted?); rendered it now in {}. Rate it, then run next.",
             dir.display()
         );
-    } else {
+    } else if !a.run.run.quiet.quiet {
         eprintln!("generation {shown} is in {}", dir.display());
     }
     Ok(ExitCode::SUCCESS)

@@ -35,7 +35,7 @@ pub struct SheetArgs {
 }
 
 pub fn run(args: SheetArgs) -> anyhow::Result<ExitCode> {
-    args.rendering.animation.fps.check_gif();
+    args.rendering.animation.fps.check_gif()?;
     let population = args.file.as_deref().filter(|f| f.as_os_str() != "-");
     let rig = args.rendering.rig.load()?;
     super::common::refuse_overwriting_rig(

@@ -1,6 +1,6 @@
 //! `facevo study …`: the paper's real-user study: one session per arm, invited participants.
 
-use super::common::{GenerationRunOpts, JsonOpt, SessionOpts, ZoneOpts};
+use super::common::{usage_error, GenerationRunOpts, JsonOpt, SessionOpts, ZoneOpts};
 use super::progress::ArmLines;
 use anyhow::Context;
 use facevo::batch::Progress;
@@ -116,6 +116,8 @@ pub fn run(args: StudyArgs) -> anyhow::Result<ExitCode> {
 
 fn new(a: NewArgs) -> anyhow::Result<ExitCode> {
     let template = a.session.settings(a.seed, a.zone.settings("uniform"))?;
+    facevo::study::check_arms(&a.arms).map_err(usage_error)?;
+    template.validate().map_err(usage_error)?;
     let created = super::common::Creating::new(&a.dir, "study");
     let study = Study::create(&a.dir, &a.arms, &template)?;
     let (adapter, jobs) = (a.run.adapter.adapter.clone(), a.run.jobs.threads());
@@ -126,12 +128,14 @@ fn new(a: NewArgs) -> anyhow::Result<ExitCode> {
             serde_json::json!({"generation": 1, "arms": study.settings().arms})
         );
     }
-    eprintln!(
-        "study {} created with arms {}: generation 1 is rendered. Next: facevo study invite {} NAME…",
-        a.dir.display(),
-        study.settings().arms.join(", "),
-        a.dir.display()
-    );
+    if !a.run.quiet.quiet {
+        eprintln!(
+            "study {} created with arms {}: generation 1 is rendered. Next: facevo study invite {} NAME…",
+            a.dir.display(),
+            study.settings().arms.join(", "),
+            a.dir.display()
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }
 
@@ -243,7 +247,9 @@ fn advance(a: AdvanceArgs) -> anyhow::Result<ExitCode> {
     if a.json.json {
         outln!("{}", serde_json::json!({ "generation": g }));
     }
-    eprintln!("generation {g} is bred and rendered in every arm");
+    if !a.run.quiet.quiet {
+        eprintln!("generation {g} is bred and rendered in every arm");
+    }
     Ok(ExitCode::SUCCESS)
 }
 

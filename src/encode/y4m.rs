@@ -1,7 +1,8 @@
 //! YUV4MPEG2 (`.y4m`) stream writer, for piping frames into video tools
 //! (`facevo stream … --format y4m | ffmpeg -f yuv4mpegpipe -i - -pix_fmt yuv420p out.mp4`).
 //!
-//! 4:4:4 chroma (exact at any size, no subsampling), BT.601 limited range; alpha is dropped
+//! 4:4:4 chroma (exact at any size, no subsampling), BT.601 limited range, tagged in the header
+//! (`XCOLORRANGE=LIMITED`: ffmpeg reads it; the colour space has no Y4M tag); alpha is dropped
 //! (frames are already composited over the render background).
 
 use crate::frame::Frame;
@@ -49,7 +50,7 @@ impl<W: Write> Y4mWriter<W> {
         if !self.header_written {
             writeln!(
                 self.out,
-                "YUV4MPEG2 W{} H{} F{}:1 Ip A1:1 C444",
+                "YUV4MPEG2 W{} H{} F{}:1 Ip A1:1 C444 XCOLORRANGE=LIMITED",
                 self.width, self.height, self.fps
             )?;
             self.header_written = true;
@@ -124,7 +125,7 @@ mod tests {
         w.write_frame(&frame).unwrap();
         w.write_frame(&frame).unwrap();
         let bytes = w.finish().unwrap();
-        let header = b"YUV4MPEG2 W2 H1 F20:1 Ip A1:1 C444\n";
+        let header = b"YUV4MPEG2 W2 H1 F20:1 Ip A1:1 C444 XCOLORRANGE=LIMITED\n";
         assert!(bytes.starts_with(header));
         let body = &bytes[header.len()..];
         assert_eq!(body.len(), 2 * (6 + 6));

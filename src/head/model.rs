@@ -1,6 +1,6 @@
 //! The default head's shape as one signed-distance function, in millimetres.
 //!
-//! Proportions follow FACE-FACTS.md: eyes at half the head height, facial thirds, 63 mm between
+//! Proportions follow docs/face-facts.md: eyes at half the head height, facial thirds, 63 mm between
 //! the pupils, eyes 10–15 mm behind the brow ridge, the nose tip 25 mm in front of the eye
 //! corners, cheekbones the widest point in front of the ears. The head is mirror-symmetric, so
 //! every feature is modelled on the face's left (+x) and evaluated at |x|.

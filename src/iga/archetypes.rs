@@ -267,7 +267,7 @@ impl ArchetypeSet {
 }
 
 /// The designed individuals of `render --demo` (`assets/demo.json`, compiled in): the six
-/// basic emotions from their FACS prototypes (FACE-FACTS.md) and four expressions without a
+/// basic emotions from their FACS prototypes (docs/face-facts.md) and four expressions without a
 /// name. Same file conventions as the archetypes, without a noise model.
 pub fn demo_designs() -> Vec<Archetype> {
     parse_designs(include_str!("../../assets/demo.json"), "assets/demo.json")

@@ -299,7 +299,25 @@ fn parse_text_line(n: usize, line: &str, problems: &mut Problems) -> Option<Indi
         }
     }
     let columns: Vec<usize> = genes.iter().map(|f| f.column).collect();
-    finish(n, id, values, &columns, ok, problems)
+    // A number as the id of 135 fields is allowed, but when the genes then fail, the likelier
+    // reading is 134 genes and one stray value: say so beside the gene problems.
+    let numeric_id =
+        f.len() == GENE_COUNT + 1 && f[0].text.parse::<f64>().is_ok_and(f64::is_finite);
+    let before = problems.list.len() + problems.more;
+    let ind = finish(n, id, values, &columns, ok, problems);
+    if numeric_id && problems.list.len() + problems.more > before {
+        problems.push(
+            n,
+            Some(f[0].column),
+            format!(
+                "the line has {} fields and its first, {:?}, is read as the id: if it is a gene \
+                 value, the line has one value too many",
+                GENE_COUNT + 1,
+                f[0].text
+            ),
+        );
+    }
+    ind
 }
 
 fn parse_json_line(n: usize, line: &str, problems: &mut Problems) -> Option<Individual> {
@@ -530,6 +548,27 @@ mod tests {
         g[0] = "0.5x".into();
         let p = problems_of(&line_of(&g));
         assert!(p[0].message.contains("gene 1"), "{}", p[0]);
+    }
+
+    #[test]
+    fn a_stray_value_after_the_genes_is_suggested_when_the_shifted_genes_fail() {
+        // 134 valid genes and one value more: read as a numeric id and genes shifted by one,
+        // whose flags then fail; the likelier reading is named beside them.
+        let c = crate::genome::Chromosome::random(&mut crate::rng::seeded(4));
+        let mut g: Vec<String> = c.genes().iter().map(|v| v.to_string()).collect();
+        assert!(parse(&line_of(&g), "t").is_ok());
+        g.push("0.25".into());
+        let p = problems_of(&line_of(&g));
+        let last = p.last().unwrap();
+        assert!(
+            last.message.contains("135 fields") && last.message.contains("one value too many"),
+            "{p:?}"
+        );
+        assert!(p.len() > 1, "the gene problems stay: {p:?}");
+        // A numeric id whose genes are fine is an id, without a word more.
+        let mut g: Vec<String> = c.genes().iter().map(|v| v.to_string()).collect();
+        g.insert(0, "7".into());
+        assert_eq!(parse(&line_of(&g), "t").unwrap()[0].id, "7");
     }
 
     #[test]

@@ -288,7 +288,7 @@ fn bad_vertex_tail(rest: &[&str]) -> Option<String> {
             Err(_) => Some(format!(
                 "has {w:?} after x y z: expected a number (w) there"
             )),
-            Ok(w) if w == 0.0 => Some("has a w of 0: expected a non-zero w, or none".into()),
+            Ok(0.0) => Some("has a w of 0: expected a non-zero w, or none".into()),
             Ok(_) => None,
         },
         _ => Some(format!(

@@ -651,7 +651,8 @@ impl Study {
     }
 }
 
-fn check_arms(arms: &[String]) -> Result<(), StudyError> {
+/// Arms a study can have: one or more of the operators' names, each once.
+pub fn check_arms(arms: &[String]) -> Result<(), StudyError> {
     if arms.is_empty() {
         return Err(StudyError::BadArms(
             "none given: expected one or more of uniform, exclusion, shared".into(),
