@@ -14,6 +14,19 @@ fn corpus(name: &str) -> PathBuf {
     corpus_file("inputs", name)
 }
 
+/// `DIR/pop.tsv` of one random individual, in a fresh directory of this file's area.
+fn one_individual(name: &str) -> (PathBuf, PathBuf) {
+    let dir = fresh_dir("hostile", name);
+    let pop = random_population(&dir);
+    (dir, pop)
+}
+
+fn random_population(dir: &Path) -> PathBuf {
+    let pop = dir.join("pop.tsv");
+    ok(facevo(&["random", "-n", "1", "-o", s(&pop)]));
+    pop
+}
+
 fn stdout(out: &Output) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
@@ -200,9 +213,7 @@ fn counts_are_bounded_with_a_clear_error() {
 fn bad_option_values_are_usage_errors_with_the_facevo_prefix() {
     // Whether the parser or a later check finds it: `facevo: …` on stderr, exit code 2,
     // nothing written.
-    let dir = fresh_dir("hostile", "usage");
-    let pop = dir.join("pop.tsv");
-    ok(facevo(&["random", "-n", "1", "-o", s(&pop)]));
+    let (dir, pop) = one_individual("usage");
     let out_dir = dir.join("out");
     for (args, expected) in [
         (vec!["random", "-n", "0"], "'--count <COUNT>'"),
@@ -220,6 +231,10 @@ fn bad_option_values_are_usage_errors_with_the_facevo_prefix() {
             "shared",
         ),
         (vec!["render", "-o", s(&out_dir)], "nothing to render"),
+        (
+            vec!["render", "--demo", "-o", s(&out_dir), "--fps", "29.97"],
+            "expected a whole number of frames per second from 1 to 240",
+        ),
         (
             vec![
                 "export",
@@ -252,9 +267,7 @@ fn bad_option_values_are_usage_errors_with_the_facevo_prefix() {
 
 #[test]
 fn an_output_folder_that_is_a_file_is_named_as_one() {
-    let dir = fresh_dir("hostile", "out-file");
-    let pop = dir.join("pop.tsv");
-    ok(facevo(&["random", "-n", "1", "-o", s(&pop)]));
+    let (dir, pop) = one_individual("out-file");
     let file = dir.join("afile");
     std::fs::write(&file, "mine").unwrap();
     for args in [
@@ -296,9 +309,7 @@ fn an_os_error_is_printed_once() {
 
 #[test]
 fn export_names_the_frame_as_given() {
-    let dir = fresh_dir("hostile", "export");
-    let pop = dir.join("pop.tsv");
-    ok(facevo(&["random", "-n", "1", "-o", s(&pop)]));
+    let (dir, pop) = one_individual("export");
     let e = fails(&facevo(&[
         "export",
         s(&pop),
@@ -325,8 +336,7 @@ fn bad_render_flags_are_usage_errors() {
     assert_eq!(out.status.code(), Some(2), "{e}");
     assert!(e.contains("GIFs play at most 50"), "{e}");
     // … streams do not: this one gets past the options to the missing id.
-    let pop = dir.join("pop.tsv");
-    ok(facevo(&["random", "-n", "1", "-o", s(&pop)]));
+    let pop = random_population(&dir);
     let out = facevo(&["stream", s(&pop), "--id", "nobody", "--fps", "60"]);
     let e = fails(&out);
     assert_eq!(out.status.code(), Some(1), "{e}");
@@ -340,9 +350,7 @@ fn stream_refuses_to_write_binary_to_a_terminal() {
         eprintln!("SKIPPED: no `script` to make a terminal");
         return;
     }
-    let dir = fresh_dir("hostile", "tty");
-    let pop = dir.join("pop.tsv");
-    ok(facevo(&["random", "-n", "1", "-o", s(&pop)]));
+    let (_, pop) = one_individual("tty");
     let cmd = format!(
         "{} stream {} --id ind-001 --size 16 --frame-cap 1",
         env!("CARGO_BIN_EXE_facevo"),

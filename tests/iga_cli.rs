@@ -130,7 +130,10 @@ fn evolve_refuses_bad_parameters_by_name() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("k = 0"));
     let out = facevo(&["evolve", "--pm", "2", "-o", dir.to_str().unwrap()]);
     let e = String::from_utf8_lossy(&out.stderr);
-    assert!(e.contains("'--pm <PM>'") && e.contains("a number from 0 to 1"), "{e}");
+    assert!(
+        e.contains("'--pm <PM>'") && e.contains("a number from 0 to 1"),
+        "{e}"
+    );
     let out = facevo(&[
         "evolve",
         "--users",

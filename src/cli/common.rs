@@ -46,8 +46,7 @@ impl EasingOpt {
 pub struct FpsOpt {
     /// Frames per second: 1 to 50 when a GIF is written (its delays are whole hundredths of a
     /// second), up to 240 for APNG, WebP, PNG/EXR sequences, glTF and streams.
-    #[arg(long, default_value_t = AnimationSettings::default().fps,
-          value_parser = clap::value_parser!(u32).range(*AnimationSettings::FPS.start() as i64..=*AnimationSettings::FPS.end() as i64))]
+    #[arg(long, default_value_t = AnimationSettings::default().fps, value_parser = parse_fps)]
     pub fps: u32,
 }
 
@@ -583,6 +582,20 @@ pub fn parse_count(s: &str) -> Result<usize, String> {
 
 /// A parser for a whole number in `lo..=hi` whose error says so (a count with no upper bound
 /// aborted with an allocation failure).
+/// Frames per second: a whole number in [`AnimationSettings::FPS`] (settings and manifests
+/// hold it as one), with a message that says so for `29.97`.
+pub fn parse_fps(s: &str) -> Result<u32, String> {
+    let range = AnimationSettings::FPS;
+    match s.parse::<u32>() {
+        Ok(n) if range.contains(&n) => Ok(n),
+        _ => Err(format!(
+            "{s:?}: expected a whole number of frames per second from {} to {}",
+            range.start(),
+            range.end()
+        )),
+    }
+}
+
 /// A probability: a number from 0 to 1.
 pub fn parse_probability(s: &str) -> Result<f64, String> {
     match s.parse::<f64>() {
