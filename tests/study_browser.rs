@@ -176,8 +176,27 @@ fn two_participants_and_the_researcher_run_a_round_in_chromium() {
             .await
             .unwrap();
         wait_text(&c, "status", "Saved").await;
+        // Each GIF keeps its proportions in its card.
+        let skew = c
+            .execute(
+                "const i = document.querySelector('#grid img'), r = i.getBoundingClientRect(); \
+                 return Math.abs(r.width / r.height - i.naturalWidth / i.naturalHeight)",
+                vec![],
+            )
+            .await
+            .unwrap();
+        assert!(
+            skew.as_f64().unwrap() < 0.02,
+            "a card's GIF is stretched: {skew}"
+        );
+        // A change Bob does not send before the round ends: his page says it did not count.
+        button(&c, 4, "collect").await.click().await.unwrap();
+        wait_text(&c, "summary", "2 collected, 0 saved").await;
+        let bob = c.window().await.unwrap();
 
-        // The researcher: both submitted; advance; generation 2 rendered.
+        // The researcher, in another window: both submitted; advance; generation 2 rendered.
+        let researcher = c.new_window(false).await.unwrap().handle;
+        c.switch_to_window(researcher).await.unwrap();
         c.set_window_size(1280, 1400).await.unwrap();
         c.goto(&format!("{base}/admin/{admin}")).await.unwrap();
         wait_text(&c, "count", "2 of 2 submitted generation 1").await;
@@ -202,6 +221,17 @@ fn two_participants_and_the_researcher_run_a_round_in_chromium() {
             c.screenshot().await.unwrap(),
         )
         .unwrap();
+
+        // Bob's page, open all along, moved on by itself.
+        c.switch_to_window(bob).await.unwrap();
+        wait_text(&c, "title", "round 2").await;
+        wait_text(
+            &c,
+            "status",
+            "Round 1 ended before your last changes were sent",
+        )
+        .await;
+        wait_text(&c, "summary", "0 collected, 0 saved").await;
 
         // Generation 2 appears for both participants.
         for t in &tokens {

@@ -30,6 +30,11 @@ fn a_round_through_the_api_with_bad_requests_refused() {
     assert_eq!(gif.header("content-type").as_deref(), Some("image/gif"));
 
     // Pages and the headers that keep the tokens in.
+    let lost = server.get("/p/0123456789abcdef");
+    assert_eq!(lost.status, 404);
+    assert!(lost
+        .header("content-type")
+        .is_some_and(|t| t.starts_with("text/html")));
     let page = server.get(&format!("/p/{ann}"));
     assert_eq!(page.status, 200);
     assert!(page.text().contains("participant.js"));
@@ -142,6 +147,14 @@ fn a_round_through_the_api_with_bad_requests_refused() {
         ),
         (404, server.get(&format!("/api/admin/{ann}")), "not found"),
         (404, server.get(&format!("/admin/{ann}")), "not found"),
+        // A page link a person opened: a page they can read, not JSON.
+        (
+            404,
+            server.get("/p/0123456789abcdef"),
+            "This link does not work",
+        ),
+        (200, server.get(&format!("/p/{ann}/")), "Rate the faces"),
+        (204, server.get("/favicon.ico"), ""),
         (404, server.get(&format!("/api/p/{admin}")), "not found"),
         (
             404,
@@ -198,9 +211,17 @@ fn a_round_through_the_api_with_bad_requests_refused() {
             r.text()
         );
     }
-    // Every error answer is JSON with a message, axum's own (bad path, wrong method) too.
-    for (i, (_, r, _)) in cases.iter().enumerate() {
-        assert!(!error_of(r).is_empty(), "case {i}: {}", r.text());
+    // Every error answer is JSON with a message, axum's own (bad path, wrong method) too, but
+    // for a page link's 404, which is the page a person reads.
+    for (i, (want, r, _)) in cases.iter().enumerate() {
+        let page = r
+            .header("content-type")
+            .is_some_and(|t| t.starts_with("text/html"));
+        match *want {
+            ..400 => {}
+            _ if page => assert!(r.text().contains("This link does not work"), "case {i}"),
+            _ => assert!(!error_of(r).is_empty(), "case {i}: {}", r.text()),
+        }
     }
     // Nothing of that changed ann's stored choice.
     let mine = server.get(&format!("/api/p/{ann}")).json();

@@ -7,10 +7,17 @@ use axum::response::{IntoResponse, Response};
 pub const INDEX_HTML: &str = include_str!("static/index.html");
 pub const PARTICIPANT_HTML: &str = include_str!("static/participant.html");
 pub const ADMIN_HTML: &str = include_str!("static/admin.html");
+/// What a page link with an unknown token shows (a person reads it, not a program).
+pub const NOT_FOUND_HTML: &str = include_str!("static/not-found.html");
 
 /// An HTML page.
 pub fn page(html: &'static str) -> Response {
     ([(header::CONTENT_TYPE, "text/html; charset=utf-8")], html).into_response()
+}
+
+/// [`NOT_FOUND_HTML`] with status 404.
+pub fn page_not_found() -> Response {
+    (axum::http::StatusCode::NOT_FOUND, page(NOT_FOUND_HTML)).into_response()
 }
 
 /// `/static/NAME`: one of the embedded files by exact name, with its content type.

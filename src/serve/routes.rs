@@ -80,11 +80,15 @@ pub(crate) fn router(app: Arc<App>) -> Router {
     Router::new()
         .route("/", get(|| async { assets::page(assets::INDEX_HTML) }))
         .route("/static/{file}", get(static_file))
+        // A favicon the browser asks for on its own: nothing, rather than a 404 in its log.
+        .route("/favicon.ico", get(|| async { StatusCode::NO_CONTENT }))
         .route("/p/{token}", get(participant_page))
+        .route("/p/{token}/", get(participant_page))
         .route("/api/p/{token}", get(participant_state))
         .route("/api/p/{token}/submit", post(submit))
         .route("/api/p/{token}/gif/{generation}/{card}", get(card_gif))
         .route("/admin/{token}", get(admin_page))
+        .route("/admin/{token}/", get(admin_page))
         .route("/api/admin/{token}", get(admin_state))
         .route("/api/admin/{token}/advance", post(advance))
         .route("/api/admin/{token}/auto-advance", post(auto_advance))
@@ -103,13 +107,14 @@ pub(crate) fn router(app: Arc<App>) -> Router {
 
 /// Pages may load only their own scripts, styles and images; links never leak the token to
 /// another site (`no-referrer`); nothing is framed or cached. Errors axum answers itself (a
-/// path that does not parse, a wrong method) become JSON like ours.
+/// path that does not parse, a wrong method) become JSON like ours; our pages' own 404 (an
+/// unknown token in a page link) stays HTML.
 async fn security_headers(r: Response) -> Response {
-    let json = r
-        .headers()
-        .get(header::CONTENT_TYPE)
-        .is_some_and(|v| v.as_bytes().starts_with(b"application/json"));
-    let mut r = if r.status().is_client_error() && !json {
+    let ours = r.headers().get(header::CONTENT_TYPE).is_some_and(|v| {
+        let v = v.as_bytes();
+        v.starts_with(b"application/json") || v.starts_with(b"text/html")
+    });
+    let mut r = if r.status().is_client_error() && !ours {
         let status = r.status();
         let bytes = axum::body::to_bytes(r.into_body(), 64 * 1024)
             .await
@@ -161,12 +166,12 @@ fn check_admin(app: &App, token: &str) -> Result<(), ApiError> {
     }
 }
 
-async fn participant_page(
-    State(app): AppState,
-    Path(token): Path<String>,
-) -> Result<Response, ApiError> {
-    who(&app, token).await?;
-    Ok(assets::page(assets::PARTICIPANT_HTML))
+async fn participant_page(State(app): AppState, Path(token): Path<String>) -> Response {
+    match who(&app, token).await {
+        Ok(_) => assets::page(assets::PARTICIPANT_HTML),
+        Err(ApiError(StatusCode::NOT_FOUND, _)) => assets::page_not_found(),
+        Err(e) => e.into_response(),
+    }
 }
 
 /// Whether participants must wait: an advance or a render is running or unfinished.
@@ -285,9 +290,11 @@ async fn card_gif(
     .await
 }
 
-async fn admin_page(State(app): AppState, Path(token): Path<String>) -> Result<Response, ApiError> {
-    check_admin(&app, &token)?;
-    Ok(assets::page(assets::ADMIN_HTML))
+async fn admin_page(State(app): AppState, Path(token): Path<String>) -> Response {
+    match check_admin(&app, &token) {
+        Ok(()) => assets::page(assets::ADMIN_HTML),
+        Err(_) => assets::page_not_found(),
+    }
 }
 
 async fn admin_state(

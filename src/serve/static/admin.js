@@ -5,10 +5,12 @@ const token = location.pathname.split("/")[2];
 const api = "/api/admin/" + token;
 const $ = (id) => document.getElementById(id);
 let drawn = null; // "generation/rendered" of the charts and gallery on screen
+let said = null;  // the state an error was shown in: a later state clears it
 
 function say(text, error) {
   $("status").textContent = text;
   $("status").className = error ? "error" : "";
+  said = error ? "pending" : null;
 }
 
 function el(tag, text) {
@@ -47,6 +49,10 @@ function render(s) {
   $("auto").checked = s.auto_advance;
   const busy = s.work.running !== null || s.advancing;
   if (!busy && $("status").textContent.startsWith("Advancing")) say("");
+  // An error stays until the study moves on (a submit, a generation, the server back).
+  const now = `${s.generation}/${s.submitted}/${busy}`;
+  if (said === "pending") said = now;
+  else if (said !== null && said !== now) say("");
   $("advance").disabled = busy;
   const work = $("work");
   work.textContent = "";
@@ -102,6 +108,7 @@ async function load() {
     render(s);
   } catch (e) {
     say("Cannot reach the study server (" + e.message + "). Retrying…", true);
+    said = "offline";
   }
 }
 
@@ -117,5 +124,8 @@ $("auto").addEventListener("change", async () => {
 });
 $("csv").href = api + "/export.csv";
 $("json").href = api + "/export.json";
-load();
-setInterval(load, 2000);
+// One poll at a time: the next starts 2 s after the last one ended.
+(async function poll() {
+  await load();
+  setTimeout(poll, 2000);
+})();

@@ -4,10 +4,17 @@
 const token = location.pathname.split("/")[2];
 const api = "/api/p/" + token;
 const $ = (id) => document.getElementById(id);
-let shown = null;          // the generation on screen
+let shown = null;          // the generation whose cards are on screen (null: none)
+let highest = 0;           // the highest generation any answer named: never go back below it
 let choice = new Map();    // card number -> "collect" | "save"
 let saved = null;          // the choice as last stored by the server (JSON text)
 let confirmNone = false;
+let sending = false;       // a submit is on its way
+let offline = false;       // the last poll could not reach the server
+let started = false;       // a first answer has been shown
+let waiting = false;       // the "next round is being prepared" notice is on screen
+let syncedFrom = 0;        // polls numbered below this were sent before the last submit ended
+let lostText = "";         // why the last round's choices did not count, until the next round
 
 function say(text, error) {
   $("status").textContent = text;
@@ -23,6 +30,14 @@ function current() {
   return { collect, save };
 }
 
+// A choice as text, as the server keeps it: sorted, every save also a collect.
+const asText = (c) => {
+  const up = (a, b) => a - b;
+  return JSON.stringify({ collect: [...new Set([...c.collect, ...c.save])].sort(up), save: [...c.save].sort(up) });
+};
+// Choices on screen that the server does not have.
+const unsent = () => shown !== null && asText(current()) !== (saved ?? asText({ collect: [], save: [] }));
+
 function refresh() {
   for (const li of $("grid").children) {
     const n = Number(li.dataset.card), c = choice.get(n);
@@ -31,12 +46,12 @@ function refresh() {
     li.querySelector(".save").setAttribute("aria-pressed", String(c === "save"));
   }
   const { collect, save } = current();
-  const changed = JSON.stringify({ collect, save }) !== saved;
+  const changed = asText({ collect, save }) !== saved;
   $("summary").textContent = `${collect.length} collected, ${save.length} saved` +
     (saved !== null && !changed ? " (submitted)" : "");
-  $("submit").textContent = confirmNone ? "Yes, I liked none of them" :
+  $("submit").textContent = sending ? "Sending…" : confirmNone ? "Yes, I liked none of them" :
     saved === null ? "Submit" : "Submit changes";
-  $("submit").disabled = saved !== null && !changed && !confirmNone;
+  $("submit").disabled = shown === null || sending || (saved !== null && !changed && !confirmNone);
 }
 
 function toggle(n, what) {
@@ -61,8 +76,9 @@ function build(state) {
     const img = document.createElement("img");
     img.src = card.src;
     img.alt = "Animated face " + card.card;
-    img.width = Math.max(256, state.size[0]);
-    img.height = Math.max(256, state.size[1]);
+    // The GIF's own size: the page scales it to the card's width, keeping its proportions.
+    img.width = state.size[0];
+    img.height = state.size[1];
     const row = document.createElement("div");
     row.className = "choices";
     for (const [cls, label] of [["collect", "Collect"], ["save", "Save"]]) {
@@ -79,37 +95,98 @@ function build(state) {
   }
 }
 
+// Shows the server's choices (`state` of a submitted round).
+function adopt(state) {
+  choice = new Map();
+  for (const n of state.collect) choice.set(n, "collect");
+  for (const n of state.save) choice.set(n, "save");
+  saved = asText(state);
+}
+
+function show(state, fresh) {
+  $("title").textContent = "Rate the faces — round " + state.generation;
+  const wait = state.state === "wait";
+  // The round on screen ended (the next is being prepared, or is here) with choices unsent.
+  if (shown !== null && (wait || shown !== state.generation) && unsent()) {
+    lostText = `Round ${shown} ended before your ${saved === null ? "choices were" :
+      "last changes were"} sent; they were not counted.`;
+  }
+  const first = !started;
+  started = true;
+  $("wait").hidden = !wait;
+  $("grid").hidden = wait;
+  $("bar").hidden = wait;
+  $("help").hidden = wait;
+  if (wait) {
+    if (!waiting) {
+      // Thanks only to those who submitted the round that ended.
+      $("wait-title").textContent = saved !== null ? "Thank you" : first ? "Please wait" :
+        "This round has ended";
+      if (lostText) say(lostText, true); else say("");
+      waiting = true;
+    }
+    shown = null;
+    refresh();
+    return;
+  }
+  waiting = false;
+  const submitted = state.state === "submitted";
+  if (shown !== state.generation) {
+    shown = state.generation;
+    confirmNone = false;
+    saved = null;
+    choice = new Map();
+    if (submitted) adopt(state);
+    build(state);
+    if (lostText) say(lostText + ` Round ${shown} has started.`, true);
+    else if (saved !== null) say("You already submitted this round; your choices are shown. You can change them until the next round starts.");
+    else say(first ? "" : `Round ${shown} has started.`);
+    if (!first) window.scrollTo(0, 0);
+    lostText = "";
+    refresh();
+    return;
+  }
+  // Another window of the same link submitted other choices: the server's count.
+  if (submitted && fresh && !sending && asText(state) !== saved) {
+    if (!unsent()) {
+      adopt(state);
+      say("Your choices were changed in another window; they are shown here.");
+    } else {
+      saved = asText(state);
+      say("Your choices were changed in another window. Press Submit to keep the ones shown here instead.");
+    }
+    refresh();
+  }
+}
+
+let asked = 0, answered = 0; // numbers of the polls sent and of the newest one shown
 async function load() {
+  const mine = ++asked;
   let state;
   try {
     const r = await fetch(api, { cache: "no-store" });
     state = await r.json();
     if (!r.ok) throw new Error(state.error || r.statusText);
   } catch (e) {
-    say("Cannot reach the study server (" + e.message + "). Retrying…", true);
+    if (mine > answered) {
+      offline = true;
+      say("Cannot reach the study server (" + e.message + "). Retrying…", true);
+    }
     return;
   }
-  $("title").textContent = "Rate the faces — round " + state.generation;
-  const waiting = state.state === "wait";
-  $("wait").hidden = !waiting;
-  $("grid").hidden = waiting;
-  $("bar").hidden = waiting;
-  $("help").hidden = waiting;
-  if (waiting) { shown = null; say(""); return; }
-  if (shown !== state.generation) {
-    shown = state.generation;
-    choice = new Map();
-    for (const n of state.collect) choice.set(n, "collect");
-    for (const n of state.save) choice.set(n, "save");
-    saved = state.state === "submitted" ? JSON.stringify({ collect: state.collect, save: state.save }) : null;
-    confirmNone = false;
-    build(state);
-    say(saved !== null ? "You already submitted this round; your choices are shown. You can change them until the next round starts." : "");
-    refresh();
+  // An answer overtaken by a newer one, or one from before a round this page has seen.
+  if (mine < answered || state.generation < highest) return;
+  answered = mine;
+  highest = state.generation;
+  if (offline) {
+    offline = false;
+    say("");
   }
+  show(state, mine >= syncedFrom);
 }
 
 async function submit() {
+  if (shown === null || sending) return;
   const { collect, save } = current();
   if (collect.length === 0 && !confirmNone) {
     confirmNone = true;
@@ -118,24 +195,37 @@ async function submit() {
     $("submit").focus();
     return;
   }
-  $("submit").disabled = true;
+  sending = true;
+  refresh();
+  const generation = shown;
   try {
     const r = await fetch(api + "/submit", {
       method: "POST",
       headers: { "Content-Type": "application/json" },
-      body: JSON.stringify({ generation: shown, collect, save }),
+      body: JSON.stringify({ generation, collect, save }),
     });
-    const body = await r.json();
+    const body = await r.json().catch(() => ({}));
+    if (r.status === 409) {
+      throw new Error(`round ${generation} has ended, so these choices were not counted. The page shows the next round as soon as it is ready.`);
+    }
     if (!r.ok) throw new Error(body.error || r.statusText);
-    saved = JSON.stringify({ collect, save });
+    saved = asText({ collect, save });
     confirmNone = false;
     say("Saved. Thank you! Please wait for the next round: this page updates by itself. You can still change your choices until then.");
   } catch (e) {
     say("Not saved: " + e.message, true);
   }
+  sending = false;
+  syncedFrom = asked + 1;
   refresh();
+  // The button may be disabled now: keep the keyboard where the answer is.
+  $("status").focus();
 }
 
 $("submit").addEventListener("click", submit);
-load();
-setInterval(load, 2000);
+say("Loading the faces…");
+// One poll at a time: the next starts 2 s after the last one ended.
+(async function poll() {
+  await load();
+  setTimeout(poll, 2000);
+})();
