@@ -4,7 +4,7 @@
 const token = location.pathname.split("/")[2];
 const api = "/api/p/" + token;
 const $ = (id) => document.getElementById(id);
-let shown = null;          // the generation whose cards are on screen (null: none)
+let shown = null;          // the generation whose cards are built (null: none yet)
 let highest = 0;           // the highest generation any answer named: never go back below it
 let choice = new Map();    // card number -> "collect" | "save"
 let saved = null;          // the choice as last stored by the server (JSON text)
@@ -14,7 +14,6 @@ let offline = false;       // the last poll could not reach the server
 let started = false;       // a first answer has been shown
 let waiting = false;       // the "next round is being prepared" notice is on screen
 let syncedFrom = 0;        // polls numbered below this were sent before the last submit ended
-let lostText = "";         // why the last round's choices did not count, until the next round
 
 function say(text, error) {
   $("status").textContent = text;
@@ -51,7 +50,8 @@ function refresh() {
     (saved !== null && !changed ? " (submitted)" : "");
   $("submit").textContent = sending ? "Sending…" : confirmNone ? "Yes, I liked none of them" :
     saved === null ? "Submit" : "Submit changes";
-  $("submit").disabled = shown === null || sending || (saved !== null && !changed && !confirmNone);
+  $("submit").disabled = shown === null || waiting || sending ||
+    (saved !== null && !changed && !confirmNone);
 }
 
 function toggle(n, what) {
@@ -106,45 +106,50 @@ function adopt(state) {
 function show(state, fresh) {
   $("title").textContent = "Rate the faces — round " + state.generation;
   const wait = state.state === "wait";
-  // The round on screen ended (the next is being prepared, or is here) with choices unsent.
-  if (shown !== null && (wait || shown !== state.generation) && unsent()) {
-    lostText = `Round ${shown} ended before your ${saved === null ? "choices were" :
-      "last changes were"} sent; they were not counted.`;
-  }
   const first = !started;
   started = true;
+  // Why choices on screen will not count: the round they were made in ended unsent.
+  const lost = () => shown !== null && unsent() ? `Round ${shown} ended before your ` +
+    `${saved === null ? "choices were" : "last changes were"} sent; they were not counted.` : "";
   $("wait").hidden = !wait;
   $("grid").hidden = wait;
   $("bar").hidden = wait;
   $("help").hidden = wait;
   if (wait) {
+    // The cards stay built (and the choices kept) in case the same round goes on.
     if (!waiting) {
       // Thanks only to those who submitted the round that ended.
       $("wait-title").textContent = saved !== null ? "Thank you" : first ? "Please wait" :
         "This round has ended";
-      if (lostText) say(lostText, true); else say("");
+      const why = lost();
+      say(why, why !== "");
       waiting = true;
     }
-    shown = null;
     refresh();
     return;
   }
+  const resumed = waiting && shown === state.generation;
   waiting = false;
   const submitted = state.state === "submitted";
   if (shown !== state.generation) {
+    const why = lost();
     shown = state.generation;
     confirmNone = false;
     saved = null;
     choice = new Map();
     if (submitted) adopt(state);
     build(state);
-    if (lostText) say(lostText + ` Round ${shown} has started.`, true);
+    if (why) say(why + ` Round ${shown} has started.`, true);
     else if (saved !== null) say("You already submitted this round; your choices are shown. You can change them until the next round starts.");
     else say(first ? "" : `Round ${shown} has started.`);
     if (!first) window.scrollTo(0, 0);
-    lostText = "";
     refresh();
     return;
+  }
+  // The same round goes on after a pause (an advance that did not happen): as it was.
+  if (resumed) {
+    say("");
+    refresh();
   }
   // Another window of the same link submitted other choices: the server's count.
   if (submitted && fresh && !sending && asText(state) !== saved) {
@@ -186,7 +191,7 @@ async function load() {
 }
 
 async function submit() {
-  if (shown === null || sending) return;
+  if (shown === null || waiting || sending) return;
   const { collect, save } = current();
   if (collect.length === 0 && !confirmNone) {
     confirmNone = true;
