@@ -396,14 +396,23 @@ pub fn check_writable_dir(dir: &Path) -> io::Result<()> {
 /// Creates output directory `dir` (and its parents) if missing. Something else in its place
 /// is an error that says what it is. The errors do not repeat the path: callers name it.
 pub fn create_output_dir(dir: &Path) -> io::Result<()> {
-    match std::fs::metadata(dir) {
-        Ok(m) if !m.is_dir() => Err(io::Error::new(
+    let not_a_dir = |what: String| {
+        io::Error::new(
             io::ErrorKind::AlreadyExists,
             format!(
-                "it is {}, expected a directory to write into (name a new or existing one)",
-                kind_of(m.file_type())
+                "it is {what}, expected a directory to write into (name a new or existing one)"
             ),
-        )),
+        )
+    };
+    match std::fs::metadata(dir) {
+        Ok(m) if !m.is_dir() => Err(not_a_dir(kind_of(m.file_type()).into())),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => match std::fs::read_link(dir) {
+            Ok(to) => Err(not_a_dir(format!(
+                "a symbolic link to {}, which does not exist",
+                to.display()
+            ))),
+            Err(_) => std::fs::create_dir_all(dir),
+        },
         _ => std::fs::create_dir_all(dir),
     }
 }

@@ -266,3 +266,41 @@ fn the_level_of_detail_is_recorded_and_never_mixed_on_resume() {
     let preview = std::fs::read(out.join("ind-002.gif")).unwrap();
     assert!(preview != full && preview != coarse, "its own mesh");
 }
+
+#[test]
+fn the_largest_size_renders_in_batches_that_fit_the_adapters_buffers() {
+    // 4096² (the largest `--size`): eight frames of it are twice lavapipe's 256 MiB buffer
+    // limit, so a batch takes fewer; it used to panic in wgpu's validation.
+    let dir = tmpdir("largest");
+    let pop = population(&dir, "1");
+    let out = dir.join("out");
+    let args = [
+        "render",
+        pop.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "-q",
+    ];
+    let big = [
+        "--size",
+        "4096",
+        "--frame-cap",
+        "1",
+        "--msaa",
+        "1",
+        "--json",
+    ];
+    let o = facevo(&[&args[..], &big].concat());
+    if !gpu_available(&o) {
+        return;
+    }
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["rendered"], 1, "{v}");
+    assert_eq!(v["failed"], serde_json::json!([]), "{v}");
+    let gif = std::fs::read(out.join("ind-001.gif")).unwrap();
+    assert_eq!(&gif[6..10], &[0, 16, 0, 16], "a 4096 × 4096 GIF screen");
+    let m: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("manifest.json")).unwrap()).unwrap();
+    assert!(m["individuals"][0]["frames"].as_u64().unwrap() > 1, "{m}");
+}

@@ -282,6 +282,33 @@ fn an_output_folder_that_is_a_file_is_named_as_one() {
         );
         assert_eq!(std::fs::read(&file).unwrap(), b"mine");
     }
+    // A link to nothing is named as one (facevo does not create a link's target).
+    let dangling = dir.join("dangling");
+    std::os::unix::fs::symlink(dir.join("nowhere"), &dangling).unwrap();
+    for args in [
+        vec!["render", s(&pop), "-o", s(&dangling)],
+        vec!["evolve", "-G", "1", "-o", s(&dangling)],
+    ] {
+        let e = fails(&facevo(&args));
+        assert!(
+            e.contains("a symbolic link to") && e.contains("nowhere"),
+            "{args:?}: {e}"
+        );
+        assert!(!dir.join("nowhere").exists());
+    }
+    // `evolve --render` finds a file where its render folder goes before any generation.
+    let run = dir.join("run");
+    std::fs::create_dir(&run).unwrap();
+    std::fs::write(run.join("render"), "mine").unwrap();
+    let e = fails(&facevo(&["evolve", "-G", "1", "--render", "-o", s(&run)]));
+    assert!(
+        e.contains("cannot render into") && e.contains("regular file"),
+        "{e}"
+    );
+    assert!(
+        !run.join("gen-001.tsv").exists(),
+        "a generation was written"
+    );
 }
 
 #[test]

@@ -146,7 +146,11 @@ fn a_round_through_the_api_with_bad_requests_refused() {
             "not found",
         ),
         (404, server.get(&format!("/api/admin/{ann}")), "not found"),
-        (404, server.get(&format!("/admin/{ann}")), "not found"),
+        (
+            404,
+            server.get(&format!("/admin/{ann}")),
+            "This link does not work",
+        ),
         // A page link a person opened: a page they can read, not JSON.
         (
             404,

@@ -813,6 +813,10 @@ fn time_spent_waiting_for_another_run_is_not_in_the_summary() {
         "{waited} s: the run did not wait for the lock"
     );
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // The run could not start before the lock was free: the wait is the difference.
     let seconds = v["seconds"].as_f64().unwrap();
-    assert!(seconds < 3.0, "{seconds} s: the 4 s wait was counted");
+    assert!(
+        waited - seconds > 3.5,
+        "{seconds} of {waited} s: the wait was counted"
+    );
 }

@@ -572,47 +572,45 @@ pub const MAX_COUNT: usize = 100_000;
 
 /// A count of individuals or users: 1 to [`MAX_COUNT`].
 pub fn parse_count(s: &str) -> Result<usize, String> {
+    whole_number(s, 1, MAX_COUNT as u64, "").map(|n| n as usize)
+}
+
+/// `s` as a whole number in `lo..=hi` (of what `of` says), or an error that names the range:
+/// a count with no upper bound aborted with an allocation failure.
+fn whole_number(s: &str, lo: u64, hi: u64, of: &str) -> Result<u64, String> {
     match s.parse::<u64>() {
-        Ok(n) if (1..=MAX_COUNT as u64).contains(&n) => Ok(n as usize),
+        Ok(n) if (lo..=hi).contains(&n) => Ok(n),
         _ => Err(format!(
-            "{s:?}: expected a whole number from 1 to {MAX_COUNT}"
+            "{s:?}: expected a whole number{of} from {lo} to {hi}"
         )),
     }
 }
 
-/// A parser for a whole number in `lo..=hi` whose error says so (a count with no upper bound
-/// aborted with an allocation failure).
-/// Frames per second: a whole number in [`AnimationSettings::FPS`] (settings and manifests
-/// hold it as one), with a message that says so for `29.97`.
-pub fn parse_fps(s: &str) -> Result<u32, String> {
-    let range = AnimationSettings::FPS;
-    match s.parse::<u32>() {
-        Ok(n) if range.contains(&n) => Ok(n),
-        _ => Err(format!(
-            "{s:?}: expected a whole number of frames per second from {} to {}",
-            range.start(),
-            range.end()
-        )),
-    }
-}
-
-/// A probability: a number from 0 to 1.
-pub fn parse_probability(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(p) if (0.0..=1.0).contains(&p) => Ok(p),
-        _ => Err(format!(
-            "{s:?}: expected a probability, a number from 0 to 1"
-        )),
-    }
-}
-
+/// A parser for a whole number in `lo..=hi`.
 pub fn count_in(
     lo: usize,
     hi: usize,
 ) -> impl Fn(&str) -> Result<usize, String> + Clone + Send + Sync + 'static {
-    move |s: &str| match s.parse::<u64>() {
-        Ok(n) if (lo as u64..=hi as u64).contains(&n) => Ok(n as usize),
-        _ => Err(format!("{s:?}: expected a whole number from {lo} to {hi}")),
+    move |s: &str| whole_number(s, lo as u64, hi as u64, "").map(|n| n as usize)
+}
+
+/// Frames per second: a whole number in [`AnimationSettings::FPS`] (settings and manifests
+/// hold it as one), with a message that says so for `29.97`.
+pub fn parse_fps(s: &str) -> Result<u32, String> {
+    let (lo, hi) = (
+        *AnimationSettings::FPS.start(),
+        *AnimationSettings::FPS.end(),
+    );
+    whole_number(s, lo.into(), hi.into(), " of frames per second").map(|n| n as u32)
+}
+
+/// A probability (pc, pm): a number in [`facevo::iga::evolution::PROBABILITY`].
+pub fn parse_probability(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(p) if facevo::iga::evolution::PROBABILITY.contains(&p) => Ok(p),
+        _ => Err(format!(
+            "{s:?}: expected a probability, a number from 0 to 1"
+        )),
     }
 }
 

@@ -4,6 +4,7 @@ use super::common::{
     create_dir, run_render, write_file, JobsOpt, LoopOptions, OperatorOpts, QuietOpt, RenderOpts,
     UsersOptions,
 };
+use anyhow::Context as _;
 use facevo::batch::{default_gpu_workers, plan, BatchRequest, Formats};
 use facevo::iga::evolution::evolve_with_simulated_users;
 use facevo::population::{write_text, Individual};
@@ -69,6 +70,17 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
         );
     }
     let rig = if args.render {
+        // The render folder too: something else in its place would stop the run after the
+        // generations are written.
+        let render = args.output.join("render");
+        if std::fs::symlink_metadata(&render).is_ok_and(|m| !m.is_dir()) {
+            facevo::fsutil::create_output_dir(&render).with_context(|| {
+                format!(
+                    "cannot render into {} (nothing was written)",
+                    render.display()
+                )
+            })?;
+        }
         Some(args.rendering.rig.load()?)
     } else {
         None

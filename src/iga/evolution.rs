@@ -33,6 +33,9 @@ impl BreedingConfig {
 /// generation compares every pair, SPEC §6).
 pub const POPULATION_SIZE: std::ops::RangeInclusive<usize> = 3..=1000;
 
+/// What pc and pm may be (SPEC §3.2): probabilities.
+pub const PROBABILITY: std::ops::RangeInclusive<f64> = 0.0..=1.0;
+
 /// One simulated evolution run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EvolutionConfig {
@@ -77,7 +80,7 @@ impl EvolutionConfig {
             ("pc", self.breeding.crossover_rate),
             ("pm", self.breeding.mutation_rate),
         ] {
-            if !(0.0..=1.0).contains(&v) {
+            if !PROBABILITY.contains(&v) {
                 return Err(ConfigError::Probability { name, value: v });
             }
         }

@@ -78,6 +78,20 @@ impl<'r, I: Iterator<Item = PosedFrame>> FrameStream<'r, I> {
             (_, Some(upper)) => (upper.max(1) as u32).min(s.frames_per_batch),
             _ => s.frames_per_batch,
         };
+        // A batch's images share one readback buffer: large frames go fewer to a batch (eight
+        // 4096² frames are twice lavapipe's 256 MiB buffer limit).
+        let per_frame = image_bytes(s.width, s.height) * if s.depth { 2 } else { 1 };
+        let fit = (max / per_frame).min(u64::from(u32::MAX)) as u32;
+        if fit == 0 {
+            return Err(RenderError::Settings {
+                field: "size",
+                value: format!("{}x{}", s.width, s.height),
+                expected: format!(
+                    "a frame whose readback fits the adapter's {max}-byte buffer limit"
+                ),
+            });
+        }
+        let batch_len = batch_len.min(fit);
         let gpu = &renderer.gpu;
         let topology = Topology::upload(gpu, mesh, &mut renderer.pipelines.albedo)?;
         if !topology.albedo_groups.is_empty() {

@@ -312,10 +312,12 @@ pub(crate) fn group_records(
         match r.action.as_str() {
             "collect" => users[k].1.push(r.id.clone()),
             "save" => users[k].2.push(r.id.clone()),
-            _ => {
+            "none" => {
                 lines[k].0.get_or_insert(r.line);
                 continue;
             }
+            // Reported by `csv_records_and_problems`; nothing to group.
+            _ => continue,
         }
         lines[k].1.get_or_insert(r.line);
     }

@@ -130,7 +130,7 @@ impl SessionSettings {
             ("mutation_rate", self.mutation_rate),
             ("crossover_rate", self.crossover_rate),
         ] {
-            if !(0.0..=1.0).contains(&v) {
+            if !crate::iga::evolution::PROBABILITY.contains(&v) {
                 return Err(format!("{name} = {v}: expected a probability in [0, 1]"));
             }
         }

@@ -203,6 +203,11 @@ fn an_import_reports_every_problem_of_every_line_at_once() {
         );
     }
     assert!(s.ratings(1).unwrap().is_empty(), "nothing is written");
+    // A bad action is that line's only problem: not a "none" that contradicts choices.
+    std::fs::write(&csv, "ivy,g001-01,like\nivy,g001-02,collect\n").unwrap();
+    let e = s.import_ratings(&csv).unwrap_err().to_string();
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(e.contains("r.csv:line 1: action \"like\""), "{e}");
 }
 
 #[test]

@@ -100,13 +100,19 @@ function render(s) {
   }
 }
 
+let asked = 0, answered = 0; // numbers of the requests sent and of the newest one drawn
 async function load() {
+  const mine = ++asked;
   try {
     const r = await fetch(api, { cache: "no-store" });
     const s = await r.json();
     if (!r.ok) throw new Error(s.error || r.statusText);
+    // An answer overtaken by a newer one (a button's reload beside the poll) is old news.
+    if (mine < answered) return;
+    answered = mine;
     render(s);
   } catch (e) {
+    if (mine < answered) return;
     say("Cannot reach the study server (" + e.message + "). Retrying…", true);
     said = "offline";
   }
@@ -126,6 +132,5 @@ $("csv").href = api + "/export.csv";
 $("json").href = api + "/export.json";
 // One poll at a time: the next starts 2 s after the last one ended.
 (async function poll() {
-  await load();
-  setTimeout(poll, 2000);
+  try { await load(); } finally { setTimeout(poll, 2000); }
 })();

@@ -109,7 +109,8 @@ function show(state, fresh) {
   const first = !started;
   started = true;
   // Why choices on screen will not count: the round they were made in ended unsent.
-  const lost = () => shown !== null && unsent() ? `Round ${shown} ended before your ` +
+  // (Not while a submit is out: its answer says whether the choices counted.)
+  const lost = () => shown !== null && !sending && unsent() ? `Round ${shown} ended before your ` +
     `${saved === null ? "choices were" : "last changes were"} sent; they were not counted.` : "";
   $("wait").hidden = !wait;
   $("grid").hidden = wait;
@@ -119,8 +120,8 @@ function show(state, fresh) {
     // The cards stay built (and the choices kept) in case the same round goes on.
     if (!waiting) {
       // Thanks only to those who submitted the round that ended.
-      $("wait-title").textContent = saved !== null ? "Thank you" : first ? "Please wait" :
-        "This round has ended";
+      $("wait-title").textContent = saved !== null || sending ? "Thank you" :
+        first ? "Please wait" : "This round has ended";
       const why = lost();
       say(why, why !== "");
       waiting = true;
@@ -214,9 +215,14 @@ async function submit() {
       throw new Error(`round ${generation} has ended, so these choices were not counted. The page shows the next round as soon as it is ready.`);
     }
     if (!r.ok) throw new Error(body.error || r.statusText);
-    saved = asText({ collect, save });
     confirmNone = false;
-    say("Saved. Thank you! Please wait for the next round: this page updates by itself. You can still change your choices until then.");
+    if (shown === generation) {
+      saved = asText({ collect, save });
+      say("Saved. Thank you! Please wait for the next round: this page updates by itself. You can still change your choices until then.");
+    } else {
+      // The next round came while the answer was on its way: these choices counted for theirs.
+      say(`Saved: your choices for round ${generation} count. Round ${shown} has started.`);
+    }
   } catch (e) {
     say("Not saved: " + e.message, true);
   }
@@ -231,6 +237,5 @@ $("submit").addEventListener("click", submit);
 say("Loading the faces…");
 // One poll at a time: the next starts 2 s after the last one ended.
 (async function poll() {
-  await load();
-  setTimeout(poll, 2000);
+  try { await load(); } finally { setTimeout(poll, 2000); }
 })();
