@@ -13,6 +13,8 @@ Errors are :class:`FacevoError` (a ``ValueError``) with the library's message.
 
 from __future__ import annotations
 
+import operator
+import threading
 from typing import Optional, Sequence, Tuple, Union
 
 from ._facevo import (
@@ -62,6 +64,16 @@ __all__ = [
 # small animation.
 _renderer: Optional[Tuple[tuple, Renderer]] = None
 _poser: Optional[Tuple[Optional[str], Poser]] = None
+# Threads calling render() or pose() at once share the cache (the renderer itself takes turns).
+_cache_lock = threading.Lock()
+
+
+def _size_key(size) -> Union[int, Tuple[int, int]]:
+    """``size`` as the cache key: an int (numpy integers too) or a (width, height) pair."""
+    try:
+        return operator.index(size)
+    except TypeError:
+        return tuple(size)
 
 
 def render(
@@ -85,13 +97,16 @@ def render(
     hold a :class:`Renderer` yourself to keep several.
     """
     global _renderer
-    key = (size if isinstance(size, int) else tuple(size), msaa, tuple(background), depth,
-           shadows, adapter, None if rig is None else str(rig))
-    if _renderer is None or _renderer[0] != key:
-        _renderer = None  # release the old device before opening another
-        _renderer = (key, Renderer(size, msaa=msaa, background=background, depth=depth,
-                                   shadows=shadows, adapter=adapter, rig=rig))
-    return _renderer[1].render(genes, frame_cap, easing)
+    size = _size_key(size)
+    background = tuple(background)
+    key = (size, msaa, background, depth, shadows, adapter, None if rig is None else str(rig))
+    with _cache_lock:
+        if _renderer is None or _renderer[0] != key:
+            _renderer = None  # release the old device before opening another
+            _renderer = (key, Renderer(size, msaa=msaa, background=background, depth=depth,
+                                       shadows=shadows, adapter=adapter, rig=rig))
+        renderer = _renderer[1]
+    return renderer.render(genes, frame_cap, easing)
 
 
 def pose(genes, frame_cap: int = 10, easing: str = "smoothstep", *, rig: Optional[str] = None):
@@ -101,7 +116,8 @@ def pose(genes, frame_cap: int = 10, easing: str = "smoothstep", *, rig: Optiona
     """
     global _poser
     key = None if rig is None else str(rig)
-    if _poser is None or _poser[0] != key:
-        _poser = (key, Poser(rig))
-    p = _poser[1]
+    with _cache_lock:
+        if _poser is None or _poser[0] != key:
+            _poser = (key, Poser(rig))
+        p = _poser[1]
     return p.pose(genes, frame_cap, easing), p.faces

@@ -36,7 +36,8 @@ fn err(e: impl std::fmt::Display) -> PyErr {
     FacevoError::new_err(e.to_string())
 }
 
-/// A validated 134-gene chromosome (SPEC §2).
+/// A validated 134-gene chromosome (SPEC §2): `Chromosome(genes)` checks 134 numbers (every
+/// gene in its range, flags 0 or 1).
 #[pyclass(module = "facevo", frozen, eq, from_py_object)]
 #[derive(Clone, PartialEq)]
 struct Chromosome {
@@ -110,6 +111,7 @@ fn xyz_array<'py>(
 impl Chromosome {
     /// Validates 134 genes (every gene in its range, flags 0 or 1).
     #[new]
+    #[pyo3(text_signature = "(genes)")]
     fn new(genes: &Bound<'_, PyAny>) -> PyResult<Self> {
         Ok(Chromosome {
             inner: chromosome_of(genes)?,
@@ -195,6 +197,9 @@ impl Chromosome {
 }
 
 /// One member of a population file: an id, its chromosome, and any extra JSON Lines fields.
+///
+/// `id` must be a valid id (letters, digits, `-`, `_`, `.`; see the README); `extra` holds
+/// JSON-serialisable fields written back to JSON Lines (not `id` or `genes`).
 #[pyclass(module = "facevo", from_py_object)]
 #[derive(Clone)]
 struct Individual {
@@ -234,24 +239,33 @@ impl Individual {
     /// `id` must be a valid id (letters, digits, `-`, `_`, `.`; see the README); `extra` holds
     /// JSON-serialisable fields written back to JSON Lines.
     #[new]
-    #[pyo3(signature = (id, chromosome, extra=None))]
+    #[pyo3(signature = (id, chromosome, extra=None), text_signature = "(id, chromosome, extra=None)")]
     fn new(
         id: String,
         chromosome: &Bound<'_, PyAny>,
         extra: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        population::validate_id(&id).map_err(|e| err(format!("id {id:?}: {e}")))?;
-        let extra = match extra {
+        population::validate_id(&id).map_err(|e| err(format!("id: {e}")))?;
+        let extra: serde_json::Map<String, serde_json::Value> = match extra {
             None => Default::default(),
             Some(d) => {
-                let json: String = d
-                    .py()
-                    .import("json")?
-                    .call_method1("dumps", (d,))?
+                // Strict JSON: NaN and infinities are refused here, where the key is known.
+                let dumps = d.py().import("json")?.getattr("dumps")?;
+                let kwargs = PyDict::new(d.py());
+                kwargs.set_item("allow_nan", false)?;
+                let json: String = dumps
+                    .call((d,), Some(&kwargs))
+                    .map_err(|e| err(format!("extra: {e} (expected JSON values)")))?
                     .extract()?;
-                serde_json::from_str(&json).map_err(err)?
+                serde_json::from_str(&json).map_err(|e| err(format!("extra: {e}")))?
             }
         };
+        // A JSON Lines record's own fields: an extra of the same name would be dropped.
+        if let Some(key) = ["id", "genes"].into_iter().find(|k| extra.contains_key(*k)) {
+            return Err(err(format!(
+                "extra: key {key:?} is the record's own field; expected other names"
+            )));
+        }
         Ok(Individual {
             id,
             chromosome: Chromosome {
@@ -303,6 +317,22 @@ fn individuals_of(items: &Bound<'_, PyAny>) -> PyResult<Vec<RsIndividual>> {
 }
 
 fn population_bytes(individuals: &[RsIndividual], format: &str, header: &str) -> PyResult<Vec<u8>> {
+    // Only files that `read_population` (and the CLI) read back: one or more individuals,
+    // each id once.
+    if individuals.is_empty() {
+        return Err(err(
+            "individuals: none, expected at least one (a population file has one or more)",
+        ));
+    }
+    let mut seen = std::collections::HashMap::new();
+    for (i, ind) in individuals.iter().enumerate() {
+        if let Some(first) = seen.insert(ind.id.as_str(), i) {
+            return Err(err(format!(
+                "individuals[{i}]: id {:?} is also individuals[{first}]'s: expected each id once",
+                ind.id
+            )));
+        }
+    }
     let mut out = Vec::new();
     match format {
         "text" => population::write_text(&mut out, individuals, header),
@@ -364,9 +394,24 @@ fn animation(
 
 /// An offscreen renderer of whole animations (pose → render, SPEC §4–5); open once, render
 /// many chromosomes. Rendering releases the GIL.
+///
+/// `size`: an int (square) or `(width, height)`; `background`: sRGB RGBA 0–255;
+/// `adapter`: "cpu" (lavapipe, the same pixels everywhere), "gpu", "auto" or a name
+/// substring; `rig`: a `*.rig.json` path, default the embedded head.
 #[pyclass(module = "facevo")]
 struct Renderer {
-    inner: AnimationRenderer,
+    /// Locked for each render, so that threads sharing one renderer take turns (each waits
+    /// without the GIL) instead of failing to borrow it.
+    inner: std::sync::Mutex<AnimationRenderer>,
+    settings: RenderSettings,
+    adapter: String,
+}
+
+impl Renderer {
+    fn lock(&self) -> std::sync::MutexGuard<'_, AnimationRenderer> {
+        // A render that panicked leaves nothing half-done that the next one reads.
+        self.inner.lock().unwrap_or_else(|e| e.into_inner())
+    }
 }
 
 #[pymethods]
@@ -376,7 +421,8 @@ impl Renderer {
     /// substring; `rig`: a `*.rig.json` path, default the embedded head.
     #[new]
     #[allow(clippy::too_many_arguments)] // Python keyword arguments
-    #[pyo3(signature = (size=SizeArg::Square(256), *, msaa=4, background=(232, 234, 238, 255), depth=false, shadows=true, adapter="cpu", rig=None))]
+    #[pyo3(signature = (size=SizeArg::Square(256), *, msaa=4, background=(232, 234, 238, 255), depth=false, shadows=true, adapter="cpu", rig=None),
+           text_signature = "(size=256, *, msaa=4, background=(232, 234, 238, 255), depth=False, shadows=True, adapter='cpu', rig=None)")]
     fn new(
         py: Python<'_>,
         size: SizeArg,
@@ -404,9 +450,15 @@ impl Renderer {
         };
         let rig = load_rig(rig)?;
         let inner = py
-            .detach(|| AnimationRenderer::new(&rig, settings))
+            .detach(|| AnimationRenderer::new(&rig, settings.clone()))
             .map_err(err)?;
-        Ok(Renderer { inner })
+        let adapter = inner.adapter_description();
+        let settings = inner.settings().clone();
+        Ok(Renderer {
+            inner: std::sync::Mutex::new(inner),
+            settings,
+            adapter,
+        })
     }
 
     /// Renders the animation of `genes`: uint8 RGBA (frames, height, width, 4), sRGB, straight
@@ -414,21 +466,19 @@ impl Renderer {
     /// inf on background.
     #[pyo3(signature = (genes, frame_cap=10, easing="smoothstep"))]
     fn render<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         genes: &Bound<'py, PyAny>,
         frame_cap: u32,
         easing: &str,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (c, timing) = animation(genes, frame_cap, easing)?;
-        let inner = &mut self.inner;
-        let frames = py.detach(|| inner.render(&c, &timing)).map_err(err)?;
-        let (w, h) = (
-            inner.settings().width as usize,
-            inner.settings().height as usize,
-        );
+        let frames = py
+            .detach(|| self.lock().render(&c, &timing))
+            .map_err(err)?;
+        let (w, h) = (self.settings.width as usize, self.settings.height as usize);
         let n = frames.len();
-        let want_depth = inner.settings().depth;
+        let want_depth = self.settings.depth;
         let mut rgba = Vec::with_capacity(n * w * h * 4);
         let mut depth = Vec::with_capacity(if want_depth { n * w * h } else { 0 });
         for f in frames {
@@ -448,27 +498,32 @@ impl Renderer {
 
     /// Frames in the animation of `genes` (SPEC §3: 1 + T₁ + T₂).
     #[pyo3(signature = (genes, frame_cap=10))]
-    fn frame_count(&self, genes: &Bound<'_, PyAny>, frame_cap: u32) -> PyResult<u32> {
+    fn frame_count(
+        &self,
+        py: Python<'_>,
+        genes: &Bound<'_, PyAny>,
+        frame_cap: u32,
+    ) -> PyResult<u32> {
         let (c, timing) = animation(genes, frame_cap, "smoothstep")?;
-        Ok(self.inner.frame_count(&c, &timing))
+        Ok(py.detach(|| self.lock().frame_count(&c, &timing)))
     }
 
     /// (width, height) of the frames.
     #[getter]
     fn size(&self) -> (u32, u32) {
-        (self.inner.settings().width, self.inner.settings().height)
+        (self.settings.width, self.settings.height)
     }
 
     /// Whether frames come with depth.
     #[getter]
     fn depth(&self) -> bool {
-        self.inner.settings().depth
+        self.settings.depth
     }
 
     /// Adapter and driver that render, e.g. `llvmpipe (LLVM 15.0.6, 256 bits) / Mesa …`.
     #[getter]
     fn adapter(&self) -> String {
-        self.inner.adapter_description()
+        self.adapter.clone()
     }
 }
 
@@ -612,9 +667,32 @@ fn sim_i(population: &Bound<'_, PyAny>, weights: Option<Vec<f64>>) -> PyResult<f
 
 /// The collect and save thresholds (thc, thv) of eq 12 for a generation's simI.
 #[pyfunction]
-fn thresholds(sim_i: f64) -> (f64, f64) {
+fn thresholds(sim_i: f64) -> PyResult<(f64, f64)> {
+    check_sim_i(sim_i)?;
     let t = users::thresholds(sim_i);
-    (t.collect, t.save)
+    Ok((t.collect, t.save))
+}
+
+/// simI (eq 5) is a mean of similarities: a number in [0, 1].
+fn check_sim_i(sim_i: f64) -> PyResult<()> {
+    if (0.0..=1.0).contains(&sim_i) {
+        Ok(())
+    } else {
+        Err(err(format!("sim_i = {sim_i}: expected a number in [0, 1] (eq 5)")))
+    }
+}
+
+/// Fitness values (eq 10 counts votes): one or more, each finite and ≥ 0.
+fn check_fitness(fitness: &[f64]) -> PyResult<()> {
+    if fitness.is_empty() {
+        return Err(err("fitness: empty, expected one value per individual"));
+    }
+    match fitness.iter().enumerate().find(|(_, v)| !v.is_finite() || **v < 0.0) {
+        Some((i, v)) => Err(err(format!(
+            "fitness[{i}] = {v}: expected a finite number ≥ 0 (eq 10 counts votes)"
+        ))),
+        None => Ok(()),
+    }
 }
 
 /// The history of fitness variance across generations that div(t) (eq 5–7) needs; pass the
@@ -633,8 +711,10 @@ impl DiversityTracker {
     }
 
     /// Records one rated generation; returns its div(t).
-    fn observe(&mut self, fitness: Vec<f64>, sim_i: f64) -> f64 {
-        self.inner.observe(&fitness, sim_i).div
+    fn observe(&mut self, fitness: Vec<f64>, sim_i: f64) -> PyResult<f64> {
+        check_fitness(&fitness)?;
+        check_sim_i(sim_i)?;
+        Ok(self.inner.observe(&fitness, sim_i).div)
     }
 }
 
@@ -764,15 +844,7 @@ fn evolve(
             parents.len()
         )));
     }
-    if let Some((i, v)) = fitness
-        .iter()
-        .enumerate()
-        .find(|(_, v)| !v.is_finite() || **v < 0.0)
-    {
-        return Err(err(format!(
-            "fitness[{i}] = {v}: expected a finite number ≥ 0 (eq 10 counts votes)"
-        )));
-    }
+    check_fitness(&fitness)?;
     let breeding = BreedingConfig {
         crossover_rate,
         mutation_rate,
@@ -788,12 +860,24 @@ fn evolve(
     .validate()
     .map_err(err)?;
     let mut fresh = RsTracker::new();
-    let mut borrowed = history.map(|h| h.borrow_mut());
+    // Held only for this generation's state, not while breeding; a tracker in use by another
+    // thread's call is an error to fix (a tracker follows one evolution), not a panic.
+    let mut borrowed = match history.map(|h| h.try_borrow_mut()).transpose() {
+        Ok(b) => b,
+        Err(_) => {
+            return Err(err(
+                "history: this DiversityTracker is in use by another call at the same time; \
+                 a tracker follows one evolution, generation by generation (give each thread \
+                 its own)",
+            ))
+        }
+    };
     let tracker = match borrowed.as_mut() {
         Some(h) => &mut h.inner,
         None => &mut fresh,
     };
     let state = population_state(&parents, &fitness, &weights, tracker);
+    drop(borrowed);
     let mut rng = facevo::rng::substream(seed, stream);
     let next =
         py.detach(|| next_generation_carrying_best(&parents, &fitness, state, &breeding, &mut rng));
@@ -874,6 +958,9 @@ fn evolve_simulated<'py>(
 
 #[pymodule]
 fn _facevo(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // NumPy's C API now, not at the first array: loading it later, while Ctrl-C is pending,
+    // fails inside a call and panics.
+    PyArray1::<u8>::zeros(m.py(), [0], false);
     m.add("FacevoError", m.py().get_type::<FacevoError>())?;
     m.add("GENE_COUNT", GENE_COUNT)?;
     m.add_class::<Chromosome>()?;

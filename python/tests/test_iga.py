@@ -64,6 +64,14 @@ def test_evolve_one_generation_is_seeded_and_carries_the_two_fittest(population)
         facevo.evolve(population, fitness, seed=1, operator="nope")
     with pytest.raises(facevo.FacevoError, match="pm"):
         facevo.evolve(population, fitness, seed=1, mutation_rate=2.0)
+    # simI and fitness are checked wherever they are taken.
+    for bad in (float("nan"), -5.0, 7.0):
+        with pytest.raises(facevo.FacevoError, match="sim_i"):
+            facevo.thresholds(bad)
+    with pytest.raises(facevo.FacevoError, match=r"fitness\[0\] = NaN"):
+        h.observe([float("nan")], 0.5)
+    with pytest.raises(facevo.FacevoError, match="empty"):
+        h.observe([], 0.5)
 
 
 def test_evolve_simulated_matches_the_cli_metrics(tmp_path, cli):

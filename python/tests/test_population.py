@@ -66,7 +66,23 @@ def test_bad_files_name_the_file_line_and_value(tmp_path):
         facevo.read_population(tmp_path / "missing.tsv")
     with pytest.raises(facevo.FacevoError, match=r"<mine>"):
         facevo.parse_population("x\t1\n", source="<mine>")
+    one = [facevo.Individual("a", facevo.Chromosome.neutral())]
     with pytest.raises(facevo.FacevoError, match="is a directory"):
-        facevo.write_population(tmp_path, [])
+        facevo.write_population(tmp_path, one)
+
+
+def test_only_files_that_read_back_are_written(tmp_path):
+    """No file that read_population (or the CLI) would refuse: none, or an id twice."""
+    c = facevo.Chromosome.neutral()
+    with pytest.raises(facevo.FacevoError, match="none"):
+        facevo.write_population(tmp_path / "empty.tsv", [])
+    with pytest.raises(facevo.FacevoError, match=r'individuals\[1\]: id "a"'):
+        facevo.write_population(tmp_path / "dup.tsv", [facevo.Individual("a", c)] * 2)
+    assert not list(tmp_path.iterdir())
+    # JSON Lines records' own fields and NaN are refused where the extra is given.
+    with pytest.raises(facevo.FacevoError, match='key "id"'):
+        facevo.Individual("b", c, {"id": "zzz", "note": 1})
+    with pytest.raises(facevo.FacevoError, match="extra"):
+        facevo.Individual("b", c, {"note": float("nan")})
     with pytest.raises(facevo.FacevoError, match="format"):
-        facevo.format_population([], format="csv")
+        facevo.format_population([facevo.Individual("a", c)], format="csv")

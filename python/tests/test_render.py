@@ -86,6 +86,29 @@ def test_rendering_releases_the_gil(chromosome):
     assert ticks > 1000
 
 
+def test_threads_sharing_one_renderer_take_turns(chromosome):
+    """One Renderer (and facevo.render) used from several threads: each call waits its turn."""
+    r = facevo.Renderer(SIZE, msaa=1)
+    want = r.render(chromosome, frame_cap=2)
+    results, errors = [], []
+
+    def work(call):
+        try:
+            results.append(call())
+        except Exception as e:  # noqa: BLE001 (collected for the assertion)
+            errors.append(e)
+
+    calls = [lambda: r.render(chromosome, frame_cap=2)] * 3 + \
+        [lambda: facevo.render(chromosome, size=np.int64(SIZE), frame_cap=2, msaa=1)] * 3
+    threads = [threading.Thread(target=work, args=(c,)) for c in calls]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == [] and len(results) == 6
+    assert all(np.array_equal(x, want) for x in results)
+
+
 def test_bad_settings_raise_facevo_error(chromosome):
     with pytest.raises(facevo.FacevoError, match="frame cap 0"):
         facevo.render(chromosome, size=SIZE, frame_cap=0)
