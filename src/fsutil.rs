@@ -217,21 +217,16 @@ pub fn output_target(path: &Path) -> io::Result<OutputTarget> {
             ),
         )),
         Ok(_) => Ok(OutputTarget::Through(path.to_path_buf())),
-        Err(e) if e.kind() == io::ErrorKind::NotFound => match std::fs::symlink_metadata(path) {
-            Ok(l) if l.file_type().is_symlink() => {
-                let to = std::fs::read_link(path)
-                    .map(|t| t.display().to_string())
-                    .unwrap_or_default();
-                Err(io::Error::new(
-                    io::ErrorKind::NotFound,
-                    format!(
-                        "{}: is a symbolic link to {to}, which does not exist; facevo \
-                             writes through links but does not create their targets",
-                        path.display()
-                    ),
-                ))
-            }
-            _ => Ok(OutputTarget::Replace(path.to_path_buf())),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => match dangling_link(path) {
+            Some(to) => Err(io::Error::new(
+                io::ErrorKind::NotFound,
+                format!(
+                    "{}: is {to}; facevo writes through links but does not create their \
+                     targets",
+                    path.display()
+                ),
+            )),
+            None => Ok(OutputTarget::Replace(path.to_path_buf())),
         },
         Err(e) => Err(named(path, e)),
     }
@@ -393,28 +388,42 @@ pub fn check_writable_dir(dir: &Path) -> io::Result<()> {
     result.map_err(not_writable)
 }
 
-/// Creates output directory `dir` (and its parents) if missing. Something else in its place
-/// is an error that says what it is. The errors do not repeat the path: callers name it.
-pub fn create_output_dir(dir: &Path) -> io::Result<()> {
-    let not_a_dir = |what: String| {
-        io::Error::new(
-            io::ErrorKind::AlreadyExists,
-            format!(
-                "it is {what}, expected a directory to write into (name a new or existing one)"
-            ),
-        )
-    };
-    match std::fs::metadata(dir) {
-        Ok(m) if !m.is_dir() => Err(not_a_dir(kind_of(m.file_type()).into())),
-        Err(e) if e.kind() == io::ErrorKind::NotFound => match std::fs::read_link(dir) {
-            Ok(to) => Err(not_a_dir(format!(
-                "a symbolic link to {}, which does not exist",
-                to.display()
-            ))),
-            Err(_) => std::fs::create_dir_all(dir),
-        },
-        _ => std::fs::create_dir_all(dir),
+/// "a symbolic link to TARGET, which does not exist" when `path` is a link to nothing.
+fn dangling_link(path: &Path) -> Option<String> {
+    let link = std::fs::symlink_metadata(path).ok()?;
+    if !link.file_type().is_symlink() || std::fs::metadata(path).is_ok() {
+        return None;
     }
+    let to = std::fs::read_link(path).ok()?;
+    Some(format!(
+        "a symbolic link to {}, which does not exist",
+        to.display()
+    ))
+}
+
+/// Ok when `dir` can be an output directory: missing (it will be made) or a directory.
+/// Something else in its place is an error that says what it is; the errors do not repeat
+/// the path: callers name it.
+pub fn check_output_dir(dir: &Path) -> io::Result<()> {
+    let what = match std::fs::metadata(dir) {
+        Ok(m) if !m.is_dir() => kind_of(m.file_type()).to_string(),
+        Err(_) => match dangling_link(dir) {
+            Some(link) => link,
+            None => return Ok(()),
+        },
+        Ok(_) => return Ok(()),
+    };
+    Err(io::Error::new(
+        io::ErrorKind::AlreadyExists,
+        format!("it is {what}, expected a directory to write into (name a new or existing one)"),
+    ))
+}
+
+/// Creates output directory `dir` (and its parents) if missing, after
+/// [`check_output_dir`].
+pub fn create_output_dir(dir: &Path) -> io::Result<()> {
+    check_output_dir(dir)?;
+    std::fs::create_dir_all(dir)
 }
 
 /// An advisory lock on `path` (created if missing): exclusive or shared. When another process

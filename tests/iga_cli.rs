@@ -226,7 +226,7 @@ fn evolve_refuses_a_folder_with_later_generations_of_another_run() {
     let o = evolve("3", "3");
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(
-        !o.status.success() && e.contains("metrics.csv: is a directory"),
+        !o.status.success() && e.contains("metrics.csv is a directory"),
         "{e}"
     );
     assert_eq!(std::fs::read(out.join("gen-001.tsv")).unwrap(), replaced);

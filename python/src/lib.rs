@@ -450,7 +450,7 @@ impl Renderer {
         };
         let rig = load_rig(rig)?;
         let inner = py
-            .detach(|| AnimationRenderer::new(&rig, settings.clone()))
+            .detach(|| AnimationRenderer::new(&rig, settings))
             .map_err(err)?;
         let adapter = inner.adapter_description();
         let settings = inner.settings().clone();

@@ -234,7 +234,7 @@ pub fn run_batch(
         _ => Manifest::new(settings.clone()),
     };
     remove_stale_temporaries(out, &mine, &manifest_name)?;
-    let (previous, recorded) = previous_entries(out, settings)?;
+    let (previous, mut recorded) = previous_entries(out, settings)?;
     journal.start(settings)?;
     let mut summary = Summary {
         manifest: manifest_path.clone(),
@@ -261,7 +261,8 @@ pub fn run_batch(
                 progress.done(&job.name, &Outcome::Skipped);
             }
             _ => {
-                let outputs = recorded.get(&job.name).cloned().unwrap_or_default();
+                // Each name is one job's: its record moves to it.
+                let outputs = recorded.remove(&job.name).unwrap_or_default();
                 todo.push((job, hash, outputs));
             }
         }

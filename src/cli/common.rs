@@ -279,6 +279,15 @@ pub struct QuietOpt {
     pub quiet: bool,
 }
 
+impl QuietOpt {
+    /// A command's closing line on stderr, unless `-q`.
+    pub fn note(&self, line: impl std::fmt::Display) {
+        if !self.quiet {
+            eprintln!("{line}");
+        }
+    }
+}
+
 /// `--json`.
 #[derive(clap::Args, Clone, Debug)]
 pub struct JsonOpt {

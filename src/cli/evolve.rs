@@ -60,27 +60,23 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
         .map(|t| args.output.join(format!("gen-{t:03}.tsv")))
         .collect();
     targets.push(args.output.join("metrics.csv"));
-    // `write_file` renames over each: only a folder in the way stops it.
-    if let Some(folder) =
-        (targets.iter()).find(|p| std::fs::symlink_metadata(p).is_ok_and(|m| m.is_dir()))
-    {
-        anyhow::bail!(
-            "cannot write {}: is a directory, expected a file to write (nothing was written)",
-            folder.display()
-        );
+    // By the rules `create_dir` and `write_file` (an atomic replacement) follow.
+    facevo::fsutil::check_output_dir(&args.output)
+        .with_context(|| format!("cannot create directory {}", args.output.display()))?;
+    for path in &targets {
+        facevo::fsutil::check_replaceable(path)
+            .with_context(|| format!("cannot write {} (nothing was written)", path.display()))?;
     }
     let rig = if args.render {
         // The render folder too: something else in its place would stop the run after the
         // generations are written.
         let render = args.output.join("render");
-        if std::fs::symlink_metadata(&render).is_ok_and(|m| !m.is_dir()) {
-            facevo::fsutil::create_output_dir(&render).with_context(|| {
-                format!(
-                    "cannot render into {} (nothing was written)",
-                    render.display()
-                )
-            })?;
-        }
+        facevo::fsutil::check_output_dir(&render).with_context(|| {
+            format!(
+                "cannot render into {} (nothing was written)",
+                render.display()
+            )
+        })?;
         Some(args.rendering.rig.load()?)
     } else {
         None

@@ -131,13 +131,11 @@ fn new(a: NewArgs) -> anyhow::Result<ExitCode> {
             serde_json::json!({"generation": 1, "render_dir": render_dir.display().to_string()})
         );
     }
-    if !a.run.run.quiet.quiet {
-        eprintln!(
-            "session {} created: generation 1 is in {}",
-            a.dir.display(),
-            render_dir.display()
-        );
-    }
+    a.run.run.quiet.note(format_args!(
+        "session {} created: generation 1 is in {}",
+        a.dir.display(),
+        render_dir.display()
+    ));
     Ok(ExitCode::SUCCESS)
 }
 
@@ -208,8 +206,8 @@ fn next(a: NextArgs) -> anyhow::Result<ExitCode> {
             "generation {g} was not fully rendered (interrupted?); rendered it now in {}. Rate it, then run next.",
             dir.display()
         );
-    } else if !a.run.run.quiet.quiet {
-        eprintln!("generation {shown} is in {}", dir.display());
+    } else {
+        (a.run.run.quiet).note(format_args!("generation {shown} is in {}", dir.display()));
     }
     Ok(ExitCode::SUCCESS)
 }

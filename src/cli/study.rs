@@ -128,14 +128,12 @@ fn new(a: NewArgs) -> anyhow::Result<ExitCode> {
             serde_json::json!({"generation": 1, "arms": study.settings().arms})
         );
     }
-    if !a.run.quiet.quiet {
-        eprintln!(
-            "study {} created with arms {}: generation 1 is rendered. Next: facevo study invite {} NAME…",
-            a.dir.display(),
-            study.settings().arms.join(", "),
-            a.dir.display()
-        );
-    }
+    a.run.quiet.note(format_args!(
+        "study {} created with arms {}: generation 1 is rendered. Next: facevo study invite {} NAME…",
+        a.dir.display(),
+        study.settings().arms.join(", "),
+        a.dir.display()
+    ));
     Ok(ExitCode::SUCCESS)
 }
 
@@ -247,9 +245,9 @@ fn advance(a: AdvanceArgs) -> anyhow::Result<ExitCode> {
     if a.json.json {
         outln!("{}", serde_json::json!({ "generation": g }));
     }
-    if !a.run.quiet.quiet {
-        eprintln!("generation {g} is bred and rendered in every arm");
-    }
+    (a.run.quiet).note(format_args!(
+        "generation {g} is bred and rendered in every arm"
+    ));
     Ok(ExitCode::SUCCESS)
 }
 
