@@ -6,7 +6,7 @@
 //! and delays always match the animation. Output is a pure function of the frames and fps.
 
 use super::anim::{changed_rect, check_fps, check_frames, crop_rgba, frame_ticks, pixels, Rect};
-use super::EncodeError;
+use super::{rgba8_png_encoder, EncodeError};
 use crate::frame::Frame;
 use std::io::Write;
 
@@ -27,10 +27,7 @@ fn delay(k: usize, fps: f32) -> (u16, u16) {
 pub fn encode_apng<W: Write>(frames: &[Frame], fps: f32, out: W) -> Result<(), EncodeError> {
     let (w, h) = check_frames("APNG", frames)?;
     check_fps("APNG", fps, APNG_MAX_FPS)?;
-    let mut encoder = png::Encoder::new(out, w, h);
-    encoder.set_color(png::ColorType::Rgba);
-    encoder.set_depth(png::BitDepth::Eight);
-    encoder.set_compression(png::Compression::High);
+    let mut encoder = rgba8_png_encoder(out, w, h);
     encoder.set_animated(frames.len() as u32, 0)?;
     let mut writer = encoder.write_header()?;
     let mut shown: Vec<u32> = Vec::new();

@@ -34,16 +34,32 @@ pub enum EncodeError {
     },
     #[error("GIF encoding failed: {0}")]
     Gif(#[from] ::gif::EncodingError),
-    #[error("APNG encoding failed: {0}")]
-    Apng(#[from] ::png::EncodingError),
+    /// PNG frames and APNG animations (one encoder).
+    #[error("PNG encoding failed: {0}")]
+    Png(#[from] ::png::EncodingError),
     #[error("WebP encoding failed: {0}")]
     Webp(#[from] image_webp::EncodingError),
-    #[error("PNG encoding failed: {0}")]
-    Png(#[from] image::ImageError),
     #[error("EXR encoding failed: {0}")]
     Exr(#[from] ::exr::error::Error),
     #[error("write failed: {0}")]
     Io(#[from] std::io::Error),
+}
+
+/// A PNG encoder for 8-bit RGBA, as every PNG and APNG facevo writes is: best compression
+/// (goldens and sequences stay small) and an `sRGB` chunk, because the pixels are sRGB-encoded
+/// (the render target's encoding) and colour-managed readers should not guess.
+fn rgba8_png_encoder<W: std::io::Write>(
+    out: W,
+    width: u32,
+    height: u32,
+) -> ::png::Encoder<'static, W> {
+    let mut encoder = ::png::Encoder::new(out, width, height);
+    encoder.set_color(::png::ColorType::Rgba);
+    encoder.set_depth(::png::BitDepth::Eight);
+    encoder.set_compression(::png::Compression::High);
+    encoder.set_filter(::png::Filter::Adaptive);
+    encoder.set_source_srgb(::png::SrgbRenderingIntent::Perceptual);
+    encoder
 }
 
 /// Checks that `frame`'s buffers match its size.

@@ -1,9 +1,7 @@
 //! PNG frames: 8-bit sRGB RGBA, one file per frame named `frame_0000.png`, `frame_0001.png`, …
 
-use super::{check_frame, EncodeError};
+use super::{check_frame, rgba8_png_encoder, EncodeError};
 use crate::frame::Frame;
-use image::codecs::png::{CompressionType, FilterType, PngEncoder};
-use image::{ExtendedColorType, ImageEncoder};
 use std::io::Write;
 
 /// File name of frame `index` in a PNG sequence (`ID/frame_0000.png`).
@@ -11,15 +9,12 @@ pub fn png_sequence_name(index: usize) -> String {
     format!("frame_{index:04}.png")
 }
 
-/// Encodes `frame` as an 8-bit RGBA PNG (best compression: goldens and sequences stay small).
+/// Encodes `frame` as an 8-bit sRGB RGBA PNG.
 pub fn encode_png<W: Write>(frame: &Frame, out: W) -> Result<(), EncodeError> {
     check_frame("PNG", 0, frame)?;
-    PngEncoder::new_with_quality(out, CompressionType::Best, FilterType::Adaptive).write_image(
-        &frame.rgba,
-        frame.width,
-        frame.height,
-        ExtendedColorType::Rgba8,
-    )?;
+    let mut writer = rgba8_png_encoder(out, frame.width, frame.height).write_header()?;
+    writer.write_image_data(&frame.rgba)?;
+    writer.finish()?;
     Ok(())
 }
 
@@ -47,6 +42,26 @@ mod tests {
         assert_eq!(back.dimensions(), (3, 2));
         assert_eq!(back.into_raw(), frame.rgba);
         assert_eq!(png_sequence_name(7), "frame_0007.png");
+    }
+
+    #[test]
+    fn png_and_apng_declare_srgb() {
+        let frame = Frame {
+            width: 2,
+            height: 2,
+            rgba: vec![200; 16],
+            depth: None,
+        };
+        let animation = crate::encode::apng_bytes(&[frame.clone(), frame.clone()], 10.0).unwrap();
+        for bytes in [png_bytes(&frame).unwrap(), animation] {
+            let reader = ::png::Decoder::new(std::io::Cursor::new(bytes))
+                .read_info()
+                .unwrap();
+            assert_eq!(
+                reader.info().srgb,
+                Some(::png::SrgbRenderingIntent::Perceptual)
+            );
+        }
     }
 
     #[test]
