@@ -279,8 +279,38 @@ fn a_round_through_the_api_with_bad_requests_refused() {
     assert_eq!(svg.text().matches("<polyline").count(), 3);
 
     // The command line reads the same study.
+    let served = server.addr.clone();
     drop(server);
     let d = dir.to_str().unwrap();
+    // Links printed after `serve` name its address and port (server.json); --base-url wins.
+    let out = ok(facevo(&["study", "invite", d, "cat"]));
+    let line = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        line.starts_with(&format!("cat\thttp://{served}/p/")),
+        "{line}"
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("last listened"));
+    let out = ok(facevo(&[
+        "study",
+        "invite",
+        d,
+        "dan",
+        "--base-url",
+        "https://lab.example/s/",
+    ]));
+    let line = String::from_utf8(out.stdout).unwrap();
+    assert!(line.starts_with("dan\thttps://lab.example/s/p/"), "{line}");
+    let record = dir.join("server.json");
+    let text = std::fs::read_to_string(&record).unwrap();
+    std::fs::write(&record, text.replace(&served, "0.0.0.0:9999")).unwrap();
+    let out = ok(facevo(&["study", "invite", d, "eve"]));
+    let line = String::from_utf8(out.stdout).unwrap();
+    assert!(line.starts_with("eve\thttp://127.0.0.1:9999/p/"), "{line}");
+    let warning = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(
+        warning.contains("every address") && warning.contains("--base-url"),
+        "{warning}"
+    );
     let out = ok(facevo(&["study", "status", d, "--json"]));
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["generation"], 2);

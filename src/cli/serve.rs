@@ -13,7 +13,9 @@ use std::process::ExitCode;
   facevo serve lab --bind 0.0.0.0:8080    # the lab network: anyone who can reach it sees the front page
   facevo serve lab --bind 127.0.0.1:0 --json   # a free port; prints {\"address\", \"admin\"} on stdout
 
-Participants' links come from `facevo study invite`; the researcher's link is printed here.")]
+Participants' links come from `facevo study invite` (run after `serve`, they name its address and
+port, recorded in DIR/server.json); the researcher's link is printed here, and the researcher page
+lists every participant's link.")]
 pub struct ServeArgs {
     /// The study directory (`facevo study new`).
     pub dir: PathBuf,
@@ -37,6 +39,11 @@ pub fn run(a: ServeArgs) -> anyhow::Result<ExitCode> {
     };
     let server = bind(study, a.bind, options)?;
     let addr = server.addr()?;
+    let study_dir = a.dir.display();
+    if let Err(e) = Study::open(&a.dir).and_then(|s| s.record_server(addr)) {
+        // The pages work without it; only `study invite`'s default links would be stale.
+        eprintln!("warning: cannot record the address for `facevo study invite`: {e}");
+    }
     let admin_url = format!("http://{addr}/admin/{admin}");
     if a.json.json {
         outln!(
@@ -44,7 +51,7 @@ pub fn run(a: ServeArgs) -> anyhow::Result<ExitCode> {
             serde_json::json!({"address": addr.to_string(), "admin": admin_url})
         );
     }
-    eprintln!("serving study {} on http://{addr}", a.dir.display());
+    eprintln!("serving study {study_dir} on http://{addr}");
     eprintln!("researcher page (keep it private): {admin_url}");
     if !addr.ip().is_loopback() {
         eprintln!(

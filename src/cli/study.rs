@@ -73,9 +73,10 @@ pub struct InviteArgs {
     /// A file of names, one per line (blank lines and `#` comments skipped).
     #[arg(long, value_name = "FILE")]
     pub participants: Option<PathBuf>,
-    /// Where participants reach `facevo serve`, for the printed links.
-    #[arg(long, default_value = "http://127.0.0.1:8080", value_parser = parse_base_url)]
-    pub base_url: String,
+    /// Where participants reach `facevo serve`, for the printed links [default: the address
+    /// `facevo serve` last listened on, else http://127.0.0.1:8080].
+    #[arg(long, value_parser = parse_base_url)]
+    pub base_url: Option<String>,
     #[command(flatten)]
     pub json: JsonOpt,
 }
@@ -165,7 +166,7 @@ fn invite(a: InviteArgs) -> anyhow::Result<ExitCode> {
     if names.is_empty() {
         anyhow::bail!("no participants: give NAME… or --participants FILE");
     }
-    let base = a.base_url.trim_end_matches('/');
+    let base = invite_base(&study, a.base_url.as_deref())?;
     for p in study.invite(&names)? {
         let link = format!("{base}/p/{}", p.token);
         if a.json.json {
@@ -269,6 +270,39 @@ fn export(a: ExportArgs) -> anyhow::Result<ExitCode> {
         eprintln!("{} ratings written to {}", rows.len(), a.output.display());
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The links' base: `--base-url`, else where `facevo serve` last listened, else its default
+/// address. Says on stderr which, so a wrong port is seen before the links are sent.
+fn invite_base(study: &Study, given: Option<&str>) -> anyhow::Result<String> {
+    if let Some(url) = given {
+        return Ok(url.trim_end_matches('/').to_string());
+    }
+    let Some(server) = study.last_server()? else {
+        let base = "http://127.0.0.1:8080";
+        eprintln!("links name {base}, the address `facevo serve` takes by default (--base-url for another)");
+        return Ok(base.to_string());
+    };
+    let mut addr = server.address;
+    if addr.ip().is_unspecified() {
+        let all = addr;
+        addr.set_ip(match addr.ip() {
+            std::net::IpAddr::V4(_) => std::net::Ipv4Addr::LOCALHOST.into(),
+            std::net::IpAddr::V6(_) => std::net::Ipv6Addr::LOCALHOST.into(),
+        });
+        eprintln!(
+            "warning: `facevo serve` listened on every address ({all}); the links name {addr}, \
+             which works on this machine only: give --base-url http://HOST:{} with the address \
+             participants reach",
+            addr.port()
+        );
+    } else {
+        eprintln!(
+            "links name http://{addr}, where `facevo serve` last listened ({}; --base-url for another)",
+            server.started
+        );
+    }
+    Ok(format!("http://{addr}"))
 }
 
 /// `--base-url`: an http(s) address with a host, and nothing after the path (the links add

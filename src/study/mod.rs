@@ -9,6 +9,7 @@
 //! DIR/secrets.json                         admin and participant tokens (mode 0600)
 //! DIR/arms/ARM/                            one session directory per arm (see `session`)
 //! DIR/submissions/gen-NNN/NAME.json        one participant's submit for generation NNN
+//! DIR/server.json                          where `facevo serve` last listened (ServerRecord)
 //! ```
 //! Every arm's session has the study's seed, so all arms share generation 1 (the same random
 //! population) and the same random stream per generation: the arms differ by their operator
@@ -106,6 +107,17 @@ pub struct StudyState {
     pub generation: usize,
     /// Advance as soon as every invited participant has submitted.
     pub auto_advance: bool,
+}
+
+/// Where the study's server last listened (`server.json`, written when it starts), so that
+/// links printed later (`study invite`) name the port it really has.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ServerRecord {
+    /// The socket address it bound (`127.0.0.1:8080`, `[::1]:8080`, `0.0.0.0:8080`).
+    pub address: std::net::SocketAddr,
+    /// When it started (UTC, RFC 3339).
+    pub started: String,
 }
 
 /// One invited participant and their private token.
@@ -318,6 +330,24 @@ impl Study {
 
     fn write_state(&self, state: &StudyState) -> Result<(), StudyError> {
         write_json(&self.dir.join("state.json"), state)
+    }
+
+    /// Records that a server listens on `address` now ([`ServerRecord`]).
+    pub fn record_server(&self, address: std::net::SocketAddr) -> Result<(), StudyError> {
+        let record = ServerRecord {
+            address,
+            started: utc_now(),
+        };
+        write_json(&self.dir.join("server.json"), &record)
+    }
+
+    /// Where a server last listened, if one ever ran for this study.
+    pub fn last_server(&self) -> Result<Option<ServerRecord>, StudyError> {
+        let path = self.dir.join("server.json");
+        match std::fs::symlink_metadata(&path) {
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+            _ => read_json(&path).map(Some),
+        }
     }
 
     /// The tokens (`secrets.json`, readable by its owner only).
