@@ -231,3 +231,76 @@ fn evolve_refuses_a_folder_with_later_generations_of_another_run() {
     );
     assert_eq!(std::fs::read(out.join("gen-001.tsv")).unwrap(), replaced);
 }
+
+/// `--users` names a file of the output folder: the run refuses before it writes over it.
+#[test]
+fn evolve_never_writes_over_its_users_file() {
+    let dir = tmpdir("evolve-users");
+    let users = dir.join("gen-003.tsv");
+    ok(&facevo(&[
+        "users",
+        "-n",
+        "5",
+        "--seed",
+        "2",
+        "-o",
+        users.to_str().unwrap(),
+    ]));
+    let before = std::fs::read(&users).unwrap();
+    let o = facevo(&[
+        "evolve",
+        "--users",
+        users.to_str().unwrap(),
+        "-N",
+        "4",
+        "-G",
+        "4",
+        "-q",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && e.contains("users file"), "{e}");
+    assert_eq!(std::fs::read(&users).unwrap(), before);
+    assert!(!dir.join("gen-001.tsv").exists(), "nothing written");
+}
+
+/// An experiment into a folder of results made with other settings is refused; with the same
+/// settings the folder's other experiments' rows stay in `runs_above.csv`.
+#[test]
+fn experiments_of_other_settings_never_mix_in_one_folder() {
+    let dir = tmpdir("experiment-mix");
+    let d = dir.to_str().unwrap();
+    let run = |name: &str, seed: &str| {
+        facevo(&[
+            "experiment",
+            name,
+            "--reps",
+            "2",
+            "--seed",
+            seed,
+            "-G",
+            "4",
+            "-q",
+            "-o",
+            d,
+        ])
+    };
+    ok(&run("all", "1"));
+    let all = std::fs::read(dir.join("runs_above.csv")).unwrap();
+    ok(&run("k-sweep", "1"));
+    assert_eq!(std::fs::read(dir.join("runs_above.csv")).unwrap(), all);
+    let o = run("operators", "9");
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && e.contains("seed 1 (now 9)"), "{e}");
+    assert_eq!(std::fs::read(dir.join("runs_above.csv")).unwrap(), all);
+    let record: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("experiment.json")).unwrap()).unwrap();
+    assert_eq!(record["seed"], 1);
+    assert_eq!(record["experiments"].as_array().unwrap().len(), 4);
+    // Results without a record (an older facevo's) are not mixed with either.
+    std::fs::remove_file(dir.join("experiment.json")).unwrap();
+    let o = run("operators", "1");
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && e.contains("not recorded"), "{e}");
+}

@@ -63,8 +63,15 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     // By the rules `create_dir` and `write_file` (an atomic replacement) follow.
     facevo::fsutil::check_output_dir(&args.output)
         .with_context(|| format!("cannot create directory {}", args.output.display()))?;
+    let inputs: Vec<(&str, &std::path::Path)> = args
+        .users
+        .users
+        .iter()
+        .map(|p| ("users file", p.as_path()))
+        .collect();
     for path in &targets {
         facevo::fsutil::check_replaceable(path)
+            .and_then(|()| facevo::fsutil::refuse_overwriting_inputs(path, &inputs, &[]))
             .with_context(|| format!("cannot write {} (nothing was written)", path.display()))?;
     }
     let rig = if args.render {

@@ -162,8 +162,9 @@ pub fn run_experiment(
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct MeanSd {
     pub mean: f64,
-    /// Sample standard deviation (n − 1); 0 for a single repetition.
-    pub sd: f64,
+    /// Sample standard deviation (n − 1); `None` for a single repetition, where it is
+    /// undefined (the CSV leaves the field empty).
+    pub sd: Option<f64>,
 }
 
 /// Mean and sample standard deviation of `values`.
@@ -173,11 +174,8 @@ pub fn mean_sd(values: impl Iterator<Item = f64> + Clone) -> MeanSd {
         return MeanSd::default();
     }
     let mean = values.clone().sum::<f64>() / n as f64;
-    let sd = if n > 1 {
-        (values.map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1) as f64).sqrt()
-    } else {
-        0.0
-    };
+    let sd = (n > 1)
+        .then(|| (values.map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1) as f64).sqrt());
     MeanSd { mean, sd }
 }
 
@@ -250,7 +248,10 @@ impl ExperimentRuns {
                     r.total_saves,
                     r.total_collects,
                 ] {
-                    let _ = write!(s, ",{:.6},{:.6}", m.mean, m.sd);
+                    let _ = write!(s, ",{:.6},", m.mean);
+                    if let Some(sd) = m.sd {
+                        let _ = write!(s, "{sd:.6}");
+                    }
                 }
                 s.push('\n');
             }

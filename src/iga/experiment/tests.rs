@@ -48,8 +48,14 @@ fn mean_sd_by_hand() {
     let m = mean_sd([1.0, 2.0, 3.0, 6.0].into_iter());
     assert_eq!(m.mean, 3.0);
     // Squared deviations 4 + 1 + 0 + 9 = 14, over n − 1 = 3.
-    assert!((m.sd - (14.0f64 / 3.0).sqrt()).abs() < 1e-12);
-    assert_eq!(mean_sd([5.0].into_iter()), MeanSd { mean: 5.0, sd: 0.0 });
+    assert!((m.sd.unwrap() - (14.0f64 / 3.0).sqrt()).abs() < 1e-12);
+    assert_eq!(
+        mean_sd([5.0].into_iter()),
+        MeanSd {
+            mean: 5.0,
+            sd: None
+        }
+    );
 }
 
 #[test]
@@ -80,6 +86,19 @@ fn summaries_match_the_runs() {
     );
     assert_eq!(t4.lines().count(), 3);
     assert!(runs.table4_text().contains("(158.02)"));
+}
+
+#[test]
+fn one_repetition_leaves_the_sd_fields_empty() {
+    let exp = experiment("f-sweep", &short()).unwrap();
+    let runs = run_experiment(&exp, &users(), 1, 9, &|| {}).unwrap();
+    let csv = runs.summary_csv();
+    let row: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!(row.len(), 14, "{csv}");
+    for (i, field) in row.iter().enumerate().skip(2) {
+        // Means at even columns, their sd (undefined for one run) after each.
+        assert_eq!(field.is_empty(), i % 2 == 1, "column {i}: {field:?}");
+    }
 }
 
 #[test]
