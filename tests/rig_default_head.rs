@@ -12,7 +12,7 @@ fn committed_assets_are_what_the_generator_writes() {
     // Compare lengths first for a readable failure, then the bytes.
     let obj = std::str::from_utf8(facevo::rig::DEFAULT_OBJ).unwrap();
     let rig = facevo::rig::DEFAULT_RIG_JSON;
-    let stale = "assets/ are stale: run `cargo run -- asset build-head -o assets`";
+    let stale = "assets/ are stale: run `cargo run -- asset build-head -o assets --force`";
     assert_eq!(
         assets.obj.len(),
         obj.len(),

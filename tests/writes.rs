@@ -820,3 +820,23 @@ fn time_spent_waiting_for_another_run_is_not_in_the_summary() {
         "{seconds} of {waited} s: the wait was counted"
     );
 }
+
+/// `asset build-head` replaces only its own output: a head.obj or rig that differs from the
+/// generator's (an artist's edit) stays, and nothing is written, unless `--force`.
+#[test]
+fn build_head_keeps_an_edited_head_unless_forced() {
+    let dir = fresh_dir("writes", "build-head");
+    std::fs::write(dir.join("head.rig.json"), "my tuned rig\n").unwrap();
+    let e = fails(&facevo(&["asset", "build-head", "-o", s(&dir)]));
+    assert!(
+        e.contains("head.rig.json exists and differs") && e.contains("--force"),
+        "{e}"
+    );
+    let names: Vec<String> = files(&dir).into_keys().collect();
+    assert_eq!(names, ["head.rig.json"], "head.obj not written either");
+    ok(facevo(&["asset", "build-head", "-o", s(&dir), "--force"]));
+    let obj = std::fs::read(dir.join("head.obj")).unwrap();
+    assert_eq!(obj, facevo::head::build().obj.as_bytes());
+    // Its own output again is no edit.
+    ok(facevo(&["asset", "build-head", "-o", s(&dir)]));
+}

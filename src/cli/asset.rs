@@ -1,14 +1,17 @@
 //! `facevo asset build-head`: regenerate the default head's committed assets.
 
+use anyhow::Context;
 use clap::{Args, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Args)]
 #[command(after_help = "Generate built-in assets.\n\n\
-Example:\n  facevo asset build-head -o assets\n\
-rewrites assets/head.obj and assets/head.rig.json from the generator in src/head/. \
-The output is deterministic; a test fails when the committed files differ from it.")]
+Examples:\n  facevo asset build-head -o my-head          # a copy of the default head to edit\n  \
+facevo asset build-head -o assets --force   # regenerate the committed assets\n\n\
+Writes head.obj and head.rig.json from the generator in src/head/. The output is deterministic; \
+a test fails when the committed files differ from it. A file that differs from the generator's \
+is replaced only with --force.")]
 pub struct AssetArgs {
     #[command(subcommand)]
     pub command: AssetCommand,
@@ -21,21 +24,39 @@ pub enum AssetCommand {
         /// Output folder (created if missing).
         #[arg(short, long = "output", alias = "out", default_value = "assets")]
         out: PathBuf,
+        /// Replace a head.obj or head.rig.json that differs from the generator's (an edited
+        /// or another head); without it such a file is left alone and nothing is written.
+        #[arg(long)]
+        force: bool,
     },
 }
 
 pub fn run(args: AssetArgs) -> anyhow::Result<ExitCode> {
     match args.command {
-        AssetCommand::BuildHead { out } => {
-            super::common::create_dir(&out)?;
+        AssetCommand::BuildHead { out, force } => {
             let assets = facevo::head::build();
-            for (name, text) in [
-                (facevo::head::OBJ_NAME, &assets.obj),
-                (facevo::head::RIG_NAME, &assets.rig_json),
-            ] {
-                let path = out.join(name);
-                std::fs::write(&path, text)
-                    .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
+            let files = [
+                (out.join(facevo::head::OBJ_NAME), &assets.obj),
+                (out.join(facevo::head::RIG_NAME), &assets.rig_json),
+            ];
+            // Both checked before either is written.
+            facevo::fsutil::check_output_dir(&out)
+                .with_context(|| format!("cannot create directory {}", out.display()))?;
+            for (path, text) in &files {
+                facevo::fsutil::check_replaceable(path)?;
+                let differs = std::fs::read(path).is_ok_and(|old| old != text.as_bytes());
+                if differs && !force {
+                    anyhow::bail!(
+                        "{} exists and differs from the generator's (an edited or another \
+                         head); refusing to replace it (nothing was written): pass --force to \
+                         replace it, or -o another folder",
+                        path.display()
+                    );
+                }
+            }
+            super::common::create_dir(&out)?;
+            for (path, text) in &files {
+                super::common::write_file(path, text)?;
                 outln!("wrote {} ({} bytes)", path.display(), text.len());
             }
             Ok(ExitCode::SUCCESS)
