@@ -1,6 +1,5 @@
 //! The `facevo` command line: parses, validates into library calls, maps errors to exit codes.
 
-use clap::Parser;
 use std::process::ExitCode;
 
 mod cli;
@@ -10,7 +9,7 @@ const USAGE: u8 = 2;
 
 fn main() -> ExitCode {
     quiet_mesa_runtime_dir();
-    let args = match cli::Cli::try_parse() {
+    let args = match cli::Cli::parse_from_args(std::env::args_os()) {
         Ok(args) => args,
         Err(e) => return parse_failure(e),
     };

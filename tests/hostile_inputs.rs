@@ -222,6 +222,20 @@ fn bad_option_values_are_usage_errors_with_the_facevo_prefix() {
             "'--pm <PM>'",
         ),
         (vec!["evolve", "--k=-1", "-o", s(&out_dir)], "k = -1"),
+        // A negative number is the option's value, named with its range (not a flag `-0`).
+        (
+            vec!["evolve", "--pm", "-0.1", "-o", s(&out_dir)],
+            "\"-0.1\": expected a probability, a number from 0 to 1",
+        ),
+        (vec!["evolve", "--k", "-1", "-o", s(&out_dir)], "k = -1"),
+        (
+            vec!["evolve", "--seed", "-1", "-o", s(&out_dir)],
+            "\"-1\": expected a whole number from 0 to 18446744073709551615",
+        ),
+        (
+            vec!["random", "--seed=x1", "-o", s(&out_dir)],
+            "\"x1\": expected a whole number from 0",
+        ),
         (
             vec!["study", "new", s(&out_dir), "--arms", "foo"],
             "\"foo\"",

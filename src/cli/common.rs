@@ -458,7 +458,7 @@ pub struct UsersOptions {
     #[arg(long)]
     pub users: Option<PathBuf>,
     /// Seed for the default users (ignored with --users).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = parse_seed)]
     pub users_seed: u64,
 }
 
@@ -593,6 +593,11 @@ fn whole_number(s: &str, lo: u64, hi: u64, of: &str) -> Result<u64, String> {
             "{s:?}: expected a whole number{of} from {lo} to {hi}"
         )),
     }
+}
+
+/// A seed: any whole number a `u64` holds.
+pub fn parse_seed(s: &str) -> Result<u64, String> {
+    whole_number(s, 0, u64::MAX, "")
 }
 
 /// A parser for a whole number in `lo..=hi`.

@@ -29,7 +29,7 @@ pub struct EvolveArgs {
     #[command(flatten)]
     pub run: LoopOptions,
     /// Seed of the run (generation 1 and every operator draw).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = super::common::parse_seed)]
     pub seed: u64,
     /// Output directory (created if missing).
     #[arg(short, long)]

@@ -27,7 +27,7 @@ pub struct ExperimentArgs {
     #[arg(long, default_value_t = 100, value_parser = super::common::count_in(1, 10_000))]
     pub reps: usize,
     /// Seed: repetition r of every setting uses stream r of it.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = super::common::parse_seed)]
     pub seed: u64,
     #[command(flatten)]
     pub users: UsersOptions,

@@ -56,6 +56,28 @@ pub struct Cli {
     pub command: Command,
 }
 
+impl Cli {
+    /// Parses `argv` (the program's name first). A value that looks like a negative number
+    /// (`--pm -0.1`, `--seed -1`) is taken as the option's value, so that its parser names
+    /// the range, instead of the parser reporting an unknown flag `-0`.
+    pub fn parse_from_args<I, T>(argv: I) -> Result<Cli, clap::Error>
+    where
+        I: IntoIterator<Item = T>,
+        T: Into<std::ffi::OsString> + Clone,
+    {
+        use clap::{CommandFactory, FromArgMatches};
+        fn negative_values(cmd: clap::Command) -> clap::Command {
+            cmd.mut_args(|a| {
+                let takes = a.get_action().takes_values();
+                a.allow_negative_numbers(takes)
+            })
+            .mut_subcommands(negative_values)
+        }
+        let mut matches = negative_values(Cli::command()).try_get_matches_from(argv)?;
+        Cli::from_arg_matches_mut(&mut matches)
+    }
+}
+
 #[derive(Subcommand)]
 pub enum Command {
     /// Write a random population (generation 1 of SPEC §7).
@@ -258,7 +280,7 @@ mod tests {
             "facevo rig check default --out c.svg",
             "facevo asset build-head --out a",
         ] {
-            let r = Cli::try_parse_from(argv.split(' '));
+            let r = Cli::parse_from_args(argv.split(' '));
             assert!(r.is_ok(), "{argv}: {}", r.err().unwrap());
         }
     }

@@ -15,7 +15,7 @@ pub struct RandomArgs {
     #[arg(short = 'n', long, default_value_t = 10, value_parser = super::common::parse_count)]
     pub count: usize,
     /// Seed of the generator; the same seed always gives the same population.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = super::common::parse_seed)]
     pub seed: u64,
     /// Output file (default: standard output, text). A name ending in `.jsonl` gets JSON Lines.
     #[arg(short, long)]

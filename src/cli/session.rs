@@ -62,7 +62,7 @@ pub struct NewArgs {
     #[command(flatten)]
     pub session: SessionOpts,
     /// Seed of the session's generator.
-    #[arg(long)]
+    #[arg(long, value_parser = super::common::parse_seed)]
     pub seed: u64,
     #[command(flatten)]
     pub run: RunOpts,

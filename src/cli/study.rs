@@ -57,7 +57,7 @@ pub struct NewArgs {
     #[command(flatten)]
     pub session: SessionOpts,
     /// Seed of every arm's generator (all arms share it, and so generation 1).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = super::common::parse_seed)]
     pub seed: u64,
     #[command(flatten)]
     pub run: GenerationRunOpts,

@@ -19,7 +19,7 @@ pub struct UsersArgs {
     #[arg(short = 'n', long, default_value_t = 100, value_parser = super::common::parse_count)]
     pub count: usize,
     /// Seed of the noise; the same seed always gives the same users.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = super::common::parse_seed)]
     pub seed: u64,
     /// Archetype file (default: the built-in assets/archetypes.json).
     #[arg(long)]
