@@ -273,7 +273,6 @@ mod tests {
 
     #[test]
     fn old_spellings_still_parse() {
-        use clap::Parser;
         for argv in [
             "facevo export p.tsv --id a --out d",
             "facevo experiment all --threads 2 -o d",
