@@ -204,6 +204,75 @@ fn bad_ratings_change_nothing() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("already exists"));
 }
 
+/// A committed generation edited by hand is refused, naming the file and the individual: an
+/// id of another generation would file ratings under it, and changed genes would be bred
+/// although people rated the animation rendered before the edit.
+#[test]
+fn a_hand_edited_generation_is_refused() {
+    let Some(dir) = new_session("edited") else {
+        return;
+    };
+    let pop = dir.join("generations/gen-001/population.tsv");
+    let original = std::fs::read_to_string(&pop).unwrap();
+    std::fs::write(&pop, original.replace("\ng001-02\t", "\ng002-02\t")).unwrap();
+    for args in [
+        vec!["session", "status", s(&dir)],
+        vec![
+            "session",
+            "rate",
+            s(&dir),
+            "--user",
+            "ann",
+            "--collect",
+            "g002-02",
+        ],
+    ] {
+        let out = facevo(&args);
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?}");
+        assert!(
+            e.contains("population.tsv") && e.contains("\"g002-02\": expected \"g001-02\""),
+            "{args:?}: {e}"
+        );
+    }
+    assert!(!dir.join("users/ann.tsv").exists());
+    // One gene of g001-04 nudged: the generation is not bred (nor re-rendered) from it.
+    let mut lines: Vec<String> = original.lines().map(String::from).collect();
+    let row = lines
+        .iter()
+        .position(|l| l.starts_with("g001-04\t"))
+        .unwrap();
+    let mut fields: Vec<String> = lines[row].split('\t').map(String::from).collect();
+    let gene: f64 = fields[1].parse().unwrap();
+    fields[1] = format!(
+        "{}",
+        if gene > 0.0 {
+            gene - 0.001
+        } else {
+            gene + 0.001
+        }
+    );
+    lines[row] = fields.join("\t");
+    std::fs::write(&pop, lines.join("\n") + "\n").unwrap();
+    let out = facevo(&["session", "next", s(&dir), "--allow-unrated", "-q"]);
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        e.contains("g001-04's genes differ from those rendered"),
+        "{e}"
+    );
+    assert!(!dir.join("generations/gen-002").exists());
+    std::fs::write(&pop, &original).unwrap();
+    ok(facevo(&[
+        "session",
+        "next",
+        s(&dir),
+        "--allow-unrated",
+        "-q",
+    ]));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn rate_and_next_answer_in_json() {
     let Some(dir) = new_session("json") else {

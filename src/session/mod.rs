@@ -62,6 +62,13 @@ pub enum SessionError {
     Unrated(usize),
 }
 
+/// The id of individual `i` (0-based) of generation `g` of `n` (`g003-07`): the generation,
+/// then the place in the population file, zero-padded to at least two digits.
+fn individual_id(g: usize, i: usize, n: usize) -> String {
+    let width = n.to_string().len().max(2);
+    format!("g{g:03}-{:0width$}", i + 1)
+}
+
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SessionError + '_ {
     move |source| SessionError::Io {
         path: path.display().to_string(),
@@ -206,6 +213,23 @@ impl Session {
                     pop.len()
                 ),
             });
+        }
+        // Ratings, libraries and GIFs name individuals by these ids: an edited one would file a
+        // rating under another generation's individual.
+        for (i, ind) in pop.iter().enumerate() {
+            let id = individual_id(g, i, expected);
+            if ind.id != id {
+                return Err(SessionError::Settings {
+                    path: path.display().to_string(),
+                    message: format!(
+                        "individual {} has id {:?}: expected {id:?} (a session names generation \
+                         {g}'s individuals {} … in order; the file was edited)",
+                        i + 1,
+                        ind.id,
+                        individual_id(g, 0, expected)
+                    ),
+                });
+            }
         }
         Ok(pop)
     }
@@ -479,11 +503,10 @@ impl Session {
     ) -> Result<(), SessionError> {
         let dir = self.generation_dir(g);
         std::fs::create_dir_all(&dir).map_err(io_err(&dir))?;
-        let width = chromosomes.len().to_string().len().max(2);
         let inds: Vec<Individual> = chromosomes
             .iter()
             .enumerate()
-            .map(|(i, c)| Individual::new(format!("g{g:03}-{:0width$}", i + 1), c.clone()))
+            .map(|(i, c)| Individual::new(individual_id(g, i, chromosomes.len()), c.clone()))
             .collect();
         let lineage: Vec<Lineage> = inds
             .iter()
