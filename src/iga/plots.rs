@@ -55,8 +55,10 @@ pub fn trend_figure_svg(runs: &ExperimentRuns) -> Result<String, PlotError> {
             runs.experiment.name, runs.experiment.figure, runs.experiment.varies
         );
         let root = root.titled(&title, ("sans-serif", 22))?;
+        let (legend, root) = root.split_vertically(LEGEND_HEIGHT);
+        draw_legend(&legend, runs, LegendMark::Line)?;
         for (area, (metric, value)) in root.split_evenly((1, 3)).iter().zip(PANELS) {
-            draw_panel(area, runs, &summary, generations, metric, value)?;
+            draw_panel(area, &summary, generations, metric, value)?;
         }
         root.present()?;
     }
@@ -65,7 +67,6 @@ pub fn trend_figure_svg(runs: &ExperimentRuns) -> Result<String, PlotError> {
 
 fn draw_panel(
     area: &DrawingArea<SVGBackend, Shift>,
-    runs: &ExperimentRuns,
     summary: &[Vec<SummaryRow>],
     generations: usize,
     metric: &str,
@@ -86,12 +87,17 @@ fn draw_panel(
         .caption(metric, ("sans-serif", 20))
         .margin(12)
         .x_label_area_size(40)
-        .y_label_area_size(55)
+        .y_label_area_size(62)
         .build_cartesian_2d(1f64..generations as f64, (lo - pad)..(hi + pad))?;
+    let decimals = if metric == "simI" { 2 } else { 0 };
     chart
         .configure_mesh()
         .x_desc("generation")
         .y_desc(metric)
+        .x_label_formatter(&|g| format!("{g:.0}"))
+        .y_label_formatter(&|v| format!("{v:.decimals$}"))
+        .label_style(AXIS_LABELS)
+        .axis_desc_style(AXIS_NAMES)
         .light_line_style(WHITE.mix(0.0))
         .draw()?;
     if metric == "simI" {
@@ -102,57 +108,69 @@ fn draw_panel(
             ))?;
         }
     }
-    for (i, (setting, rows)) in runs.experiment.settings.iter().zip(summary).enumerate() {
+    for (i, rows) in summary.iter().enumerate() {
         let c = color(i);
         chart
             .draw_series(LineSeries::new(
                 rows.iter().map(|r| (r.generation as f64, value(r))),
                 c.stroke_width(2),
             ))?
-            .label(setting.label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+;
     }
-    let points: Vec<(f64, f64)> = summary
-        .iter()
-        .flatten()
-        .map(|r| (r.generation as f64, value(r)))
-        .collect();
-    let corner = emptiest_corner(&points, (1.0, generations as f64), (lo - pad, hi + pad));
-    chart
-        .configure_series_labels()
-        .position(corner)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.4))
-        .label_font(("sans-serif", 15))
-        .draw()?;
     Ok(())
 }
 
-/// The plot corner with the fewest data points in the 40 % × 40 % box beside it, so the
-/// legend covers as little of the lines as possible.
-fn emptiest_corner(points: &[(f64, f64)], x: (f64, f64), y: (f64, f64)) -> SeriesLabelPosition {
-    let frac = |v: f64, (lo, hi): (f64, f64)| (v - lo) / (hi - lo);
-    let corners = [
-        (SeriesLabelPosition::LowerRight, true, false),
-        (SeriesLabelPosition::UpperRight, true, true),
-        (SeriesLabelPosition::LowerLeft, false, false),
-        (SeriesLabelPosition::UpperLeft, false, true),
-    ];
-    let crowd = |right: bool, upper: bool| {
-        points
-            .iter()
-            .filter(|&&(px, py)| {
-                let (fx, fy) = (frac(px, x), frac(py, y));
-                (if right { fx > 0.6 } else { fx < 0.4 })
-                    && (if upper { fy > 0.6 } else { fy < 0.4 })
-            })
-            .count()
-    };
-    corners
-        .into_iter()
-        .min_by_key(|&(_, right, upper)| crowd(right, upper))
-        .map(|(pos, _, _)| pos)
-        .expect("four corners")
+/// Tick labels and axis names, large enough to read when the figure is scaled to a page.
+const AXIS_LABELS: (&str, u32) = ("sans-serif", 14);
+const AXIS_NAMES: (&str, u32) = ("sans-serif", 15);
+
+/// Height of the legend strip under a figure's title.
+const LEGEND_HEIGHT: u32 = 34;
+
+/// How a legend entry shows its setting: a line (trend panels) or a filled box (bars).
+#[derive(Clone, Copy)]
+enum LegendMark {
+    Line,
+    Bar,
+}
+
+/// One legend for the whole figure, in a strip of its own above the plots: inside a plot any
+/// corner can hide data (bars near the top, lines crossing every corner).
+fn draw_legend(
+    area: &DrawingArea<SVGBackend, Shift>,
+    runs: &ExperimentRuns,
+    mark: LegendMark,
+) -> Result<(), PlotError> {
+    use plotters::style::text_anchor::{HPos, Pos, VPos};
+    let font = TextStyle::from(("sans-serif", 15).into_font())
+        .pos(Pos::new(HPos::Left, VPos::Center));
+    let (swatch, gap, spacing) = (22i32, 6i32, 26i32);
+    let widths: Vec<i32> = (runs.experiment.settings.iter())
+        .map(|s| area.estimate_text_size(&s.label, &font).map(|(w, _)| w as i32))
+        .collect::<Result<_, _>>()?;
+    let total: i32 = widths.iter().map(|w| swatch + gap + w).sum::<i32>()
+        + spacing * (widths.len() as i32 - 1).max(0);
+    let (width, height) = area.dim_in_pixel();
+    let mut x = ((width as i32 - total) / 2).max(4);
+    let y = height as i32 / 2;
+    for (i, (setting, w)) in runs.experiment.settings.iter().zip(widths).enumerate() {
+        let c = color(i);
+        match mark {
+            LegendMark::Line => {
+                area.draw(&PathElement::new(vec![(x, y), (x + swatch, y)], c.stroke_width(3)))?
+            }
+            LegendMark::Bar => {
+                area.draw(&Rectangle::new([(x + 4, y - 7), (x + swatch - 4, y + 7)], c.filled()))?
+            }
+        }
+        area.draw(&Text::new(
+            setting.label.clone(),
+            (x + swatch + gap, y),
+            font.clone(),
+        ))?;
+        x += swatch + gap + w + spacing;
+    }
+    Ok(())
 }
 
 /// Fig 16 (`level` 0.50) or Fig 17 (0.60): per Table 4 generation, how many runs of each
@@ -184,14 +202,14 @@ pub fn runs_above_svg(runs: &ExperimentRuns, level_060: bool) -> Result<String, 
         let root = SVGBackend::with_string(&mut svg, (900, 520)).into_drawing_area();
         root.fill(&WHITE)?;
         let groups = generations.len().max(1);
+        let title = format!("{figure}: runs (of {reps}) with simI > {level}");
+        let root = root.titled(&title, ("sans-serif", 22))?;
+        let (legend, root) = root.split_vertically(LEGEND_HEIGHT);
+        draw_legend(&legend, runs, LegendMark::Bar)?;
         let mut chart = ChartBuilder::on(&root)
-            .caption(
-                format!("{figure}: runs (of {reps}) with simI > {level}"),
-                ("sans-serif", 22),
-            )
             .margin(15)
             .x_label_area_size(40)
-            .y_label_area_size(50)
+            .y_label_area_size(58)
             .build_cartesian_2d(
                 -0.5f64..(groups as f64 - 0.5),
                 0f64..(reps.max(1) as f64 * 1.05),
@@ -212,9 +230,12 @@ pub fn runs_above_svg(runs: &ExperimentRuns, level_060: bool) -> Result<String, 
             .x_label_formatter(&label)
             .x_desc("generation")
             .y_desc("runs")
+            .y_label_formatter(&|v| format!("{v:.0}"))
+            .label_style(AXIS_LABELS)
+            .axis_desc_style(AXIS_NAMES)
             .draw()?;
         let width = 0.8 / settings as f64;
-        for (j, (setting, rows)) in runs.experiment.settings.iter().zip(&summary).enumerate() {
+        for (j, rows) in summary.iter().enumerate() {
             let c = color(j);
             chart
                 .draw_series(generations.iter().enumerate().map(|(i, &g)| {
@@ -224,16 +245,8 @@ pub fn runs_above_svg(runs: &ExperimentRuns, level_060: bool) -> Result<String, 
                         c.filled(),
                     )
                 }))?
-                .label(setting.label.clone())
-                .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 14, y + 6)], c.filled()));
+;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.4))
-            .label_font(("sans-serif", 15))
-            .draw()?;
         root.present()?;
     }
     Ok(svg)
