@@ -87,7 +87,8 @@ const COLOURS: [&str; 3] = ["#0072B2", "#D55E00", "#009E73"];
 
 /// A line chart of `metric` by generation, one line per arm, with a legend.
 pub fn chart_svg(metrics: &[ArmMetrics], arms: &[String], metric: Metric) -> String {
-    let (w, h, left, right, top, bottom) = (420.0, 240.0, 44.0, 110.0, 28.0, 34.0);
+    // Text of 12–15 px: the page may show the chart narrower than its 420 px.
+    let (w, h, left, right, top, bottom) = (420.0, 240.0, 48.0, 120.0, 32.0, 40.0);
     let gmax = metrics
         .iter()
         .map(|m| m.generation)
@@ -108,7 +109,7 @@ pub fn chart_svg(metrics: &[ArmMetrics], arms: &[String], metric: Metric) -> Str
     let mut s = String::new();
     let _ = write!(
         s,
-        r##"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w} {h}" width="{w}" height="{h}" role="img" aria-label="{t} by generation"><rect width="100%" height="100%" fill="#fff"/><text x="{left}" y="18" font-family="sans-serif" font-size="13">{t} by generation</text>"##,
+        r##"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w} {h}" width="{w}" height="{h}" role="img" aria-label="{t} by generation"><rect width="100%" height="100%" fill="#fff"/><text x="{left}" y="20" font-family="sans-serif" font-size="15">{t} by generation</text>"##,
         t = metric.title()
     );
     let _ = write!(
@@ -119,14 +120,14 @@ pub fn chart_svg(metrics: &[ArmMetrics], arms: &[String], metric: Metric) -> Str
     );
     let _ = write!(
         s,
-        r##"<g font-family="sans-serif" font-size="10" fill="#333"><text x="{}" y="{}" text-anchor="end">{vmax}</text><text x="{}" y="{}" text-anchor="end">0</text><text x="{left}" y="{}">1</text><text x="{}" y="{}" text-anchor="end">{gmax}</text><text x="{}" y="{}" text-anchor="middle">generation</text></g>"##,
+        r##"<g font-family="sans-serif" font-size="12" fill="#333"><text x="{}" y="{}" text-anchor="end">{vmax}</text><text x="{}" y="{}" text-anchor="end">0</text><text x="{left}" y="{}">1</text><text x="{}" y="{}" text-anchor="end">{gmax}</text><text x="{}" y="{}" text-anchor="middle">generation</text></g>"##,
         left - 4.0,
         top + 4.0,
         left - 4.0,
         h - bottom,
-        h - bottom + 14.0,
+        h - bottom + 16.0,
         w - right,
-        h - bottom + 14.0,
+        h - bottom + 16.0,
         (left + w - right) / 2.0,
         h - 6.0
     );
@@ -152,10 +153,10 @@ pub fn chart_svg(metrics: &[ArmMetrics], arms: &[String], metric: Metric) -> Str
                 );
             }
         }
-        let ly = top + 14.0 + 16.0 * i as f64;
+        let ly = top + 14.0 + 19.0 * i as f64;
         let _ = write!(
             s,
-            r##"<rect x="{}" y="{}" width="12" height="4" fill="{colour}"/><text x="{}" y="{}" font-family="sans-serif" font-size="11">{arm}</text>"##,
+            r##"<rect x="{}" y="{}" width="12" height="4" fill="{colour}"/><text x="{}" y="{}" font-family="sans-serif" font-size="13">{arm}</text>"##,
             w - right + 10.0,
             ly - 4.0,
             w - right + 26.0,
