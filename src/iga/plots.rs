@@ -110,12 +110,10 @@ fn draw_panel(
     }
     for (i, rows) in summary.iter().enumerate() {
         let c = color(i);
-        chart
-            .draw_series(LineSeries::new(
-                rows.iter().map(|r| (r.generation as f64, value(r))),
-                c.stroke_width(2),
-            ))?
-;
+        chart.draw_series(LineSeries::new(
+            rows.iter().map(|r| (r.generation as f64, value(r))),
+            c.stroke_width(2),
+        ))?;
     }
     Ok(())
 }
@@ -142,11 +140,14 @@ fn draw_legend(
     mark: LegendMark,
 ) -> Result<(), PlotError> {
     use plotters::style::text_anchor::{HPos, Pos, VPos};
-    let font = TextStyle::from(("sans-serif", 15).into_font())
-        .pos(Pos::new(HPos::Left, VPos::Center));
+    let font =
+        TextStyle::from(("sans-serif", 15).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
     let (swatch, gap, spacing) = (22i32, 6i32, 26i32);
     let widths: Vec<i32> = (runs.experiment.settings.iter())
-        .map(|s| area.estimate_text_size(&s.label, &font).map(|(w, _)| w as i32))
+        .map(|s| {
+            area.estimate_text_size(&s.label, &font)
+                .map(|(w, _)| w as i32)
+        })
         .collect::<Result<_, _>>()?;
     let total: i32 = widths.iter().map(|w| swatch + gap + w).sum::<i32>()
         + spacing * (widths.len() as i32 - 1).max(0);
@@ -156,12 +157,14 @@ fn draw_legend(
     for (i, (setting, w)) in runs.experiment.settings.iter().zip(widths).enumerate() {
         let c = color(i);
         match mark {
-            LegendMark::Line => {
-                area.draw(&PathElement::new(vec![(x, y), (x + swatch, y)], c.stroke_width(3)))?
-            }
-            LegendMark::Bar => {
-                area.draw(&Rectangle::new([(x + 4, y - 7), (x + swatch - 4, y + 7)], c.filled()))?
-            }
+            LegendMark::Line => area.draw(&PathElement::new(
+                vec![(x, y), (x + swatch, y)],
+                c.stroke_width(3),
+            ))?,
+            LegendMark::Bar => area.draw(&Rectangle::new(
+                [(x + 4, y - 7), (x + swatch - 4, y + 7)],
+                c.filled(),
+            ))?,
         }
         area.draw(&Text::new(
             setting.label.clone(),
@@ -237,15 +240,13 @@ pub fn runs_above_svg(runs: &ExperimentRuns, level_060: bool) -> Result<String, 
         let width = 0.8 / settings as f64;
         for (j, rows) in summary.iter().enumerate() {
             let c = color(j);
-            chart
-                .draw_series(generations.iter().enumerate().map(|(i, &g)| {
-                    let x0 = i as f64 - 0.4 + j as f64 * width;
-                    Rectangle::new(
-                        [(x0, 0.0), (x0 + width * 0.9, count(rows, g) as f64)],
-                        c.filled(),
-                    )
-                }))?
-;
+            chart.draw_series(generations.iter().enumerate().map(|(i, &g)| {
+                let x0 = i as f64 - 0.4 + j as f64 * width;
+                Rectangle::new(
+                    [(x0, 0.0), (x0 + width * 0.9, count(rows, g) as f64)],
+                    c.filled(),
+                )
+            }))?;
         }
         root.present()?;
     }

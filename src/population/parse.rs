@@ -77,18 +77,22 @@ impl Parser {
             );
             return;
         }
+        // The id counts even when the line's genes fail: a repeat is reported with them.
+        let mut id = None;
         let parsed = if json {
-            parse_json_line(n, line, &mut self.problems)
+            parse_json_line(n, line, &mut self.problems, &mut id)
         } else {
-            parse_text_line(n, line, &mut self.problems)
+            parse_text_line(n, line, &mut self.problems, &mut id)
         };
-        if let Some(ind) = parsed {
-            if let Some(&first) = self.first_use.get(&ind.id) {
-                let message = format!("duplicate id {:?} (first used on line {first})", ind.id);
-                self.problems.push(ind.line, None, message);
+        if let Some(id) = id {
+            if let Some(&first) = self.first_use.get(&id) {
+                let message = format!("duplicate id {id:?} (first used on line {first})");
+                self.problems.push(n, None, message);
             } else {
-                self.first_use.insert(ind.id.clone(), ind.line);
+                self.first_use.insert(id, n);
             }
+        }
+        if let Some(ind) = parsed {
             self.inds.push(ind);
         }
     }
@@ -223,7 +227,7 @@ pub fn parse_genes(text: &str, source: &str) -> Result<Chromosome, PopulationErr
         )));
     }
     let mut problems = Problems::default();
-    match parse_text_line(1, text.trim(), &mut problems) {
+    match parse_text_line(1, text.trim(), &mut problems, &mut None) {
         Some(ind) if problems.list.is_empty() => Ok(ind.chromosome),
         _ => Err(PopulationError::Invalid {
             file: source.to_string(),
@@ -237,7 +241,13 @@ pub fn parse_genes(text: &str, source: &str) -> Result<Chromosome, PopulationErr
     }
 }
 
-fn parse_text_line(n: usize, line: &str, problems: &mut Problems) -> Option<Individual> {
+/// Line `n` of the text format; `seen_id` gets the line's id once it is read and valid.
+fn parse_text_line(
+    n: usize,
+    line: &str,
+    problems: &mut Problems,
+    seen_id: &mut Option<String>,
+) -> Option<Individual> {
     let f = fields(line);
     // 134 fields of which the first is not a number: an id and one gene too few, not 134
     // genes of which the first is bad.
@@ -258,10 +268,14 @@ fn parse_text_line(n: usize, line: &str, problems: &mut Problems) -> Option<Indi
         return None;
     }
     let (id, genes) = match f.len() {
-        GENE_COUNT => (format!("ind-{n:03}"), &f[..]),
+        GENE_COUNT => {
+            *seen_id = Some(format!("ind-{n:03}"));
+            (format!("ind-{n:03}"), &f[..])
+        }
         c if c == GENE_COUNT + 1 => {
-            if let Err(e) = validate_id(f[0].text) {
-                problems.push(n, Some(f[0].column), e);
+            match validate_id(f[0].text) {
+                Ok(()) => *seen_id = Some(f[0].text.to_string()),
+                Err(e) => problems.push(n, Some(f[0].column), e),
             }
             (f[0].text.to_string(), &f[1..])
         }
@@ -320,7 +334,13 @@ fn parse_text_line(n: usize, line: &str, problems: &mut Problems) -> Option<Indi
     ind
 }
 
-fn parse_json_line(n: usize, line: &str, problems: &mut Problems) -> Option<Individual> {
+/// Line `n` of JSON Lines, by the rules of [`parse_text_line`].
+fn parse_json_line(
+    n: usize,
+    line: &str,
+    problems: &mut Problems,
+    seen_id: &mut Option<String>,
+) -> Option<Individual> {
     let value: serde_json::Value = match serde_json::from_str::<StrictJson>(line) {
         Ok(v) => v.0,
         Err(e) => {
@@ -337,10 +357,14 @@ fn parse_json_line(n: usize, line: &str, problems: &mut Problems) -> Option<Indi
         return None;
     };
     let id = match obj.remove("id") {
-        None => format!("ind-{n:03}"),
+        None => {
+            *seen_id = Some(format!("ind-{n:03}"));
+            format!("ind-{n:03}")
+        }
         Some(serde_json::Value::String(s)) => {
-            if let Err(e) = validate_id(&s) {
-                problems.push(n, None, format!("field \"id\": {e}"));
+            match validate_id(&s) {
+                Ok(()) => *seen_id = Some(s.clone()),
+                Err(e) => problems.push(n, None, format!("field \"id\": {e}")),
             }
             s
         }
@@ -631,6 +655,29 @@ mod tests {
         assert!(p[1]
             .to_string()
             .starts_with("line 3: duplicate id \"ok\" (first used on line 2)"));
+    }
+
+    #[test]
+    fn a_duplicate_of_a_line_with_bad_genes_is_reported_too() {
+        let mut g = zeros();
+        let good = line_of(&g);
+        g[4] = "-inf".into();
+        let bad = line_of(&g);
+        for text in [
+            format!("a\t{bad}\na\t{good}\n"),
+            format!(
+                "{{\"id\": \"a\", \"genes\": [\"x\",{}]}}\n{{\"id\": \"a\", \"genes\": [{}]}}\n",
+                ["0"; 133].join(","),
+                ["0"; 134].join(",")
+            ),
+        ] {
+            let p = problems_of(&text);
+            let last = p.last().unwrap().to_string();
+            assert!(
+                last.starts_with("line 2: duplicate id \"a\" (first used on line 1)"),
+                "{p:?}"
+            );
+        }
     }
 
     #[test]
