@@ -222,9 +222,20 @@ fn status(a: StatusArgs) -> anyhow::Result<ExitCode> {
                 let ratings: Vec<_> = g
                     .ratings
                     .iter()
-                    .map(|(u, c, s)| serde_json::json!({"user": u, "collects": c, "saves": s}))
+                    .map(|r| {
+                        let mut v = serde_json::json!({
+                            "user": r.user, "collects": r.collect.len(), "saves": r.save.len()
+                        });
+                        if r.none {
+                            v["none"] = true.into();
+                        }
+                        v
+                    })
                     .collect();
-                let mut v = serde_json::json!({"generation": g.generation, "sim_i": g.sim_i, "ratings": ratings});
+                let mut v = serde_json::json!({
+                    "generation": g.generation, "sim_i": g.sim_i, "f_mean": g.f_mean,
+                    "f_max": g.f_max, "ratings": ratings
+                });
                 if !g.bad_ratings.is_empty() {
                     v["bad_ratings"] = g.bad_ratings.clone().into();
                 }
@@ -250,10 +261,22 @@ fn status(a: StatusArgs) -> anyhow::Result<ExitCode> {
         let who: Vec<String> = g
             .ratings
             .iter()
-            .map(|(u, c, s)| format!("{u} ({c} collected, {s} saved)"))
+            .map(|r| match r.none {
+                true => format!("{} (liked none)", r.user),
+                false => format!(
+                    "{} ({} collected, {} saved)",
+                    r.user,
+                    r.collect.len(),
+                    r.save.len()
+                ),
+            })
             .collect();
+        let fitness = match (g.f_mean, g.f_max) {
+            (Some(mean), Some(max)) => format!("  F̄ {mean:.2}  F_max {max}"),
+            _ => String::new(),
+        };
         outln!(
-            "  gen {:>3}  simI {:.3}  {}",
+            "  gen {:>3}  simI {:.3}{fitness}  {}",
             g.generation,
             g.sim_i,
             if who.is_empty() {

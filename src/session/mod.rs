@@ -98,8 +98,12 @@ pub struct Lineage {
 pub struct GenerationStatus {
     pub generation: usize,
     pub sim_i: f64,
-    /// (user, collects, saves) per user who rated.
-    pub ratings: Vec<(String, usize, usize)>,
+    /// The mean and the maximum of F = c + 2v over the population (eq 10, every usable
+    /// rating); `None` while nobody has rated the generation.
+    pub f_mean: Option<f64>,
+    pub f_max: Option<f64>,
+    /// Every usable rating, by user.
+    pub ratings: Vec<Rating>,
     /// Rating files of this generation that cannot be used: "FILE: problem" each.
     pub bad_ratings: Vec<String>,
 }
@@ -552,19 +556,20 @@ impl Session {
         let weights = SimilarityWeights::paper();
         (1..=self.generation())
             .map(|g| {
-                let chromosomes: Vec<Chromosome> = self
+                let (ids, chromosomes): (Vec<String>, Vec<Chromosome>) = self
                     .population(g)?
                     .into_iter()
-                    .map(|i| i.chromosome)
-                    .collect();
+                    .map(|i| (i.id, i.chromosome))
+                    .unzip();
                 let (ratings, bad_ratings) = self.ratings_checked(g)?;
+                let f = fitness(&ids, &ratings);
+                let rated = !ratings.is_empty() && !f.is_empty();
                 Ok(GenerationStatus {
                     generation: g,
                     sim_i: population_similarity(&chromosomes, &weights),
-                    ratings: ratings
-                        .into_iter()
-                        .map(|r| (r.user, r.collect.len(), r.save.len()))
-                        .collect(),
+                    f_mean: rated.then(|| f.iter().sum::<f64>() / f.len() as f64),
+                    f_max: rated.then(|| f.iter().cloned().fold(f64::MIN, f64::max)),
+                    ratings,
                     bad_ratings,
                 })
             })

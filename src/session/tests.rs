@@ -52,9 +52,24 @@ fn new_rate_next_carries_the_two_fittest_and_fills_libraries() {
     assert_eq!(s.library_users().unwrap().len(), 2);
     let status = s.status().unwrap();
     assert_eq!(status.len(), 2);
+    let counts: Vec<(&str, usize, usize)> = (status[0].ratings.iter())
+        .map(|r| (r.user.as_str(), r.collect.len(), r.save.len()))
+        .collect();
+    assert_eq!(counts, vec![("ann", 3, 1), ("bob", 2, 1)]);
+    // F = c + 2v summed over users (eq 10), its mean and maximum over the population.
+    let f = fitness(&s.population_ids(1).unwrap(), &s.ratings(1).unwrap());
     assert_eq!(
-        status[0].ratings,
-        vec![("ann".into(), 3, 1), ("bob".into(), 2, 1)]
+        status[0].f_max,
+        Some(f.iter().cloned().fold(f64::MIN, f64::max))
+    );
+    assert_eq!(
+        status[0].f_mean,
+        Some(f.iter().sum::<f64>() / f.len() as f64)
+    );
+    assert_eq!(
+        (status[1].f_mean, status[1].f_max),
+        (None, None),
+        "not rated"
     );
 }
 

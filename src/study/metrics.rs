@@ -3,7 +3,6 @@
 //! simI (eq 5), with a small SVG line chart for the researcher's page.
 
 use super::{arm_err, Study, StudyError};
-use crate::session::fitness;
 use serde::Serialize;
 use std::fmt::Write;
 
@@ -62,19 +61,14 @@ impl Study {
         let mut out = Vec::new();
         for (arm, session) in self.settings.arms.iter().zip(&self.arms) {
             let status = session.status().map_err(arm_err(arm))?;
-            for st in status.iter().filter(|s| s.generation <= last) {
-                let g = st.generation;
-                let ids = session.population_ids(g).map_err(arm_err(arm))?;
-                let (ratings, _) = session.ratings_checked(g).map_err(arm_err(arm))?;
-                let f = fitness(&ids, &ratings);
-                let rated = !ratings.is_empty() && !f.is_empty();
+            for st in status.into_iter().filter(|s| s.generation <= last) {
                 out.push(ArmMetrics {
                     arm: arm.clone(),
-                    generation: g,
-                    f_mean: rated.then(|| f.iter().sum::<f64>() / f.len() as f64),
-                    f_max: rated.then(|| f.iter().cloned().fold(f64::MIN, f64::max)),
+                    generation: st.generation,
+                    f_mean: st.f_mean,
+                    f_max: st.f_max,
                     sim_i: st.sim_i,
-                    ratings: ratings.len(),
+                    ratings: st.ratings.len(),
                 });
             }
         }
