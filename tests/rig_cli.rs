@@ -1,7 +1,7 @@
 //! `facevo rig check` / `facevo rig template` end to end.
 
 mod common;
-use common::cli::facevo;
+use common::cli::{arg as s, corpus_file, facevo, fails, fresh_dir, ok, stderr};
 
 use std::path::PathBuf;
 
@@ -77,5 +77,83 @@ fn template_of_the_default_mesh_is_a_valid_rig_and_bad_rigs_fail_by_field() {
     assert!(!out.status.success());
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("unknown field `fromat`"), "{stderr}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The one-object corpus head split by `rig template` into objects `eye_l` / `eye_r` (its
+/// eyeballs: centres (±31, 20, 76), radius 12): `DIR/named.obj`.
+fn named_eyes_head(dir: &std::path::Path) -> PathBuf {
+    let obj = dir.join("head.obj");
+    std::fs::copy(corpus_file("inputs", "one-group-head.obj"), &obj).unwrap();
+    ok(facevo(&["rig", "template", s(&obj)]));
+    let named = dir.join("named.obj");
+    std::fs::rename(dir.join("head.eyes.obj"), &named).unwrap();
+    named
+}
+
+#[test]
+fn template_puts_named_eyes_at_the_spheres_fitted_to_their_groups() {
+    let dir = fresh_dir("rig-cli", "named-eyes");
+    let named = named_eyes_head(&dir);
+    let rig = dir.join("named.rig.json");
+    ok(facevo(&["rig", "template", s(&named), "-o", s(&rig)]));
+    let loaded = facevo::rig::Rig::load(&rig).unwrap();
+    for (eye, x) in loaded.eyes.iter().zip([31.0, -31.0]) {
+        let d = eye.center - glam::Vec3::new(x, 20.0, 76.0);
+        assert!(d.length() < 0.5, "{}: {:?}", eye.group, eye.center);
+        assert!(
+            (eye.radius - 12.0).abs() < 0.5,
+            "{}: {}",
+            eye.group,
+            eye.radius
+        );
+    }
+    let out = ok(facevo(&["rig", "check", s(&rig)]));
+    assert!(!stderr(&out).contains("warning"), "{}", stderr(&out));
+
+    // Far from its group, or of another size: an error naming the field and the fitted sphere.
+    let mut json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&rig).unwrap()).unwrap();
+    json["eyes"][0]["center"] = serde_json::json!([500.0, 500.0, 500.0]);
+    json["eyes"][0]["radius"] = 0.5.into();
+    let bad = dir.join("bad.rig.json");
+    std::fs::write(&bad, json.to_string()).unwrap();
+    let e = fails(&facevo(&["rig", "check", s(&bad)]));
+    for needle in [
+        "eyes[0].center = (500, 500, 500)",
+        "eyes[0].radius = 0.5",
+        "centre (31, 20, 76) and radius 12",
+    ] {
+        assert!(e.contains(needle), "{needle}: {e}");
+    }
+    // A smaller misfit passes with a warning.
+    json["eyes"][0]["center"] = serde_json::json!([31.0, 28.0, 76.0]);
+    json["eyes"][0]["radius"] = 12.into();
+    std::fs::write(&bad, json.to_string()).unwrap();
+    let out = ok(facevo(&["rig", "check", s(&bad)]));
+    assert!(
+        stderr(&out).contains("warning: eyes[0] (group eye_l)"),
+        "{}",
+        stderr(&out)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_left_eye_group_on_the_right_is_warned_about() {
+    let dir = fresh_dir("rig-cli", "swapped-eyes");
+    let named = named_eyes_head(&dir);
+    let text = std::fs::read_to_string(&named).unwrap();
+    let swapped = text
+        .replace("o eye_l", "o EYE_R")
+        .replace("o eye_r", "o eye_l")
+        .replace("o EYE_R", "o eye_r");
+    std::fs::write(&named, swapped).unwrap();
+    let rig = dir.join("named.rig.json");
+    let out = ok(facevo(&["rig", "template", s(&named), "-o", s(&rig)]));
+    let warning = "the left eye (group eye_l), is centred at x = -31";
+    assert!(stderr(&out).contains(warning), "{}", stderr(&out));
+    let out = ok(facevo(&["rig", "check", s(&rig)]));
+    assert!(stderr(&out).contains(warning), "{}", stderr(&out));
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -53,6 +53,9 @@ pub fn run(args: RigArgs) -> anyhow::Result<ExitCode> {
 fn check(rig: &str, out: Option<&Path>) -> anyhow::Result<ExitCode> {
     let (loaded, _, inputs) = Rig::load_or_default_with_inputs(Some(Path::new(rig)))?;
     out!("{}", facevo::rig::check::summary(&loaded));
+    for warning in facevo::rig::check::warnings(&loaded) {
+        eprintln!("warning: {warning}");
+    }
     if let Some(out) = out {
         super::common::refuse_overwriting_rig(out, &inputs, &[])?;
         match out.extension().and_then(|e| e.to_str()) {
@@ -212,6 +215,9 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
         .with_context(|| format!("cannot write {}", out.display()))?;
     for note in &notes {
         outln!("note: {note}");
+    }
+    for warning in &made.warnings {
+        eprintln!("warning: {warning}");
     }
     outln!(
         "wrote {} (a guess: check it with `facevo rig check {} -o check.svg`)",

@@ -8,7 +8,7 @@
 
 use super::rigging::{deformation_mask, lid_weight, region_weights, wrinkle_lines};
 use crate::mesh::Mesh;
-use crate::rig::eyes::{find_eyeballs, FoundEye};
+use crate::rig::eyes::{find_eyeballs, group_sphere, FoundEye};
 use crate::rig::file::{KeyPointFile, PointRef, RigFile};
 use crate::rig::{Problem, Rig, RigError};
 use glam::Vec3;
@@ -50,17 +50,20 @@ fn skin_bounds(mesh: &Mesh) -> Option<(Vec3, Vec3)> {
 }
 
 /// A template rig for `mesh` naming `obj` (relative to where the rig will be written), its eyes
-/// the groups `eye_l` / `eye_r` placed where the default head has them. `None` for an empty mesh.
-/// [`template_for`] also handles heads whose eyeballs are not groups, and checks the result.
+/// the groups `eye_l` / `eye_r` at the spheres fitted to them (where the mesh lacks them, where
+/// the default head has them). `None` for an empty mesh. [`template_for`] also handles heads
+/// whose eyeballs are not groups, and checks the result.
 pub fn template(mesh: &Mesh, obj: &str) -> Option<RigFile> {
-    template_with(mesh, obj, &Eyes::DefaultGroups)
+    let eyes = named_eyes(mesh).map_or(Eyes::DefaultGroups, Eyes::Found);
+    template_with(mesh, obj, &eyes)
 }
 
 /// Where a template's eyes come from.
 enum Eyes {
     /// Groups `eye_l` / `eye_r`, placed as the default head's eyes stretched onto the mesh.
     DefaultGroups,
-    /// Eyeballs found as components, moved into groups `eye_l` / `eye_r`.
+    /// Eyeballs at these spheres: groups `eye_l` / `eye_r` fitted, or components found and
+    /// moved into such groups.
     Found([FoundEye; 2]),
     /// No eyeballs: the rig has `"eyes": []`.
     None,
@@ -75,6 +78,8 @@ pub struct Template {
     pub split_obj: Option<String>,
     /// What the user should know (how the eyes were found, or that there are none).
     pub notes: Vec<String>,
+    /// What looks wrong in the rig although it passes the check ([`crate::rig::check::warnings`]).
+    pub warnings: Vec<String>,
     /// With `split_obj`: for `eye_l` and `eye_r`, the triangles of the user's mesh each was
     /// cut from (so a textured head's eyeballs keep the image those triangles wore).
     pub eye_triangles: Vec<(String, Vec<u32>)>,
@@ -97,10 +102,17 @@ pub fn template_for(
         return Err(RigError::Invalid { problems });
     }
     let mut notes = Vec::new();
-    let has_groups = mesh.group("eye_l").is_some() && mesh.group("eye_r").is_some();
     let mut eye_triangles = Vec::new();
-    let (file, rig_mesh, split) = if has_groups {
-        let file = template_with(mesh, obj, &Eyes::DefaultGroups);
+    let (file, rig_mesh, split) = if let Some(named) = named_eyes(mesh) {
+        notes.push(format!(
+            "eyes: groups eye_l / eye_r, centred at {} and {}, radius {} and {} (spheres fitted \
+             to each group's vertices)",
+            fmt_point(named[0].center),
+            fmt_point(named[1].center),
+            fmt_number(named[0].radius),
+            fmt_number(named[1].radius)
+        ));
+        let file = template_with(mesh, obj, &Eyes::Found(named));
         (file, mesh.clone(), None)
     } else if let Some(found) = find_eyeballs(mesh) {
         let text = split_obj_text(mesh, &found, mesh_name);
@@ -111,12 +123,12 @@ pub fn template_for(
             })?;
         notes.push(format!(
             "no groups eye_l / eye_r in {mesh_name}: found the eyeballs as separate parts \
-             (centres {} and {}, radius {:.3} and {:.3}) and wrote them as objects eye_l / eye_r \
+             (centres {} and {}, radius {} and {}) and wrote them as objects eye_l / eye_r \
              of {split_obj}, which the rig uses",
-            fmt3(found[0].center),
-            fmt3(found[1].center),
-            found[0].radius,
-            found[1].radius
+            fmt_point(found[0].center),
+            fmt_point(found[1].center),
+            fmt_number(found[0].radius),
+            fmt_number(found[1].radius)
         ));
         for (name, eye) in ["eye_l", "eye_r"].into_iter().zip(&found) {
             eye_triangles.push((name.to_string(), eye.triangles.clone()));
@@ -144,13 +156,27 @@ pub fn template_for(
     } else {
         mesh_name
     };
-    crate::rig::validate::build_rig(&file, rig_mesh, "the template rig", obj_name)?;
+    let rig = crate::rig::validate::build_rig(&file, rig_mesh, "the template rig", obj_name)?;
     Ok(Template {
         file,
         split_obj: split,
         notes,
+        warnings: crate::rig::check::warnings(&rig),
         eye_triangles,
     })
+}
+
+/// The spheres fitted to groups `eye_l` and `eye_r`, when the mesh has both.
+fn named_eyes(mesh: &Mesh) -> Option<[FoundEye; 2]> {
+    let fit = |name: &str| {
+        let sphere = group_sphere(mesh, name)?;
+        Some(FoundEye {
+            triangles: Vec::new(),
+            center: sphere.center,
+            radius: sphere.radius,
+        })
+    };
+    Some([fit("eye_l")?, fit("eye_r")?])
 }
 
 fn split_obj_text(mesh: &Mesh, found: &[FoundEye; 2], mesh_name: &str) -> String {
@@ -163,8 +189,12 @@ fn split_obj_text(mesh: &Mesh, found: &[FoundEye; 2], mesh_name: &str) -> String
     )
 }
 
-fn fmt3(v: Vec3) -> String {
-    format!("({:.3}, {:.3}, {:.3})", v.x, v.y, v.z)
+fn fmt_point(v: Vec3) -> String {
+    crate::rig::check::fmt_point(v)
+}
+
+fn fmt_number(v: f32) -> String {
+    crate::rig::check::fmt_number(v)
 }
 
 fn template_with(mesh: &Mesh, obj: &str, eyes: &Eyes) -> Option<RigFile> {

@@ -128,6 +128,88 @@ fn fmt3(v: Vec3) -> String {
     format!("({:.1}, {:.1}, {:.1})", v.x, v.y, v.z)
 }
 
+/// `v` to 4 significant digits, without trailing zeros: as readable for a head in metres as
+/// for one in millimetres.
+pub fn fmt_number(v: f32) -> String {
+    fmt_decimals(v, decimals_for(v.abs()))
+}
+
+/// A point to 4 significant digits of its largest coordinate.
+pub fn fmt_point(v: Vec3) -> String {
+    let d = decimals_for(v.abs().max_element());
+    format!(
+        "({}, {}, {})",
+        fmt_decimals(v.x, d),
+        fmt_decimals(v.y, d),
+        fmt_decimals(v.z, d)
+    )
+}
+
+/// Decimals that show 4 significant digits of `magnitude`.
+fn decimals_for(magnitude: f32) -> usize {
+    if !(magnitude.is_finite() && magnitude > 0.0) {
+        return 0;
+    }
+    (3 - magnitude.log10().floor() as i32).clamp(0, 12) as usize
+}
+
+fn fmt_decimals(v: f32, decimals: usize) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    let mut s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        s.truncate(s.trim_end_matches('0').trim_end_matches('.').len());
+    }
+    if s == "-0" {
+        s = "0".into();
+    }
+    s
+}
+
+/// What looks wrong in a rig that passes validation: eye centres and radii that do not quite
+/// fit their groups, a left eye on the right. Each is one line for the user.
+pub fn warnings(rig: &Rig) -> Vec<String> {
+    let mut out = Vec::new();
+    if !rig.has_eyes() {
+        return out;
+    }
+    for (e, eye) in rig.eyes.iter().enumerate() {
+        let Some(fit) = super::eyes::group_sphere(&rig.mesh, &eye.group) else {
+            continue;
+        };
+        let off = (eye.center - fit.center).length();
+        let ratio = eye.radius / fit.radius;
+        if off > 0.5 * fit.radius || !(2.0 / 3.0..=1.5).contains(&ratio) {
+            out.push(format!(
+                "eyes[{e}] (group {}) turns about {} with radius {}, but a sphere fitted to the \
+                 group's vertices has centre {} and radius {}: the eyeball will wobble as it \
+                 turns; set eyes[{e}].center and .radius to the fitted values unless the group \
+                 is not round",
+                eye.group,
+                fmt_point(eye.center),
+                fmt_number(eye.radius),
+                fmt_point(fit.center),
+                fmt_number(fit.radius)
+            ));
+        }
+    }
+    let [left, right] = &rig.eyes;
+    if left.center.x < right.center.x {
+        out.push(format!(
+            "eyes[0], the left eye (group {}), is centred at x = {}, right of eyes[1] (group {}) \
+             at x = {}: the left eye is the face's own left, +x, with the face looking down +z \
+             and +y up; swap the two entries of `eyes` (or the groups' names in the OBJ), or \
+             mirror the head if it faces −z",
+            left.group,
+            fmt_number(left.center.x),
+            right.group,
+            fmt_number(right.center.x)
+        ));
+    }
+    out
+}
+
 /// SVG of the frontal projection: vertices coloured by mask (grey 0 → red 1), lid-weighted
 /// vertices blue, the control hull, anchors (squares), P² (green) and key points (numbered).
 pub fn svg(rig: &Rig) -> String {

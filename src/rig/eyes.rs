@@ -89,6 +89,50 @@ pub fn find_eyeballs(mesh: &Mesh) -> Option<[FoundEye; 2]> {
     Some([eye(left), eye(right)])
 }
 
+/// A sphere fitted to points: the centre of their bounding box and their mean distance from it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sphere {
+    pub center: Vec3,
+    pub radius: f32,
+    /// Spread of the points' distances from `center`, relative to `radius` (0 on a sphere).
+    pub roundness: f32,
+}
+
+/// The sphere detection fits to an eyeball, for any set of points (an eye group's vertices).
+pub fn fit_sphere(points: &[Vec3]) -> Sphere {
+    let (min, max) = points.iter().fold(
+        (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+        |(lo, hi), &p| (lo.min(p), hi.max(p)),
+    );
+    let center = if points.is_empty() {
+        Vec3::ZERO
+    } else {
+        0.5 * (min + max)
+    };
+    let n = points.len().max(1) as f32;
+    let radius = points.iter().map(|p| (*p - center).length()).sum::<f32>() / n;
+    let var = points
+        .iter()
+        .map(|p| ((*p - center).length() - radius).powi(2))
+        .sum::<f32>()
+        / n;
+    Sphere {
+        center,
+        radius,
+        roundness: var.sqrt() / radius.max(f32::MIN_POSITIVE),
+    }
+}
+
+/// [`fit_sphere`] of the vertices of every group named `name`; `None` when it has none.
+pub fn group_sphere(mesh: &Mesh, name: &str) -> Option<Sphere> {
+    let points: Vec<Vec3> = (mesh.groups.iter())
+        .filter(|g| g.name == name)
+        .flat_map(|g| mesh.positions[g.vertices.start as usize..g.vertices.end as usize].iter())
+        .copied()
+        .collect();
+    (!points.is_empty()).then(|| fit_sphere(&points))
+}
+
 fn components(mesh: &Mesh) -> Vec<Component> {
     // Weld by exact position.
     let mut weld: HashMap<[u32; 3], u32> = HashMap::new();
@@ -150,19 +194,12 @@ fn components(mesh: &Mesh) -> Vec<Component> {
                 (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
                 |(lo, hi), &p| (lo.min(p), hi.max(p)),
             );
-            let center = 0.5 * (min + max);
-            let n = points.len().max(1) as f32;
-            let radius = points.iter().map(|p| (*p - center).length()).sum::<f32>() / n;
-            let var = points
-                .iter()
-                .map(|p| ((*p - center).length() - radius).powi(2))
-                .sum::<f32>()
-                / n;
+            let sphere = fit_sphere(&points);
             Component {
                 triangles,
-                center,
-                radius,
-                roundness: var.sqrt() / radius.max(f32::MIN_POSITIVE),
+                center: sphere.center,
+                radius: sphere.radius,
+                roundness: sphere.roundness,
                 min,
                 max,
             }

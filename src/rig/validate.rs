@@ -184,6 +184,7 @@ impl Checker<'_> {
             }
             let center = self.vec3(&format!("{field}.center"), eye.center, f64::MIN, f64::MAX);
             let radius = self.number(&format!("{field}.radius"), eye.radius, 1e-9, f64::MAX);
+            self.eye_on_group(&field, &eye.group, center, radius, mesh);
             let g = &eye.gaze_deg;
             let gaze = GazeLimits {
                 up_deg: self.number(&format!("{field}.gaze_deg.up"), g.up, 0.0, 90.0),
@@ -223,6 +224,42 @@ impl Checker<'_> {
             });
         }
         eyes
+    }
+
+    /// The eye turns about `center`, so it must be the eyeball's: near the group and of about
+    /// its size (a sphere fitted to its vertices, as `rig template` does). Only gross misfits
+    /// are errors; [`super::check::warnings`] names smaller ones.
+    fn eye_on_group(&mut self, field: &str, group: &str, center: Vec3, radius: f32, mesh: &Mesh) {
+        let Some(fit) = super::eyes::group_sphere(mesh, group) else {
+            return;
+        };
+        let (lo, hi) = group_box(mesh, group);
+        let outside = (center - center.clamp(lo, hi)).length();
+        let fitted = format!(
+            "a sphere fitted to group {group}'s vertices has centre {} and radius {}",
+            super::check::fmt_point(fit.center),
+            super::check::fmt_number(fit.radius)
+        );
+        if center.is_finite() && outside > fit.radius.max(f32::MIN_POSITIVE) {
+            self.bad(
+                format!("{field}.center"),
+                super::check::fmt_point(center),
+                format!(
+                    "the eyeball's centre, in or near group {group} (its vertices span {} to {}; \
+                     {fitted})",
+                    super::check::fmt_point(lo),
+                    super::check::fmt_point(hi)
+                ),
+            );
+        }
+        let ratio = radius / fit.radius;
+        if fit.radius > 0.0 && radius.is_finite() && !(1.0 / 3.0..=3.0).contains(&ratio) {
+            self.bad(
+                format!("{field}.radius"),
+                super::check::fmt_number(radius),
+                format!("the eyeball's radius, within a factor of 3 of the fitted one ({fitted})"),
+            );
+        }
     }
 
     /// Per-vertex gloss: the default, then each named group's value.
@@ -586,6 +623,16 @@ impl Checker<'_> {
             .collect();
         self.mask_inside_hull(&format!("regions[{r}].weights"), &level2, mesh, &weighted);
     }
+}
+
+/// The bounding box of the vertices of every group named `name` (the groups must have some).
+pub(crate) fn group_box(mesh: &Mesh, name: &str) -> (Vec3, Vec3) {
+    (mesh.groups.iter())
+        .filter(|g| g.name == name)
+        .flat_map(|g| mesh.positions[g.vertices.start as usize..g.vertices.end as usize].iter())
+        .fold((Vec3::MAX, Vec3::MIN), |(lo, hi), &p| {
+            (lo.min(p), hi.max(p))
+        })
 }
 
 /// Convex hull (counter-clockwise, Andrew's monotone chain).
