@@ -157,3 +157,51 @@ fn a_left_eye_group_on_the_right_is_warned_about() {
     assert!(stderr(&out).contains(warning), "{}", stderr(&out));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `obj` turned 180° about y (x and z negated: the winding stays), so the face looks down −z.
+fn turned_about_y(obj: &str) -> String {
+    obj.lines()
+        .map(|l| match l.strip_prefix("v ") {
+            Some(rest) => {
+                let mut w: Vec<String> = rest.split_whitespace().map(String::from).collect();
+                for k in [0, 2] {
+                    w[k] = (-w[k].parse::<f32>().unwrap()).to_string();
+                }
+                format!("v {}\n", w.join(" "))
+            }
+            None => format!("{l}\n"),
+        })
+        .collect()
+}
+
+#[test]
+fn template_refuses_a_head_facing_minus_z() {
+    let dir = fresh_dir("rig-cli", "negz");
+    let named = named_eyes_head(&dir);
+    let one = std::fs::read_to_string(corpus_file("inputs", "one-group-head.obj")).unwrap();
+    let found = dir.join("found.obj");
+    std::fs::write(&found, turned_about_y(&one)).unwrap();
+    let turned = dir.join("turned.obj");
+    std::fs::write(
+        &turned,
+        turned_about_y(&std::fs::read_to_string(&named).unwrap()),
+    )
+    .unwrap();
+    for (obj, what) in [
+        (&found, "the eyeballs found"),
+        (&turned, "the groups eye_l / eye_r"),
+    ] {
+        let rig = dir.join("out.rig.json");
+        let e = fails(&facevo(&["rig", "template", s(obj), "-o", s(&rig)]));
+        for needle in [
+            what,
+            "behind the head's middle",
+            "facing +z",
+            "180° about the y",
+        ] {
+            assert!(e.contains(needle), "{needle}: {e}");
+        }
+        assert!(!rig.exists() && !dir.join("found.eyes.obj").exists());
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

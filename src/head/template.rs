@@ -112,9 +112,11 @@ pub fn template_for(
             fmt_number(named[0].radius),
             fmt_number(named[1].radius)
         ));
+        facing_forward(mesh, &named, mesh_name, "the groups eye_l / eye_r")?;
         let file = template_with(mesh, obj, &Eyes::Found(named));
         (file, mesh.clone(), None)
     } else if let Some(found) = find_eyeballs(mesh) {
+        facing_forward(mesh, &found, mesh_name, "the eyeballs found")?;
         let text = split_obj_text(mesh, &found, mesh_name);
         let split_mesh =
             crate::rig::obj::parse_obj(text.as_bytes()).map_err(|message| RigError::Obj {
@@ -164,6 +166,39 @@ pub fn template_for(
         warnings: crate::rig::check::warnings(&rig),
         eye_triangles,
     })
+}
+
+/// Heads face +z: eyes behind the head's middle along z mean a head facing −z, whose rig
+/// would sit on the back of the skull. Refused, saying how to turn it.
+fn facing_forward(
+    mesh: &Mesh,
+    eyes: &[FoundEye; 2],
+    mesh_name: &str,
+    what: &str,
+) -> Result<(), RigError> {
+    let Some((lo, hi)) = skin_bounds(mesh) else {
+        return Ok(());
+    };
+    let middle = 0.5 * (lo.z + hi.z);
+    if eyes.iter().all(|e| e.center.z < middle) {
+        return Err(RigError::Invalid {
+            problems: vec![Problem::new(
+                mesh_name,
+                "eyes",
+                format!(
+                    "{what} at z = {} and {}, behind the head's middle (z = {}): the face looks \
+                     down −z",
+                    fmt_number(eyes[0].center.z),
+                    fmt_number(eyes[1].center.z),
+                    fmt_number(middle)
+                ),
+                "a head facing +z with +y up (README, Custom heads): turn it 180° about the y \
+                 axis in your modeller (or pick exporter axes so the face looks down +z) and run \
+                 rig template again",
+            )],
+        });
+    }
+    Ok(())
 }
 
 /// The spheres fitted to groups `eye_l` and `eye_r`, when the mesh has both.
