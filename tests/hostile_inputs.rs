@@ -3,7 +3,7 @@
 //! a panic, a silent misreading or a partial write. No GPU needed.
 
 mod common;
-use common::cli::{arg as s, corpus_file, facevo, fails, fresh_dir, ok};
+use common::cli::{arg as s, corpus_file, facevo, fails, fresh_dir, ok, stderr};
 use facevo::timeline::AnimationSettings;
 
 use std::path::{Path, PathBuf};
@@ -451,7 +451,7 @@ fn rig_template_of_a_one_object_head_finds_the_eyeballs_and_passes_rig_check() {
     std::fs::copy(corpus("one-group-head.obj"), &obj).unwrap();
     let rig = dir.join("head.rig.json");
     let out = ok(facevo(&["rig", "template", s(&obj), "-o", s(&rig)]));
-    assert!(stdout(&out).contains("eye_l"), "{}", stdout(&out));
+    assert!(stderr(&out).contains("eye_l"), "{}", stderr(&out));
     let out = ok(facevo(&["rig", "check", s(&rig)]));
     let summary = stdout(&out);
     assert!(
@@ -508,7 +508,7 @@ fn rig_template_of_a_head_without_eyeballs_writes_a_rig_without_eyes_that_poses(
     std::fs::copy(corpus("eyeless-head.obj"), &obj).unwrap();
     let rig = dir.join("head.rig.json");
     let out = ok(facevo(&["rig", "template", s(&obj), "-o", s(&rig)]));
-    assert!(stdout(&out).contains("no eyeballs"), "{}", stdout(&out));
+    assert!(stderr(&out).contains("no eyeballs"), "{}", stderr(&out));
     let out = ok(facevo(&["rig", "check", s(&rig)]));
     assert!(stdout(&out).contains("eyes: none"), "{}", stdout(&out));
     let loaded = facevo::rig::Rig::load(&rig).unwrap();

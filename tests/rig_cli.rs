@@ -205,3 +205,38 @@ fn template_refuses_a_head_facing_minus_z() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn template_to_stdout_writes_only_the_rig_there_and_the_eyes_beside_the_mesh() {
+    let dir = fresh_dir("rig-cli", "stdout");
+    std::fs::create_dir_all(dir.join("m")).unwrap();
+    std::fs::copy(
+        corpus_file("inputs", "one-group-head.obj"),
+        dir.join("m/head.obj"),
+    )
+    .unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_facevo"))
+        .args(["rig", "template", "m/head.obj", "-o", "-"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let out = ok(out);
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is the rig");
+    assert_eq!(json["mesh"]["obj"], "head.eyes.obj");
+    assert!(dir.join("m/head.eyes.obj").exists());
+    assert!(
+        !dir.join("head.eyes.obj").exists(),
+        "not into the current folder"
+    );
+    let notes = stderr(&out);
+    assert!(notes.contains("note: no groups eye_l / eye_r"), "{notes}");
+    // The command it suggests works once the rig is saved where it says.
+    assert!(
+        notes.contains("`> m/head.rig.json`")
+            && notes.contains("`facevo rig check m/head.rig.json -o check.svg`"),
+        "{notes}"
+    );
+    std::fs::write(dir.join("m/head.rig.json"), &out.stdout).unwrap();
+    ok(facevo(&["rig", "check", s(&dir.join("m/head.rig.json"))]));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -352,10 +352,10 @@ fn rig_template_takes_the_images_the_obj_materials_name() {
     .unwrap();
     std::fs::write(dir.join("skin.png"), png(4, 4, |_, _| [200, 150, 120])).unwrap();
     let out = common::cli::facevo(&["rig", "template", common::cli::arg(&dir.join("head.obj"))]);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{}", common::cli::stderr(&out));
+    let notes = common::cli::stderr(&out);
+    assert!(out.status.success(), "{notes}");
     common::assert_names(
-        &stdout,
+        &notes,
         &[
             "group skin is textured with skin.png",
             "group eye_l's material names the image",
@@ -576,15 +576,15 @@ fn rig_template_notes_a_material_library_it_cannot_read() {
     std::fs::remove_file(dir.join("head.mtl")).unwrap();
     let out = common::cli::facevo(&["rig", "template", common::cli::arg(&obj)]);
     assert!(out.status.success(), "{}", common::cli::stderr(&out));
-    let stdout = String::from_utf8_lossy(&out.stdout);
+    let notes = common::cli::stderr(&out);
     assert!(
-        stdout.contains("the material library") && stdout.contains("head.mtl cannot be read"),
-        "{stdout}"
+        notes.contains("the material library") && notes.contains("head.mtl cannot be read"),
+        "{notes}"
     );
     assert!(
-        stdout.contains("material face (usemtl, line ")
-            && stdout.contains("is in no material library: its faces get no image"),
-        "{stdout}"
+        notes.contains("material face (usemtl, line ")
+            && notes.contains("is in no material library: its faces get no image"),
+        "{notes}"
     );
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("head.rig.json")).unwrap()).unwrap();

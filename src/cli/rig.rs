@@ -78,7 +78,7 @@ fn check(rig: &str, out: Option<&Path>) -> anyhow::Result<ExitCode> {
                 out.display()
             ),
         }
-        outln!("wrote {}", out.display());
+        eprintln!("wrote {}", out.display());
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -90,18 +90,20 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
         .map_err(|e| anyhow::anyhow!("{}: not a readable OBJ: {e}", mesh_path.display()))?;
     let mesh = &parsed.mesh;
     let out = out.unwrap_or_else(|| mesh_path.with_extension("rig.json"));
+    let to_stdout = out.as_os_str() == "-";
     let input = [("input mesh", mesh_path)];
     facevo::fsutil::refuse_overwriting_inputs(&out, &input, &[])?;
-    if !force && std::fs::symlink_metadata(&out).is_ok() {
+    if !force && !to_stdout && std::fs::symlink_metadata(&out).is_ok() {
         anyhow::bail!(
             "{} already exists (it may be a hand-tuned rig); refusing to replace it: pass --force \
              to overwrite it, or name another file with -o",
             out.display()
         );
     }
-    // The rig names its OBJ relative to its own folder.
-    let same_dir = out.parent().map(Path::new).unwrap_or(Path::new(""))
-        == mesh_path.parent().unwrap_or(Path::new(""));
+    // The rig names its OBJ relative to its own folder; a rig on standard output is meant to be
+    // saved beside the mesh.
+    let mesh_dir = mesh_path.parent().unwrap_or(Path::new(""));
+    let same_dir = to_stdout || out.parent().unwrap_or(Path::new("")) == mesh_dir;
     let obj_ref = if same_dir {
         PathBuf::from(mesh_path.file_name().unwrap_or_default())
     } else {
@@ -115,10 +117,13 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
         );
     };
     // Used only when the eyeballs have to be split out of another group: next to the rig.
-    let split_path = out.with_file_name(format!(
-        "{}.eyes.obj",
-        mesh_path.file_stem().unwrap_or_default().to_string_lossy()
-    ));
+    let stem = mesh_path.file_stem().unwrap_or_default().to_string_lossy();
+    let split_name = format!("{stem}.eyes.obj");
+    let split_path = if to_stdout {
+        mesh_path.with_file_name(&split_name)
+    } else {
+        out.with_file_name(&split_name)
+    };
     facevo::fsutil::refuse_overwriting_inputs(&split_path, &input, &[])?;
     let split_ref = split_path
         .file_name()
@@ -143,7 +148,6 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
     let mut file = made.file;
     let mut notes = made.notes;
     // Textures from the OBJ's materials, worked out before anything is written.
-    let mesh_dir = mesh_path.parent().unwrap_or(Path::new(""));
     let materials = facevo::rig::textures::from_materials(&bytes, mesh_dir);
     notes.extend(materials.notes.iter().cloned());
     // The OBJ the rig names: what `rig check` will read the texture coordinates from.
@@ -213,16 +217,31 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
     }
     facevo::fsutil::write_output(&out, facevo::rig::file::to_json(&file).as_bytes())
         .with_context(|| format!("cannot write {}", out.display()))?;
+    // Standard output holds only the rig (with `-o -`): everything else goes to stderr.
     for note in &notes {
-        outln!("note: {note}");
+        eprintln!("note: {note}");
     }
     for warning in &made.warnings {
         eprintln!("warning: {warning}");
     }
-    outln!(
-        "wrote {} (a guess: check it with `facevo rig check {} -o check.svg`)",
-        out.display(),
-        out.display()
-    );
+    if made.split_obj.is_some() {
+        eprintln!("wrote {}", split_path.display());
+    }
+    if to_stdout {
+        let saved = mesh_path.with_file_name(format!("{stem}.rig.json"));
+        eprintln!(
+            "wrote the rig to standard output (a guess; its paths are relative to the mesh's \
+             folder, so save it there, e.g. `> {}`, and check it with `facevo rig check {} -o \
+             check.svg`)",
+            saved.display(),
+            saved.display()
+        );
+    } else {
+        eprintln!(
+            "wrote {} (a guess: check it with `facevo rig check {} -o check.svg`)",
+            out.display(),
+            out.display()
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }
