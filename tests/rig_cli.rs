@@ -240,3 +240,38 @@ fn template_to_stdout_writes_only_the_rig_there_and_the_eyes_beside_the_mesh() {
     ok(facevo(&["rig", "check", s(&dir.join("m/head.rig.json"))]));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_template_that_cannot_be_written_leaves_nothing_behind() {
+    let dir = fresh_dir("rig-cli", "no-folder");
+    std::fs::copy(
+        corpus_file("inputs", "one-group-head.obj"),
+        dir.join("a.obj"),
+    )
+    .unwrap();
+    let run = |out: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_facevo"))
+            .args(["rig", "template", "a.obj", "-o", out])
+            .current_dir(&dir)
+            .output()
+            .unwrap()
+    };
+    for (out, needle) in [
+        ("sub/", "sub/: no such folder"),
+        ("sub/a.rig.json", "the folder sub does not exist"),
+    ] {
+        let e = fails(&run(out));
+        assert!(e.contains(needle), "{out}: {e}");
+        assert!(!e.contains("Not a directory"), "{out}: {e}");
+        assert!(
+            !dir.join("a.eyes.obj").exists(),
+            "{out}: the split eyes were written"
+        );
+    }
+    // Once the folder exists, the rig and its eyes go into it.
+    std::fs::create_dir(dir.join("sub")).unwrap();
+    ok(run("sub/"));
+    assert!(dir.join("sub/a.rig.json").exists() && dir.join("sub/a.eyes.obj").exists());
+    ok(facevo(&["rig", "check", s(&dir.join("sub/a.rig.json"))]));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

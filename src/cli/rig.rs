@@ -83,14 +83,59 @@ fn check(rig: &str, out: Option<&Path>) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// Whether `path` can be written: its folder exists, and nothing is in its place that
+/// [`facevo::fsutil::write_output`] refuses (a folder, a link to nothing).
+fn check_target(path: &Path) -> anyhow::Result<()> {
+    if path.as_os_str() == "-" {
+        return Ok(());
+    }
+    let folder = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    match std::fs::metadata(folder) {
+        Ok(m) if m.is_dir() => {}
+        Ok(_) => anyhow::bail!(
+            "cannot write {}: {} is not a folder",
+            path.display(),
+            folder.display()
+        ),
+        Err(_) => anyhow::bail!(
+            "cannot write {}: the folder {} does not exist (create it first, or name an \
+             existing one with -o)",
+            path.display(),
+            folder.display()
+        ),
+    }
+    facevo::fsutil::output_target(path)?;
+    Ok(())
+}
+
 fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Result<ExitCode> {
     let bytes = facevo::fsutil::read_limited(mesh_path, facevo::rig::MAX_OBJ_BYTES)
         .with_context(|| format!("cannot read {}", mesh_path.display()))?;
     let parsed = facevo::rig::obj::parse_obj_parts(&bytes)
         .map_err(|e| anyhow::anyhow!("{}: not a readable OBJ: {e}", mesh_path.display()))?;
     let mesh = &parsed.mesh;
-    let out = out.unwrap_or_else(|| mesh_path.with_extension("rig.json"));
+    let default_name = mesh_path.with_extension("rig.json");
+    let default_name = default_name.file_name().unwrap_or_default();
+    let out = match out {
+        None => mesh_path.with_extension("rig.json"),
+        // `-o DIR/` or an existing folder: the rig goes into it under its default name.
+        Some(dir) if dir.is_dir() || dir.as_os_str().to_string_lossy().ends_with('/') => {
+            if !dir.is_dir() {
+                anyhow::bail!(
+                    "{}: no such folder to write the rig into (create it first, or name an \
+                     existing folder or a file with -o)",
+                    dir.display()
+                );
+            }
+            dir.join(default_name)
+        }
+        Some(file) => file,
+    };
     let to_stdout = out.as_os_str() == "-";
+    check_target(&out)?;
     let input = [("input mesh", mesh_path)];
     facevo::fsutil::refuse_overwriting_inputs(&out, &input, &[])?;
     if !force && !to_stdout && std::fs::symlink_metadata(&out).is_ok() {
@@ -204,19 +249,30 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
         ));
         file.mesh.textures.insert(group, reference.to_string());
     }
-    if let Some(text) = &made.split_obj {
-        if !force && std::fs::symlink_metadata(&split_path).is_ok() {
+    // Every target is checked before anything is written, and a split OBJ written for a rig
+    // that then cannot be is removed: a failed run leaves nothing to block the next.
+    let mut split_is_new = false;
+    if made.split_obj.is_some() {
+        check_target(&split_path)?;
+        split_is_new = std::fs::symlink_metadata(&split_path).is_err();
+        if !force && !split_is_new {
             anyhow::bail!(
                 "{} already exists; refusing to replace it: pass --force to overwrite it, or \
                  name the rig elsewhere with -o",
                 split_path.display()
             );
         }
+    }
+    if let Some(text) = &made.split_obj {
         facevo::fsutil::write_output(&split_path, text.as_bytes())
             .with_context(|| format!("cannot write {}", split_path.display()))?;
     }
-    facevo::fsutil::write_output(&out, facevo::rig::file::to_json(&file).as_bytes())
-        .with_context(|| format!("cannot write {}", out.display()))?;
+    let written = facevo::fsutil::write_output(&out, facevo::rig::file::to_json(&file).as_bytes())
+        .with_context(|| format!("cannot write {}", out.display()));
+    if written.is_err() && split_is_new {
+        let _ = std::fs::remove_file(&split_path);
+    }
+    written?;
     // Standard output holds only the rig (with `-o -`): everything else goes to stderr.
     for note in &notes {
         eprintln!("note: {note}");
