@@ -406,9 +406,9 @@ fn rig_template_refuses_non_finite_vertices_naming_them() {
         s(&rig),
     ]));
     for v in [
-        "vertex[1] = [NaN, 0, 0]",
-        "vertex[2] = [0, inf, 0]",
-        "vertex[3]",
+        "v 2 (line 3) = [NaN, 0, 0]",
+        "v 3 (line 4) = [0, inf, 0]",
+        "v 4 (line 5)",
     ] {
         assert!(e.contains(v), "{v}: {e}");
     }

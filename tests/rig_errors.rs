@@ -119,7 +119,10 @@ fn vertex_index_out_of_range_is_named() {
 #[test]
 fn nan_position_in_the_obj_is_named() {
     let obj = tiny_obj().replacen("v 0 0 0", "v nan 0 0", 1);
-    assert_names(&error(&tiny_rig(), &obj), &["tiny.obj", "vertex[0]", "NaN"]);
+    assert_names(
+        &error(&tiny_rig(), &obj),
+        &["tiny.obj", "v 1 (line 2)", "NaN"],
+    );
 }
 
 #[test]
@@ -182,7 +185,12 @@ fn non_manifold_mesh_is_named() {
     let obj = "o skin\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n";
     assert_names(
         &error(&tiny_rig(), obj),
-        &["tiny.obj", "edge (0, 1)", "shared by 3 triangles"],
+        &[
+            "tiny.obj",
+            "edge v 1 (line 2) – v 2 (line 3)",
+            "shared by 3 triangles",
+            "faces on lines 7, 8, 9",
+        ],
     );
 }
 

@@ -419,9 +419,14 @@ fn a_posed_head_split_along_seams_shades_as_one_surface() {
     // Every face with its own `vt`: every vertex split; a template rig for it, posed.
     let text = textured_obj(true);
     let mesh = facevo::rig::obj::parse_obj(text.as_bytes()).unwrap();
-    let made =
-        facevo::head::template::template_for(&mesh, "split.obj", "split.eyes.obj", "split.obj")
-            .unwrap();
+    let made = facevo::head::template::template_for(
+        &mesh,
+        "split.obj",
+        "split.eyes.obj",
+        "split.obj",
+        None,
+    )
+    .unwrap();
     let json = facevo::rig::file::to_json(&made.file);
     let rig = Rig::from_sources(&json, text.as_bytes(), "split.rig.json", "split.obj").unwrap();
     let poser = facevo::pose::Poser::new(&rig).unwrap();

@@ -179,6 +179,7 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
         &obj_ref,
         &split_ref,
         &mesh_path.display().to_string(),
+        parsed.lines.as_ref(),
     )?;
     if made.split_obj.is_some()
         && (split_path == out || facevo::fsutil::same_file(&split_path, &out))

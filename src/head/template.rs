@@ -10,6 +10,7 @@ use super::rigging::{deformation_mask, lid_weight, region_weights, wrinkle_lines
 use crate::mesh::Mesh;
 use crate::rig::eyes::{find_eyeballs, group_sphere, FoundEye};
 use crate::rig::file::{KeyPointFile, PointRef, RigFile};
+use crate::rig::obj::ObjLines;
 use crate::rig::{Problem, Rig, RigError};
 use glam::Vec3;
 
@@ -85,7 +86,8 @@ pub struct Template {
     pub eye_triangles: Vec<(String, Vec<u32>)>,
 }
 
-/// A template rig for `mesh` (read from `mesh_name`, named `obj` relative to the rig), checked
+/// A template rig for `mesh` (read from `mesh_name`, where `lines` places its vertices and
+/// faces for messages; named `obj` relative to the rig), checked
 /// exactly as `facevo rig check` will check it. Eyes: the groups `eye_l` and `eye_r` when the
 /// mesh has them; else eyeballs found as nearly spherical mirrored components, moved into their
 /// own objects of a new OBJ named `split_obj` (returned in [`Template::split_obj`]); else none.
@@ -96,8 +98,9 @@ pub fn template_for(
     obj: &str,
     split_obj: &str,
     mesh_name: &str,
+    lines: Option<&ObjLines>,
 ) -> Result<Template, RigError> {
-    let problems = crate::rig::obj::mesh_problems(mesh, mesh_name);
+    let problems = crate::rig::obj::mesh_problems(mesh, mesh_name, lines);
     if !problems.is_empty() {
         return Err(RigError::Invalid { problems });
     }
@@ -158,7 +161,9 @@ pub fn template_for(
     } else {
         mesh_name
     };
-    let rig = crate::rig::validate::build_rig(&file, rig_mesh, "the template rig", obj_name)?;
+    let lines = if split.is_some() { None } else { lines };
+    let rig =
+        crate::rig::validate::build_rig(&file, rig_mesh, "the template rig", obj_name, lines)?;
     Ok(Template {
         file,
         split_obj: split,

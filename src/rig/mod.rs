@@ -291,7 +291,8 @@ fn from_file(
     if !parsed.mesh.is_textured() {
         parsed.mesh.uvs.clear();
     }
-    match validate::build_rig(file, parsed.mesh, rig_name, obj_name) {
+    let lines = parsed.lines.take();
+    match validate::build_rig(file, parsed.mesh, rig_name, obj_name, lines.as_ref()) {
         Ok(rig) if problems.is_empty() => Ok(rig),
         Ok(_) => Err(RigError::Invalid { problems }),
         Err(RigError::Invalid { problems: more }) => {

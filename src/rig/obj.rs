@@ -28,6 +28,80 @@ pub struct ParsedObj {
     /// Per group: whether the OBJ gave its vertices texture coordinates (`vt`); the others
     /// carry (0, 0) when any group has them.
     pub textured: Vec<bool>,
+    /// Where each vertex and triangle is in the OBJ text, for messages; `None` where the file
+    /// could not be matched with what tobj read.
+    pub lines: Option<ObjLines>,
+}
+
+/// Where a mesh's vertices and triangles are in its OBJ text: what a user can find there.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ObjLines {
+    /// Per mesh vertex: its `v` number (1-based, as faces name it).
+    pub vertex: Vec<u32>,
+    /// Per `v` number (from 1): the line it is on.
+    pub v_line: Vec<u32>,
+    /// Per mesh triangle: the line of the face it comes from.
+    pub triangle: Vec<u32>,
+}
+
+impl ObjLines {
+    /// `v 12 (line 40)` for mesh vertex `i`.
+    fn vertex_name(&self, i: u32) -> String {
+        let v = self.vertex[i as usize];
+        format!("v {v} (line {})", self.v_line[v as usize - 1])
+    }
+}
+
+/// Matches `mesh` (tobj's reading of `bytes`) with the text: faces are fanned into triangles
+/// in file order, as tobj does. `None` where the two disagree.
+fn obj_lines(bytes: &[u8], mesh: &Mesh) -> Option<ObjLines> {
+    let mut v_line = Vec::new();
+    let mut corners: Vec<u32> = Vec::new();
+    let mut triangle = Vec::new();
+    for (n, raw) in bytes.split(|&b| b == b'\n').enumerate() {
+        let line = String::from_utf8_lossy(raw);
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => v_line.push(n as u32 + 1),
+            Some("f") => {
+                let vs: Vec<u32> = words
+                    .map(|c| {
+                        let i: i64 = c.split('/').next()?.parse().ok()?;
+                        let r = if i < 0 {
+                            v_line.len() as i64 + 1 + i
+                        } else {
+                            i
+                        };
+                        u32::try_from(r).ok().filter(|&r| r >= 1)
+                    })
+                    .collect::<Option<_>>()?;
+                for j in 1..vs.len().saturating_sub(1) {
+                    corners.extend([vs[0], vs[j], vs[j + 1]]);
+                    triangle.push(n as u32 + 1);
+                }
+            }
+            _ => {}
+        }
+    }
+    if corners.len() != mesh.indices.len() {
+        return None;
+    }
+    let mut vertex = vec![0u32; mesh.positions.len()];
+    for (&i, &v) in mesh.indices.iter().zip(&corners) {
+        let slot = vertex.get_mut(i as usize)?;
+        if (*slot != 0 && *slot != v) || v as usize > v_line.len() {
+            return None;
+        }
+        *slot = v;
+    }
+    if vertex.contains(&0) {
+        return None;
+    }
+    Some(ObjLines {
+        vertex,
+        v_line,
+        triangle,
+    })
 }
 
 impl ParsedObj {
@@ -101,10 +175,12 @@ pub fn parse_obj_parts(bytes: &[u8]) -> Result<ParsedObj, String> {
     }
     mesh.seams = seams;
     mesh.recompute_normals();
+    let lines = obj_lines(bytes, &mesh);
     Ok(ParsedObj {
         mesh,
         colored,
         textured,
+        lines,
     })
 }
 
@@ -360,7 +436,13 @@ fn split_vertices(bytes: &[u8], single: &[tobj::Model]) -> Vec<Vec<u32>> {
 /// degenerate (repeated-vertex) triangles, edges shared by more than two triangles or twice in
 /// the same direction (non-manifold or inconsistently wound). Open boundaries are allowed: a
 /// user's head often ends at an open neck.
-pub fn mesh_problems(mesh: &Mesh, file: &str) -> Vec<Problem> {
+/// With `lines`, vertices are named by their `v` number and line, triangles by their face's
+/// line; without, by the mesh's own 0-based numbers.
+pub fn mesh_problems(mesh: &Mesh, file: &str, lines: Option<&ObjLines>) -> Vec<Problem> {
+    let vertex_name = |i: u32| match lines {
+        Some(l) => l.vertex_name(i),
+        None => format!("vertex[{i}]"),
+    };
     let mut problems = Vec::new();
     if mesh.triangle_count() == 0 {
         problems.push(Problem::new(
@@ -390,7 +472,7 @@ pub fn mesh_problems(mesh: &Mesh, file: &str) -> Vec<Problem> {
             shown += 1;
             problems.push(Problem::new(
                 file,
-                format!("vertex[{i}]"),
+                vertex_name(i as u32),
                 format!("{p}"),
                 format!("finite coordinates within ±{limit:e} (no NaN, infinity or overflow)"),
             ));
@@ -406,7 +488,7 @@ pub fn mesh_problems(mesh: &Mesh, file: &str) -> Vec<Problem> {
         let [u, v] = mesh.uvs[i];
         problems.push(Problem::new(
             file,
-            format!("vertex[{i}] vt"),
+            format!("{} vt", vertex_name(i as u32)),
             format!("({u}, {})", 1.0 - v),
             format!("finite texture coordinates within ±{limit:e} (no NaN or infinity)"),
         ));
@@ -423,12 +505,20 @@ pub fn mesh_problems(mesh: &Mesh, file: &str) -> Vec<Problem> {
     let mut undirected: HashMap<(u32, u32), u32> = HashMap::new();
     for (t, tri) in mesh.indices.chunks_exact(3).enumerate() {
         if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
-            problems.push(Problem::new(
-                file,
-                format!("triangle[{t}]"),
-                format!("{tri:?}"),
-                "three different vertices",
-            ));
+            let (field, value) = match lines {
+                Some(l) => (
+                    format!("face on line {}", l.triangle[t]),
+                    format!(
+                        "corners {}",
+                        tri.iter()
+                            .map(|&v| format!("v {}", l.vertex[v as usize]))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                ),
+                None => (format!("triangle[{t}]"), format!("{tri:?}")),
+            };
+            problems.push(Problem::new(file, field, value, "three different vertices"));
             continue;
         }
         for k in 0..3 {
@@ -457,10 +547,22 @@ pub fn mesh_problems(mesh: &Mesh, file: &str) -> Vec<Problem> {
         }
     }
     bad.sort();
-    for ((a, b), value, expected) in bad {
+    for ((a, b), mut value, expected) in bad {
+        let (pa, pb) = (mesh.positions[a as usize], mesh.positions[b as usize]);
+        let field = match lines {
+            Some(l) => {
+                let faces: Vec<String> = (mesh.indices.chunks_exact(3).enumerate())
+                    .filter(|(_, t)| t.contains(&a) && t.contains(&b))
+                    .map(|(t, _)| l.triangle[t].to_string())
+                    .collect();
+                value = format!("{value} (faces on lines {})", faces.join(", "));
+                format!("edge {} – {}", l.vertex_name(a), l.vertex_name(b))
+            }
+            None => format!("edge ({a}, {b})"),
+        };
         problems.push(Problem::new(
             file,
-            format!("edge ({a}, {b})"),
+            format!("{field} from {pa} to {pb}"),
             value,
             expected,
         ));
@@ -483,7 +585,7 @@ mod tests {
         assert_eq!(mesh.groups[1].triangles, 1..2);
         assert_eq!(mesh.colors[0], [1.0, 1.0, 1.0]);
         assert_eq!(mesh.colors[3], [0.0, 0.0, 0.0]);
-        assert!(mesh_problems(&mesh, "x.obj").is_empty());
+        assert!(mesh_problems(&mesh, "x.obj", None).is_empty());
     }
 
     #[test]
@@ -519,7 +621,7 @@ mod tests {
     fn texture_coordinates_must_be_finite() {
         let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt nan 1\nvt 1e39 0\nf 1/1 2/2 3/3\n";
         let mesh = parse_obj(obj.as_bytes()).unwrap();
-        let problems = mesh_problems(&mesh, "x.obj");
+        let problems = mesh_problems(&mesh, "x.obj", None);
         let fields: Vec<&str> = problems.iter().map(|p| p.field.as_str()).collect();
         assert_eq!(fields, ["vertex[1] vt", "vertex[2] vt"], "{problems:?}");
         assert!(problems[0].value.contains("NaN"), "{problems:?}");
@@ -630,12 +732,33 @@ mod tests {
     }
 
     #[test]
+    fn mesh_problems_name_obj_lines_and_v_numbers() {
+        // Faces out of `v` order, so tobj's numbering differs from the file's.
+        let obj = "o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nv nan 0 0\n\
+                   f 5 1 2\nf 2 1 4\nf 1 2 3\nf 1 3 3\nf 6 1 3\n";
+        let parsed = parse_obj_parts(obj.as_bytes()).unwrap();
+        let problems = mesh_problems(&parsed.mesh, "x.obj", parsed.lines.as_ref());
+        let text: Vec<String> = problems.iter().map(|p| p.to_string()).collect();
+        let all = text.join("\n");
+        for needle in [
+            "x.obj: v 6 (line 7) = [NaN, 0, 0]",
+            "x.obj: face on line 11 = corners v 1, v 3, v 3: expected three different vertices",
+            "edge v 1 (line 2) – v 2 (line 3) from [0, 0, 0] to [1, 0, 0] = shared by 3 \
+             triangles (faces on lines 8, 9, 10)",
+        ] {
+            assert!(all.contains(needle), "{needle}:\n{all}");
+        }
+    }
+
+    #[test]
     fn three_triangles_on_one_edge_are_non_manifold() {
         let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n";
         let mesh = parse_obj(obj.as_bytes()).unwrap();
-        let problems = mesh_problems(&mesh, "x.obj");
+        let problems = mesh_problems(&mesh, "x.obj", None);
         assert!(
-            problems.iter().any(|p| p.field == "edge (0, 1)"),
+            problems
+                .iter()
+                .any(|p| p.field.starts_with("edge (0, 1) from ")),
             "{problems:?}"
         );
     }

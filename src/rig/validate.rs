@@ -9,16 +9,18 @@ use super::{CameraHint, EyeRig, GazeLimits, HeadRig, KeyPoint, Region, Rig};
 use crate::mesh::Mesh;
 use glam::{Vec2, Vec3};
 
-/// Validates `file` (named `rig_name`) against `mesh` (from `obj_name`) and builds the rig.
+/// Validates `file` (named `rig_name`) against `mesh` (from `obj_name`, where `lines` places
+/// its vertices and faces) and builds the rig.
 pub fn build_rig(
     file: &RigFile,
     mut mesh: Mesh,
     rig_name: &str,
     obj_name: &str,
+    lines: Option<&super::obj::ObjLines>,
 ) -> Result<Rig, RigError> {
     let mut c = Checker {
         rig: rig_name,
-        problems: mesh_problems(&mesh, obj_name),
+        problems: mesh_problems(&mesh, obj_name, lines),
     };
     let n = mesh.positions.len();
     if file.format != FORMAT {
