@@ -1,7 +1,7 @@
 //! `facevo rig check` / `facevo rig template` end to end.
 
 mod common;
-use common::cli::facevo;
+use common::cli::{arg as s, corpus_file, facevo, fails, fresh_dir, ok, stderr};
 
 use std::path::PathBuf;
 
@@ -77,5 +77,201 @@ fn template_of_the_default_mesh_is_a_valid_rig_and_bad_rigs_fail_by_field() {
     assert!(!out.status.success());
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("unknown field `fromat`"), "{stderr}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The one-object corpus head split by `rig template` into objects `eye_l` / `eye_r` (its
+/// eyeballs: centres (±31, 20, 76), radius 12): `DIR/named.obj`.
+fn named_eyes_head(dir: &std::path::Path) -> PathBuf {
+    let obj = dir.join("head.obj");
+    std::fs::copy(corpus_file("inputs", "one-group-head.obj"), &obj).unwrap();
+    ok(facevo(&["rig", "template", s(&obj)]));
+    let named = dir.join("named.obj");
+    std::fs::rename(dir.join("head.eyes.obj"), &named).unwrap();
+    named
+}
+
+#[test]
+fn template_puts_named_eyes_at_the_spheres_fitted_to_their_groups() {
+    let dir = fresh_dir("rig-cli", "named-eyes");
+    let named = named_eyes_head(&dir);
+    let rig = dir.join("named.rig.json");
+    ok(facevo(&["rig", "template", s(&named), "-o", s(&rig)]));
+    let loaded = facevo::rig::Rig::load(&rig).unwrap();
+    for (eye, x) in loaded.eyes.iter().zip([31.0, -31.0]) {
+        let d = eye.center - glam::Vec3::new(x, 20.0, 76.0);
+        assert!(d.length() < 0.5, "{}: {:?}", eye.group, eye.center);
+        assert!(
+            (eye.radius - 12.0).abs() < 0.5,
+            "{}: {}",
+            eye.group,
+            eye.radius
+        );
+    }
+    let out = ok(facevo(&["rig", "check", s(&rig)]));
+    assert!(!stderr(&out).contains("warning"), "{}", stderr(&out));
+
+    // Far from its group, or of another size: an error naming the field and the fitted sphere.
+    let mut json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&rig).unwrap()).unwrap();
+    json["eyes"][0]["center"] = serde_json::json!([500.0, 500.0, 500.0]);
+    json["eyes"][0]["radius"] = 0.5.into();
+    let bad = dir.join("bad.rig.json");
+    std::fs::write(&bad, json.to_string()).unwrap();
+    let e = fails(&facevo(&["rig", "check", s(&bad)]));
+    for needle in [
+        "eyes[0].center = (500, 500, 500)",
+        "eyes[0].radius = 0.5",
+        "centre (31, 20, 76) and radius 12",
+    ] {
+        assert!(e.contains(needle), "{needle}: {e}");
+    }
+    // A smaller misfit passes with a warning.
+    json["eyes"][0]["center"] = serde_json::json!([31.0, 28.0, 76.0]);
+    json["eyes"][0]["radius"] = 12.into();
+    std::fs::write(&bad, json.to_string()).unwrap();
+    let out = ok(facevo(&["rig", "check", s(&bad)]));
+    assert!(
+        stderr(&out).contains("warning: eyes[0] (group eye_l)"),
+        "{}",
+        stderr(&out)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_left_eye_group_on_the_right_is_warned_about() {
+    let dir = fresh_dir("rig-cli", "swapped-eyes");
+    let named = named_eyes_head(&dir);
+    let text = std::fs::read_to_string(&named).unwrap();
+    let swapped = text
+        .replace("o eye_l", "o EYE_R")
+        .replace("o eye_r", "o eye_l")
+        .replace("o EYE_R", "o eye_r");
+    std::fs::write(&named, swapped).unwrap();
+    let rig = dir.join("named.rig.json");
+    let out = ok(facevo(&["rig", "template", s(&named), "-o", s(&rig)]));
+    let warning = "the left eye (group eye_l), is centred at x = -31";
+    assert!(stderr(&out).contains(warning), "{}", stderr(&out));
+    let out = ok(facevo(&["rig", "check", s(&rig)]));
+    assert!(stderr(&out).contains(warning), "{}", stderr(&out));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `obj` turned 180° about y (x and z negated: the winding stays), so the face looks down −z.
+fn turned_about_y(obj: &str) -> String {
+    obj.lines()
+        .map(|l| match l.strip_prefix("v ") {
+            Some(rest) => {
+                let mut w: Vec<String> = rest.split_whitespace().map(String::from).collect();
+                for k in [0, 2] {
+                    w[k] = (-w[k].parse::<f32>().unwrap()).to_string();
+                }
+                format!("v {}\n", w.join(" "))
+            }
+            None => format!("{l}\n"),
+        })
+        .collect()
+}
+
+#[test]
+fn template_refuses_a_head_facing_minus_z() {
+    let dir = fresh_dir("rig-cli", "negz");
+    let named = named_eyes_head(&dir);
+    let one = std::fs::read_to_string(corpus_file("inputs", "one-group-head.obj")).unwrap();
+    let found = dir.join("found.obj");
+    std::fs::write(&found, turned_about_y(&one)).unwrap();
+    let turned = dir.join("turned.obj");
+    std::fs::write(
+        &turned,
+        turned_about_y(&std::fs::read_to_string(&named).unwrap()),
+    )
+    .unwrap();
+    for (obj, what) in [
+        (&found, "the eyeballs found"),
+        (&turned, "the groups eye_l / eye_r"),
+    ] {
+        let rig = dir.join("out.rig.json");
+        let e = fails(&facevo(&["rig", "template", s(obj), "-o", s(&rig)]));
+        for needle in [
+            what,
+            "behind the head's middle",
+            "facing +z",
+            "180° about the y",
+        ] {
+            assert!(e.contains(needle), "{needle}: {e}");
+        }
+        assert!(!rig.exists() && !dir.join("found.eyes.obj").exists());
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn template_to_stdout_writes_only_the_rig_there_and_the_eyes_beside_the_mesh() {
+    let dir = fresh_dir("rig-cli", "stdout");
+    std::fs::create_dir_all(dir.join("m")).unwrap();
+    std::fs::copy(
+        corpus_file("inputs", "one-group-head.obj"),
+        dir.join("m/head.obj"),
+    )
+    .unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_facevo"))
+        .args(["rig", "template", "m/head.obj", "-o", "-"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let out = ok(out);
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is the rig");
+    assert_eq!(json["mesh"]["obj"], "head.eyes.obj");
+    assert!(dir.join("m/head.eyes.obj").exists());
+    assert!(
+        !dir.join("head.eyes.obj").exists(),
+        "not into the current folder"
+    );
+    let notes = stderr(&out);
+    assert!(notes.contains("note: no groups eye_l / eye_r"), "{notes}");
+    // The command it suggests works once the rig is saved where it says.
+    assert!(
+        notes.contains("`> m/head.rig.json`")
+            && notes.contains("`facevo rig check m/head.rig.json -o check.svg`"),
+        "{notes}"
+    );
+    std::fs::write(dir.join("m/head.rig.json"), &out.stdout).unwrap();
+    ok(facevo(&["rig", "check", s(&dir.join("m/head.rig.json"))]));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_template_that_cannot_be_written_leaves_nothing_behind() {
+    let dir = fresh_dir("rig-cli", "no-folder");
+    std::fs::copy(
+        corpus_file("inputs", "one-group-head.obj"),
+        dir.join("a.obj"),
+    )
+    .unwrap();
+    let run = |out: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_facevo"))
+            .args(["rig", "template", "a.obj", "-o", out])
+            .current_dir(&dir)
+            .output()
+            .unwrap()
+    };
+    for (out, needle) in [
+        ("sub/", "sub/: no such folder"),
+        ("sub/a.rig.json", "the folder sub does not exist"),
+    ] {
+        let e = fails(&run(out));
+        assert!(e.contains(needle), "{out}: {e}");
+        assert!(!e.contains("Not a directory"), "{out}: {e}");
+        assert!(
+            !dir.join("a.eyes.obj").exists(),
+            "{out}: the split eyes were written"
+        );
+    }
+    // Once the folder exists, the rig and its eyes go into it.
+    std::fs::create_dir(dir.join("sub")).unwrap();
+    ok(run("sub/"));
+    assert!(dir.join("sub/a.rig.json").exists() && dir.join("sub/a.eyes.obj").exists());
+    ok(facevo(&["rig", "check", s(&dir.join("sub/a.rig.json"))]));
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -53,6 +53,9 @@ pub fn run(args: RigArgs) -> anyhow::Result<ExitCode> {
 fn check(rig: &str, out: Option<&Path>) -> anyhow::Result<ExitCode> {
     let (loaded, _, inputs) = Rig::load_or_default_with_inputs(Some(Path::new(rig)))?;
     out!("{}", facevo::rig::check::summary(&loaded));
+    for warning in facevo::rig::check::warnings(&loaded) {
+        eprintln!("warning: {warning}");
+    }
     if let Some(out) = out {
         super::common::refuse_overwriting_rig(out, &inputs, &[])?;
         match out.extension().and_then(|e| e.to_str()) {
@@ -75,9 +78,37 @@ fn check(rig: &str, out: Option<&Path>) -> anyhow::Result<ExitCode> {
                 out.display()
             ),
         }
-        outln!("wrote {}", out.display());
+        eprintln!("wrote {}", out.display());
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Whether `path` can be written: its folder exists, and nothing is in its place that
+/// [`facevo::fsutil::write_output`] refuses (a folder, a link to nothing).
+fn check_target(path: &Path) -> anyhow::Result<()> {
+    if path.as_os_str() == "-" {
+        return Ok(());
+    }
+    let folder = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    match std::fs::metadata(folder) {
+        Ok(m) if m.is_dir() => {}
+        Ok(_) => anyhow::bail!(
+            "cannot write {}: {} is not a folder",
+            path.display(),
+            folder.display()
+        ),
+        Err(_) => anyhow::bail!(
+            "cannot write {}: the folder {} does not exist (create it first, or name an \
+             existing one with -o)",
+            path.display(),
+            folder.display()
+        ),
+    }
+    facevo::fsutil::output_target(path)?;
+    Ok(())
 }
 
 fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Result<ExitCode> {
@@ -86,19 +117,38 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
     let parsed = facevo::rig::obj::parse_obj_parts(&bytes)
         .map_err(|e| anyhow::anyhow!("{}: not a readable OBJ: {e}", mesh_path.display()))?;
     let mesh = &parsed.mesh;
-    let out = out.unwrap_or_else(|| mesh_path.with_extension("rig.json"));
+    let default_name = mesh_path.with_extension("rig.json");
+    let default_name = default_name.file_name().unwrap_or_default();
+    let out = match out {
+        None => mesh_path.with_extension("rig.json"),
+        // `-o DIR/` or an existing folder: the rig goes into it under its default name.
+        Some(dir) if dir.is_dir() || dir.as_os_str().to_string_lossy().ends_with('/') => {
+            if !dir.is_dir() {
+                anyhow::bail!(
+                    "{}: no such folder to write the rig into (create it first, or name an \
+                     existing folder or a file with -o)",
+                    dir.display()
+                );
+            }
+            dir.join(default_name)
+        }
+        Some(file) => file,
+    };
+    let to_stdout = out.as_os_str() == "-";
+    check_target(&out)?;
     let input = [("input mesh", mesh_path)];
     facevo::fsutil::refuse_overwriting_inputs(&out, &input, &[])?;
-    if !force && std::fs::symlink_metadata(&out).is_ok() {
+    if !force && !to_stdout && std::fs::symlink_metadata(&out).is_ok() {
         anyhow::bail!(
             "{} already exists (it may be a hand-tuned rig); refusing to replace it: pass --force \
              to overwrite it, or name another file with -o",
             out.display()
         );
     }
-    // The rig names its OBJ relative to its own folder.
-    let same_dir = out.parent().map(Path::new).unwrap_or(Path::new(""))
-        == mesh_path.parent().unwrap_or(Path::new(""));
+    // The rig names its OBJ relative to its own folder; a rig on standard output is meant to be
+    // saved beside the mesh.
+    let mesh_dir = mesh_path.parent().unwrap_or(Path::new(""));
+    let same_dir = to_stdout || out.parent().unwrap_or(Path::new("")) == mesh_dir;
     let obj_ref = if same_dir {
         PathBuf::from(mesh_path.file_name().unwrap_or_default())
     } else {
@@ -112,10 +162,13 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
         );
     };
     // Used only when the eyeballs have to be split out of another group: next to the rig.
-    let split_path = out.with_file_name(format!(
-        "{}.eyes.obj",
-        mesh_path.file_stem().unwrap_or_default().to_string_lossy()
-    ));
+    let stem = mesh_path.file_stem().unwrap_or_default().to_string_lossy();
+    let split_name = format!("{stem}.eyes.obj");
+    let split_path = if to_stdout {
+        mesh_path.with_file_name(&split_name)
+    } else {
+        out.with_file_name(&split_name)
+    };
     facevo::fsutil::refuse_overwriting_inputs(&split_path, &input, &[])?;
     let split_ref = split_path
         .file_name()
@@ -126,6 +179,7 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
         &obj_ref,
         &split_ref,
         &mesh_path.display().to_string(),
+        parsed.lines.as_ref(),
     )?;
     if made.split_obj.is_some()
         && (split_path == out || facevo::fsutil::same_file(&split_path, &out))
@@ -140,7 +194,6 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
     let mut file = made.file;
     let mut notes = made.notes;
     // Textures from the OBJ's materials, worked out before anything is written.
-    let mesh_dir = mesh_path.parent().unwrap_or(Path::new(""));
     let materials = facevo::rig::textures::from_materials(&bytes, mesh_dir);
     notes.extend(materials.notes.iter().cloned());
     // The OBJ the rig names: what `rig check` will read the texture coordinates from.
@@ -197,26 +250,55 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
         ));
         file.mesh.textures.insert(group, reference.to_string());
     }
-    if let Some(text) = &made.split_obj {
-        if !force && std::fs::symlink_metadata(&split_path).is_ok() {
+    // Every target is checked before anything is written, and a split OBJ written for a rig
+    // that then cannot be is removed: a failed run leaves nothing to block the next.
+    let mut split_is_new = false;
+    if made.split_obj.is_some() {
+        check_target(&split_path)?;
+        split_is_new = std::fs::symlink_metadata(&split_path).is_err();
+        if !force && !split_is_new {
             anyhow::bail!(
                 "{} already exists; refusing to replace it: pass --force to overwrite it, or \
                  name the rig elsewhere with -o",
                 split_path.display()
             );
         }
+    }
+    if let Some(text) = &made.split_obj {
         facevo::fsutil::write_output(&split_path, text.as_bytes())
             .with_context(|| format!("cannot write {}", split_path.display()))?;
     }
-    facevo::fsutil::write_output(&out, facevo::rig::file::to_json(&file).as_bytes())
-        .with_context(|| format!("cannot write {}", out.display()))?;
-    for note in &notes {
-        outln!("note: {note}");
+    let written = facevo::fsutil::write_output(&out, facevo::rig::file::to_json(&file).as_bytes())
+        .with_context(|| format!("cannot write {}", out.display()));
+    if written.is_err() && split_is_new {
+        let _ = std::fs::remove_file(&split_path);
     }
-    outln!(
-        "wrote {} (a guess: check it with `facevo rig check {} -o check.svg`)",
-        out.display(),
-        out.display()
-    );
+    written?;
+    // Standard output holds only the rig (with `-o -`): everything else goes to stderr.
+    for note in &notes {
+        eprintln!("note: {note}");
+    }
+    for warning in &made.warnings {
+        eprintln!("warning: {warning}");
+    }
+    if made.split_obj.is_some() {
+        eprintln!("wrote {}", split_path.display());
+    }
+    if to_stdout {
+        let saved = mesh_path.with_file_name(format!("{stem}.rig.json"));
+        eprintln!(
+            "wrote the rig to standard output (a guess; its paths are relative to the mesh's \
+             folder, so save it there, e.g. `> {}`, and check it with `facevo rig check {} -o \
+             check.svg`)",
+            saved.display(),
+            saved.display()
+        );
+    } else {
+        eprintln!(
+            "wrote {} (a guess: check it with `facevo rig check {} -o check.svg`)",
+            out.display(),
+            out.display()
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }
