@@ -275,3 +275,47 @@ fn a_template_that_cannot_be_written_leaves_nothing_behind() {
     ok(facevo(&["rig", "check", s(&dir.join("sub/a.rig.json"))]));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A head modelled in metres, or smaller still, gets a rig as precise as a millimetre head's:
+/// the template's numbers keep the head's significant digits (rounded to thousandths they
+/// collapsed key points onto each other), and `rig check` prints them so they can be read.
+#[test]
+fn template_and_check_work_at_any_scale() {
+    let dir = fresh_dir("rig-cli", "scale");
+    let named = named_eyes_head(&dir);
+    let text = std::fs::read_to_string(&named).unwrap();
+    let scaled: String = text
+        .lines()
+        .map(|l| match l.strip_prefix("v ") {
+            Some(rest) => {
+                let v: Vec<String> = rest
+                    .split_whitespace()
+                    .enumerate()
+                    .map(|(i, x)| match i < 3 {
+                        true => format!("{}", x.parse::<f64>().unwrap() / 5000.0),
+                        false => x.to_string(),
+                    })
+                    .collect();
+                format!("v {}\n", v.join(" "))
+            }
+            None => format!("{l}\n"),
+        })
+        .collect();
+    let tiny = dir.join("tiny.obj");
+    std::fs::write(&tiny, scaled).unwrap();
+    ok(facevo(&["rig", "template", s(&tiny)]));
+    let rig = dir.join("tiny.rig.json");
+    let loaded = facevo::rig::Rig::load(&rig).unwrap();
+    let d = loaded.eyes[0].center - glam::Vec3::new(31.0, 20.0, 76.0) / 5000.0;
+    assert!(d.length() < 0.5 / 5000.0, "{:?}", loaded.eyes[0].center);
+    let summary = String::from_utf8(ok(facevo(&["rig", "check", s(&rig)])).stdout).unwrap();
+    let eye = summary
+        .lines()
+        .find(|l| l.starts_with("eye eye_l"))
+        .unwrap();
+    assert!(
+        eye.contains("centre (0.00620, 0.00400, 0.01520) radius 0.00240"),
+        "{eye}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

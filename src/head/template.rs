@@ -252,7 +252,7 @@ fn template_with(mesh: &Mesh, obj: &str, eyes: &Eyes) -> Option<RigFile> {
     file.mesh.obj = obj.to_string();
     file.mesh.groups = mesh.groups.iter().map(|g| g.name.clone()).collect();
     let scale = map.scale();
-    let r3 = |v: f32| (v as f64 * 1000.0).round() / 1000.0;
+    let r3 = rounding(max - min);
     let pos = |p: Vec3| Some(p.to_array().map(r3));
     file.key_points = (default.key_points.iter())
         .map(|kp| KeyPointFile {
@@ -335,11 +335,22 @@ fn template_with(mesh: &Mesh, obj: &str, eyes: &Eyes) -> Option<RigFile> {
     Some(file)
 }
 
+/// Rounds a template's numbers to about six significant digits of the head's size (`size`,
+/// its extent), and never to fewer than three decimals: a millimetre head keeps its
+/// thousandths (the committed templates' text), a head measured in metres or smaller keeps the
+/// detail that separates its key points.
+fn rounding(size: Vec3) -> impl Fn(f32) -> f64 + Copy {
+    let extent = size.max_element().max(f32::MIN_POSITIVE) as f64;
+    let decimals = (6 - extent.log10().ceil() as i32).clamp(3, 12);
+    let scale = 10f64.powi(decimals);
+    move |v: f32| (v as f64 * scale).round() / scale
+}
+
 /// On a coarse mesh two key points can snap to one vertex, which Sibson coordinates cannot
 /// have: a key point whose vertex an earlier one already took is placed at its stretched
 /// position instead, at the depth of that vertex.
 fn separate_key_points(key_points: &mut [KeyPointFile], default: &Rig, map: &BoxMap, mesh: &Mesh) {
-    let r3 = |v: f32| (v as f64 * 1000.0).round() / 1000.0;
+    let r3 = rounding(map.to_size);
     for k in 1..key_points.len() {
         let Some(v) = key_points[k].vertex else {
             continue;

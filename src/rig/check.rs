@@ -12,6 +12,24 @@ pub fn summary(rig: &Rig) -> String {
     let m = &rig.mesh;
     let mut s = String::new();
     let (lo, hi) = m.bounds().unwrap_or((Vec3::ZERO, Vec3::ZERO));
+    // Lengths to a thousandth of the head's size (0.1 on a head 300 units tall, 0.0001 on one
+    // 0.3 tall), with fixed decimals so the columns line up.
+    let size = (hi - lo).max_element();
+    let d = match size.is_finite() && size > 0.0 {
+        true => (3.0 - size.log10()).ceil().clamp(1.0, 12.0) as usize,
+        false => 1,
+    };
+    let length = move |x: f32| {
+        let t = format!("{x:.d$}");
+        match t
+            .trim_start_matches('-')
+            .trim_matches(|c| c == '0' || c == '.')
+        {
+            "" => t.trim_start_matches('-').to_string(),
+            _ => t,
+        }
+    };
+    let fmt3 = |v: Vec3| format!("({}, {}, {})", length(v.x), length(v.y), length(v.z));
     writeln!(
         s,
         "mesh: {} vertices, {} triangles",
@@ -97,7 +115,7 @@ pub fn summary(rig: &Rig) -> String {
             "eye {}: centre {} radius {} gaze up {}° down {}° side {}°, lid angles {:?}°, {} lid vertices",
             eye.group,
             fmt3(eye.center),
-            eye.radius,
+            length(eye.radius),
             eye.gaze.up_deg,
             eye.gaze.down_deg,
             eye.gaze.horizontal_deg,
@@ -117,15 +135,11 @@ pub fn summary(rig: &Rig) -> String {
         s,
         "camera target {} distance {} fov {}°",
         fmt3(rig.camera.target),
-        rig.camera.distance,
+        length(rig.camera.distance),
         rig.camera.fov_y_deg
     )
     .unwrap();
     s
-}
-
-fn fmt3(v: Vec3) -> String {
-    format!("({:.1}, {:.1}, {:.1})", v.x, v.y, v.z)
 }
 
 /// `v` to 4 significant digits, without trailing zeros: as readable for a head in metres as

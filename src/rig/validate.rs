@@ -407,11 +407,17 @@ impl Checker<'_> {
     /// Sibson coordinates need distinct sites: no two control points or anchors may coincide
     /// in the frontal projection.
     fn distinct(&mut self, points: &[(String, Vec3)]) {
-        const EPS: f32 = 1e-3;
+        // 0.001 model units, or less on a head smaller than 100 units (one in 10⁵ of its size).
+        let (lo, hi) = points.iter().fold(
+            (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+            |(lo, hi), (_, p)| (lo.min(*p), hi.max(*p)),
+        );
+        let extent = (hi - lo).truncate().max_element().max(0.0);
+        let eps = 1e-3_f32.min(extent * 1e-5);
         for i in 0..points.len() {
             for j in 0..i {
                 let d = (points[i].1.truncate() - points[j].1.truncate()).length();
-                if d < EPS {
+                if d < eps {
                     self.bad(
                         &points[i].0,
                         format!("{}", points[i].1),
