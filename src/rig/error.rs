@@ -81,5 +81,45 @@ fn list(problems: &[Problem]) -> String {
     if problems.len() > SHOWN {
         out.push_str(&format!("\n  … and {} more", problems.len() - SHOWN));
     }
+    // Eyes away from their groups, or masked vertices outside the controls: the mesh and the
+    // rig disagree about where the face is, most often a mesh changed after its rig was made.
+    let geometry = problems.iter().any(|p| {
+        p.expected.contains("convex hull")
+            || p.expected.contains("control hull")
+            || (p.field.starts_with("eyes[") && p.field.ends_with(".center"))
+    });
+    if geometry {
+        out.push_str(
+            "\nhint: the rig and the mesh disagree about where the face is; if the mesh was \
+             moved, scaled, turned or re-exported after the rig was made, make a new rig with \
+             `facevo rig template MESH` and carry your corrections over",
+        );
+    }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn geometry_problems_end_with_the_stale_rig_hint() {
+        let hull = Problem::new(
+            "r.json",
+            "mask[3]",
+            "0.5",
+            "0 outside the (x, y) convex hull of key points, controls and anchors",
+        );
+        let other = Problem::new("r.json", "fps", "0", "a number from 1");
+        let with = RigError::Invalid {
+            problems: vec![other.clone(), hull],
+        };
+        assert!(with
+            .to_string()
+            .contains("\nhint: the rig and the mesh disagree"));
+        let without = RigError::Invalid {
+            problems: vec![other],
+        };
+        assert!(!without.to_string().contains("hint"));
+    }
 }
