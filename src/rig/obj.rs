@@ -272,6 +272,26 @@ fn first_bad_line(bytes: &[u8]) -> Option<String> {
             .count() as i64
     };
     let totals = [count("v"), count("vt"), count("vn")];
+    // tobj resolves a face's indices when its object ends (the next `o` or `g` line, or the
+    // end of the file): a face may name only what is defined by then. Per line: those counts,
+    // and the line where its object ends.
+    let mut by_end = vec![([0i64; 3], lines.len()); lines.len()];
+    let (mut counts, mut start) = ([0i64; 3], 0);
+    for (i, l) in lines.iter().enumerate() {
+        match first_word(l).as_deref() {
+            Some("o") | Some("g") => {
+                by_end[start..i].fill((counts, i + 1));
+                start = i;
+            }
+            Some(w) => {
+                if let Some(k) = ["v", "vt", "vn"].iter().position(|k| *k == w) {
+                    counts[k] += 1;
+                }
+            }
+            None => {}
+        }
+    }
+    by_end[start..].fill((counts, lines.len()));
     let mut seen = [0i64; 3];
     for (n, raw) in lines.iter().enumerate() {
         let n = n + 1;
@@ -341,11 +361,20 @@ fn first_bad_line(bytes: &[u8]) -> Option<String> {
                     continue;
                 }
                 let resolved = if i < 0 { seen[k] + 1 + i } else { i };
+                let what = ["v", "vt", "vn"][k];
                 if i == 0 || resolved < 1 || resolved > totals[k] {
-                    let what = ["v", "vt", "vn"][k];
                     return bad(format!(
                         "names {what} {i}, but the file has {} `{what}` lines",
                         totals[k]
+                    ));
+                }
+                let (defined, end) = by_end[n - 1];
+                if resolved > defined[k] {
+                    return bad(format!(
+                        "names {what} {i}, which comes after its object ends (line {end}): a \
+                         face may name only the {} `{what}` lines before that; move the \
+                         vertex above, or the face below it",
+                        defined[k]
                     ));
                 }
             }
@@ -729,6 +758,15 @@ mod tests {
             e.contains("line 5: `usemtl` without a material name"),
             "{e}"
         );
+        // A face may name a vertex below it in its own object, not one of the next object.
+        let e = parse_obj(b"o a\nv 0 0 0\nv 1 0 0\nf 1 2 3\no b\nv 0 1 0\nf 1 2 3\n").unwrap_err();
+        assert!(
+            e.contains(
+                "line 4: face corner \"3\" names v 3, which comes after its object ends (line 5)"
+            ),
+            "{e}"
+        );
+        assert!(parse_obj(b"o a\nf 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\n").is_ok());
     }
 
     #[test]
