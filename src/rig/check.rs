@@ -193,7 +193,7 @@ fn face_bounds(rig: &Rig) -> Option<(Vec3, Vec3)> {
 /// fit their groups, a left eye on the right, eyes behind the head's middle (a head facing −z).
 /// Each is one line for the user.
 pub fn warnings(rig: &Rig) -> Vec<String> {
-    let mut out = Vec::new();
+    let mut out = key_point_warnings(rig);
     if !rig.has_eyes() {
         return out;
     }
@@ -240,6 +240,67 @@ pub fn warnings(rig: &Rig) -> Vec<String> {
             right.group,
             fmt_number(right.center.x)
         ));
+    }
+    out
+}
+
+/// Key points out of the face's order (a template on a coarse or unusual mesh can snap them
+/// to far vertices): each brow's inner, peak and tail points outward in x, the mouth corners
+/// either side of the lips' middles and away from the midline, the upper lip's middle above
+/// the lower's.
+fn key_point_warnings(rig: &Rig) -> Vec<String> {
+    let at = |name: &str| (rig.key_points.iter().find(|k| k.name == name)).map(|k| k.position);
+    let mut out = Vec::new();
+    let mut warn = |what: String| {
+        out.push(format!(
+            "{what}; move them in `key_points` (`rig check -o check.svg` numbers them) before \
+             rendering"
+        ))
+    };
+    let width = face_bounds(rig).map_or(0.0, |(lo, hi)| hi.x - lo.x);
+    for (side, sign) in [("l", 1.0f32), ("r", -1.0)] {
+        let names = ["inner", "peak", "tail"].map(|p| format!("brow_{side}_{p}"));
+        if let [Some(a), Some(b), Some(c)] = names.each_ref().map(|n| at(n)) {
+            let (a, b, c) = (sign * a.x, sign * b.x, sign * c.x);
+            if !(a < b && b < c) {
+                warn(format!(
+                    "key points {}, {} and {} lie at x = {}, {} and {}: expected them in that \
+                     order from the midline outward",
+                    names[0],
+                    names[1],
+                    names[2],
+                    fmt_number(sign * a),
+                    fmt_number(sign * b),
+                    fmt_number(sign * c)
+                ));
+            }
+        }
+    }
+    if let (Some(l), Some(r), Some(up), Some(low)) = (
+        at("mouth_corner_l"),
+        at("mouth_corner_r"),
+        at("lip_upper_mid"),
+        at("lip_lower_mid"),
+    ) {
+        let middle = 0.5 * (up.x + low.x);
+        let apart = 0.05 * width;
+        if !(l.x > middle + apart && r.x < middle - apart) {
+            warn(format!(
+                "key points mouth_corner_l and mouth_corner_r lie at x = {} and {}, the lips' \
+                 middles at x = {}: expected the corners either side of the middles, the left \
+                 one at +x",
+                fmt_number(l.x),
+                fmt_number(r.x),
+                fmt_number(middle)
+            ));
+        }
+        if up.y <= low.y {
+            warn(format!(
+                "key point lip_upper_mid lies at y = {}, not above lip_lower_mid at y = {}",
+                fmt_number(up.y),
+                fmt_number(low.y)
+            ));
+        }
     }
     out
 }
@@ -357,4 +418,35 @@ pub fn svg(rig: &Rig) -> String {
     .unwrap();
     s.push_str("</svg>\n");
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn key_points_out_of_the_faces_order_are_warned_about() {
+        let mut rig = Rig::default_head();
+        assert!(warnings(&rig).is_empty(), "{:?}", warnings(&rig));
+        let index = |rig: &Rig, name: &str| {
+            (rig.key_points.iter().position(|k| k.name == name)).expect("a default key point")
+        };
+        let (inner, peak) = (index(&rig, "brow_l_inner"), index(&rig, "brow_l_peak"));
+        let moved = rig.key_points[inner].position;
+        rig.key_points[inner].position = rig.key_points[peak].position;
+        rig.key_points[peak].position = moved;
+        let (up, low) = (index(&rig, "lip_upper_mid"), index(&rig, "lip_lower_mid"));
+        rig.key_points[up].position.y = rig.key_points[low].position.y - 1.0;
+        let corner = index(&rig, "mouth_corner_l");
+        rig.key_points[corner].position.x = 0.0;
+        let w = warnings(&rig).join("\n");
+        for needle in [
+            "brow_l_inner, brow_l_peak and brow_l_tail lie at",
+            "lip_upper_mid lies at",
+            "mouth_corner_l and mouth_corner_r lie at x = 0 and",
+        ] {
+            assert!(w.contains(needle), "{needle}: {w}");
+        }
+        assert!(!w.contains("brow_r"), "{w}");
+    }
 }
