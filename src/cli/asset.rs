@@ -43,8 +43,13 @@ pub fn run(args: AssetArgs) -> anyhow::Result<ExitCode> {
             facevo::fsutil::check_output_dir(&out)
                 .with_context(|| format!("cannot create directory {}", out.display()))?;
             for (path, text) in &files {
-                facevo::fsutil::check_replaceable(path)?;
-                let differs = std::fs::read(path).is_ok_and(|old| old != text.as_bytes());
+                facevo::fsutil::check_replaceable(path)
+                    .with_context(|| format!("cannot write {}", path.display()))?;
+                // A file that cannot be read counts as differing: it may be anyone's.
+                let differs = match std::fs::read(path) {
+                    Ok(old) => old != text.as_bytes(),
+                    Err(e) => e.kind() != std::io::ErrorKind::NotFound,
+                };
                 if differs && !force {
                     anyhow::bail!(
                         "{} exists and differs from the generator's (an edited or another \

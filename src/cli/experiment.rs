@@ -55,7 +55,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
         facevo_experiment: 1,
         seed: args.seed,
         reps: args.reps,
-        users: source.clone(),
+        users: users_digest(&args.users, &source)?,
         population: base.population_size,
         generations: base.generations,
         pc: base.breeding.crossover_rate,
@@ -64,6 +64,9 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
     };
     let earlier = check_earlier_run(&args.output, &record)?;
     create_dir(&args.output)?;
+    // Recorded first, so that a run stopped half-way can be run again into the folder.
+    record.experiments = earlier.map(|e| e.experiments).unwrap_or_default();
+    write_record(&args.output, &record)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.jobs.threads())
         .build()?;
@@ -101,6 +104,12 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
             &trend_figure_svg(&runs)?,
         )?;
         runs_above.insert(name, runs.runs_above_rows());
+        if !record.experiments.iter().any(|e| e == name) {
+            record.experiments.push(name.to_string());
+            record
+                .experiments
+                .sort_by_key(|e| EXPERIMENT_NAMES.iter().position(|n| n == e));
+        }
         print_sim_i(&runs)?;
         if name == "operators" {
             write_file(&args.output.join("table4.csv"), runs.table4_csv())?;
@@ -117,9 +126,13 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
     }
     // Rows of the folder's other experiments (same settings, checked above) stay, in the
     // order `all` writes them.
-    let kept = match &earlier {
-        Some(_) => std::fs::read_to_string(args.output.join("runs_above.csv")).unwrap_or_default(),
-        None => String::new(),
+    let kept = match std::fs::read_to_string(args.output.join("runs_above.csv")) {
+        Ok(text) => text,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
+        Err(e) => anyhow::bail!(
+            "cannot read {}: {e}",
+            args.output.join("runs_above.csv").display()
+        ),
     };
     for line in kept.lines().skip(1) {
         let Some(name) = EXPERIMENT_NAMES
@@ -139,13 +152,32 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
     for name in EXPERIMENT_NAMES {
         if let Some(rows) = runs_above.get(name) {
             csv.push_str(rows);
-            record.experiments.push(name.to_string());
         }
     }
     write_file(&args.output.join("runs_above.csv"), &csv)?;
-    let json = serde_json::to_string_pretty(&record)? + "\n";
-    write_file(&args.output.join(RECORD), json)?;
+    write_record(&args.output, &record)?;
     Ok(ExitCode::SUCCESS)
+}
+
+fn write_record(dir: &Path, record: &RunRecord) -> anyhow::Result<()> {
+    let json = serde_json::to_string_pretty(record)? + "\n";
+    write_file(&dir.join(RECORD), json)
+}
+
+/// What the users are, for the record: the built-in draw by its seed, a file by its content
+/// (so an edited file is noticed and another path to the same file is not).
+fn users_digest(users: &super::common::UsersOptions, source: &str) -> anyhow::Result<String> {
+    match &users.users {
+        None => Ok(source.to_string()),
+        Some(path) => {
+            let bytes = facevo::fsutil::read_limited(path, facevo::fsutil::MAX_TEXT_INPUT_BYTES)
+                .map_err(|e| anyhow::anyhow!("--users {}: {e}", path.display()))?;
+            Ok(format!(
+                "file with sha256 {}",
+                facevo::batch::bytes_hash([bytes.as_slice()])
+            ))
+        }
+    }
 }
 
 /// `DIR/experiment.json`: the settings every result file in the folder was made with.

@@ -73,8 +73,9 @@ impl Cli {
             })
             .mut_subcommands(negative_values)
         }
-        let mut matches = negative_values(Cli::command()).try_get_matches_from(argv)?;
-        Cli::from_arg_matches_mut(&mut matches)
+        let mut cmd = negative_values(Cli::command());
+        let mut matches = cmd.try_get_matches_from_mut(argv)?;
+        Cli::from_arg_matches_mut(&mut matches).map_err(|e| e.format(&mut cmd))
     }
 }
 
@@ -269,6 +270,24 @@ mod tests {
         flag: &str,
     ) -> String {
         by_flag[flag].keys().next().unwrap().clone()
+    }
+
+    #[test]
+    fn negative_numbers_are_values() {
+        for argv in [
+            "facevo render --genes -0.5,0.25 -o d",
+            "facevo evolve --pm -0.1 -o d",
+            "facevo random --seed -1",
+        ] {
+            // The value reaches its parser (which may refuse it), never read as a flag.
+            match Cli::parse_from_args(argv.split(' ')) {
+                Ok(_) => {}
+                Err(e) => assert!(
+                    e.kind() == clap::error::ErrorKind::ValueValidation,
+                    "{argv}: {e}"
+                ),
+            }
+        }
     }
 
     #[test]

@@ -26,8 +26,9 @@ pub struct RenderArgs {
     /// Output directory.
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Render one chromosome given as 134 comma-separated genes.
-    #[arg(long, conflicts_with_all = ["inputs", "demo"])]
+    /// Render one chromosome given as 134 comma-separated genes (the first may be negative:
+    /// `--genes -0.5,0,…`).
+    #[arg(long, conflicts_with_all = ["inputs", "demo"], allow_hyphen_values = true)]
     pub genes: Option<String>,
     /// Id (output name) for --genes.
     #[arg(long, default_value = "genes", requires = "genes")]

@@ -286,10 +286,14 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
     }
     if to_stdout {
         let saved = mesh_path.with_file_name(format!("{stem}.rig.json"));
+        let taken = match std::fs::symlink_metadata(&saved).is_ok() {
+            true => " (that file exists: a redirection would replace it, so pick a new name)",
+            false => "",
+        };
         eprintln!(
             "wrote the rig to standard output (a guess; its paths are relative to the mesh's \
-             folder, so save it there, e.g. `> {}`, and check it with `facevo rig check {} -o \
-             check.svg`)",
+             folder, so save it there, e.g. `> {}`{taken}, and check it with `facevo rig check \
+             {} -o check.svg`)",
             saved.display(),
             saved.display()
         );

@@ -162,8 +162,13 @@ pub fn template_for(
         mesh_name
     };
     let lines = if split.is_some() { None } else { lines };
-    let rig =
-        crate::rig::validate::build_rig(&file, rig_mesh, "the template rig", obj_name, lines)?;
+    let rig = crate::rig::validate::build_rig(
+        &file,
+        rig_mesh,
+        crate::rig::error::TEMPLATE_RIG,
+        obj_name,
+        lines,
+    )?;
     Ok(Template {
         file,
         split_obj: split,

@@ -89,12 +89,16 @@ fn draw_panel(
         .x_label_area_size(40)
         .y_label_area_size(62)
         .build_cartesian_2d(1f64..generations as f64, (lo - pad)..(hi + pad))?;
-    let decimals = if metric == "simI" { 2 } else { 0 };
+    let decimals = match metric {
+        "simI" => 2,
+        _ if hi - lo < 10.0 => 1,
+        _ => 0,
+    };
     chart
         .configure_mesh()
         .x_desc("generation")
         .y_desc(metric)
-        .x_label_formatter(&|g| format!("{g:.0}"))
+        .x_label_formatter(&whole)
         .y_label_formatter(&|v| format!("{v:.decimals$}"))
         .label_style(AXIS_LABELS)
         .axis_desc_style(AXIS_NAMES)
@@ -116,6 +120,14 @@ fn draw_panel(
         ))?;
     }
     Ok(())
+}
+
+/// A tick's label on an axis of whole numbers (generations, runs): none between them.
+fn whole(v: &f64) -> String {
+    match (v - v.round()).abs() < 1e-9 {
+        true => format!("{v:.0}"),
+        false => String::new(),
+    }
 }
 
 /// Tick labels and axis names, large enough to read when the figure is scaled to a page.
@@ -233,7 +245,7 @@ pub fn runs_above_svg(runs: &ExperimentRuns, level_060: bool) -> Result<String, 
             .x_label_formatter(&label)
             .x_desc("generation")
             .y_desc("runs")
-            .y_label_formatter(&|v| format!("{v:.0}"))
+            .y_label_formatter(&whole)
             .label_style(AXIS_LABELS)
             .axis_desc_style(AXIS_NAMES)
             .draw()?;

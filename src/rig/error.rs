@@ -65,6 +65,9 @@ pub enum RigError {
     Invalid { problems: Vec<Problem> },
 }
 
+/// The file name problems of `rig template`'s own rig carry.
+pub const TEMPLATE_RIG: &str = "the template rig";
+
 /// At most this many problems are listed; the rest are counted.
 const SHOWN: usize = 12;
 
@@ -83,11 +86,13 @@ fn list(problems: &[Problem]) -> String {
     }
     // Eyes away from their groups, or masked vertices outside the controls: the mesh and the
     // rig disagree about where the face is, most often a mesh changed after its rig was made.
-    let geometry = problems.iter().any(|p| {
-        p.expected.contains("convex hull")
-            || p.expected.contains("control hull")
-            || (p.field.starts_with("eyes[") && p.field.ends_with(".center"))
-    });
+    // Not for the template's own rig: the hint would name the command that just failed.
+    let geometry = problems.iter().all(|p| p.file != TEMPLATE_RIG)
+        && problems.iter().any(|p| {
+            p.expected.contains("convex hull")
+                || p.expected.contains("control hull")
+                || (p.field.starts_with("eyes[") && p.field.ends_with(".center"))
+        });
     if geometry {
         out.push_str(
             "\nhint: the rig and the mesh disagree about where the face is; if the mesh was \

@@ -570,19 +570,41 @@ pub fn mesh_problems(mesh: &Mesh, file: &str, lines: Option<&ObjLines>) -> Vec<P
         if n > 1 && undirected[&(a.min(b), a.max(b))] <= 2 {
             bad.push((
                 (a.min(b), a.max(b)),
-                format!("used {n} times in the same direction {a}→{b}"),
+                match lines {
+                    Some(l) => format!(
+                        "used {n} times in the same direction {} → {}",
+                        l.vertex_name(a),
+                        l.vertex_name(b)
+                    ),
+                    None => format!("used {n} times in the same direction {a}→{b}"),
+                },
                 "neighbouring triangles wound consistently",
             ));
         }
     }
     bad.sort();
+    // The faces along each bad edge, in one pass over the triangles (a double-sided export
+    // has a bad edge per triangle).
+    let mut faces_of: HashMap<(u32, u32), Vec<usize>> =
+        bad.iter().map(|b| (b.0, Vec::new())).collect();
+    if lines.is_some() {
+        for (t, tri) in mesh.indices.chunks_exact(3).enumerate() {
+            for k in 0..3 {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                if let Some(list) = faces_of.get_mut(&(a.min(b), a.max(b))) {
+                    if list.last() != Some(&t) {
+                        list.push(t);
+                    }
+                }
+            }
+        }
+    }
     for ((a, b), mut value, expected) in bad {
         let (pa, pb) = (mesh.positions[a as usize], mesh.positions[b as usize]);
         let field = match lines {
             Some(l) => {
-                let faces: Vec<String> = (mesh.indices.chunks_exact(3).enumerate())
-                    .filter(|(_, t)| t.contains(&a) && t.contains(&b))
-                    .map(|(t, _)| l.triangle[t].to_string())
+                let faces: Vec<String> = (faces_of[&(a, b)].iter())
+                    .map(|&t| l.triangle[t].to_string())
                     .collect();
                 value = format!("{value} (faces on lines {})", faces.join(", "));
                 format!("edge {} – {}", l.vertex_name(a), l.vertex_name(b))

@@ -413,7 +413,8 @@ impl Checker<'_> {
             |(lo, hi), (_, p)| (lo.min(*p), hi.max(*p)),
         );
         let extent = (hi - lo).truncate().max_element().max(0.0);
-        let eps = 1e-3_f32.min(extent * 1e-5);
+        // A floor, so that sites that all coincide are still found.
+        let eps = 1e-3_f32.min(extent * 1e-5).max(1e-12);
         for i in 0..points.len() {
             for j in 0..i {
                 let d = (points[i].1.truncate() - points[j].1.truncate()).length();
