@@ -236,7 +236,8 @@ fn a_hand_edited_generation_is_refused() {
         );
     }
     assert!(!dir.join("users/ann.tsv").exists());
-    // One gene of g001-04 nudged: the generation is not bred (nor re-rendered) from it.
+    // One gene of g001-04 nudged: the generation is not bred (nor re-rendered) from it, and
+    // the status says so too.
     let mut lines: Vec<String> = original.lines().map(String::from).collect();
     let row = lines
         .iter()
@@ -254,11 +255,12 @@ fn a_hand_edited_generation_is_refused() {
     );
     lines[row] = fields.join("\t");
     std::fs::write(&pop, lines.join("\n") + "\n").unwrap();
+    assert!(!facevo(&["session", "status", s(&dir)]).status.success());
     let out = facevo(&["session", "next", s(&dir), "--allow-unrated", "-q"]);
     let e = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
     assert!(
-        e.contains("g001-04's genes differ from those rendered"),
+        e.contains("g001-04's genes differ from those the session wrote"),
         "{e}"
     );
     assert!(!dir.join("generations/gen-002").exists());

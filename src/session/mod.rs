@@ -91,6 +91,17 @@ pub struct Lineage {
     pub origin: String,
     /// For carried individuals, the id they had in the previous generation.
     pub from: Option<String>,
+    /// SHA-256 of the genes as written ([`genes_digest`]), so that a hand edit of the
+    /// population file is found. Absent in sessions made before it was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub genes_sha256: Option<String>,
+}
+
+/// SHA-256 (hex) of a chromosome's genes (their `f64` bits, little-endian, in gene order):
+/// the text format writes each gene so that it reads back bit for bit.
+pub fn genes_digest(c: &Chromosome) -> String {
+    let bytes: Vec<u8> = c.genes().iter().flat_map(|g| g.to_le_bytes()).collect();
+    crate::batch::bytes_hash([bytes.as_slice()])
 }
 
 /// What `session status` reports about one generation.
@@ -233,6 +244,27 @@ impl Session {
                         individual_id(g, 0, expected)
                     ),
                 });
+            }
+        }
+        // People rate what was rendered from these genes: bred or rendered again from edited
+        // ones, the ratings would be credited to an animation nobody saw.
+        if self.generation_dir(g).join("lineage.json").exists() {
+            for (ind, record) in pop.iter().zip(self.lineage(g)?) {
+                let recorded = record
+                    .genes_sha256
+                    .as_deref()
+                    .filter(|_| record.id == ind.id);
+                if recorded.is_some_and(|d| d != genes_digest(&ind.chromosome)) {
+                    return Err(SessionError::Settings {
+                        path: path.display().to_string(),
+                        message: format!(
+                            "{}'s genes differ from those the session wrote (lineage.json \
+                             records their SHA-256): the file was edited after the generation \
+                             was made; restore it",
+                            ind.id
+                        ),
+                    });
+                }
             }
         }
         Ok(pop)
@@ -524,6 +556,7 @@ impl Session {
                 }
                 .into(),
                 from: from.clone(),
+                genes_sha256: Some(genes_digest(&ind.chromosome)),
             })
             .collect();
         let lpath = dir.join("lineage.json");

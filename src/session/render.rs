@@ -27,34 +27,16 @@ impl Session {
         Ok((rig, stored.cloned().unwrap_or(label)))
     }
 
-    /// Whether generation `g` has every GIF of its manifest on disk and its sheet; an error when
-    /// an individual's genes differ from those its GIF was rendered from.
+    /// Whether generation `g` has every GIF of its manifest on disk and its sheet.
     pub fn is_rendered(&self, g: usize) -> Result<bool, SessionError> {
         let dir = self.render_dir(g);
         let Some(m) = Manifest::read(&dir.join("manifest.json")).map_err(render_err)? else {
             return Ok(false);
         };
-        let population = self.population(g)?;
-        // An individual whose genes differ from what was rendered: people rated the rendered
-        // animation, so breeding (or re-rendering) from the edited genes would be wrong.
-        for ind in &population {
-            let Some(e) = m.get(&ind.id) else { continue };
-            if e.hash != crate::batch::render_hash(&ind.chromosome, &m.settings) {
-                return Err(SessionError::Settings {
-                    path: self.population_path(g).display().to_string(),
-                    message: format!(
-                        "{}'s genes differ from those rendered into {} (its hash in \
-                         manifest.json): the file was edited after the generation was rendered \
-                         and shown; restore it",
-                        ind.id,
-                        dir.join(&e.name).display()
-                    ),
-                });
-            }
-        }
+        let ids = self.population_ids(g)?;
         Ok(dir.join("sheet.gif").exists()
-            && population.iter().all(|ind| {
-                m.get(&ind.id)
+            && ids.iter().all(|id| {
+                m.get(id)
                     .is_some_and(|e| crate::batch::outputs_present(&dir, &e.outputs))
             }))
     }
