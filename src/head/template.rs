@@ -186,11 +186,8 @@ fn facing_forward(
     mesh_name: &str,
     what: &str,
 ) -> Result<(), RigError> {
-    let Some((lo, hi)) = skin_bounds(mesh) else {
-        return Ok(());
-    };
-    let middle = 0.5 * (lo.z + hi.z);
-    if eyes.iter().all(|e| e.center.z < middle) {
+    let centers = [eyes[0].center, eyes[1].center];
+    if let Some(middle) = crate::rig::eyes::behind_the_middle(mesh, centers) {
         return Err(RigError::Invalid {
             problems: vec![Problem::new(
                 mesh_name,

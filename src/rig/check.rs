@@ -181,14 +181,6 @@ fn fmt_decimals(v: f32, decimals: usize) -> String {
     s
 }
 
-/// Bounds of group `skin`, else of the whole mesh (as `rig template` frames a head).
-fn face_bounds(rig: &Rig) -> Option<(Vec3, Vec3)> {
-    match rig.mesh.group("skin") {
-        Some(_) => Some(super::validate::group_box(&rig.mesh, "skin")),
-        None => rig.mesh.bounds(),
-    }
-}
-
 /// What looks wrong in a rig that passes validation: eye centres and radii that do not quite
 /// fit their groups, a left eye on the right, eyes behind the head's middle (a head facing −z).
 /// Each is one line for the user.
@@ -218,16 +210,13 @@ pub fn warnings(rig: &Rig) -> Vec<String> {
         }
     }
     let [left, right] = &rig.eyes;
-    if let Some((lo, hi)) = face_bounds(rig) {
-        let middle = 0.5 * (lo.z + hi.z);
-        if left.center.z < middle && right.center.z < middle {
-            out.push(format!(
-                "both eyes are behind the head's middle (z = {}): the head seems to face −z, \
-                 and the rig's face sits on the back of the skull; heads face +z with +y up \
-                 (README, Custom heads): turn the mesh 180° about y and run rig template again",
-                fmt_number(middle)
-            ));
-        }
+    if let Some(middle) = super::eyes::behind_the_middle(&rig.mesh, [left.center, right.center]) {
+        out.push(format!(
+            "both eyes are behind the head's middle (z = {}): the head seems to face −z, and the \
+             rig's face sits on the back of the skull; heads face +z with +y up (README, Custom \
+             heads): turn the mesh 180° about y and run rig template again",
+            fmt_number(middle)
+        ));
     }
     if left.center.x < right.center.x {
         out.push(format!(
@@ -257,7 +246,7 @@ fn key_point_warnings(rig: &Rig) -> Vec<String> {
              rendering"
         ))
     };
-    let width = face_bounds(rig).map_or(0.0, |(lo, hi)| hi.x - lo.x);
+    let width = super::eyes::face_bounds(&rig.mesh).map_or(0.0, |(lo, hi)| hi.x - lo.x);
     for (side, sign) in [("l", 1.0f32), ("r", -1.0)] {
         let names = ["inner", "peak", "tail"].map(|p| format!("brow_{side}_{p}"));
         if let [Some(a), Some(b), Some(c)] = names.each_ref().map(|n| at(n)) {
