@@ -104,12 +104,6 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
             &trend_figure_svg(&runs)?,
         )?;
         runs_above.insert(name, runs.runs_above_rows());
-        if !record.experiments.iter().any(|e| e == name) {
-            record.experiments.push(name.to_string());
-            record
-                .experiments
-                .sort_by_key(|e| EXPERIMENT_NAMES.iter().position(|n| n == e));
-        }
         print_sim_i(&runs)?;
         if name == "operators" {
             write_file(&args.output.join("table4.csv"), runs.table4_csv())?;
@@ -126,13 +120,11 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
     }
     // Rows of the folder's other experiments (same settings, checked above) stay, in the
     // order `all` writes them.
-    let kept = match std::fs::read_to_string(args.output.join("runs_above.csv")) {
+    let runs_above_path = args.output.join("runs_above.csv");
+    let kept = match std::fs::read_to_string(&runs_above_path) {
         Ok(text) => text,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
-        Err(e) => anyhow::bail!(
-            "cannot read {}: {e}",
-            args.output.join("runs_above.csv").display()
-        ),
+        Err(e) => anyhow::bail!("cannot read {}: {e}", runs_above_path.display()),
     };
     for line in kept.lines().skip(1) {
         let Some(name) = EXPERIMENT_NAMES
@@ -154,7 +146,12 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<ExitCode> {
             csv.push_str(rows);
         }
     }
-    write_file(&args.output.join("runs_above.csv"), &csv)?;
+    write_file(&runs_above_path, &csv)?;
+    // The folder holds what it held before and what this run wrote, in `all`'s order.
+    record.experiments = (EXPERIMENT_NAMES.iter())
+        .filter(|n| runs_above.contains_key(*n) || record.experiments.iter().any(|e| e == *n))
+        .map(|n| n.to_string())
+        .collect();
     write_record(&args.output, &record)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -8,6 +8,7 @@
 
 use super::rigging::{deformation_mask, lid_weight, region_weights, wrinkle_lines};
 use crate::mesh::Mesh;
+use crate::rig::check::{fmt_number, fmt_point};
 use crate::rig::eyes::{find_eyeballs, group_sphere, FoundEye};
 use crate::rig::file::{KeyPointFile, PointRef, RigFile};
 use crate::rig::obj::ObjLines;
@@ -229,14 +230,6 @@ fn split_obj_text(mesh: &Mesh, found: &[FoundEye; 2], mesh_name: &str) -> String
             "{mesh_name} with its eyeballs as objects eye_l and eye_r (written by facevo rig template)"
         ),
     )
-}
-
-fn fmt_point(v: Vec3) -> String {
-    crate::rig::check::fmt_point(v)
-}
-
-fn fmt_number(v: f32) -> String {
-    crate::rig::check::fmt_number(v)
 }
 
 fn template_with(mesh: &Mesh, obj: &str, eyes: &Eyes) -> Option<RigFile> {
