@@ -49,7 +49,8 @@ def write_population(path: StrPath, individuals: Iterable[Individual], format: s
                      header: str = "") -> None: ...
 
 class Renderer:
-    """An offscreen renderer of whole animations; rendering releases the GIL."""
+    """An offscreen renderer of whole animations; rendering releases the GIL, and Ctrl-C
+    stops it after the frame in progress."""
     def __init__(self, size: Union[int, Tuple[int, int]] = 256, *, msaa: int = 4,
                  background: Tuple[int, int, int, int] = (232, 234, 238, 255),
                  depth: bool = False, shadows: bool = True, adapter: str = "cpu",

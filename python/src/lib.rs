@@ -378,6 +378,12 @@ fn load_rig(rig: Option<PathBuf>) -> PyResult<Rig> {
     Ok(Rig::load_or_default(rig.as_deref()).map_err(err)?.0)
 }
 
+/// Runs Python's signal handlers from a call that released the GIL (between frames): Ctrl-C
+/// then stops a long render or pose with `KeyboardInterrupt` instead of waiting for its end.
+fn interrupted() -> PyResult<()> {
+    Python::attach(|py| py.check_signals())
+}
+
 /// The chromosome and timing of one animation request, checked as the CLI checks them
 /// (SPEC §3).
 fn animation(
@@ -463,7 +469,7 @@ impl Renderer {
 
     /// Renders the animation of `genes`: uint8 RGBA (frames, height, width, 4), sRGB, straight
     /// alpha; with `depth=True` on the renderer, also float32 view depth (frames, height, width),
-    /// inf on background.
+    /// inf on background. Ctrl-C stops it after the frame in progress (`KeyboardInterrupt`).
     #[pyo3(signature = (genes, frame_cap=10, easing="smoothstep"))]
     fn render<'py>(
         &self,
@@ -473,9 +479,15 @@ impl Renderer {
         easing: &str,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (c, timing) = animation(genes, frame_cap, easing)?;
-        let frames = py
-            .detach(|| self.lock().render(&c, &timing))
-            .map_err(err)?;
+        let frames = py.detach(|| -> PyResult<Vec<_>> {
+            let mut renderer = self.lock();
+            let mut frames = Vec::new();
+            for frame in renderer.frames(&c, &timing).map_err(err)? {
+                frames.push(frame.map_err(err)?);
+                interrupted()?;
+            }
+            Ok(frames)
+        })?;
         let (w, h) = (self.settings.width as usize, self.settings.height as usize);
         let n = frames.len();
         let want_depth = self.settings.depth;
@@ -574,7 +586,7 @@ impl Poser {
     }
 
     /// Vertex positions of every frame of `genes`'s animation, float32 (frames, V, 3), in the
-    /// rig's model units. Posing releases the GIL.
+    /// rig's model units. Posing releases the GIL; Ctrl-C stops it between frames.
     #[pyo3(signature = (genes, frame_cap=10, easing="smoothstep"))]
     fn pose<'py>(
         &self,
@@ -593,9 +605,10 @@ impl Poser {
             for f in 0..n {
                 anim.pose_into(f, &mut mesh);
                 flat.extend(mesh.positions.iter().flat_map(|p| p.to_array()));
+                interrupted()?;
             }
-            (n as usize, flat)
-        });
+            PyResult::Ok((n as usize, flat))
+        })?;
         let v = poser.rest_mesh().positions.len();
         Ok(PyArray1::from_vec(py, flat).reshape([n, v, 3])?.into_any())
     }

@@ -1,6 +1,9 @@
 """Rendering from Python: the same frames as the CLI, and its animated files decode to them."""
 
+import _thread
+import signal
 import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -84,6 +87,42 @@ def test_rendering_releases_the_gil(chromosome):
         ticks += 1
     t.join()
     assert ticks > 1000
+
+
+class Interrupted(Exception):
+    """What this test's SIGINT handler raises (a KeyboardInterrupt would end the pytest run)."""
+
+
+def test_ctrl_c_stops_a_long_render_and_the_renderer_goes_on(chromosome):
+    """An interrupt a quarter into a render (130 frames) ends the call with the handler's
+    exception after the frames in progress, not when the render is done: the handler runs
+    well within the rest of the render's time (one batch is 8 of its 130 frames). Relative to
+    the same render's duration measured just before, so a slow machine does not change it."""
+    r = facevo.Renderer(256)
+    assert r.frame_count(chromosome, frame_cap=30) > 100
+    start = time.monotonic()
+    r.render(chromosome, frame_cap=30)
+    whole = time.monotonic() - start
+    times = {}
+
+    def stop(signum, frame):
+        times["handled"] = time.monotonic()
+        raise Interrupted()
+
+    def interrupt():
+        times["sent"] = time.monotonic()
+        _thread.interrupt_main()
+
+    before = signal.signal(signal.SIGINT, stop)
+    try:
+        threading.Timer(whole / 4, interrupt).start()
+        with pytest.raises(Interrupted):
+            r.render(chromosome, frame_cap=30)
+    finally:
+        signal.signal(signal.SIGINT, before)
+    waited = times["handled"] - times["sent"]
+    assert waited < whole / 4, f"interrupt handled {waited:.2f} s after it came; render {whole:.2f} s"
+    assert r.render(facevo.Chromosome.neutral()).shape == (1, 256, 256, 4)
 
 
 def test_threads_sharing_one_renderer_take_turns(chromosome):
