@@ -319,3 +319,46 @@ fn template_and_check_work_at_any_scale() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `obj` with every face given `v` lines of its own (a triangle soup, as an STL conversion
+/// gives): the same shape, no shared vertices.
+fn unwelded(obj: &str) -> String {
+    let vs: Vec<&str> = obj.lines().filter(|l| l.starts_with("v ")).collect();
+    let (mut corners, mut rest) = (String::new(), String::new());
+    let mut n = 0;
+    for l in obj.lines().filter(|l| !l.starts_with("v ")) {
+        let Some(face) = l.strip_prefix("f ") else {
+            rest += &format!("{l}\n");
+            continue;
+        };
+        let mut f = String::from("f");
+        for corner in face.split_whitespace() {
+            let v: usize = corner.split('/').next().unwrap().parse().unwrap();
+            corners += &format!("{}\n", vs[v - 1]);
+            n += 1;
+            f += &format!(" {n}");
+        }
+        rest += &format!("{f}\n");
+    }
+    corners + &rest
+}
+
+#[test]
+fn an_unwelded_head_is_warned_about() {
+    let dir = fresh_dir("rig-cli", "soup");
+    let soup = dir.join("soup.obj");
+    let text = std::fs::read_to_string(corpus_file("inputs", "one-group-head.obj")).unwrap();
+    std::fs::write(&soup, unwelded(&text)).unwrap();
+    let out = ok(facevo(&["rig", "template", s(&soup)]));
+    let warning = "warning: 5928 of 5928 triangle sides lie on another triangle's side without \
+                   sharing its vertices: the mesh is unwelded";
+    assert!(stderr(&out).contains(warning), "{}", stderr(&out));
+    let out = ok(facevo(&["rig", "check", s(&dir.join("soup.rig.json"))]));
+    assert!(stderr(&out).contains(warning), "{}", stderr(&out));
+    // The same head welded: no such warning.
+    let welded = dir.join("welded.obj");
+    std::fs::write(&welded, text).unwrap();
+    let out = ok(facevo(&["rig", "template", s(&welded)]));
+    assert!(!stderr(&out).contains("unwelded"), "{}", stderr(&out));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

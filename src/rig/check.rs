@@ -181,11 +181,13 @@ fn fmt_decimals(v: f32, decimals: usize) -> String {
     s
 }
 
-/// What looks wrong in a rig that passes validation: eye centres and radii that do not quite
-/// fit their groups, a left eye on the right, eyes behind the head's middle (a head facing −z).
+/// What looks wrong in a rig that passes validation: key points out of order, an unwelded mesh,
+/// eye centres and radii that do not quite fit their groups, a left eye on the right, eyes
+/// behind the head's middle (a head facing −z).
 /// Each is one line for the user.
 pub fn warnings(rig: &Rig) -> Vec<String> {
     let mut out = key_point_warnings(rig);
+    out.extend(unwelded_warning(&rig.mesh));
     if !rig.has_eyes() {
         return out;
     }
@@ -231,6 +233,54 @@ pub fn warnings(rig: &Rig) -> Vec<String> {
         ));
     }
     out
+}
+
+/// Triangle edges that lie on another triangle's edge but share no vertices with it (through
+/// the mesh's seams): `(such edges, all edges)`, counted per triangle side. A closed lip slit
+/// has a few; a triangle soup (an STL conversion) or a mesh split at every hard edge has
+/// nearly all.
+fn unwelded_edges(mesh: &crate::mesh::Mesh) -> (usize, usize) {
+    use std::collections::HashMap;
+    let welded = crate::mesh::welded_indices(&mesh.seams, &mesh.indices);
+    // A position by its bits (−0 as 0): a soup's copies are exact.
+    let at = |v: u32| {
+        let p = mesh.positions[v as usize] + Vec3::ZERO;
+        [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]
+    };
+    let sides = || {
+        welded.chunks_exact(3).flat_map(|t| {
+            [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])].map(|(a, b)| (a.min(b), a.max(b)))
+        })
+    };
+    let mut by_index: HashMap<(u32, u32), u32> = HashMap::new();
+    let mut by_position: HashMap<[[u32; 3]; 2], u32> = HashMap::new();
+    let place = |(a, b): (u32, u32)| {
+        let (pa, pb) = (at(a), at(b));
+        [pa.min(pb), pa.max(pb)]
+    };
+    for side in sides() {
+        *by_index.entry(side).or_default() += 1;
+        *by_position.entry(place(side)).or_default() += 1;
+    }
+    let split = sides()
+        .filter(|&side| by_index[&side] == 1 && by_position[&place(side)] > 1)
+        .count();
+    (split, welded.len())
+}
+
+/// A warning when most of the mesh is unwelded ([`unwelded_edges`]): each triangle then gets
+/// normals of its own and the head renders faceted.
+fn unwelded_warning(mesh: &crate::mesh::Mesh) -> Option<String> {
+    let (split, all) = unwelded_edges(mesh);
+    (all > 0 && split * 4 >= all).then(|| {
+        format!(
+            "{split} of {all} triangle sides lie on another triangle's side without sharing its \
+             vertices: the mesh is unwelded (a triangle soup, as STL conversions give, or split \
+             at hard edges), so each triangle is lit flat and the head renders faceted; merge \
+             the coinciding vertices (Blender: Mesh > Clean Up > Merge by Distance) and run rig \
+             template again"
+        )
+    })
 }
 
 /// Key points out of the face's order (a template on a coarse or unusual mesh can snap them
@@ -412,6 +462,32 @@ pub fn svg(rig: &Rig) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sides_on_other_sides_without_shared_vertices_are_counted() {
+        use crate::mesh::Mesh;
+        let quad = |positions: Vec<Vec3>, indices: Vec<u32>| Mesh {
+            positions,
+            indices,
+            ..Default::default()
+        };
+        let corners = [Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y];
+        let welded = quad(corners.to_vec(), vec![0, 1, 2, 0, 2, 3]);
+        assert_eq!(unwelded_edges(&welded), (0, 6));
+        assert!(unwelded_warning(&welded).is_none());
+        let [a, b, c, d] = corners;
+        let mut soup = quad(vec![a, b, c, a, c, d], vec![0, 1, 2, 3, 4, 5]);
+        assert_eq!(unwelded_edges(&soup), (2, 6));
+        let w = unwelded_warning(&soup).expect("a warning");
+        assert!(w.starts_with("2 of 6 triangle sides"), "{w}");
+        // Split copies recorded as seams (one OBJ `v` line) are welded.
+        soup.seams = vec![vec![0, 3], vec![2, 4]];
+        assert_eq!(unwelded_edges(&soup), (0, 6));
+        // The default head: only its lip slit and similar deliberate splits.
+        let head = Rig::default_head();
+        let (split, all) = unwelded_edges(&head.mesh);
+        assert!(split * 100 < all, "{split} of {all}");
+    }
 
     #[test]
     fn key_points_out_of_the_faces_order_are_warned_about() {
