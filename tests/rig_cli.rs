@@ -362,3 +362,41 @@ fn an_unwelded_head_is_warned_about() {
     assert!(!stderr(&out).contains("unwelded"), "{}", stderr(&out));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_rig_split_from_an_obj_edited_since_is_refused() {
+    let dir = fresh_dir("rig-cli", "split-from");
+    let obj = dir.join("head.obj");
+    std::fs::copy(corpus_file("inputs", "one-group-head.obj"), &obj).unwrap();
+    ok(facevo(&["rig", "template", s(&obj)]));
+    let rig = dir.join("head.rig.json");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&rig).unwrap()).unwrap();
+    assert_eq!(json["mesh"]["obj"], "head.eyes.obj");
+    assert_eq!(json["mesh"]["split_from"]["obj"], "head.obj");
+    ok(facevo(&["rig", "check", s(&rig)]));
+    // The source is one of the rig's inputs: not to be written over.
+    let e = fails(&facevo(&["rig", "check", s(&rig), "-o", s(&obj)]));
+    assert!(e.contains("rig's source mesh"), "{e}");
+
+    let text = std::fs::read_to_string(&obj).unwrap();
+    let edited = text.replacen("v 0.0000 100.0000 0.0000", "v 0.0000 101.0000 0.0000", 1);
+    assert_ne!(edited, text);
+    std::fs::write(&obj, edited).unwrap();
+    let e = fails(&facevo(&["rig", "check", s(&rig)]));
+    let again = format!("facevo rig template {} -o {} --force", s(&obj), s(&rig));
+    for needle in [
+        "mesh.split_from.sha256",
+        "do not reach head.eyes.obj",
+        &again,
+    ] {
+        assert!(e.contains(needle), "{needle}: {e}");
+    }
+    let args: Vec<&str> = again.split(' ').skip(1).collect();
+    ok(facevo(&args));
+    ok(facevo(&["rig", "check", s(&rig)]));
+    // A rig moved away from its source (or the source deleted) is not checked.
+    std::fs::remove_file(&obj).unwrap();
+    ok(facevo(&["rig", "check", s(&rig)]));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -192,6 +192,9 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
         );
     }
     let mut file = made.file;
+    if made.split_obj.is_some() {
+        file.mesh.split_from = Some(facevo::rig::file::SplitSource::of(&obj_ref, &bytes));
+    }
     let mut notes = made.notes;
     // Textures from the OBJ's materials, worked out before anything is written.
     let materials = facevo::rig::textures::from_materials(&bytes, mesh_dir);

@@ -89,6 +89,7 @@ pub fn rig_file(parts: &[Part], obj: &str) -> RigFile {
             obj: obj.into(),
             groups: parts.iter().map(|p| p.name.to_string()).collect(),
             textures: Default::default(),
+            split_from: None,
         },
         key_points: key_points(skin),
         regions: regions(&controls, &anchors, weights),

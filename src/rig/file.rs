@@ -76,6 +76,42 @@ pub struct MeshRef {
     /// OBJ gives none) multiply it.
     #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     pub textures: std::collections::BTreeMap<String, String>,
+    /// The user's OBJ that `rig template` split `obj` from (cutting its eyeballs out into
+    /// groups of their own). Edits of that file do not reach `obj`, so loading refuses the rig
+    /// once the file differs from what was split.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub split_from: Option<SplitSource>,
+}
+
+/// A file `rig template` read, relative to the rig file's folder, and its SHA-256 (hex) then.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SplitSource {
+    pub obj: String,
+    pub sha256: String,
+}
+
+impl SplitSource {
+    /// `bytes` (the file as read) as the source `obj`.
+    pub fn of(obj: &str, bytes: &[u8]) -> Self {
+        SplitSource {
+            obj: obj.into(),
+            sha256: sha256_hex(bytes),
+        }
+    }
+
+    /// Whether `bytes` are the file as it was split.
+    pub fn matches(&self, bytes: &[u8]) -> bool {
+        sha256_hex(bytes) == self.sha256
+    }
+}
+
+fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::Digest;
+    sha2::Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 /// A point given either as a mesh vertex (`vertex`, 0-based in load order) or a `position`.

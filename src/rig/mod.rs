@@ -167,6 +167,29 @@ pub type RigInputs = Vec<(&'static str, std::path::PathBuf)>;
 pub const DEFAULT_RIG_JSON: &str = include_str!("../../assets/head.rig.json");
 pub const DEFAULT_OBJ: &[u8] = include_bytes!("../../assets/head.obj");
 
+/// The problem of a rig whose `mesh.split_from` has changed since `rig template` split `obj`
+/// from it.
+fn edited_source(
+    rig_name: &str,
+    obj: &str,
+    split: &file::SplitSource,
+    source: &std::path::Path,
+) -> Problem {
+    let source = source.display();
+    Problem::new(
+        rig_name,
+        "mesh.split_from.sha256",
+        format!("{} ({source})", split.sha256),
+        format!(
+            "the SHA-256 of {source} when rig template split {obj} from it; {source} has \
+             changed since, and its edits do not reach {obj}: make the rig again with `facevo \
+             rig template {source} -o {rig_name} --force` (it replaces the rig file and {obj}; \
+             key points and eyes may move), or delete `split_from` from the rig file to render \
+             {obj} as it is"
+        ),
+    )
+}
+
 impl Rig {
     /// Loads a `*.rig.json`, the OBJ it names and the albedo images of its textured groups
     /// (relative to the rig file's folder), and validates them; every problem found is reported
@@ -191,6 +214,18 @@ impl Rig {
         let folder = path.parent().unwrap_or(std::path::Path::new(""));
         let obj_path = folder.join(&file.mesh.obj);
         let obj = read(&obj_path, MAX_OBJ_BYTES)?;
+        // A source that is gone or unreadable (the rig and its split OBJ moved elsewhere) is
+        // not checked.
+        let source = (file.mesh.split_from.as_ref()).map(|s| (s, folder.join(&s.obj)));
+        let source_bytes =
+            (source.as_ref()).and_then(|(_, p)| crate::fsutil::read_limited(p, MAX_OBJ_BYTES).ok());
+        if let (Some((split, source_path)), Some(bytes)) = (&source, &source_bytes) {
+            if !split.matches(bytes) {
+                return Err(RigError::Invalid {
+                    problems: vec![edited_source(&rig_name, &file.mesh.obj, split, source_path)],
+                });
+            }
+        }
         let read_texture = |name: &str| {
             let p = folder.join(name);
             let shown = p.display().to_string();
@@ -211,6 +246,9 @@ impl Rig {
         ];
         inputs
             .extend((file.mesh.textures.values()).map(|name| ("rig's texture", folder.join(name))));
+        if let (Some((_, source_path)), Some(_)) = (source, source_bytes) {
+            inputs.push(("rig's source mesh", source_path));
+        }
         Ok((rig, inputs))
     }
 
