@@ -268,8 +268,8 @@ fn unwelded_edges(mesh: &crate::mesh::Mesh) -> (usize, usize) {
     (split, welded.len())
 }
 
-/// A warning when most of the mesh is unwelded ([`unwelded_edges`]): each triangle then gets
-/// normals of its own and the head renders faceted.
+/// A warning when a quarter or more of the triangle sides are unwelded ([`unwelded_edges`]):
+/// those triangles get normals of their own and the head renders faceted.
 fn unwelded_warning(mesh: &crate::mesh::Mesh) -> Option<String> {
     let (split, all) = unwelded_edges(mesh);
     (all > 0 && split * 4 >= all).then(|| {
