@@ -32,7 +32,8 @@ pub enum RigCommand {
     /// Write a starting rig for an OBJ head.
     Template {
         /// The mesh (groups as `o`/`g`; eyeballs named eye_l / eye_r, or found as separate
-        /// round parts and written to MESH-STEM.eyes.obj beside the rig).
+        /// round parts and written to MESH-STEM.eyes.obj beside the rig; such a rig is refused
+        /// once MESH is edited: run the template again).
         mesh: PathBuf,
         /// Rig file to write (default: MESH with extension .rig.json). Never the mesh itself.
         #[arg(short, long = "output", alias = "out")]
