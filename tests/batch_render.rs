@@ -304,3 +304,82 @@ fn the_largest_size_renders_in_batches_that_fit_the_adapters_buffers() {
         serde_json::from_slice(&std::fs::read(out.join("manifest.json")).unwrap()).unwrap();
     assert!(m["individuals"][0]["frames"].as_u64().unwrap() > 1, "{m}");
 }
+
+/// Linear R, G, B, A of every pixel of an EXR frame.
+fn exr_rgba(path: &Path) -> Vec<[f32; 4]> {
+    use exr::prelude::*;
+    let image = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .first_valid_layer()
+        .all_attributes()
+        .from_file(path)
+        .unwrap();
+    let channels = &image.layer_data.channel_data.list;
+    let find = |name: &str| {
+        let c = channels.iter().find(|c| c.name == *name).unwrap();
+        (0..c.sample_data.len())
+            .map(|i| c.sample_data.value_by_flat_index(i).to_f32())
+            .collect::<Vec<_>>()
+    };
+    let [r, g, b, a] = ["R", "G", "B", "A"].map(find);
+    (0..a.len()).map(|i| [r[i], g[i], b[i], a[i]]).collect()
+}
+
+#[test]
+fn exr_over_a_transparent_background_is_premultiplied_once_without_its_colour() {
+    // Anti-aliased outline pixels (MSAA 4) over two transparent backgrounds that differ only
+    // in their invisible colour: the EXR frames must agree (a compositor sees no black or
+    // white fringe), and hold the head's colour × coverage.
+    let dir = tmpdir("exr-transparent");
+    let pop = population(&dir, "1");
+    let frame = |background: &str| {
+        let out = dir.join(background.trim_start_matches('#'));
+        let r = facevo(&[
+            "render",
+            pop.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "-q",
+            "--size",
+            "48",
+            "--frame-cap",
+            "1",
+            "--format",
+            "png,exr",
+            "--background",
+            background,
+        ]);
+        (r, out.join("ind-001/frame_0001.exr"))
+    };
+    let (r, black) = frame("#00000000");
+    if !gpu_available(&r) {
+        return;
+    }
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (r, white) = frame("#ffffff00");
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (black, white) = (&exr_rgba(&black), &exr_rgba(&white));
+    let edges: Vec<usize> = (0..black.len())
+        .filter(|&i| black[i][3] > 0.05 && black[i][3] < 0.95)
+        .collect();
+    assert!(edges.len() > 20, "{} outline pixels", edges.len());
+    let worst = edges
+        .iter()
+        .flat_map(|&i| (0..3).map(move |k| (black[i][k] - white[i][k]).abs()))
+        .fold(0.0f32, f32::max);
+    // 8-bit frames: the two renders agree to their quantisation (it was up to 0.25).
+    assert!(
+        worst < 0.012,
+        "outline colour differs by {worst} between backgrounds"
+    );
+    for &i in &edges {
+        let [r, g, b, a] = black[i];
+        assert!(
+            [r, g, b].iter().all(|&c| (0.0..=a).contains(&c)),
+            "pixel {i}: {:?} not premultiplied",
+            black[i]
+        );
+    }
+}

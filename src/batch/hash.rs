@@ -9,12 +9,27 @@ use sha2::{Digest, Sha256};
 /// of closed parts culled; 3: level of detail by output size).
 pub const OUTPUT_REVISION: u32 = 3;
 
+/// Bumped when a change would change only the EXR frames of a translucent background (1: the
+/// outline premultiplied once, without the background's colour). Hashed only into renders
+/// with both, so that no other output is re-rendered for it.
+pub const TRANSLUCENT_EXR_REVISION: u32 = 1;
+
+/// Whether `settings` write EXR frames over a background with alpha below 255 (recorded as
+/// `#rrggbbaa`).
+fn translucent_exr(settings: &RenderSettingsRecord) -> bool {
+    settings.formats.iter().any(|f| f == "exr") && settings.background.len() == 9
+}
+
 /// SHA-256 (hex) of one individual's render: chromosome, settings (including the rig hash and
-/// adapter) and facevo's output revision.
+/// adapter) and facevo's output revision ([`TRANSLUCENT_EXR_REVISION`] too where it applies).
 pub fn render_hash(chromosome: &Chromosome, settings: &RenderSettingsRecord) -> String {
     let mut h = Sha256::new();
     h.update(b"facevo-render\0");
     h.update(OUTPUT_REVISION.to_le_bytes());
+    if translucent_exr(settings) {
+        h.update(b"translucent-exr\0");
+        h.update(TRANSLUCENT_EXR_REVISION.to_le_bytes());
+    }
     for g in chromosome.genes() {
         h.update(g.to_le_bytes());
     }
@@ -64,5 +79,38 @@ mod tests {
             bytes_hash([&b"ab"[..], b"c"]),
             bytes_hash([&b"a"[..], b"bc"])
         );
+    }
+
+    /// The hash as it was before [`TRANSLUCENT_EXR_REVISION`].
+    fn hash_without_exr_revision(c: &Chromosome, s: &RenderSettingsRecord) -> String {
+        let mut h = Sha256::new();
+        h.update(b"facevo-render\0");
+        h.update(OUTPUT_REVISION.to_le_bytes());
+        for g in c.genes() {
+            h.update(g.to_le_bytes());
+        }
+        h.update(serde_json::to_vec(s).expect("settings serialise"));
+        hex(&h.finalize())
+    }
+
+    #[test]
+    fn only_exr_over_a_translucent_background_is_re_rendered_for_its_revision() {
+        let c = Chromosome::neutral();
+        let mut s = super::super::manifest::tests::settings();
+        for (formats, background, changed) in [
+            (vec!["gif", "png", "exr"], "#e8eaee", false),
+            (vec!["gif", "png", "webp"], "#e8eaee80", false),
+            (vec!["exr"], "#e8eaee", false),
+            (vec!["exr"], "#00000000", true),
+            (vec!["png", "exr"], "#e8eaee80", true),
+        ] {
+            s.formats = formats.iter().map(|f| f.to_string()).collect();
+            s.background = background.into();
+            assert_eq!(
+                render_hash(&c, &s) != hash_without_exr_revision(&c, &s),
+                changed,
+                "{formats:?} over {background}"
+            );
+        }
     }
 }

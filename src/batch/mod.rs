@@ -12,14 +12,14 @@ mod request;
 mod run;
 mod sheet;
 
-pub use hash::{bytes_hash, render_hash, rig_hash, OUTPUT_REVISION};
+pub use hash::{bytes_hash, render_hash, rig_hash, OUTPUT_REVISION, TRANSLUCENT_EXR_REVISION};
 pub use journal::{journal_path, JOURNAL_VERSION};
 pub use manifest::{
     manifest_file_name, read_manifests, settings_diff, Entry, Manifest, ManifestError,
     OutputRecord, RenderSettingsRecord, MANIFEST_OLDEST_VERSION, MANIFEST_VERSION,
 };
 pub use merge::{merge_shards, MergeReport};
-pub use outputs::{outputs_present, write_outputs, Formats};
+pub use outputs::{outputs_present, write_outputs, Encoding, Formats};
 pub use plan::{
     check_outputs, find_inputs, is_reserved_name, plan, Job, PlanError, Shard,
     POPULATION_EXTENSIONS,

@@ -4,7 +4,7 @@
 
 use super::OutputRecord;
 use crate::encode::{
-    apng_bytes, exr_bytes, gif_bytes, png_bytes, png_sequence_name, webp_bytes, GifOptions,
+    apng_bytes, gif_bytes, png_bytes, png_sequence_name, rendered_exr_bytes, webp_bytes, GifOptions,
 };
 use crate::frame::Frame;
 use crate::fsutil::named;
@@ -101,6 +101,17 @@ fn frame_file(i: usize, ext: &str) -> String {
     format!("{}.{ext}", stem.trim_end_matches(".png"))
 }
 
+/// How one individual's frames are encoded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Encoding {
+    pub formats: Formats,
+    /// Frames per second of the animations (and the manifest's records).
+    pub fps: u32,
+    /// The background the frames were rendered over, 8-bit sRGB RGBA (EXR frames premultiply
+    /// by it, [`crate::encode::encode_rendered_exr`]).
+    pub background: [u8; 4],
+}
+
 /// Writes `frames` under `out_dir` as `name` in every chosen format; returns one record per
 /// format. `previous` are the outputs the manifests recorded for `name` before (under any
 /// settings): frames of a sequence they list beyond the new frame count are removed; nothing
@@ -110,11 +121,15 @@ pub fn write_outputs(
     out_dir: &Path,
     name: &str,
     frames: &[Frame],
-    formats: Formats,
-    fps: u32,
+    encoding: Encoding,
     previous: &[OutputRecord],
     inject_failure: bool,
 ) -> io::Result<Vec<OutputRecord>> {
+    let Encoding {
+        formats,
+        fps,
+        background,
+    } = encoding;
     let first = frames
         .first()
         .ok_or_else(|| io::Error::other("no frames to write"))?;
@@ -159,7 +174,7 @@ pub fn write_outputs(
     }
     let exts = formats.sequences();
     if !exts.is_empty() {
-        let hashes = write_sequence(&target, frames, &exts, inject_failure)?;
+        let hashes = write_sequence(&target, frames, &exts, background, inject_failure)?;
         for (ext, (bytes, sha)) in exts.iter().zip(hashes) {
             records.push(record(ext, format!("{name}/"), bytes, sha));
         }
@@ -188,6 +203,7 @@ fn write_sequence(
     target: &Path,
     frames: &[Frame],
     exts: &[&str],
+    background: [u8; 4],
     inject_failure: bool,
 ) -> io::Result<Vec<(u64, String)>> {
     use sha2::{Digest, Sha256};
@@ -215,7 +231,7 @@ fn write_sequence(
             for (k, ext) in exts.iter().enumerate() {
                 let b = match *ext {
                     "png" => png_bytes(frame).map_err(io::Error::other)?,
-                    _ => exr_bytes(frame).map_err(io::Error::other)?,
+                    _ => rendered_exr_bytes(frame, background).map_err(io::Error::other)?,
                 };
                 let file = frame_file(i, ext);
                 let p = tmp.join(&file);

@@ -3,7 +3,7 @@
 
 use super::journal::{journal_path, Journal};
 use super::manifest::settings_diff;
-use super::outputs::{outputs_present, write_outputs};
+use super::outputs::{outputs_present, write_outputs, Encoding};
 use super::plan::check_outputs;
 use super::request::BatchRequest;
 use super::{
@@ -174,6 +174,7 @@ pub fn run_batch(
     let settings = &config.record(&adapter);
     let animation = *config.animation();
     let formats = config.formats();
+    let background = config.render_settings().background;
     let out = config.out_dir();
     let manifest_name = manifest_file_name(config.shard);
     // Every output path is checked before anything is written or rendered.
@@ -334,8 +335,11 @@ pub fn run_batch(
                                 out,
                                 &job.name,
                                 &frames,
-                                formats,
-                                animation.fps,
+                                Encoding {
+                                    formats,
+                                    fps: animation.fps,
+                                    background,
+                                },
                                 previous,
                                 inject,
                             )
