@@ -111,3 +111,29 @@ fn sheet_is_one_gif_with_a_cell_per_individual() {
         String::from_utf8_lossy(&quiet.stderr)
     );
 }
+
+#[test]
+fn a_stream_that_cannot_be_written_says_where_it_was_going() {
+    let pop = population("full");
+    for format in ["rgba", "y4m"] {
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .expect("/dev/full");
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_facevo"))
+            .args(["stream", pop.to_str().unwrap(), "--id", "ind-001"])
+            .args(["--size", "16", "--frame-cap", "1", "--format", format])
+            .stdout(full)
+            .output()
+            .expect("run facevo");
+        if !gpu_available(&out) {
+            return;
+        }
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{format}: {err}");
+        assert!(
+            err.contains("to standard output") && err.contains("No space left on device"),
+            "{format}: {err}"
+        );
+    }
+}

@@ -58,14 +58,18 @@ pub fn run(args: StreamArgs) -> anyhow::Result<ExitCode> {
     let stdout = std::io::stdout().lock();
     let mut y4m = Y4mWriter::new(std::io::BufWriter::new(stdout), w, h, animation.fps);
     let mut raw = std::io::BufWriter::new(std::io::stdout().lock());
+    // Write errors name where the stream goes (a full disk behind `> frames.rgba`); a reader
+    // that stops early is a broken pipe, which main ends quietly.
+    let to_stdout = || format!("writing the frames of {} to standard output", ind.id);
     for frame in renderer.frames(&ind.chromosome, &animation)? {
         let frame = frame.with_context(|| format!("rendering {}", ind.id))?;
         match args.format {
-            StreamFormat::Y4m => y4m.write_frame(&frame)?,
-            StreamFormat::Rgba => raw.write_all(&frame.rgba)?,
+            StreamFormat::Y4m => y4m.write_frame(&frame),
+            StreamFormat::Rgba => raw.write_all(&frame.rgba),
         }
+        .with_context(to_stdout)?;
     }
-    y4m.finish()?;
-    raw.flush()?;
+    y4m.finish().with_context(to_stdout)?;
+    raw.flush().with_context(to_stdout)?;
     Ok(ExitCode::SUCCESS)
 }
