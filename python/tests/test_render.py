@@ -118,3 +118,6 @@ def test_bad_settings_raise_facevo_error(chromosome):
         facevo.Renderer(SIZE, msaa=3)
     with pytest.raises(facevo.FacevoError, match="nope.rig.json"):
         facevo.Renderer(SIZE, rig="nope.rig.json")
+    # An empty adapter name is part of every adapter's name: refused, as the CLI refuses it.
+    with pytest.raises(facevo.FacevoError, match="adapter"):
+        facevo.Renderer(SIZE, adapter="")

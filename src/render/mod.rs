@@ -217,6 +217,14 @@ fn check_settings(s: &RenderSettings) -> Result<(), RenderError> {
     if s.msaa != 1 && s.msaa != 4 {
         return Err(bad("msaa", s.msaa.to_string(), "1 or 4"));
     }
+    // An empty name is a part of every adapter's name: it would pick whichever comes first.
+    if matches!(&s.adapter, AdapterChoice::Name(n) if n.trim().is_empty()) {
+        return Err(bad(
+            "adapter",
+            s.adapter.to_string(),
+            "cpu, gpu, auto or a part of an adapter's name",
+        ));
+    }
     if s.frames_per_batch == 0 || s.frames_per_batch > 64 {
         return Err(bad(
             "frames_per_batch",
@@ -244,6 +252,14 @@ mod tests {
             ..Default::default()
         };
         assert!(check_settings(&s).unwrap_err().to_string().contains("size"));
+        for name in ["", "  "] {
+            let s = RenderSettings {
+                adapter: AdapterChoice::Name(name.into()),
+                ..Default::default()
+            };
+            let e = check_settings(&s).unwrap_err().to_string();
+            assert!(e.contains("adapter") && e.contains("cpu, gpu, auto"), "{e}");
+        }
         assert!(check_settings(&RenderSettings::default()).is_ok());
     }
 
