@@ -73,7 +73,12 @@ def _size_key(size) -> Union[int, Tuple[int, int]]:
     try:
         return operator.index(size)
     except TypeError:
+        pass
+    try:
         return tuple(size)
+    except TypeError:
+        raise TypeError(
+            f"size: expected an int (square) or a (width, height) pair, got {size!r}") from None
 
 
 def render(

@@ -121,3 +121,7 @@ def test_bad_settings_raise_facevo_error(chromosome):
     # An empty adapter name is part of every adapter's name: refused, as the CLI refuses it.
     with pytest.raises(facevo.FacevoError, match="adapter"):
         facevo.Renderer(SIZE, adapter="")
+    # A float size is named as such (it said "'float' object is not iterable").
+    with pytest.raises(TypeError, match=r"size: expected an int \(square\) or a \(width, "
+                                        r"height\) pair, got 64.0"):
+        facevo.render(chromosome, size=64.0)
