@@ -262,6 +262,18 @@ fn bad_option_values_are_usage_errors_with_the_facevo_prefix() {
             ],
             "--frame applies",
         ),
+        // `-` is standard output; a command that writes a folder names none with it.
+        (
+            vec!["render", "--demo", "-o", "-"],
+            "`-` is standard output",
+        ),
+        (vec!["export", s(&pop), "-o", "-"], "`-` is standard output"),
+        (vec!["evolve", "-o", "-"], "`-` is standard output"),
+        (vec!["experiment", "-o", "-"], "`-` is standard output"),
+        (
+            vec!["asset", "build-head", "-o", "-"],
+            "`-` is standard output",
+        ),
     ] {
         let out = facevo(&args);
         let e = fails(&out);
@@ -271,6 +283,10 @@ fn bad_option_values_are_usage_errors_with_the_facevo_prefix() {
             "{args:?}: {e}"
         );
         assert!(!out_dir.exists(), "{args:?} wrote {}", out_dir.display());
+        assert!(
+            !std::path::Path::new("-").exists(),
+            "{args:?} made a folder `-`"
+        );
     }
     // Help and version are not errors.
     for args in [&["render", "--help"][..], &["--version"]] {

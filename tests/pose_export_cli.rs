@@ -64,10 +64,16 @@ fn export_writes_one_obj_per_frame_with_the_rig_groups() {
     let first = rig.mesh.colors[0].map(facevo::frame::linear_to_srgb);
     assert_eq!(colours[0..3], first);
 
+    // A frame past the end is a usage error (exit 2), found before anything is written.
+    let before = std::fs::read_dir(&frames).unwrap().count();
     let out = run(&["--frame", "999"]);
-    assert!(!out.status.success());
+    assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("frame 999 does not exist"), "{err}");
+    assert!(
+        err.contains("--frame 999: ind-002 has frames 0 to ") && err.contains("--frame-cap 2"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read_dir(&frames).unwrap().count(), before);
 
     let out = facevo(&["export", pop.to_str().unwrap(), "--id", "nobody", "-o", "x"]);
     assert!(!out.status.success());

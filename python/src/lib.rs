@@ -160,6 +160,17 @@ impl Chromosome {
         Ok(Chromosome { inner })
     }
 
+    /// Equal chromosomes hash alike (−0 as 0, as `==` has them), so they can be set members
+    /// and dict keys.
+    fn __hash__(&self) -> u64 {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        for g in self.inner.genes() {
+            (g + 0.0).to_bits().hash(&mut h);
+        }
+        h.finish()
+    }
+
     fn __len__(&self) -> usize {
         GENE_COUNT
     }

@@ -18,6 +18,12 @@ def test_chromosome_validates_and_round_trips_through_text():
     assert c[0] == c.gene(1) and c[-1] == c.gene(134)
     assert pickle.loads(pickle.dumps(c)) == c
     assert facevo.Chromosome.random(7) == c != facevo.Chromosome.random(8)
+    # Hashable like the value it is: equal chromosomes are one set member and one dict key.
+    assert len({c, facevo.Chromosome.random(7), facevo.Chromosome.random(8)}) == 2
+    assert {c: "seven"}[facevo.Chromosome.parse(str(c))] == "seven"
+    minus_zero = facevo.Chromosome([-0.0] * 134)
+    assert minus_zero == facevo.Chromosome.neutral()
+    assert hash(minus_zero) == hash(facevo.Chromosome.neutral())
 
 
 def test_bad_genes_raise_facevo_error_with_the_library_message():

@@ -643,6 +643,19 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
+/// An output folder: `-`, which means standard output to the commands that write one file,
+/// names none here (it made a folder called `-`).
+pub fn parse_folder(s: &str) -> Result<std::path::PathBuf, String> {
+    match s {
+        "-" => Err(
+            "`-` is standard output, and this command writes a folder of files: name a \
+                    folder (`./-` for one called -)"
+                .into(),
+        ),
+        _ => Ok(s.into()),
+    }
+}
+
 /// `cpu`, `gpu`, `auto` or a name substring.
 pub fn parse_adapter(s: &str) -> Result<AdapterChoice, String> {
     match s.parse::<AdapterChoice>() {

@@ -46,7 +46,7 @@ pub struct ExportArgs {
     #[arg(long)]
     pub id: Option<String>,
     /// Output folder (created if missing).
-    #[arg(short, long, alias = "out")]
+    #[arg(short, long, alias = "out", value_parser = super::common::parse_folder)]
     pub output: PathBuf,
     /// File format.
     #[arg(long, value_enum, default_value_t = ExportFormat::Obj)]
@@ -75,9 +75,25 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     };
     let rig = args.rig.load()?;
     let poser = Poser::new(&rig.rig).with_context(|| format!("rig {}", rig.label))?;
-    super::common::create_dir(&args.output)?;
     // A glTF's keyframes carry the fps; OBJ frames are numbered, so only the timing matters.
     let timing = args.animation.settings();
+    // --frame is checked against every chosen animation before anything is written.
+    if let Some(frame) = args.frame {
+        for ind in &chosen {
+            let count = poser
+                .animate(&ind.chromosome.decode(), &timing)
+                .frame_count();
+            if frame >= count {
+                return Err(super::common::usage_error(format!(
+                    "--frame {frame}: {} has frames 0 to {} at --frame-cap {}",
+                    ind.id,
+                    count - 1,
+                    timing.frame_cap
+                )));
+            }
+        }
+    }
+    super::common::create_dir(&args.output)?;
     let mut files = 0;
     for ind in &chosen {
         let anim = poser.animate(&ind.chromosome.decode(), &timing);
