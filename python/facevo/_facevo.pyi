@@ -51,7 +51,7 @@ def write_population(path: StrPath, individuals: Iterable[Individual], format: s
 
 class Renderer:
     """An offscreen renderer of whole animations; rendering releases the GIL, and Ctrl-C
-    stops it after the frame in progress."""
+    stops it within a few frames."""
     def __init__(self, size: Union[int, Tuple[int, int]] = 256, *, msaa: int = 4,
                  background: Tuple[int, int, int, int] = (232, 234, 238, 255),
                  depth: bool = False, shadows: bool = True, adapter: str = "cpu",

@@ -389,10 +389,32 @@ fn load_rig(rig: Option<PathBuf>) -> PyResult<Rig> {
     Ok(Rig::load_or_default(rig.as_deref()).map_err(err)?.0)
 }
 
-/// Runs Python's signal handlers from a call that released the GIL (between frames): Ctrl-C
-/// then stops a long render or pose with `KeyboardInterrupt` instead of waiting for its end.
-fn interrupted() -> PyResult<()> {
-    Python::attach(|py| py.check_signals())
+/// Ctrl-C during a call that released the GIL: between frames, Python's signal handlers run
+/// (`KeyboardInterrupt` stops a long render or pose instead of waiting for its end). Only on
+/// the main thread, the one Python runs them on, and at most every 50 ms, so that taking the
+/// GIL back costs other threads little.
+struct Interrupts {
+    main: bool,
+    last: std::time::Instant,
+}
+
+impl Interrupts {
+    fn new(py: Python<'_>) -> PyResult<Self> {
+        let threading = py.import("threading")?;
+        let current = threading.call_method0("current_thread")?;
+        Ok(Interrupts {
+            main: current.is(&threading.call_method0("main_thread")?),
+            last: std::time::Instant::now(),
+        })
+    }
+
+    fn check(&mut self) -> PyResult<()> {
+        if !self.main || self.last.elapsed() < std::time::Duration::from_millis(50) {
+            return Ok(());
+        }
+        self.last = std::time::Instant::now();
+        Python::attach(|py| py.check_signals())
+    }
 }
 
 /// The chromosome and timing of one animation request, checked as the CLI checks them
@@ -420,14 +442,48 @@ struct Renderer {
     /// Locked for each render, so that threads sharing one renderer take turns (each waits
     /// without the GIL) instead of failing to borrow it.
     inner: std::sync::Mutex<AnimationRenderer>,
+    /// The thread holding `inner` ([`thread_token`]; 0: none): a signal handler that calls the
+    /// renderer during one of its renders, on the same thread, gets an error, not a deadlock.
+    owner: std::sync::atomic::AtomicUsize,
     settings: RenderSettings,
     adapter: String,
 }
 
+/// A number for the calling thread, unique among live threads (the address of a thread-local).
+fn thread_token() -> usize {
+    thread_local!(static TOKEN: u8 = const { 0 });
+    TOKEN.with(|t| t as *const u8 as usize)
+}
+
+/// A locked renderer; unlocking clears [`Renderer::owner`].
+struct Locked<'a> {
+    guard: std::sync::MutexGuard<'a, AnimationRenderer>,
+    owner: &'a std::sync::atomic::AtomicUsize,
+}
+
+impl Drop for Locked<'_> {
+    fn drop(&mut self) {
+        self.owner.store(0, std::sync::atomic::Ordering::Release);
+    }
+}
+
 impl Renderer {
-    fn lock(&self) -> std::sync::MutexGuard<'_, AnimationRenderer> {
+    fn lock(&self) -> PyResult<Locked<'_>> {
+        use std::sync::atomic::Ordering;
+        let me = thread_token();
+        if self.owner.load(Ordering::Acquire) == me {
+            return Err(FacevoError::new_err(
+                "this Renderer is rendering on this thread already (was it called from a signal \
+                 handler during a render?): use another Renderer there",
+            ));
+        }
         // A render that panicked leaves nothing half-done that the next one reads.
-        self.inner.lock().unwrap_or_else(|e| e.into_inner())
+        let guard = self.inner.lock().unwrap_or_else(|e| e.into_inner());
+        self.owner.store(me, Ordering::Release);
+        Ok(Locked {
+            guard,
+            owner: &self.owner,
+        })
     }
 }
 
@@ -473,6 +529,7 @@ impl Renderer {
         let settings = inner.settings().clone();
         Ok(Renderer {
             inner: std::sync::Mutex::new(inner),
+            owner: Default::default(),
             settings,
             adapter,
         })
@@ -480,7 +537,7 @@ impl Renderer {
 
     /// Renders the animation of `genes`: uint8 RGBA (frames, height, width, 4), sRGB, straight
     /// alpha; with `depth=True` on the renderer, also float32 view depth (frames, height, width),
-    /// inf on background. Ctrl-C stops it after the frame in progress (`KeyboardInterrupt`).
+    /// inf on background. Ctrl-C stops it within a few frames (`KeyboardInterrupt`).
     #[pyo3(signature = (genes, frame_cap=10, easing="smoothstep"))]
     fn render<'py>(
         &self,
@@ -490,12 +547,13 @@ impl Renderer {
         easing: &str,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (c, timing) = animation(genes, frame_cap, easing)?;
+        let mut interrupts = Interrupts::new(py)?;
         let frames = py.detach(|| -> PyResult<Vec<_>> {
-            let mut renderer = self.lock();
+            let mut renderer = self.lock()?;
             let mut frames = Vec::new();
-            for frame in renderer.frames(&c, &timing).map_err(err)? {
+            for frame in renderer.guard.frames(&c, &timing).map_err(err)? {
                 frames.push(frame.map_err(err)?);
-                interrupted()?;
+                interrupts.check()?;
             }
             Ok(frames)
         })?;
@@ -528,7 +586,7 @@ impl Renderer {
         frame_cap: u32,
     ) -> PyResult<u32> {
         let (c, timing) = animation(genes, frame_cap, "smoothstep")?;
-        Ok(py.detach(|| self.lock().frame_count(&c, &timing)))
+        py.detach(|| Ok(self.lock()?.guard.frame_count(&c, &timing)))
     }
 
     /// (width, height) of the frames.
@@ -597,7 +655,7 @@ impl Poser {
     }
 
     /// Vertex positions of every frame of `genes`'s animation, float32 (frames, V, 3), in the
-    /// rig's model units. Posing releases the GIL; Ctrl-C stops it between frames.
+    /// rig's model units. Posing releases the GIL; Ctrl-C stops it within a few frames.
     #[pyo3(signature = (genes, frame_cap=10, easing="smoothstep"))]
     fn pose<'py>(
         &self,
@@ -608,6 +666,7 @@ impl Poser {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (c, timing) = animation(genes, frame_cap, easing)?;
         let poser = &self.inner;
+        let mut interrupts = Interrupts::new(py)?;
         let (n, flat) = py.detach(|| {
             let anim = poser.animate(&c.decode(), &timing);
             let mut mesh = poser.rest_mesh().clone();
@@ -616,7 +675,7 @@ impl Poser {
             for f in 0..n {
                 anim.pose_into(f, &mut mesh);
                 flat.extend(mesh.positions.iter().flat_map(|p| p.to_array()));
-                interrupted()?;
+                interrupts.check()?;
             }
             PyResult::Ok((n as usize, flat))
         })?;

@@ -95,11 +95,13 @@ class Interrupted(Exception):
 
 def test_ctrl_c_stops_a_long_render_and_the_renderer_goes_on(chromosome):
     """An interrupt a quarter into a render (130 frames) ends the call with the handler's
-    exception after the frames in progress, not when the render is done: the handler runs
-    well within the rest of the render's time (one batch is 8 of its 130 frames). Relative to
-    the same render's duration measured just before, so a slow machine does not change it."""
+    exception within a few frames, not when the render is done: the handler runs well within
+    the rest of the render's time (the stream renders 8 frames a batch). Relative to the same
+    render's duration measured just before (after a warm-up), so a slow machine does not
+    change it."""
     r = facevo.Renderer(256)
     assert r.frame_count(chromosome, frame_cap=30) > 100
+    r.render(facevo.Chromosome.neutral())
     start = time.monotonic()
     r.render(chromosome, frame_cap=30)
     whole = time.monotonic() - start
@@ -114,14 +116,36 @@ def test_ctrl_c_stops_a_long_render_and_the_renderer_goes_on(chromosome):
         _thread.interrupt_main()
 
     before = signal.signal(signal.SIGINT, stop)
+    timer = threading.Timer(whole / 4, interrupt)
     try:
-        threading.Timer(whole / 4, interrupt).start()
+        timer.start()
         with pytest.raises(Interrupted):
             r.render(chromosome, frame_cap=30)
     finally:
+        timer.cancel()
         signal.signal(signal.SIGINT, before)
     waited = times["handled"] - times["sent"]
     assert waited < whole / 4, f"interrupt handled {waited:.2f} s after it came; render {whole:.2f} s"
+    assert r.render(facevo.Chromosome.neutral()).shape == (1, 256, 256, 4)
+
+
+def test_a_signal_handler_calling_the_rendering_renderer_gets_an_error_not_a_deadlock(chromosome):
+    """The handler runs on the thread that holds the renderer: its render is refused."""
+    r = facevo.Renderer(256)
+    r.render(facevo.Chromosome.neutral())
+
+    def render_again(signum, frame):
+        r.render(facevo.Chromosome.neutral())
+
+    before = signal.signal(signal.SIGINT, render_again)
+    timer = threading.Timer(0.3, _thread.interrupt_main)
+    try:
+        timer.start()
+        with pytest.raises(facevo.FacevoError, match="rendering on this thread already"):
+            r.render(chromosome, frame_cap=30)
+    finally:
+        timer.cancel()
+        signal.signal(signal.SIGINT, before)
     assert r.render(facevo.Chromosome.neutral()).shape == (1, 256, 256, 4)
 
 
