@@ -44,6 +44,32 @@ pub fn srgb8_to_linear(c: u8) -> f32 {
     srgb_to_linear(f32::from(c) / 255.0)
 }
 
+/// An 8-bit sRGB RGBA colour as `#rrggbb`, or `#rrggbbaa` when it is not opaque (how
+/// `--background` is given and the manifest records it).
+pub fn rgba_hex([r, g, b, a]: [u8; 4]) -> String {
+    match a {
+        255 => format!("#{r:02x}{g:02x}{b:02x}"),
+        _ => format!("#{r:02x}{g:02x}{b:02x}{a:02x}"),
+    }
+}
+
+/// The colour [`rgba_hex`] writes (alpha 255 when `#rrggbb`).
+pub fn parse_rgba_hex(s: &str) -> Result<[u8; 4], String> {
+    let bad = || format!("bad colour {s:?}: expected #rrggbb or #rrggbbaa");
+    let hex = s.strip_prefix('#').ok_or_else(bad)?;
+    if hex.len() != 6 && hex.len() != 8 {
+        return Err(bad());
+    }
+    let byte =
+        |i: usize| u8::from_str_radix(hex.get(i..i + 2).ok_or_else(bad)?, 16).map_err(|_| bad());
+    Ok([
+        byte(0)?,
+        byte(2)?,
+        byte(4)?,
+        if hex.len() == 8 { byte(6)? } else { 255 },
+    ])
+}
+
 impl Frame {
     /// The RGBA of pixel (x, y).
     pub fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
@@ -67,5 +93,16 @@ mod tests {
         assert!((srgb8_to_linear(255) - 1.0).abs() < 1e-6);
         assert!((srgb8_to_linear(188) - 0.5).abs() < 0.01);
         assert_eq!(srgb_to_linear(1.5), 1.0, "clamped");
+    }
+
+    #[test]
+    fn colours_as_text_round_trip() {
+        assert_eq!(parse_rgba_hex("#ff8000"), Ok([255, 128, 0, 255]));
+        assert_eq!(parse_rgba_hex("#ff800080"), Ok([255, 128, 0, 128]));
+        assert!(parse_rgba_hex("ff8000").is_err() && parse_rgba_hex("#ff80").is_err());
+        for c in [[255, 128, 0, 255], [1, 2, 3, 0], [232, 234, 238, 128]] {
+            assert_eq!(parse_rgba_hex(&rgba_hex(c)), Ok(c));
+        }
+        assert_eq!(rgba_hex([232, 234, 238, 255]), "#e8eaee");
     }
 }

@@ -16,6 +16,9 @@
 //!
 //! Temporary names are `.NAME.PID.N.tmp` beside `NAME`; [`remove_temporaries`] clears those a
 //! killed run left behind.
+//!
+//! Files are recognised by their content with [`sha256_hex`] (outputs in manifests, a rig's
+//! source mesh).
 
 use std::fs::{File, FileType};
 use std::io::{self, Write};
@@ -468,6 +471,22 @@ pub fn files_with_extension(dir: &Path, ext: &str) -> io::Result<Vec<PathBuf>> {
     }
     paths.sort();
     Ok(paths)
+}
+
+/// SHA-256 (lower-case hex) of byte strings concatenated (a file, or a sequence's frames in
+/// order).
+pub fn sha256_hex<'a>(parts: impl IntoIterator<Item = &'a [u8]>) -> String {
+    use sha2::Digest;
+    let mut h = sha2::Sha256::new();
+    for p in parts {
+        h.update(p);
+    }
+    to_hex(&h.finalize())
+}
+
+/// Bytes as lower-case hex, two digits each.
+pub fn to_hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
 #[cfg(test)]

@@ -6,7 +6,8 @@ use crate::genome::Chromosome;
 use sha2::{Digest, Sha256};
 
 /// Bumped when a change to facevo would change output bytes for the same inputs (2: back faces
-/// of closed parts culled; 3: level of detail by output size).
+/// of closed parts culled; 3: level of detail by output size); a change confined to EXR over a
+/// translucent background bumps [`TRANSLUCENT_EXR_REVISION`] instead.
 pub const OUTPUT_REVISION: u32 = 3;
 
 /// Bumped when a change would change only the EXR frames of a translucent background (1: the
@@ -14,10 +15,10 @@ pub const OUTPUT_REVISION: u32 = 3;
 /// with both, so that no other output is re-rendered for it.
 pub const TRANSLUCENT_EXR_REVISION: u32 = 1;
 
-/// Whether `settings` write EXR frames over a background with alpha below 255 (recorded as
-/// `#rrggbbaa`).
+/// Whether `settings` write EXR frames over a background with alpha below 255.
 fn translucent_exr(settings: &RenderSettingsRecord) -> bool {
-    settings.formats.iter().any(|f| f == "exr") && settings.background.len() == 9
+    let alpha = crate::frame::parse_rgba_hex(&settings.background).map_or(255, |c| c[3]);
+    settings.formats.iter().any(|f| f == "exr") && alpha < 255
 }
 
 /// SHA-256 (hex) of one individual's render: chromosome, settings (including the rig hash and
@@ -34,7 +35,7 @@ pub fn render_hash(chromosome: &Chromosome, settings: &RenderSettingsRecord) -> 
         h.update(g.to_le_bytes());
     }
     h.update(serde_json::to_vec(settings).expect("settings serialise"));
-    hex(&h.finalize())
+    crate::fsutil::to_hex(&h.finalize())
 }
 
 /// SHA-256 (hex) of a sequence of byte strings (e.g. a rig file and its OBJ), length-prefixed
@@ -45,17 +46,13 @@ pub fn bytes_hash<'a>(parts: impl IntoIterator<Item = &'a [u8]>) -> String {
         h.update((p.len() as u64).to_le_bytes());
         h.update(p);
     }
-    hex(&h.finalize())
+    crate::fsutil::to_hex(&h.finalize())
 }
 
 /// SHA-256 (hex) of everything a rig holds (mesh, limits, weights, camera): what the
 /// manifest records as `rig_hash`.
 pub fn rig_hash(rig: &crate::rig::Rig) -> String {
     bytes_hash([format!("{rig:?}").as_bytes()])
-}
-
-fn hex(bytes: &[u8]) -> String {
-    bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
 #[cfg(test)]
@@ -90,7 +87,7 @@ mod tests {
             h.update(g.to_le_bytes());
         }
         h.update(serde_json::to_vec(s).expect("settings serialise"));
-        hex(&h.finalize())
+        crate::fsutil::to_hex(&h.finalize())
     }
 
     #[test]

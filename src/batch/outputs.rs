@@ -85,16 +85,6 @@ impl Formats {
 /// Every one-file animation format, for cleaning up temporaries whatever was chosen.
 pub(super) const ANIMATION_FORMATS: [&str; 3] = ["gif", "apng", "webp"];
 
-/// SHA-256 (hex) of byte strings concatenated (one file, or a sequence's frames in order).
-fn content_hash<'a>(parts: impl IntoIterator<Item = &'a [u8]>) -> String {
-    use sha2::{Digest, Sha256};
-    let mut h = Sha256::new();
-    for p in parts {
-        h.update(p);
-    }
-    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
-}
-
 /// `name/frame_NNNN.ext`.
 fn frame_file(i: usize, ext: &str) -> String {
     let stem = png_sequence_name(i);
@@ -169,7 +159,7 @@ pub fn write_outputs(
             format,
             file,
             bytes.len() as u64,
-            content_hash([&bytes[..]]),
+            crate::fsutil::sha256_hex([&bytes[..]]),
         ));
     }
     let exts = formats.sequences();
@@ -288,7 +278,7 @@ pub fn outputs_present(out_dir: &Path, records: &[OutputRecord]) -> bool {
                 }
             }
             parts.iter().map(|p| p.len() as u64).sum::<u64>() == r.bytes
-                && content_hash(parts.iter().map(Vec::as_slice)) == *want
+                && crate::fsutil::sha256_hex(parts.iter().map(Vec::as_slice)) == *want
         })
 }
 

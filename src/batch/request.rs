@@ -87,7 +87,6 @@ impl BatchRequest {
     /// The settings as the manifest records them (and as every hash covers them), for the
     /// adapter that renders.
     pub fn record(&self, adapter: &str) -> RenderSettingsRecord {
-        let [r, g, b, a] = self.render.background;
         RenderSettingsRecord {
             width: self.render.width,
             height: self.render.height,
@@ -97,11 +96,7 @@ impl BatchRequest {
             msaa: self.render.msaa,
             shadows: self.render.shadows,
             lod: self.render.lod.to_string(),
-            background: if a == 255 {
-                format!("#{r:02x}{g:02x}{b:02x}")
-            } else {
-                format!("#{r:02x}{g:02x}{b:02x}{a:02x}")
-            },
+            background: crate::frame::rgba_hex(self.render.background),
             formats: self.formats.names(),
             rig: self.rig_label.clone(),
             rig_hash: self.rig_hash.clone(),

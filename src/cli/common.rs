@@ -116,7 +116,7 @@ pub struct LookOpts {
     #[arg(long, default_value_t = facevo::render::Lod::default())]
     pub lod: facevo::render::Lod,
     /// Background colour, `#rrggbb` or `#rrggbbaa` (sRGB).
-    #[arg(long, default_value = "#e8eaee", value_parser = parse_colour)]
+    #[arg(long, default_value = "#e8eaee", value_parser = facevo::frame::parse_rgba_hex)]
     pub background: [u8; 4],
     #[command(flatten)]
     pub adapter: AdapterOpt,
@@ -675,22 +675,6 @@ pub fn parse_msaa(s: &str) -> Result<u32, String> {
     }
 }
 
-pub fn parse_colour(s: &str) -> Result<[u8; 4], String> {
-    let bad = || format!("bad colour {s:?}: expected #rrggbb or #rrggbbaa");
-    let hex = s.strip_prefix('#').ok_or_else(bad)?;
-    if hex.len() != 6 && hex.len() != 8 {
-        return Err(bad());
-    }
-    let byte =
-        |i: usize| u8::from_str_radix(hex.get(i..i + 2).ok_or_else(bad)?, 16).map_err(|_| bad());
-    Ok([
-        byte(0)?,
-        byte(2)?,
-        byte(4)?,
-        if hex.len() == 8 { byte(6)? } else { 255 },
-    ])
-}
-
 /// A bad option value or combination (exit code 2, like the parser's own errors).
 pub fn usage_error(message: impl std::fmt::Display) -> anyhow::Error {
     super::UsageError(message.to_string()).into()
@@ -713,9 +697,6 @@ mod tests {
         assert_eq!(parse_size("256"), Ok((256, 256)));
         assert_eq!(parse_size("320x240"), Ok((320, 240)));
         assert!(parse_size("8").is_err() && parse_size("axb").is_err());
-        assert_eq!(parse_colour("#ff8000"), Ok([255, 128, 0, 255]));
-        assert_eq!(parse_colour("#ff800080"), Ok([255, 128, 0, 128]));
-        assert!(parse_colour("ff8000").is_err() && parse_colour("#ff80").is_err());
     }
 
     /// `--size`, `--msaa`, `--lod`, `--background` and `--adapter` left out give the library's

@@ -171,6 +171,18 @@ mod tests {
     }
 
     #[test]
+    fn over_a_half_transparent_background_its_share_stays_in() {
+        // Half coverage of linear 0.6 grey over red at alpha 128: premultiplied
+        // 0.5·0.6 + 0.5·(128/255)·bg = 0.551 red, 0.3 green and blue, alpha 0.751.
+        let bg = [255, 0, 0, 128];
+        let bytes = rendered_exr_bytes(&rendered_edge(0.6, 0.5, bg), bg).unwrap();
+        for (name, want) in [("R", 0.551), ("G", 0.3), ("B", 0.3), ("A", 0.751)] {
+            let v = channel(&bytes, name)[0];
+            assert!((v - want).abs() < 0.006, "{name} = {v}: expected {want}");
+        }
+    }
+
+    #[test]
     fn over_an_opaque_background_the_rendered_exr_is_the_straight_one() {
         let frame = Frame {
             width: 2,

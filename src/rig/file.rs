@@ -96,22 +96,14 @@ impl SplitSource {
     pub fn of(obj: &str, bytes: &[u8]) -> Self {
         SplitSource {
             obj: obj.into(),
-            sha256: sha256_hex(bytes),
+            sha256: crate::fsutil::sha256_hex([bytes]),
         }
     }
 
     /// Whether `bytes` are the file as it was split.
     pub fn matches(&self, bytes: &[u8]) -> bool {
-        sha256_hex(bytes) == self.sha256
+        crate::fsutil::sha256_hex([bytes]) == self.sha256
     }
-}
-
-fn sha256_hex(bytes: &[u8]) -> String {
-    use sha2::Digest;
-    sha2::Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
 }
 
 /// A point given either as a mesh vertex (`vertex`, 0-based in load order) or a `position`.
