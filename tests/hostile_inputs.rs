@@ -274,6 +274,8 @@ fn bad_option_values_are_usage_errors_with_the_facevo_prefix() {
             vec!["asset", "build-head", "-o", "-"],
             "`-` is standard output",
         ),
+        (vec!["session", "new", "-"], "`-` is standard output"),
+        (vec!["study", "new", "-"], "`-` is standard output"),
     ] {
         let out = facevo(&args);
         let e = fails(&out);

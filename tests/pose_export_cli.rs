@@ -70,7 +70,9 @@ fn export_writes_one_obj_per_frame_with_the_rig_groups() {
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("--frame 999: ind-002 has frames 0 to ") && err.contains("--frame-cap 2"),
+        err.contains(
+            "--frame 999: ind-002: frame 999 does not exist: the animation has frames 0 to"
+        ) && err.contains("(at --frame-cap 2)"),
         "{err}"
     );
     assert_eq!(std::fs::read_dir(&frames).unwrap().count(), before);

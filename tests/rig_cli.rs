@@ -387,6 +387,7 @@ fn a_rig_split_from_an_obj_edited_since_is_refused() {
     let again = format!("facevo rig template {} -o {} --force", s(&obj), s(&rig));
     for needle in [
         "mesh.split_from.sha256",
+        "changed since (SHA-256 now ",
         "do not reach head.eyes.obj",
         &again,
     ] {

@@ -23,7 +23,7 @@ pub enum AssetCommand {
     BuildHead {
         /// Output folder (created if missing).
         #[arg(short, long = "output", alias = "out", default_value = "assets",
-              value_parser = super::common::parse_folder)]
+              value_parser = super::common::parse_folder())]
         out: PathBuf,
         /// Replace a head.obj or head.rig.json that differs from the generator's (an edited
         /// or another head); without it such a file is left alone and nothing is written.

@@ -644,23 +644,23 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
 }
 
 /// An output folder: `-`, which means standard output to the commands that write one file,
-/// names none here (it made a folder called `-`).
-pub fn parse_folder(s: &str) -> Result<std::path::PathBuf, String> {
-    match s {
-        "-" => Err(
+/// names none here (it made a folder called `-`). Any other path, UTF-8 or not.
+pub fn parse_folder() -> impl clap::builder::TypedValueParser<Value = std::path::PathBuf> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PathBufValueParser::new().try_map(|p| match p.as_os_str() == "-" {
+        true => Err(
             "`-` is standard output, and this command writes a folder of files: name a \
-                    folder (`./-` for one called -)"
-                .into(),
+                     folder (`./-` for one called -)",
         ),
-        _ => Ok(s.into()),
-    }
+        false => Ok(p),
+    })
 }
 
 /// `cpu`, `gpu`, `auto` or a name substring.
 pub fn parse_adapter(s: &str) -> Result<AdapterChoice, String> {
     match s.parse::<AdapterChoice>() {
-        Ok(AdapterChoice::Name(n)) if n.is_empty() => {
-            Err("expected cpu, gpu, auto or a name substring".into())
+        Ok(AdapterChoice::Name(n)) if n.trim().is_empty() => {
+            Err(format!("expected {}", facevo::render::ADAPTER_CHOICES))
         }
         Ok(a) => Ok(a),
         Err(never) => match never {},

@@ -32,7 +32,7 @@ pub struct EvolveArgs {
     #[arg(long, default_value_t = 1, value_parser = super::common::parse_seed)]
     pub seed: u64,
     /// Output directory (created if missing).
-    #[arg(short, long, value_parser = super::common::parse_folder)]
+    #[arg(short, long, value_parser = super::common::parse_folder())]
     pub output: PathBuf,
     /// Also render every generation: DIR/render/gen-NNN/ID.gif with DIR/render/manifest.json.
     #[arg(long)]

@@ -38,7 +38,7 @@ pub struct ExperimentArgs {
     #[command(flatten)]
     pub quiet: QuietOpt,
     /// Output directory (created if missing).
-    #[arg(short, long, value_parser = super::common::parse_folder)]
+    #[arg(short, long, value_parser = super::common::parse_folder())]
     pub output: PathBuf,
 }
 

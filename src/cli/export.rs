@@ -46,7 +46,7 @@ pub struct ExportArgs {
     #[arg(long)]
     pub id: Option<String>,
     /// Output folder (created if missing).
-    #[arg(short, long, alias = "out", value_parser = super::common::parse_folder)]
+    #[arg(short, long, alias = "out", value_parser = super::common::parse_folder())]
     pub output: PathBuf,
     /// File format.
     #[arg(long, value_enum, default_value_t = ExportFormat::Obj)]
@@ -80,17 +80,13 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     // --frame is checked against every chosen animation before anything is written.
     if let Some(frame) = args.frame {
         for ind in &chosen {
-            let count = poser
-                .animate(&ind.chromosome.decode(), &timing)
-                .frame_count();
-            if frame >= count {
-                return Err(super::common::usage_error(format!(
-                    "--frame {frame}: {} has frames 0 to {} at --frame-cap {}",
-                    ind.id,
-                    count - 1,
-                    timing.frame_cap
-                )));
-            }
+            let anim = poser.animate(&ind.chromosome.decode(), &timing);
+            facevo::pose::check_frame(&anim, frame).map_err(|e| {
+                super::common::usage_error(format!(
+                    "--frame {frame}: {}: {e} (at --frame-cap {})",
+                    ind.id, timing.frame_cap
+                ))
+            })?;
         }
     }
     super::common::create_dir(&args.output)?;

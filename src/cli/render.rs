@@ -24,7 +24,7 @@ pub struct RenderArgs {
     /// Population files, or directories of them (their *.tsv, *.txt, *.jsonl files).
     pub inputs: Vec<PathBuf>,
     /// Output directory.
-    #[arg(short, long, value_parser = super::common::parse_folder)]
+    #[arg(short, long, value_parser = super::common::parse_folder())]
     pub output: PathBuf,
     /// Render one chromosome given as 134 comma-separated genes (the first may be negative:
     /// `--genes -0.5,0,…`).

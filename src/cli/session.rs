@@ -56,6 +56,7 @@ impl RunOpts {
 #[derive(clap::Args)]
 pub struct NewArgs {
     /// The session directory to create (must not exist or be empty).
+    #[arg(value_parser = super::common::parse_folder())]
     pub dir: PathBuf,
     #[command(flatten)]
     pub operator: OperatorOpts,

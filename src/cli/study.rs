@@ -44,6 +44,7 @@ fn progress(run: &GenerationRunOpts) -> impl Fn(&str) -> Box<dyn Progress + Send
 #[derive(clap::Args)]
 pub struct NewArgs {
     /// The study directory to create (must not exist or be empty).
+    #[arg(value_parser = super::common::parse_folder())]
     pub dir: PathBuf,
     /// The arms: one mutation operator each (SPEC §6), comma-separated.
     #[arg(

@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 /// Why frames could not be exported.
 #[derive(Debug, thiserror::Error)]
 pub enum ExportError {
-    #[error("frame {frame} does not exist: the animation has frames 0..={last}")]
+    #[error("frame {frame} does not exist: the animation has frames 0 to {last}")]
     FrameOutOfRange { frame: u32, last: u32 },
     #[error("cannot write {}: {source}", path.display())]
     Io { path: PathBuf, source: io::Error },
@@ -44,8 +44,18 @@ pub fn frame_file_name(id: &str, frame: u32) -> String {
     format!("{id}_{frame:04}.obj")
 }
 
-/// Writes every frame of `anim` (or only `frame`) into `dir` as [`frame_file_name`] files, each
-/// atomically; returns the paths in frame order. `dir` must exist.
+/// Whether `anim` has frame `frame` (0 is the neutral face).
+pub fn check_frame(anim: &Animation<'_>, frame: u32) -> Result<(), ExportError> {
+    let last = anim.frame_count() - 1;
+    match frame > last {
+        true => Err(ExportError::FrameOutOfRange { frame, last }),
+        false => Ok(()),
+    }
+}
+
+/// Writes every frame of `anim` (or only `frame`, [`check_frame`]) into `dir` as
+/// [`frame_file_name`] files, each atomically; returns the paths in frame order. `dir` must
+/// exist.
 pub fn export_frames(
     anim: &Animation<'_>,
     id: &str,
@@ -54,8 +64,10 @@ pub fn export_frames(
 ) -> Result<Vec<PathBuf>, ExportError> {
     let last = anim.frame_count() - 1;
     let frames = match frame {
-        Some(f) if f > last => return Err(ExportError::FrameOutOfRange { frame: f, last }),
-        Some(f) => f..=f,
+        Some(f) => {
+            check_frame(anim, f)?;
+            f..=f
+        }
         None => 0..=last,
     };
     let mut mesh = Mesh::default();

@@ -105,6 +105,9 @@ impl PosedFrame {
     }
 }
 
+/// What an adapter choice may be (an empty name would match every adapter).
+pub const ADAPTER_CHOICES: &str = "cpu, gpu, auto or a part of an adapter's name";
+
 /// Errors of the render stage.
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
@@ -219,11 +222,7 @@ fn check_settings(s: &RenderSettings) -> Result<(), RenderError> {
     }
     // An empty name is a part of every adapter's name: it would pick whichever comes first.
     if matches!(&s.adapter, AdapterChoice::Name(n) if n.trim().is_empty()) {
-        return Err(bad(
-            "adapter",
-            s.adapter.to_string(),
-            "cpu, gpu, auto or a part of an adapter's name",
-        ));
+        return Err(bad("adapter", s.adapter.to_string(), ADAPTER_CHOICES));
     }
     if s.frames_per_batch == 0 || s.frames_per_batch > 64 {
         return Err(bad(

@@ -83,7 +83,8 @@ pub struct MeshRef {
     pub split_from: Option<SplitSource>,
 }
 
-/// A file `rig template` read, relative to the rig file's folder, and its SHA-256 (hex) then.
+/// A file `rig template` read, by a path relative to the rig file's folder (absolute when the
+/// rig was written elsewhere), and its SHA-256 (hex) then.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SplitSource {
@@ -98,11 +99,6 @@ impl SplitSource {
             obj: obj.into(),
             sha256: crate::fsutil::sha256_hex([bytes]),
         }
-    }
-
-    /// Whether `bytes` are the file as it was split.
-    pub fn matches(&self, bytes: &[u8]) -> bool {
-        crate::fsutil::sha256_hex([bytes]) == self.sha256
     }
 }
 

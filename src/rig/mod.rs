@@ -167,27 +167,39 @@ pub type RigInputs = Vec<(&'static str, std::path::PathBuf)>;
 pub const DEFAULT_RIG_JSON: &str = include_str!("../../assets/head.rig.json");
 pub const DEFAULT_OBJ: &[u8] = include_bytes!("../../assets/head.obj");
 
-/// The problem of a rig whose `mesh.split_from` has changed since `rig template` split `obj`
-/// from it.
+/// The problem of a rig whose `mesh.split_from` (at `source`, now with SHA-256 `now`) has
+/// changed since `rig template` split `obj` from it.
 fn edited_source(
     rig_name: &str,
     obj: &str,
     split: &file::SplitSource,
     source: &std::path::Path,
+    now: &str,
 ) -> Problem {
-    let source = source.display();
+    let shown = source.display();
     Problem::new(
         rig_name,
         "mesh.split_from.sha256",
-        format!("{} ({source})", split.sha256),
+        format!("{} ({shown})", split.sha256),
         format!(
-            "the SHA-256 of {source} when rig template split {obj} from it; {source} has \
-             changed since, and its edits do not reach {obj}: make the rig again with `facevo \
-             rig template {source} -o {rig_name} --force` (it replaces the rig file and {obj}; \
-             key points and eyes may move), or delete `split_from` from the rig file to render \
-             {obj} as it is"
+            "the SHA-256 of {shown} when rig template split {obj} from it; {shown} has \
+             changed since (SHA-256 now {now}), and its edits do not reach {obj}: make the rig \
+             again with `facevo rig template {} -o {} --force` (it replaces the rig file and \
+             {obj}; key points and eyes may move), or delete `split_from` from the rig file to \
+             render {obj} as it is",
+            shell_word(&shown.to_string()),
+            shell_word(rig_name)
         ),
     )
+}
+
+/// `word` as one shell word: as it is when it has only safe characters, else single-quoted.
+fn shell_word(word: &str) -> String {
+    let safe = |c: char| c.is_ascii_alphanumeric() || "_./-+:=@%,".contains(c);
+    match !word.is_empty() && word.chars().all(safe) {
+        true => word.to_string(),
+        false => format!("'{}'", word.replace('\'', r"'\''")),
+    }
 }
 
 impl Rig {
@@ -219,10 +231,14 @@ impl Rig {
         let source = (file.mesh.split_from.as_ref()).map(|s| (s, folder.join(&s.obj)));
         let source_bytes =
             (source.as_ref()).and_then(|(_, p)| crate::fsutil::read_limited(p, MAX_OBJ_BYTES).ok());
+        // This one problem is reported alone: the rig's other fields describe the split OBJ,
+        // which no longer shows what the user edited.
         if let (Some((split, source_path)), Some(bytes)) = (&source, &source_bytes) {
-            if !split.matches(bytes) {
+            let now = crate::fsutil::sha256_hex([bytes.as_slice()]);
+            if now != split.sha256 {
+                let problem = edited_source(&rig_name, &file.mesh.obj, split, source_path, &now);
                 return Err(RigError::Invalid {
-                    problems: vec![edited_source(&rig_name, &file.mesh.obj, split, source_path)],
+                    problems: vec![problem],
                 });
             }
         }
@@ -338,5 +354,18 @@ fn from_file(
             Err(RigError::Invalid { problems })
         }
         Err(e) => Err(e),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::shell_word;
+
+    #[test]
+    fn a_path_is_one_shell_word() {
+        assert_eq!(shell_word("dir/head.obj"), "dir/head.obj");
+        assert_eq!(shell_word("my head.obj"), "'my head.obj'");
+        assert_eq!(shell_word("it's.obj"), r"'it'\''s.obj'");
+        assert_eq!(shell_word(""), "''");
     }
 }
