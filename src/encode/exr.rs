@@ -115,14 +115,19 @@ mod tests {
             .collect()
     }
 
-    #[test]
-    fn exr_holds_linear_rgba_and_depth() {
-        let frame = Frame {
+    /// Two opaque pixels: orange (linear R 1, G about 0.5) and a dark blue.
+    fn two_pixels(depth: Option<Vec<f32>>) -> Frame {
+        Frame {
             width: 2,
             height: 1,
             rgba: vec![255, 188, 0, 255, 10, 20, 30, 255],
-            depth: Some(vec![12.5, f32::INFINITY]),
-        };
+            depth,
+        }
+    }
+
+    #[test]
+    fn exr_holds_linear_rgba_and_depth() {
+        let frame = two_pixels(Some(vec![12.5, f32::INFINITY]));
         let bytes = exr_bytes(&frame).unwrap();
         let (r, g) = (channel(&bytes, "R")[0], channel(&bytes, "G")[0]);
         assert!((r - 1.0).abs() < 1e-3 && (g - 0.5).abs() < 0.01, "{r} {g}");
@@ -184,12 +189,7 @@ mod tests {
 
     #[test]
     fn over_an_opaque_background_the_rendered_exr_is_the_straight_one() {
-        let frame = Frame {
-            width: 2,
-            height: 1,
-            rgba: vec![255, 188, 0, 255, 10, 20, 30, 255],
-            depth: None,
-        };
+        let frame = two_pixels(None);
         let bg = [232, 234, 238, 255];
         assert_eq!(
             rendered_exr_bytes(&frame, bg).unwrap(),
