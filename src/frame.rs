@@ -6,10 +6,9 @@ pub struct Frame {
     pub width: u32,
     pub height: u32,
     /// 8-bit sRGB-encoded RGBA, straight (not premultiplied) alpha, rows top to bottom,
-    /// `4 * width * height` bytes, no padding. The renderer's frames are drawn over their
-    /// background: over a translucent one an outline pixel's colour blends in the
-    /// background's colour (see `render::RenderSettings::background`;
-    /// `encode::encode_rendered_exr` takes it out).
+    /// `4 * width * height` bytes, no padding. Over a translucent background the renderer's
+    /// outline pixels hold the head's own colour, the background's taken out (its share of a
+    /// half-transparent background stays).
     pub rgba: Vec<u8>,
     /// Optional per-pixel depth: distance from the camera plane along the view axis in model
     /// units (`f32::INFINITY` on background), `width * height` values, rows top to bottom.

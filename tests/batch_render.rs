@@ -328,10 +328,10 @@ fn exr_rgba(path: &Path) -> Vec<[f32; 4]> {
 }
 
 #[test]
-fn exr_over_a_transparent_background_is_premultiplied_once_without_its_colour() {
+fn frames_over_a_transparent_background_hold_no_trace_of_its_colour() {
     // Anti-aliased outline pixels (MSAA 4) over two transparent backgrounds that differ only
-    // in their invisible colour: the EXR frames must agree (a compositor sees no black or
-    // white fringe), and hold the head's colour × coverage.
+    // in their invisible colour: the PNG and EXR frames must agree (a compositor sees no black
+    // or white fringe), the EXR holding the head's colour × coverage.
     let dir = tmpdir("exr-transparent");
     let pop = population(&dir, "1");
     let frame = |background: &str| {
@@ -353,6 +353,12 @@ fn exr_over_a_transparent_background_is_premultiplied_once_without_its_colour() 
         ]);
         (r, out.join("ind-001/frame_0001.exr"))
     };
+    let png = |exr: &std::path::Path| {
+        image::open(exr.with_extension("png"))
+            .unwrap()
+            .to_rgba8()
+            .into_raw()
+    };
     let (r, black) = frame("#00000000");
     if !gpu_available(&r) {
         return;
@@ -360,6 +366,7 @@ fn exr_over_a_transparent_background_is_premultiplied_once_without_its_colour() 
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let (r, white) = frame("#ffffff00");
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (black_png, white_png) = (png(&black), png(&white));
     let (black, white) = (&exr_rgba(&black), &exr_rgba(&white));
     let edges: Vec<usize> = (0..black.len())
         .filter(|&i| black[i][3] > 0.05 && black[i][3] < 0.95)
@@ -374,6 +381,20 @@ fn exr_over_a_transparent_background_is_premultiplied_once_without_its_colour() 
         worst < 0.012,
         "outline colour differs by {worst} between backgrounds"
     );
+    // The PNG's straight colours: the same to 8-bit rounding (in linear light: dividing by
+    // alpha magnifies a bright pixel's rounding, which shows most in dark colours), where
+    // they differed by up to the whole range, black against white.
+    let linear = facevo::frame::srgb8_to_linear;
+    for &i in edges.iter().filter(|&&i| black[i][3] >= 0.5) {
+        for k in 0..3 {
+            let (b, w) = (black_png[4 * i + k], white_png[4 * i + k]);
+            let d = (linear(b) - linear(w)).abs();
+            assert!(
+                d < 0.02,
+                "pixel {i} channel {k}: {b} against {w} (linear {d})"
+            );
+        }
+    }
     for &i in &edges {
         let [r, g, b, a] = black[i];
         assert!(

@@ -6,30 +6,30 @@ use crate::genome::Chromosome;
 use sha2::{Digest, Sha256};
 
 /// Bumped when a change to facevo would change output bytes for the same inputs (2: back faces
-/// of closed parts culled; 3: level of detail by output size); a change confined to EXR over a
-/// translucent background bumps [`TRANSLUCENT_EXR_REVISION`] instead.
+/// of closed parts culled; 3: level of detail by output size); a change confined to renders
+/// over a translucent background bumps [`TRANSLUCENT_BACKGROUND_REVISION`] instead.
 pub const OUTPUT_REVISION: u32 = 3;
 
-/// Bumped when a change would change only the EXR frames of a translucent background (1: the
-/// outline premultiplied once, without the background's colour). Hashed only into renders
-/// with both, so that no other output is re-rendered for it.
-pub const TRANSLUCENT_EXR_REVISION: u32 = 1;
+/// Bumped when a change would change only renders over a background with alpha below 255 (1:
+/// outline pixels hold the head's colour, the background's taken out). Hashed only into those
+/// renders, so that no other output is re-rendered for it.
+pub const TRANSLUCENT_BACKGROUND_REVISION: u32 = 1;
 
-/// Whether `settings` write EXR frames over a background with alpha below 255.
-fn translucent_exr(settings: &RenderSettingsRecord) -> bool {
-    let alpha = crate::frame::parse_rgba_hex(&settings.background).map_or(255, |c| c[3]);
-    settings.formats.iter().any(|f| f == "exr") && alpha < 255
+/// Whether `settings` render over a background with alpha below 255.
+fn translucent(settings: &RenderSettingsRecord) -> bool {
+    crate::frame::parse_rgba_hex(&settings.background).is_ok_and(|c| c[3] < 255)
 }
 
 /// SHA-256 (hex) of one individual's render: chromosome, settings (including the rig hash and
-/// adapter) and facevo's output revision ([`TRANSLUCENT_EXR_REVISION`] too where it applies).
+/// adapter) and facevo's output revision ([`TRANSLUCENT_BACKGROUND_REVISION`] too where it
+/// applies).
 pub fn render_hash(chromosome: &Chromosome, settings: &RenderSettingsRecord) -> String {
     let mut h = Sha256::new();
     h.update(b"facevo-render\0");
     h.update(OUTPUT_REVISION.to_le_bytes());
-    if translucent_exr(settings) {
-        h.update(b"translucent-exr\0");
-        h.update(TRANSLUCENT_EXR_REVISION.to_le_bytes());
+    if translucent(settings) {
+        h.update(b"translucent-background\0");
+        h.update(TRANSLUCENT_BACKGROUND_REVISION.to_le_bytes());
     }
     for g in chromosome.genes() {
         h.update(g.to_le_bytes());
@@ -78,8 +78,8 @@ mod tests {
         );
     }
 
-    /// The hash as it was before [`TRANSLUCENT_EXR_REVISION`].
-    fn hash_without_exr_revision(c: &Chromosome, s: &RenderSettingsRecord) -> String {
+    /// The hash as it was before [`TRANSLUCENT_BACKGROUND_REVISION`].
+    fn hash_without_revision(c: &Chromosome, s: &RenderSettingsRecord) -> String {
         let mut h = Sha256::new();
         h.update(b"facevo-render\0");
         h.update(OUTPUT_REVISION.to_le_bytes());
@@ -91,20 +91,20 @@ mod tests {
     }
 
     #[test]
-    fn only_exr_over_a_translucent_background_is_re_rendered_for_its_revision() {
+    fn only_renders_over_a_translucent_background_are_re_rendered_for_its_revision() {
         let c = Chromosome::neutral();
         let mut s = super::super::manifest::tests::settings();
         for (formats, background, changed) in [
             (vec!["gif", "png", "exr"], "#e8eaee", false),
-            (vec!["gif", "png", "webp"], "#e8eaee80", false),
             (vec!["exr"], "#e8eaee", false),
+            (vec!["gif", "png", "webp"], "#e8eaee80", true),
             (vec!["exr"], "#00000000", true),
             (vec!["png", "exr"], "#e8eaee80", true),
         ] {
             s.formats = formats.iter().map(|f| f.to_string()).collect();
             s.background = background.into();
             assert_eq!(
-                render_hash(&c, &s) != hash_without_exr_revision(&c, &s),
+                render_hash(&c, &s) != hash_without_revision(&c, &s),
                 changed,
                 "{formats:?} over {background}"
             );

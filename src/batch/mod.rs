@@ -12,7 +12,9 @@ mod request;
 mod run;
 mod sheet;
 
-pub use hash::{bytes_hash, render_hash, rig_hash, OUTPUT_REVISION, TRANSLUCENT_EXR_REVISION};
+pub use hash::{
+    bytes_hash, render_hash, rig_hash, OUTPUT_REVISION, TRANSLUCENT_BACKGROUND_REVISION,
+};
 pub use journal::{journal_path, JOURNAL_VERSION};
 pub use manifest::{
     manifest_file_name, read_manifests, settings_diff, Entry, Manifest, ManifestError,

@@ -4,7 +4,7 @@
 
 use super::OutputRecord;
 use crate::encode::{
-    apng_bytes, gif_bytes, png_bytes, png_sequence_name, rendered_exr_bytes, webp_bytes, GifOptions,
+    apng_bytes, exr_bytes, gif_bytes, png_bytes, png_sequence_name, webp_bytes, GifOptions,
 };
 use crate::frame::Frame;
 use crate::fsutil::named;
@@ -97,9 +97,6 @@ pub struct Encoding {
     pub formats: Formats,
     /// Frames per second of the animations (and the manifest's records).
     pub fps: u32,
-    /// The background the frames were rendered over, 8-bit sRGB RGBA (EXR frames premultiply
-    /// by it, [`crate::encode::encode_rendered_exr`]).
-    pub background: [u8; 4],
 }
 
 /// Writes `frames` under `out_dir` as `name` in every chosen format; returns one record per
@@ -115,11 +112,7 @@ pub fn write_outputs(
     previous: &[OutputRecord],
     inject_failure: bool,
 ) -> io::Result<Vec<OutputRecord>> {
-    let Encoding {
-        formats,
-        fps,
-        background,
-    } = encoding;
+    let Encoding { formats, fps } = encoding;
     let first = frames
         .first()
         .ok_or_else(|| io::Error::other("no frames to write"))?;
@@ -164,7 +157,7 @@ pub fn write_outputs(
     }
     let exts = formats.sequences();
     if !exts.is_empty() {
-        let hashes = write_sequence(&target, frames, &exts, background, inject_failure)?;
+        let hashes = write_sequence(&target, frames, &exts, inject_failure)?;
         for (ext, (bytes, sha)) in exts.iter().zip(hashes) {
             records.push(record(ext, format!("{name}/"), bytes, sha));
         }
@@ -193,7 +186,6 @@ fn write_sequence(
     target: &Path,
     frames: &[Frame],
     exts: &[&str],
-    background: [u8; 4],
     inject_failure: bool,
 ) -> io::Result<Vec<(u64, String)>> {
     use sha2::{Digest, Sha256};
@@ -221,7 +213,7 @@ fn write_sequence(
             for (k, ext) in exts.iter().enumerate() {
                 let b = match *ext {
                     "png" => png_bytes(frame).map_err(io::Error::other)?,
-                    _ => rendered_exr_bytes(frame, background).map_err(io::Error::other)?,
+                    _ => exr_bytes(frame).map_err(io::Error::other)?,
                 };
                 let file = frame_file(i, ext);
                 let p = tmp.join(&file);

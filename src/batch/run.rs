@@ -174,7 +174,6 @@ pub fn run_batch(
     let settings = &config.record(&adapter);
     let animation = *config.animation();
     let formats = config.formats();
-    let background = config.render_settings().background;
     let out = config.out_dir();
     let manifest_name = manifest_file_name(config.shard);
     // Every output path is checked before anything is written or rendered.
@@ -338,7 +337,6 @@ pub fn run_batch(
                                 Encoding {
                                     formats,
                                     fps: animation.fps,
-                                    background,
                                 },
                                 previous,
                                 inject,

@@ -58,18 +58,23 @@ fn rows(data: &[u8], offset: usize, width: u32, height: u32) -> impl Iterator<It
 }
 
 /// The frame whose colour image is at `color_offset` in `data` and, if given, whose view-depth
-/// image is at `depth_offset`. Depth 0 is the clear value and becomes `f32::INFINITY`.
+/// image is at `depth_offset`. Depth 0 is the clear value and becomes `f32::INFINITY`. Over a
+/// translucent `background` the colours are un-blended ([`unblend`]).
 pub(super) fn unpack_frame(
     data: &[u8],
     width: u32,
     height: u32,
     color_offset: usize,
     depth_offset: Option<usize>,
+    background: [u8; 4],
 ) -> Frame {
-    let rgba = rows(data, color_offset, width, height)
+    let mut rgba: Vec<u8> = rows(data, color_offset, width, height)
         .flatten()
         .copied()
         .collect();
+    if background[3] < 255 {
+        unblend(&mut rgba, background);
+    }
     let depth = depth_offset.map(|offset| {
         rows(data, offset, width, height)
             .flat_map(|r| r.chunks_exact(4))
@@ -87,9 +92,68 @@ pub(super) fn unpack_frame(
     }
 }
 
+/// Takes the background's colour out of pixels drawn over a translucent `background`.
+///
+/// The resolve averages samples in linear light, so a pixel where the head covers a share `a`
+/// holds colour `a·c + (1 − a)·bg` and alpha `A = a + (1 − a)·bg_a`. Its straight colour (what
+/// [`Frame::rgba`] holds) is the premultiplied one, `a·c + (1 − a)·bg_a·bg =
+/// colour − (1 − A)·bg`, over `A`; a fully transparent pixel is black.
+fn unblend(rgba: &mut [u8], background: [u8; 4]) {
+    use crate::frame::{linear_to_srgb, srgb8_to_linear};
+    let bg = [0, 1, 2].map(|k| srgb8_to_linear(background[k]));
+    for p in rgba.chunks_exact_mut(4).filter(|p| p[3] < 255) {
+        let alpha = f32::from(p[3]) / 255.0;
+        for k in 0..3 {
+            p[k] = match alpha > 0.0 {
+                true => {
+                    let premultiplied = srgb8_to_linear(p[k]) - (1.0 - alpha) * bg[k];
+                    let straight = (premultiplied / alpha).clamp(0.0, 1.0);
+                    (linear_to_srgb(straight) * 255.0).round() as u8
+                }
+                false => 0,
+            };
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::frame::{linear_to_srgb, srgb8_to_linear};
+
+    /// A pixel as the resolve gives it: a share `a` of linear grey `c` over `bg`.
+    fn drawn_over(c: f32, a: f32, bg: [u8; 4]) -> [u8; 4] {
+        let over = |k: usize| {
+            let v = a * c + (1.0 - a) * srgb8_to_linear(bg[k]);
+            (linear_to_srgb(v) * 255.0).round() as u8
+        };
+        let alpha = a + (1.0 - a) * f32::from(bg[3]) / 255.0;
+        [over(0), over(1), over(2), (alpha * 255.0).round() as u8]
+    }
+
+    #[test]
+    fn an_edge_over_a_transparent_background_keeps_only_the_heads_colour() {
+        // Half coverage of linear 0.6 grey: straight 0.6 (sRGB 203) whatever the colour of a
+        // fully transparent background, and alpha 128.
+        for bg in [[0, 0, 0, 0], [255, 255, 255, 0], [255, 0, 0, 0]] {
+            let mut p = drawn_over(0.6, 0.5, bg);
+            unblend(&mut p, bg);
+            for k in 0..3 {
+                assert!(p[k].abs_diff(203) <= 2, "{p:?} over {bg:?}");
+            }
+            assert_eq!(p[3], 128);
+        }
+        // Half transparent red: its share stays. Premultiplied red 0.3 + 0.5·(128/255) = 0.551,
+        // green 0.3, alpha 0.751: straight red 0.734 (sRGB 223), green 0.4 (sRGB 170).
+        let bg = [255, 0, 0, 128];
+        let mut p = drawn_over(0.6, 0.5, bg);
+        unblend(&mut p, bg);
+        assert!(p[0].abs_diff(223) <= 2 && p[1].abs_diff(170) <= 2, "{p:?}");
+        // Background alone: transparent black; opaque pixels unchanged.
+        let mut p = [[12, 34, 56, 0], [200, 100, 50, 255]].concat();
+        unblend(&mut p, [12, 34, 56, 0]);
+        assert_eq!(p, [0, 0, 0, 0, 200, 100, 50, 255]);
+    }
 
     #[test]
     fn rows_are_padded_to_the_copy_alignment() {
@@ -113,7 +177,7 @@ mod tests {
             let at = 512 + (i / 3) * 256 + (i % 3) * 4;
             data[at..at + 4].copy_from_slice(&d.to_le_bytes());
         }
-        let f = unpack_frame(&data, 3, 2, 0, Some(512));
+        let f = unpack_frame(&data, 3, 2, 0, Some(512), [0, 0, 0, 255]);
         assert_eq!(f.rgba, (0..24).collect::<Vec<u8>>());
         let depth = f.depth.unwrap();
         assert_eq!(depth[0], 1.5);

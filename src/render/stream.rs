@@ -292,7 +292,14 @@ impl<'r, I: Iterator<Item = PosedFrame>> FrameStream<'r, I> {
         let depth_base = image_bytes * self.batch_len as usize;
         for k in 0..batch.frames as usize {
             let depth = s.depth.then_some(depth_base + k * image_bytes);
-            let frame = unpack_frame(&data, s.width, s.height, k * image_bytes, depth);
+            let frame = unpack_frame(
+                &data,
+                s.width,
+                s.height,
+                k * image_bytes,
+                depth,
+                s.background,
+            );
             self.ready.push_back(frame);
         }
         drop(data);
