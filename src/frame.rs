@@ -70,6 +70,25 @@ pub fn parse_rgba_hex(s: &str) -> Result<[u8; 4], String> {
 }
 
 impl Frame {
+    /// The frame composited over the opaque colour `matte` (linear light), for outputs without
+    /// alpha (GIF, Y4M); an opaque frame comes back as it is.
+    pub fn over(&self, matte: [u8; 3]) -> std::borrow::Cow<'_, Frame> {
+        if self.rgba.chunks_exact(4).all(|p| p[3] == 255) {
+            return std::borrow::Cow::Borrowed(self);
+        }
+        let m = matte.map(srgb8_to_linear);
+        let mut flat = self.clone();
+        for p in flat.rgba.chunks_exact_mut(4).filter(|p| p[3] < 255) {
+            let a = f32::from(p[3]) / 255.0;
+            for k in 0..3 {
+                let v = a * srgb8_to_linear(p[k]) + (1.0 - a) * m[k];
+                p[k] = (linear_to_srgb(v) * 255.0).round() as u8;
+            }
+            p[3] = 255;
+        }
+        std::borrow::Cow::Owned(flat)
+    }
+
     /// The RGBA of pixel (x, y).
     pub fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
         let i = 4 * (y as usize * self.width as usize + x as usize);
@@ -92,6 +111,35 @@ mod tests {
         assert!((srgb8_to_linear(255) - 1.0).abs() < 1e-6);
         assert!((srgb8_to_linear(188) - 0.5).abs() < 0.01);
         assert_eq!(srgb_to_linear(1.5), 1.0, "clamped");
+    }
+
+    #[test]
+    fn a_frame_over_a_matte_is_opaque_and_keeps_opaque_pixels() {
+        let f = Frame {
+            width: 3,
+            height: 1,
+            rgba: vec![10, 20, 30, 255, 0, 0, 0, 0, 255, 255, 255, 128],
+            depth: None,
+        };
+        let flat = f.over([255, 255, 255]);
+        // Opaque: as it was; transparent: the matte; half white over white: white.
+        assert_eq!(
+            flat.rgba,
+            [10, 20, 30, 255, 255, 255, 255, 255, 255, 255, 255, 255]
+        );
+        let flat = f.over([0, 0, 0]);
+        // Half of white in linear light is sRGB 188.
+        assert!(flat.rgba[8].abs_diff(188) <= 1, "{:?}", flat.rgba);
+        let opaque = Frame {
+            rgba: vec![1, 2, 3, 255],
+            width: 1,
+            height: 1,
+            depth: None,
+        };
+        assert!(matches!(
+            opaque.over([9, 9, 9]),
+            std::borrow::Cow::Borrowed(_)
+        ));
     }
 
     #[test]

@@ -347,7 +347,7 @@ fn frames_over_a_transparent_background_hold_no_trace_of_its_colour() {
             "--frame-cap",
             "1",
             "--format",
-            "png,exr",
+            "png,exr,gif",
             "--background",
             background,
         ]);
@@ -366,6 +366,13 @@ fn frames_over_a_transparent_background_hold_no_trace_of_its_colour() {
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let (r, white) = frame("#ffffff00");
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    // GIF has no alpha: it shows the background's colour where the frames are transparent.
+    for (exr, colour) in [(&black, [0u8, 0, 0]), (&white, [255, 255, 255])] {
+        let gif = exr.parent().unwrap().with_extension("gif");
+        let decoded = facevo::encode::decode_gif(&std::fs::read(&gif).unwrap()).unwrap();
+        let corner = decoded.frames[0].pixel(0, 0);
+        assert_eq!(corner[..3], colour, "{}", gif.display());
+    }
     let (black_png, white_png) = (png(&black), png(&white));
     let (black, white) = (&exr_rgba(&black), &exr_rgba(&white));
     let edges: Vec<usize> = (0..black.len())

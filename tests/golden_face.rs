@@ -433,7 +433,7 @@ fn smile_gif_has_its_frames_delays_loop_and_pictures() {
         ),
         7
     );
-    let gif = decode_gif(&gif_bytes(&frames, &GifOptions { fps: 20.0 }).unwrap()).unwrap();
+    let gif = decode_gif(&gif_bytes(&frames, &GifOptions::default()).unwrap()).unwrap();
     assert_eq!(gif.frames.len(), frames.len(), "decoded frame count");
     assert_eq!(
         gif.delays_cs,

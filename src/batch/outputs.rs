@@ -97,6 +97,9 @@ pub struct Encoding {
     pub formats: Formats,
     /// Frames per second of the animations (and the manifest's records).
     pub fps: u32,
+    /// The colour the frames were rendered over (sRGB): what a GIF, which has no alpha, shows
+    /// where they are transparent.
+    pub matte: [u8; 3],
 }
 
 /// Writes `frames` under `out_dir` as `name` in every chosen format; returns one record per
@@ -112,7 +115,11 @@ pub fn write_outputs(
     previous: &[OutputRecord],
     inject_failure: bool,
 ) -> io::Result<Vec<OutputRecord>> {
-    let Encoding { formats, fps } = encoding;
+    let Encoding {
+        formats,
+        fps,
+        matte,
+    } = encoding;
     let first = frames
         .first()
         .ok_or_else(|| io::Error::other("no frames to write"))?;
@@ -133,7 +140,13 @@ pub fn write_outputs(
     let mut records = Vec::new();
     for format in formats.animations() {
         let bytes = match format {
-            "gif" => gif_bytes(frames, &GifOptions { fps: fps as f32 }),
+            "gif" => gif_bytes(
+                frames,
+                &GifOptions {
+                    fps: fps as f32,
+                    matte,
+                },
+            ),
             "apng" => apng_bytes(frames, fps as f32),
             _ => webp_bytes(frames, fps as f32),
         }

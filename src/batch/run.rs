@@ -174,6 +174,8 @@ pub fn run_batch(
     let settings = &config.record(&adapter);
     let animation = *config.animation();
     let formats = config.formats();
+    let [r, g, b, _] = config.render_settings().background;
+    let matte = [r, g, b];
     let out = config.out_dir();
     let manifest_name = manifest_file_name(config.shard);
     // Every output path is checked before anything is written or rendered.
@@ -337,6 +339,7 @@ pub fn run_batch(
                                 Encoding {
                                     formats,
                                     fps: animation.fps,
+                                    matte,
                                 },
                                 previous,
                                 inject,

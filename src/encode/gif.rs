@@ -20,11 +20,17 @@ pub struct GifOptions {
     /// Frames per second, in (0, 50] (SPEC §3 default 20). GIF delays are whole centiseconds, so
     /// frame k lasts `round(100 (k+1) / fps) - round(100 k / fps)` and the total stays exact.
     pub fps: f32,
+    /// What a GIF, which has no alpha, shows where a frame is transparent or partly so: the
+    /// background colour the frames were rendered over (sRGB).
+    pub matte: [u8; 3],
 }
 
 impl Default for GifOptions {
     fn default() -> Self {
-        GifOptions { fps: 20.0 }
+        GifOptions {
+            fps: 20.0,
+            matte: [255, 255, 255],
+        }
     }
 }
 
@@ -47,6 +53,19 @@ pub fn encode_gif<W: Write>(
             problem: format!("{w}x{h} exceeds GIF's 65535 pixels a side"),
         });
     }
+    let flat: Vec<Frame>;
+    let frames = if frames
+        .iter()
+        .any(|f| f.rgba.chunks_exact(4).any(|p| p[3] < 255))
+    {
+        flat = frames
+            .iter()
+            .map(|f| f.over(options.matte).into_owned())
+            .collect();
+        &flat[..]
+    } else {
+        frames
+    };
     let palette = Palette::of_frames(frames);
     let transparent = palette.rgb.len() as u8;
     let mut encoder = gif::Encoder::new(out, w as u16, h as u16, &palette.flat(1))?;
@@ -148,8 +167,22 @@ mod tests {
     #[test]
     fn identical_input_gives_identical_bytes() {
         let input = vec![square_at(0, 0), square_at(3, 3)];
-        let a = gif_bytes(&input, &GifOptions { fps: 12.5 }).unwrap();
-        let b = gif_bytes(&input, &GifOptions { fps: 12.5 }).unwrap();
+        let a = gif_bytes(
+            &input,
+            &GifOptions {
+                fps: 12.5,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let b = gif_bytes(
+            &input,
+            &GifOptions {
+                fps: 12.5,
+                ..Default::default()
+            },
+        )
+        .unwrap();
         assert_eq!(a, b);
     }
 
@@ -165,9 +198,15 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("frame 1"), "{e}");
-        let e = gif_bytes(&[square_at(0, 0)], &GifOptions { fps: 0.0 })
-            .unwrap_err()
-            .to_string();
+        let e = gif_bytes(
+            &[square_at(0, 0)],
+            &GifOptions {
+                fps: 0.0,
+                ..Default::default()
+            },
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("fps 0"), "{e}");
     }
 }

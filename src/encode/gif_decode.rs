@@ -86,7 +86,7 @@ mod tests {
             depth: None,
         };
         let frames = vec![frame(0), frame(0), frame(90)];
-        let bytes = gif_bytes(&frames, &GifOptions { fps: 20.0 }).unwrap();
+        let bytes = gif_bytes(&frames, &GifOptions::default()).unwrap();
         let d = decode_gif(&bytes).unwrap();
         assert_eq!(d.frames.len(), 3);
         assert_eq!(d.delays_cs, [5, 5, 5]);

@@ -18,6 +18,8 @@ pub struct Y4mWriter<W: Write> {
     /// Frames written so far (names a bad frame in errors).
     frames: usize,
     planes: Vec<u8>,
+    /// What transparent pixels show (Y4M has no alpha): [`Y4mWriter::with_matte`].
+    matte: [u8; 3],
 }
 
 impl<W: Write> Y4mWriter<W> {
@@ -31,7 +33,15 @@ impl<W: Write> Y4mWriter<W> {
             header_written: false,
             frames: 0,
             planes: Vec::new(),
+            matte: [255, 255, 255],
         }
+    }
+
+    /// Transparent and partly transparent pixels shown over `matte` (sRGB; default white): the
+    /// background colour the frames were rendered over.
+    pub fn with_matte(mut self, matte: [u8; 3]) -> Self {
+        self.matte = matte;
+        self
     }
 
     /// Appends one frame (its size must match the stream's and its buffer its size).
@@ -59,6 +69,7 @@ impl<W: Write> Y4mWriter<W> {
         self.planes.resize(3 * n, 0);
         let (y, uv) = self.planes.split_at_mut(n);
         let (u, v) = uv.split_at_mut(n);
+        let frame = frame.over(self.matte);
         for (i, px) in frame.rgba.chunks_exact(4).enumerate() {
             [y[i], u[i], v[i]] = rgb_to_ycbcr(px[0], px[1], px[2]);
         }
@@ -111,6 +122,23 @@ mod tests {
                 .contains("frame 0 has 4 RGBA bytes, expected 8"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn transparent_pixels_show_the_matte() {
+        let frame = Frame {
+            width: 1,
+            height: 1,
+            rgba: vec![0, 0, 0, 0],
+            depth: None,
+        };
+        for (matte, luma) in [([255, 255, 255], 235), ([0, 0, 0], 16)] {
+            let mut w = Y4mWriter::new(Vec::new(), 1, 1, 20).with_matte(matte);
+            w.write_frame(&frame).unwrap();
+            let bytes = w.finish().unwrap();
+            let planes = &bytes[bytes.len() - 3..];
+            assert_eq!(planes[0], luma, "{matte:?}");
+        }
     }
 
     #[test]

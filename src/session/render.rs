@@ -83,8 +83,13 @@ impl Session {
                 decode_gif(&bytes).map_err(render_err)?.frames,
             ));
         }
-        let sheet = contact_sheet(&cells, SHEET_COLUMNS, request.render_settings().background);
-        let bytes = gif_bytes(&sheet, &GifOptions { fps: r.fps as f32 }).map_err(render_err)?;
+        let background = request.render_settings().background;
+        let sheet = contact_sheet(&cells, SHEET_COLUMNS, background);
+        let options = GifOptions {
+            fps: r.fps as f32,
+            matte: [background[0], background[1], background[2]],
+        };
+        let bytes = gif_bytes(&sheet, &options).map_err(render_err)?;
         let path = dir.join("sheet.gif");
         crate::fsutil::write_atomic(&path, &bytes).map_err(|source| SessionError::Io {
             path: path.display().to_string(),
