@@ -243,10 +243,7 @@ fn main() {
         .collect();
 
     // GIF encoding alone (one thread), on the rendered frames.
-    let options = GifOptions {
-        fps: FPS as f32,
-        ..Default::default()
-    };
+    let options = GifOptions::at_fps(FPS as f32);
     let mut gif_cpu_ns = u64::MAX;
     let mut gif_bytes_total = 0usize;
     for _ in 0..rounds {

@@ -97,14 +97,7 @@ fn main() -> Result<()> {
                     .iter()
                     .map(|f| Ok(png_bytes(f)?.len()))
                     .sum::<Result<usize>>()?,
-                1 => gif_bytes(
-                    &frames,
-                    &GifOptions {
-                        fps: FPS,
-                        ..Default::default()
-                    },
-                )?
-                .len(),
+                1 => gif_bytes(&frames, &GifOptions::at_fps(FPS))?.len(),
                 2 => apng_bytes(&frames, FPS)?.len(),
                 _ => webp_bytes(&frames, FPS)?.len(),
             };
@@ -113,13 +106,7 @@ fn main() -> Result<()> {
             t.frames += frames.len();
         }
         // Decode outside the timed part and compare every frame.
-        let gif = decode_gif(&gif_bytes(
-            &frames,
-            &GifOptions {
-                fps: FPS,
-                ..Default::default()
-            },
-        )?)?;
+        let gif = decode_gif(&gif_bytes(&frames, &GifOptions::at_fps(FPS))?)?;
         let decoded: [Vec<Vec<u8>>; 3] = [
             gif.frames.into_iter().map(|f| f.rgba).collect(),
             decode_apng(&apng_bytes(&frames, FPS)?)?,

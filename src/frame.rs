@@ -70,15 +70,19 @@ pub fn parse_rgba_hex(s: &str) -> Result<[u8; 4], String> {
 }
 
 impl Frame {
-    /// The frame composited over the opaque colour `matte` (linear light), for outputs without
-    /// alpha (GIF, Y4M); an opaque frame comes back as it is.
-    pub fn over(&self, matte: [u8; 3]) -> std::borrow::Cow<'_, Frame> {
+    /// The frame composited over `matte`'s colour, shown opaque (its alpha is not used; linear
+    /// light), for outputs without alpha (GIF, Y4M); an opaque frame comes back as it is.
+    pub fn over(&self, matte: [u8; 4]) -> std::borrow::Cow<'_, Frame> {
         if self.rgba.chunks_exact(4).all(|p| p[3] == 255) {
             return std::borrow::Cow::Borrowed(self);
         }
-        let m = matte.map(srgb8_to_linear);
+        let m = [0, 1, 2].map(|k| srgb8_to_linear(matte[k]));
         let mut flat = self.clone();
         for p in flat.rgba.chunks_exact_mut(4).filter(|p| p[3] < 255) {
+            if p[3] == 0 {
+                p.copy_from_slice(&[matte[0], matte[1], matte[2], 255]);
+                continue;
+            }
             let a = f32::from(p[3]) / 255.0;
             for k in 0..3 {
                 let v = a * srgb8_to_linear(p[k]) + (1.0 - a) * m[k];
@@ -121,13 +125,13 @@ mod tests {
             rgba: vec![10, 20, 30, 255, 0, 0, 0, 0, 255, 255, 255, 128],
             depth: None,
         };
-        let flat = f.over([255, 255, 255]);
+        let flat = f.over([255, 255, 255, 255]);
         // Opaque: as it was; transparent: the matte; half white over white: white.
         assert_eq!(
             flat.rgba,
             [10, 20, 30, 255, 255, 255, 255, 255, 255, 255, 255, 255]
         );
-        let flat = f.over([0, 0, 0]);
+        let flat = f.over([0, 0, 0, 0]);
         // Half of white in linear light is sRGB 188.
         assert!(flat.rgba[8].abs_diff(188) <= 1, "{:?}", flat.rgba);
         let opaque = Frame {
@@ -137,7 +141,7 @@ mod tests {
             depth: None,
         };
         assert!(matches!(
-            opaque.over([9, 9, 9]),
+            opaque.over([9, 9, 9, 9]),
             std::borrow::Cow::Borrowed(_)
         ));
     }

@@ -64,14 +64,7 @@ fn the_decoded_gif_shows_the_rendered_frames_on_time_and_loops() {
     let Some(frames) = render_turn(12) else {
         return;
     };
-    let bytes = gif_bytes(
-        &frames,
-        &GifOptions {
-            fps: 25.0,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let bytes = gif_bytes(&frames, &GifOptions::at_fps(25.0)).unwrap();
     let decoded = facevo::encode::decode_gif(&bytes).unwrap();
     assert_eq!(decoded.frames.len(), frames.len());
     assert_eq!(decoded.delays_cs, vec![4; frames.len()]);

@@ -97,9 +97,9 @@ pub struct Encoding {
     pub formats: Formats,
     /// Frames per second of the animations (and the manifest's records).
     pub fps: u32,
-    /// The colour the frames were rendered over (sRGB): what a GIF, which has no alpha, shows
-    /// where they are transparent.
-    pub matte: [u8; 3],
+    /// The background the frames were rendered over (sRGB RGBA): what a GIF, which has no
+    /// alpha, shows where they are transparent.
+    pub matte: [u8; 4],
 }
 
 /// Writes `frames` under `out_dir` as `name` in every chosen format; returns one record per

@@ -174,8 +174,7 @@ pub fn run_batch(
     let settings = &config.record(&adapter);
     let animation = *config.animation();
     let formats = config.formats();
-    let [r, g, b, _] = config.render_settings().background;
-    let matte = [r, g, b];
+    let matte = config.render_settings().background;
     let out = config.out_dir();
     let manifest_name = manifest_file_name(config.shard);
     // Every output path is checked before anything is written or rendered.

@@ -77,11 +77,13 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     let poser = Poser::new(&rig.rig).with_context(|| format!("rig {}", rig.label))?;
     // A glTF's keyframes carry the fps; OBJ frames are numbered, so only the timing matters.
     let timing = args.animation.settings();
+    let anims: Vec<_> = (chosen.iter())
+        .map(|ind| poser.animate(&ind.chromosome.decode(), &timing))
+        .collect();
     // --frame is checked against every chosen animation before anything is written.
     if let Some(frame) = args.frame {
-        for ind in &chosen {
-            let anim = poser.animate(&ind.chromosome.decode(), &timing);
-            facevo::pose::check_frame(&anim, frame).map_err(|e| {
+        for (ind, anim) in chosen.iter().zip(&anims) {
+            facevo::pose::check_frame(anim, frame).map_err(|e| {
                 super::common::usage_error(format!(
                     "--frame {frame}: {}: {e} (at --frame-cap {})",
                     ind.id, timing.frame_cap
@@ -91,15 +93,14 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
     }
     super::common::create_dir(&args.output)?;
     let mut files = 0;
-    for ind in &chosen {
-        let anim = poser.animate(&ind.chromosome.decode(), &timing);
+    for (ind, anim) in chosen.iter().zip(&anims) {
         files += match args.format {
             ExportFormat::Glb => {
-                export_glb(&anim, &ind.id, timing.fps as f32, &args.output)
+                export_glb(anim, &ind.id, timing.fps as f32, &args.output)
                     .with_context(|| format!("exporting {} as glTF", ind.id))?;
                 1
             }
-            ExportFormat::Obj => export_frames(&anim, &ind.id, args.frame, &args.output)
+            ExportFormat::Obj => export_frames(anim, &ind.id, args.frame, &args.output)
                 .with_context(|| {
                     args.frame
                         .map_or(format!("exporting every frame of {}", ind.id), |f| {

@@ -67,10 +67,9 @@ pub fn run(args: SheetArgs) -> anyhow::Result<ExitCode> {
     }
     progress.finish();
     let sheet = contact_sheet(&cells, args.columns, args.rendering.look.background);
-    let [r, g, b, _] = args.rendering.look.background;
     let options = GifOptions {
         fps: animation.fps as f32,
-        matte: [r, g, b],
+        matte: args.rendering.look.background,
     };
     let bytes = gif_bytes(&sheet, &options)?;
     write_output(Some(&args.output), |out| out.write_all(&bytes))?;

@@ -56,9 +56,8 @@ pub fn run(args: StreamArgs) -> anyhow::Result<ExitCode> {
     let count = renderer.frame_count(&ind.chromosome, &animation);
     eprintln!("facevo-stream: {w} {h} {count} {}", animation.fps);
     let stdout = std::io::stdout().lock();
-    let [r, g, b, _] = args.rendering.look.background;
-    let mut y4m =
-        Y4mWriter::new(std::io::BufWriter::new(stdout), w, h, animation.fps).with_matte([r, g, b]);
+    let mut y4m = Y4mWriter::new(std::io::BufWriter::new(stdout), w, h, animation.fps)
+        .with_matte(args.rendering.look.background);
     let mut raw = std::io::BufWriter::new(std::io::stdout().lock());
     // Write errors name where the stream goes (a full disk behind `> frames.rgba`); a reader
     // that stops early is a broken pipe, which main ends quietly.

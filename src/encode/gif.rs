@@ -21,15 +21,22 @@ pub struct GifOptions {
     /// frame k lasts `round(100 (k+1) / fps) - round(100 k / fps)` and the total stays exact.
     pub fps: f32,
     /// What a GIF, which has no alpha, shows where a frame is transparent or partly so: the
-    /// background colour the frames were rendered over (sRGB).
-    pub matte: [u8; 3],
+    /// background the frames were rendered over (sRGB RGBA; shown opaque, [`Frame::over`]).
+    pub matte: [u8; 4],
 }
 
 impl Default for GifOptions {
     fn default() -> Self {
+        GifOptions::at_fps(20.0)
+    }
+}
+
+impl GifOptions {
+    /// `fps` over a white matte (the matte matters only for frames with alpha).
+    pub fn at_fps(fps: f32) -> Self {
         GifOptions {
-            fps: 20.0,
-            matte: [255, 255, 255],
+            fps,
+            matte: [255; 4],
         }
     }
 }
@@ -167,22 +174,8 @@ mod tests {
     #[test]
     fn identical_input_gives_identical_bytes() {
         let input = vec![square_at(0, 0), square_at(3, 3)];
-        let a = gif_bytes(
-            &input,
-            &GifOptions {
-                fps: 12.5,
-                ..Default::default()
-            },
-        )
-        .unwrap();
-        let b = gif_bytes(
-            &input,
-            &GifOptions {
-                fps: 12.5,
-                ..Default::default()
-            },
-        )
-        .unwrap();
+        let a = gif_bytes(&input, &GifOptions::at_fps(12.5)).unwrap();
+        let b = gif_bytes(&input, &GifOptions::at_fps(12.5)).unwrap();
         assert_eq!(a, b);
     }
 
@@ -198,15 +191,9 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("frame 1"), "{e}");
-        let e = gif_bytes(
-            &[square_at(0, 0)],
-            &GifOptions {
-                fps: 0.0,
-                ..Default::default()
-            },
-        )
-        .unwrap_err()
-        .to_string();
+        let e = gif_bytes(&[square_at(0, 0)], &GifOptions::at_fps(0.0))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("fps 0"), "{e}");
     }
 }

@@ -19,7 +19,7 @@ pub struct Y4mWriter<W: Write> {
     frames: usize,
     planes: Vec<u8>,
     /// What transparent pixels show (Y4M has no alpha): [`Y4mWriter::with_matte`].
-    matte: [u8; 3],
+    matte: [u8; 4],
 }
 
 impl<W: Write> Y4mWriter<W> {
@@ -33,13 +33,13 @@ impl<W: Write> Y4mWriter<W> {
             header_written: false,
             frames: 0,
             planes: Vec::new(),
-            matte: [255, 255, 255],
+            matte: [255; 4],
         }
     }
 
-    /// Transparent and partly transparent pixels shown over `matte` (sRGB; default white): the
-    /// background colour the frames were rendered over.
-    pub fn with_matte(mut self, matte: [u8; 3]) -> Self {
+    /// Transparent and partly transparent pixels shown over `matte` (sRGB RGBA, shown opaque;
+    /// default white): the background the frames were rendered over.
+    pub fn with_matte(mut self, matte: [u8; 4]) -> Self {
         self.matte = matte;
         self
     }
@@ -132,7 +132,7 @@ mod tests {
             rgba: vec![0, 0, 0, 0],
             depth: None,
         };
-        for (matte, luma) in [([255, 255, 255], 235), ([0, 0, 0], 16)] {
+        for (matte, luma) in [([255, 255, 255, 0], 235), ([0, 0, 0, 0], 16)] {
             let mut w = Y4mWriter::new(Vec::new(), 1, 1, 20).with_matte(matte);
             w.write_frame(&frame).unwrap();
             let bytes = w.finish().unwrap();

@@ -87,7 +87,7 @@ impl Session {
         let sheet = contact_sheet(&cells, SHEET_COLUMNS, background);
         let options = GifOptions {
             fps: r.fps as f32,
-            matte: [background[0], background[1], background[2]],
+            matte: background,
         };
         let bytes = gif_bytes(&sheet, &options).map_err(render_err)?;
         let path = dir.join("sheet.gif");
