@@ -138,12 +138,23 @@ impl Mesh {
 
     /// Axis-aligned bounds `(min, max)` of the positions; `None` for an empty mesh.
     pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
-        let first = *self.positions.first()?;
-        Some(
-            self.positions
-                .iter()
-                .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p))),
+        bounds_of(self.positions.iter().copied())
+    }
+
+    /// Bounds of the vertices of every group named `name`; `None` when they have none.
+    pub fn group_bounds(&self, name: &str) -> Option<(Vec3, Vec3)> {
+        bounds_of(
+            (self.groups.iter())
+                .filter(|g| g.name == name)
+                .flat_map(|g| &self.positions[g.vertices.start as usize..g.vertices.end as usize])
+                .copied(),
         )
+    }
+
+    /// Bounds of the deformable face, which frame, size and orient a head: the vertices of the
+    /// groups named `skin`, or the whole mesh when it has no skin vertices.
+    pub fn skin_bounds(&self) -> Option<(Vec3, Vec3)> {
+        self.group_bounds("skin").or_else(|| self.bounds())
     }
 
     /// Area-weighted smooth vertex normals, written into `normals` (resized to match).
@@ -295,6 +306,12 @@ pub fn is_closed(indices: &[u32]) -> bool {
             .all(|run| count(run[0].rotate_right(32)) == run.len())
 }
 
+/// Axis-aligned bounds `(min, max)` of points; `None` when there are none.
+fn bounds_of(mut points: impl Iterator<Item = Vec3>) -> Option<(Vec3, Vec3)> {
+    let first = points.next()?;
+    Some(points.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p))))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -372,5 +389,39 @@ mod tests {
             assert!((*n - Vec3::Z).length() < 1e-6);
         }
         assert_eq!(m.bounds(), Some((Vec3::ZERO, Vec3::new(1.0, 1.0, 0.0))));
+    }
+
+    #[test]
+    fn skin_bounds_cover_every_skin_group_and_fall_back_to_the_whole_mesh() {
+        let group = |name: &str, vertices: std::ops::Range<u32>| Group {
+            name: name.into(),
+            vertices,
+            triangles: 0..0,
+            albedo: None,
+        };
+        let mut m = Mesh {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::splat(5.0), -Vec3::Y],
+            groups: vec![
+                group("skin", 0..1),
+                group("eye_l", 1..3),
+                group("skin", 3..4),
+            ],
+            ..Default::default()
+        };
+        let skin = Some((-Vec3::Y, Vec3::ZERO));
+        assert_eq!(m.group_bounds("skin"), skin);
+        assert_eq!(m.skin_bounds(), skin);
+        assert_eq!(m.group_bounds("eye_l"), Some((Vec3::X, Vec3::splat(5.0))));
+        assert_eq!(m.group_bounds("teeth"), None);
+        let whole = Some((-Vec3::Y, Vec3::splat(5.0)));
+        m.groups = vec![group("skin", 2..2), group("eye_l", 0..4)];
+        assert_eq!(
+            m.skin_bounds(),
+            whole,
+            "an empty skin group frames the whole mesh"
+        );
+        m.groups.clear();
+        assert_eq!(m.skin_bounds(), whole);
+        assert_eq!(Mesh::default().skin_bounds(), None);
     }
 }

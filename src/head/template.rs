@@ -35,22 +35,6 @@ impl BoxMap {
     }
 }
 
-/// The deformable part used for framing: group `skin` if there is one, else the whole mesh.
-fn skin_bounds(mesh: &Mesh) -> Option<(Vec3, Vec3)> {
-    match mesh.group("skin") {
-        Some(g) => {
-            let range = g.vertices.start as usize..g.vertices.end as usize;
-            let first = *mesh.positions.get(range.start)?;
-            Some(
-                mesh.positions[range]
-                    .iter()
-                    .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p))),
-            )
-        }
-        None => mesh.bounds(),
-    }
-}
-
 /// A template rig for `mesh` naming `obj` (relative to where the rig will be written), its eyes
 /// the groups `eye_l` / `eye_r` at the spheres fitted to them (where the mesh lacks them, where
 /// the default head has them). `None` for an empty mesh. [`template_for`] also handles heads
@@ -234,8 +218,8 @@ fn split_obj_text(mesh: &Mesh, found: &[FoundEye; 2], mesh_name: &str) -> String
 
 fn template_with(mesh: &Mesh, obj: &str, eyes: &Eyes) -> Option<RigFile> {
     let default = Rig::default_head();
-    let (dmin, dmax) = skin_bounds(&default.mesh)?;
-    let (min, max) = skin_bounds(mesh)?;
+    let (dmin, dmax) = default.mesh.skin_bounds()?;
+    let (min, max) = mesh.skin_bounds()?;
     let map = BoxMap {
         from_min: dmin,
         from_size: (dmax - dmin).max(Vec3::splat(1e-6)),

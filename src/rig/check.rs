@@ -296,7 +296,7 @@ fn key_point_warnings(rig: &Rig) -> Vec<String> {
              rendering"
         ))
     };
-    let width = super::eyes::face_bounds(&rig.mesh).map_or(0.0, |(lo, hi)| hi.x - lo.x);
+    let width = rig.mesh.skin_bounds().map_or(0.0, |(lo, hi)| hi.x - lo.x);
     for (side, sign) in [("l", 1.0f32), ("r", -1.0)] {
         let names = ["inner", "peak", "tail"].map(|p| format!("brow_{side}_{p}"));
         if let [Some(a), Some(b), Some(c)] = names.each_ref().map(|n| at(n)) {

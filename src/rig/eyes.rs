@@ -89,19 +89,10 @@ pub fn find_eyeballs(mesh: &Mesh) -> Option<[FoundEye; 2]> {
     Some([eye(left), eye(right)])
 }
 
-/// The bounds of the face: the vertices of the groups named `skin`, or of the whole mesh
-/// when it has none.
-pub fn face_bounds(mesh: &Mesh) -> Option<(Vec3, Vec3)> {
-    match mesh.group("skin") {
-        Some(_) => Some(super::validate::group_box(mesh, "skin")),
-        None => mesh.bounds(),
-    }
-}
-
 /// The head's middle along z when both eye centres lie behind it: heads face +z, so such a
 /// head faces −z and a rig's face would sit on the back of its skull.
 pub fn behind_the_middle(mesh: &Mesh, centers: [Vec3; 2]) -> Option<f32> {
-    let (lo, hi) = face_bounds(mesh)?;
+    let (lo, hi) = mesh.skin_bounds()?;
     let middle = 0.5 * (lo.z + hi.z);
     centers.iter().all(|c| c.z < middle).then_some(middle)
 }

@@ -235,7 +235,9 @@ impl Checker<'_> {
         let Some(fit) = super::eyes::group_sphere(mesh, group) else {
             return;
         };
-        let (lo, hi) = group_box(mesh, group);
+        let Some((lo, hi)) = mesh.group_bounds(group) else {
+            return;
+        };
         let outside = (center - center.clamp(lo, hi)).length();
         let fitted = format!(
             "a sphere fitted to group {group}'s vertices has centre {} and radius {}",
@@ -632,16 +634,6 @@ impl Checker<'_> {
             .collect();
         self.mask_inside_hull(&format!("regions[{r}].weights"), &level2, mesh, &weighted);
     }
-}
-
-/// The bounding box of the vertices of every group named `name` (the groups must have some).
-pub(crate) fn group_box(mesh: &Mesh, name: &str) -> (Vec3, Vec3) {
-    (mesh.groups.iter())
-        .filter(|g| g.name == name)
-        .flat_map(|g| mesh.positions[g.vertices.start as usize..g.vertices.end as usize].iter())
-        .fold((Vec3::MAX, Vec3::MIN), |(lo, hi), &p| {
-            (lo.min(p), hi.max(p))
-        })
 }
 
 /// Convex hull (counter-clockwise, Andrew's monotone chain).
