@@ -452,7 +452,8 @@ impl Study {
     /// Records `name`'s choices for generation `g` (the current one): the submit file first
     /// (atomic: the commit point), then each arm's session rating. Replaces only `name`'s
     /// earlier choices. `collect` and `save` are (arm, id) pairs; every id must be an id of
-    /// `g` in that arm.
+    /// `g` in that arm. Two submits of one participant at once (two windows of one link) run
+    /// one after the other, so the stored submit and every arm's rating hold the same one.
     pub fn submit(
         &self,
         name: &str,
@@ -462,6 +463,7 @@ impl Study {
     ) -> Result<Submission, StudyError> {
         let _lock = self.lock_shared()?;
         self.participant(name)?;
+        let _mine = self.lock_participant(name)?;
         let current = self.generation()?;
         if self.advancing()? {
             return Err(StudyError::Advancing(current + 1));
@@ -540,6 +542,13 @@ impl Study {
         }
         let _lock = self.lock_shared()?;
         for s in &subs {
+            // Read again under the participant's lock: a submit that landed since the list
+            // was read is the one to keep.
+            let _mine = self.lock_participant(&s.participant)?;
+            let Some(s) = self.submission(g, &s.participant)? else {
+                continue;
+            };
+            let s = &s;
             let stale = s
                 .arms
                 .iter()
@@ -678,6 +687,15 @@ impl Study {
     fn lock_shared(&self) -> Result<std::fs::File, StudyError> {
         let path = self.dir.join(".lock");
         crate::fsutil::lock_file(&path, false, || {}).map_err(io_err(&path))
+    }
+
+    /// `DIR/submissions/.NAME.lock`, exclusive: held by `name`'s submit from writing the
+    /// submit file until every arm has its rating (taken after the shared `DIR/.lock`).
+    fn lock_participant(&self, name: &str) -> Result<std::fs::File, StudyError> {
+        let dir = self.dir.join("submissions");
+        std::fs::create_dir_all(&dir).map_err(io_err(&dir))?;
+        let path = dir.join(format!(".{name}.lock"));
+        crate::fsutil::lock_file(&path, true, || {}).map_err(io_err(&path))
     }
 }
 

@@ -246,3 +246,41 @@ fn edited_secrets_with_a_path_as_name_or_shared_tokens_are_refused() {
     assert_eq!(study.secrets().unwrap(), secrets);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Two windows of one participant's link submitting at the same instant: whichever submit
+/// lands last, the stored submit (what the page shows and the export holds) and every arm's
+/// rating (what F̄, F_max and breeding use) are the same choices.
+#[test]
+fn one_participant_submitting_from_two_windows_at_once_stays_consistent() {
+    let dir = tmp("windows");
+    let study = Study::create(&dir, &arms(), &template(8)).unwrap();
+    study.invite(&names(&["ann"])).unwrap();
+    let view = study.card_view("ann", 1).unwrap();
+    let choices = [
+        (view.resolve(&[1]).unwrap(), view.resolve(&[1]).unwrap()),
+        (view.resolve(&[2, 3]).unwrap(), Vec::new()),
+    ];
+    for round in 0..40 {
+        let barrier = std::sync::Barrier::new(2);
+        std::thread::scope(|s| {
+            for (collect, save) in &choices {
+                let (study, barrier) = (&study, &barrier);
+                s.spawn(move || {
+                    barrier.wait();
+                    study.submit("ann", 1, collect, save).unwrap();
+                });
+            }
+        });
+        let stored = study.submission(1, "ann").unwrap().unwrap();
+        for (choice, session) in stored.arms.iter().zip(study.arms()) {
+            let r = session.ratings(1).unwrap();
+            assert_eq!(
+                (&r[0].collect, &r[0].save),
+                (&choice.collect, &choice.save),
+                "round {round}, arm {}: the arm's rating is not the stored submit",
+                choice.arm
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
