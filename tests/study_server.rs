@@ -115,6 +115,12 @@ fn a_round_through_the_api_with_bad_requests_refused() {
             server.post(&format!("/api/p/{ann}/submit"), "{\"generation\": 1, "),
             "JSON",
         ),
+        // A body is a JSON object: the same fields as an array are the wrong shape.
+        (
+            422,
+            server.post(&format!("/api/p/{ann}/submit"), "[1, [1]]"),
+            "expected a JSON object",
+        ),
         (
             415,
             request(
@@ -205,6 +211,11 @@ fn a_round_through_the_api_with_bad_requests_refused() {
                 "{\"on\": \"yes\"}",
             ),
             "on",
+        ),
+        (
+            422,
+            server.post(&format!("/api/admin/{admin}/auto-advance"), "[true]"),
+            "expected a JSON object",
         ),
     ];
     for (i, (want, r, says)) in cases.iter().enumerate() {

@@ -54,8 +54,30 @@ fn not_found() -> ApiError {
     )
 }
 
-fn json_body<T>(body: Result<Json<T>, JsonRejection>) -> Result<T, ApiError> {
-    body.map(|Json(b)| b).map_err(|e| {
+/// A request body that must be a JSON object. serde's derived structs also take their fields
+/// as an array (`[1, [2]]` for `{"generation": 1, "collect": [2]}`); the API documents objects
+/// only, so an array (or any other value) is the wrong shape, a 422.
+struct Object<T>(T);
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for Object<T> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visit<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> serde::de::Visitor<'de> for Visit<T> {
+            type Value = T;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a JSON object")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<T, A::Error> {
+                T::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+            }
+        }
+        d.deserialize_map(Visit(std::marker::PhantomData))
+            .map(Object)
+    }
+}
+
+fn json_body<T>(body: Result<Json<Object<T>>, JsonRejection>) -> Result<T, ApiError> {
+    body.map(|Json(Object(b))| b).map_err(|e| {
         let status = match e {
             JsonRejection::MissingJsonContentType(_) => StatusCode::UNSUPPORTED_MEDIA_TYPE,
             _ => e.status(),
@@ -223,7 +245,7 @@ struct SubmitBody {
 async fn submit(
     State(app): AppState,
     Path(token): Path<String>,
-    body: Result<Json<SubmitBody>, JsonRejection>,
+    body: Result<Json<Object<SubmitBody>>, JsonRejection>,
 ) -> Result<Response, ApiError> {
     let name = who(&app, token).await?;
     let body = json_body(body)?;
@@ -384,7 +406,7 @@ struct AutoBody {
 async fn auto_advance(
     State(app): AppState,
     Path(token): Path<String>,
-    body: Result<Json<AutoBody>, JsonRejection>,
+    body: Result<Json<Object<AutoBody>>, JsonRejection>,
 ) -> Result<Response, ApiError> {
     check_admin(&app, &token)?;
     let on = json_body(body)?.on;
