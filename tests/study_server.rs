@@ -28,6 +28,18 @@ fn a_round_through_the_api_with_bad_requests_refused() {
     assert_eq!(gif.status, 200);
     assert!(gif.body.starts_with(b"GIF89a"));
     assert_eq!(gif.header("content-type").as_deref(), Some("image/gif"));
+    // An animation's URL names its generation, so it may be cached; state never is.
+    assert_eq!(
+        gif.header("cache-control").as_deref(),
+        Some("private, max-age=3600")
+    );
+    assert_eq!(
+        server
+            .get(&format!("/api/p/{ann}"))
+            .header("cache-control")
+            .as_deref(),
+        Some("no-store")
+    );
 
     // Pages and the headers that keep the tokens in.
     let lost = server.get("/p/0123456789abcdef");
