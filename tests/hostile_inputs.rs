@@ -244,6 +244,15 @@ fn bad_option_values_are_usage_errors_with_the_facevo_prefix() {
             vec!["study", "new", s(&out_dir), "--arms", "shared,shared"],
             "shared",
         ),
+        // Settings only some arms use: refused before any arm is written.
+        (
+            vec!["study", "new", s(&out_dir), "--k", "-1"],
+            "arm exclusion: exclusion-zone k = -1",
+        ),
+        (
+            vec!["session", "new", s(&out_dir), "--seed", "1", "--k", "-1"],
+            "k = -1",
+        ),
         (vec!["render", "-o", s(&out_dir)], "nothing to render"),
         (
             vec!["render", "--demo", "-o", s(&out_dir), "--fps", "29.97"],

@@ -121,9 +121,12 @@ pub fn run(args: SessionArgs) -> anyhow::Result<ExitCode> {
 fn new(a: NewArgs) -> anyhow::Result<ExitCode> {
     let operator = a.operator.zone.settings(&a.operator.operator);
     let settings = a.session.settings(a.seed, operator)?;
-    settings.validate().map_err(usage_error)?;
     let created = super::common::Creating::new(&a.dir, "session");
-    let session = Session::create(&a.dir, settings)?;
+    // The library checks the settings; bad ones are the command line's usage errors.
+    let session = Session::create(&a.dir, settings).map_err(|e| match e {
+        facevo::session::SessionError::BadSettings(m) => usage_error(m),
+        e => e.into(),
+    })?;
     created.undo_on_error(a.run.render_current(&session))?;
     let render_dir = session.render_dir(1);
     if a.run.json.json {

@@ -4,7 +4,7 @@ use super::common::{usage_error, GenerationRunOpts, JsonOpt, SessionOpts, ZoneOp
 use super::progress::ArmLines;
 use anyhow::Context;
 use facevo::batch::Progress;
-use facevo::study::{export_csv, Study};
+use facevo::study::{export_csv, Study, StudyError};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -118,10 +118,12 @@ pub fn run(args: StudyArgs) -> anyhow::Result<ExitCode> {
 
 fn new(a: NewArgs) -> anyhow::Result<ExitCode> {
     let template = a.session.settings(a.seed, a.zone.settings("uniform"))?;
-    facevo::study::check_arms(&a.arms).map_err(usage_error)?;
-    template.validate().map_err(usage_error)?;
     let created = super::common::Creating::new(&a.dir, "study");
-    let study = Study::create(&a.dir, &a.arms, &template)?;
+    // The library checks the arms and their settings; bad ones are usage errors.
+    let study = Study::create(&a.dir, &a.arms, &template).map_err(|e| match e {
+        StudyError::BadArms(_) | StudyError::BadSettings(_) => usage_error(e),
+        e => e.into(),
+    })?;
     let (adapter, jobs) = (a.run.adapter.adapter.clone(), a.run.jobs.threads());
     created.undo_on_error(study.render_all(1, adapter, jobs, &progress(&a.run)))?;
     if a.json.json {

@@ -42,6 +42,10 @@ pub enum SessionError {
     },
     #[error("{path}: {message}")]
     Settings { path: String, message: String },
+    /// Settings given to [`Session::create`] that a session cannot have (a caller's input,
+    /// not a file): what is wrong and what was expected.
+    #[error("session settings: {0}")]
+    BadSettings(String),
     #[error("{0}: already exists and is not empty; choose a new session directory")]
     Exists(String),
     #[error("{0}: not a facevo session (no session.json)")]
@@ -130,14 +134,11 @@ fn bad_ratings(files: usize, problems: &[String]) -> String {
 
 impl Session {
     /// Creates the session: `session.json` and a random generation 1 (SPEC §7) drawn from
-    /// `substream(seed, 0)`.
+    /// `substream(seed, 0)`. Settings a session cannot have are refused
+    /// ([`SessionError::BadSettings`]) before anything is written: this is where they are
+    /// checked, callers need not check first.
     pub fn create(dir: &Path, settings: SessionSettings) -> Result<Self, SessionError> {
-        settings
-            .validate()
-            .map_err(|message| SessionError::Settings {
-                path: "session settings".into(),
-                message,
-            })?;
+        settings.validate().map_err(SessionError::BadSettings)?;
         if crate::fsutil::is_nonempty_dir(dir).map_err(io_err(dir))? {
             return Err(SessionError::Exists(dir.display().to_string()));
         }

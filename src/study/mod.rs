@@ -53,6 +53,10 @@ pub enum StudyError {
     NotAStudy(String),
     #[error("arms: {0}")]
     BadArms(String),
+    /// Session settings some arm cannot have (`arm ARM: ` first when only some arms are
+    /// affected, such as exclusion-zone parameters only the exclusion arm uses).
+    #[error("{0}")]
+    BadSettings(String),
     #[error("participant name: {0}")]
     BadName(String),
     #[error("participant {0:?} is already invited")]
@@ -178,20 +182,29 @@ pub struct Study {
 impl Study {
     /// Creates the study: `study.json`, tokens, and one session per arm, all from `template`
     /// with the operator set to the arm's name (so generation 1 is the same in every arm).
+    /// The arms ([`StudyError::BadArms`]) and every arm's settings
+    /// ([`StudyError::BadSettings`]) are checked here, before anything is written.
     pub fn create(
         dir: &Path,
         arms: &[String],
         template: &SessionSettings,
     ) -> Result<Self, StudyError> {
         check_arms(arms)?;
+        let settings: Vec<SessionSettings> = arms
+            .iter()
+            .map(|arm| {
+                let mut s = template.clone();
+                s.operator.kind = arm.clone();
+                s
+            })
+            .collect();
+        check_arm_settings(arms, &settings)?;
         if crate::fsutil::is_nonempty_dir(dir).map_err(io_err(dir))? {
             return Err(StudyError::Exists(dir.display().to_string()));
         }
         std::fs::create_dir_all(dir.join("arms")).map_err(io_err(dir))?;
         let mut sessions = Vec::new();
-        for arm in arms {
-            let mut s = template.clone();
-            s.operator.kind = arm.clone();
+        for (arm, s) in arms.iter().zip(settings) {
             sessions.push(Session::create(&dir.join("arms").join(arm), s).map_err(arm_err(arm))?);
         }
         let settings = StudySettings {
@@ -718,6 +731,24 @@ pub fn check_arms(arms: &[String]) -> Result<(), StudyError> {
         }
     }
     Ok(())
+}
+
+/// Every arm's session settings, checked before a study writes anything (a session checks
+/// its own only as it is created, and the arms are created one by one).
+fn check_arm_settings(arms: &[String], settings: &[SessionSettings]) -> Result<(), StudyError> {
+    let problems: Vec<(&String, String)> = arms
+        .iter()
+        .zip(settings)
+        .filter_map(|(arm, s)| s.validate().err().map(|e| (arm, e)))
+        .collect();
+    match problems.first() {
+        None => Ok(()),
+        // The same problem in every arm is the template's, not one arm's.
+        Some((_, e)) if problems.len() == arms.len() && problems.iter().all(|(_, p)| p == e) => {
+            Err(StudyError::BadSettings(e.clone()))
+        }
+        Some((arm, e)) => Err(StudyError::BadSettings(format!("arm {arm}: {e}"))),
+    }
 }
 
 /// The checks of [`Study::secrets`], naming the offending entry.

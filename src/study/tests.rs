@@ -284,3 +284,27 @@ fn one_participant_submitting_from_two_windows_at_once_stays_consistent() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Settings only one arm uses (the exclusion zones' k) are checked for every arm before any
+/// is written: the exclusion arm's bad k left a half-made study (arms/uniform) behind.
+#[test]
+fn settings_bad_for_one_arm_are_refused_before_any_arm_is_written() {
+    let dir = tmp("bad-k");
+    let mut t = template(3);
+    t.operator.k = -1.0;
+    let err = Study::create(&dir, &arms(), &t).unwrap_err();
+    assert!(matches!(err, StudyError::BadSettings(_)), "{err}");
+    assert!(
+        err.to_string()
+            .starts_with("arm exclusion: exclusion-zone k = -1"),
+        "{err}"
+    );
+    assert!(!dir.exists(), "a refused study wrote {}", dir.display());
+    // A problem of every arm is the template's: no arm named.
+    let mut t = template(3);
+    t.population_size = 2;
+    let err = Study::create(&dir, &arms(), &t).unwrap_err();
+    assert!(err.to_string().starts_with("population_size = 2"), "{err}");
+    assert!(!dir.exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
