@@ -28,6 +28,18 @@ fn a_round_through_the_api_with_bad_requests_refused() {
     assert_eq!(gif.status, 200);
     assert!(gif.body.starts_with(b"GIF89a"));
     assert_eq!(gif.header("content-type").as_deref(), Some("image/gif"));
+    // An animation's URL names its generation, so it may be cached; state never is.
+    assert_eq!(
+        gif.header("cache-control").as_deref(),
+        Some("private, max-age=3600")
+    );
+    assert_eq!(
+        server
+            .get(&format!("/api/p/{ann}"))
+            .header("cache-control")
+            .as_deref(),
+        Some("no-store")
+    );
 
     // Pages and the headers that keep the tokens in.
     let lost = server.get("/p/0123456789abcdef");
@@ -114,6 +126,12 @@ fn a_round_through_the_api_with_bad_requests_refused() {
             400,
             server.post(&format!("/api/p/{ann}/submit"), "{\"generation\": 1, "),
             "JSON",
+        ),
+        // A body is a JSON object: the same fields as an array are the wrong shape.
+        (
+            422,
+            server.post(&format!("/api/p/{ann}/submit"), "[1, [1]]"),
+            "expected a JSON object",
         ),
         (
             415,
@@ -205,6 +223,11 @@ fn a_round_through_the_api_with_bad_requests_refused() {
                 "{\"on\": \"yes\"}",
             ),
             "on",
+        ),
+        (
+            422,
+            server.post(&format!("/api/admin/{admin}/auto-advance"), "[true]"),
+            "expected a JSON object",
         ),
     ];
     for (i, (want, r, says)) in cases.iter().enumerate() {

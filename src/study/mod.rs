@@ -53,6 +53,10 @@ pub enum StudyError {
     NotAStudy(String),
     #[error("arms: {0}")]
     BadArms(String),
+    /// Session settings some arm cannot have (`arm ARM: ` first when only some arms are
+    /// affected, such as exclusion-zone parameters only the exclusion arm uses).
+    #[error("{0}")]
+    BadSettings(String),
     #[error("participant name: {0}")]
     BadName(String),
     #[error("participant {0:?} is already invited")]
@@ -178,20 +182,29 @@ pub struct Study {
 impl Study {
     /// Creates the study: `study.json`, tokens, and one session per arm, all from `template`
     /// with the operator set to the arm's name (so generation 1 is the same in every arm).
+    /// The arms ([`StudyError::BadArms`]) and every arm's settings
+    /// ([`StudyError::BadSettings`]) are checked here, before anything is written.
     pub fn create(
         dir: &Path,
         arms: &[String],
         template: &SessionSettings,
     ) -> Result<Self, StudyError> {
         check_arms(arms)?;
+        let settings: Vec<SessionSettings> = arms
+            .iter()
+            .map(|arm| {
+                let mut s = template.clone();
+                s.operator.kind = arm.clone();
+                s
+            })
+            .collect();
+        check_arm_settings(arms, &settings)?;
         if crate::fsutil::is_nonempty_dir(dir).map_err(io_err(dir))? {
             return Err(StudyError::Exists(dir.display().to_string()));
         }
         std::fs::create_dir_all(dir.join("arms")).map_err(io_err(dir))?;
         let mut sessions = Vec::new();
-        for arm in arms {
-            let mut s = template.clone();
-            s.operator.kind = arm.clone();
+        for (arm, s) in arms.iter().zip(settings) {
             sessions.push(Session::create(&dir.join("arms").join(arm), s).map_err(arm_err(arm))?);
         }
         let settings = StudySettings {
@@ -452,7 +465,8 @@ impl Study {
     /// Records `name`'s choices for generation `g` (the current one): the submit file first
     /// (atomic: the commit point), then each arm's session rating. Replaces only `name`'s
     /// earlier choices. `collect` and `save` are (arm, id) pairs; every id must be an id of
-    /// `g` in that arm.
+    /// `g` in that arm. Two submits of one participant at once (two windows of one link) run
+    /// one after the other, so the stored submit and every arm's rating hold the same one.
     pub fn submit(
         &self,
         name: &str,
@@ -462,6 +476,7 @@ impl Study {
     ) -> Result<Submission, StudyError> {
         let _lock = self.lock_shared()?;
         self.participant(name)?;
+        let _mine = self.lock_participant(name)?;
         let current = self.generation()?;
         if self.advancing()? {
             return Err(StudyError::Advancing(current + 1));
@@ -540,6 +555,13 @@ impl Study {
         }
         let _lock = self.lock_shared()?;
         for s in &subs {
+            // Read again under the participant's lock: a submit that landed since the list
+            // was read is the one to keep.
+            let _mine = self.lock_participant(&s.participant)?;
+            let Some(s) = self.submission(g, &s.participant)? else {
+                continue;
+            };
+            let s = &s;
             let stale = s
                 .arms
                 .iter()
@@ -679,6 +701,15 @@ impl Study {
         let path = self.dir.join(".lock");
         crate::fsutil::lock_file(&path, false, || {}).map_err(io_err(&path))
     }
+
+    /// `DIR/submissions/.NAME.lock`, exclusive: held by `name`'s submit from writing the
+    /// submit file until every arm has its rating (taken after the shared `DIR/.lock`).
+    fn lock_participant(&self, name: &str) -> Result<std::fs::File, StudyError> {
+        let dir = self.dir.join("submissions");
+        std::fs::create_dir_all(&dir).map_err(io_err(&dir))?;
+        let path = dir.join(format!(".{name}.lock"));
+        crate::fsutil::lock_file(&path, true, || {}).map_err(io_err(&path))
+    }
 }
 
 /// Arms a study can have: one or more of the operators' names, each once.
@@ -700,6 +731,24 @@ pub fn check_arms(arms: &[String]) -> Result<(), StudyError> {
         }
     }
     Ok(())
+}
+
+/// Every arm's session settings, checked before a study writes anything (a session checks
+/// its own only as it is created, and the arms are created one by one).
+fn check_arm_settings(arms: &[String], settings: &[SessionSettings]) -> Result<(), StudyError> {
+    let problems: Vec<(&String, String)> = arms
+        .iter()
+        .zip(settings)
+        .filter_map(|(arm, s)| s.validate().err().map(|e| (arm, e)))
+        .collect();
+    match problems.first() {
+        None => Ok(()),
+        // The same problem in every arm is the template's, not one arm's.
+        Some((_, e)) if problems.len() == arms.len() && problems.iter().all(|(_, p)| p == e) => {
+            Err(StudyError::BadSettings(e.clone()))
+        }
+        Some((arm, e)) => Err(StudyError::BadSettings(format!("arm {arm}: {e}"))),
+    }
 }
 
 /// The checks of [`Study::secrets`], naming the offending entry.
