@@ -387,3 +387,39 @@ fn participants_submitting_at_the_same_instant_all_survive_and_auto_advance() {
     assert_eq!(csv.lines().count(), 1 + 8 * 3, "{csv}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn no_submit_is_taken_while_the_current_generation_is_not_rendered() {
+    let Some((dir, tokens)) = new_study("unrendered", 3, 16, &["ann"]) else {
+        return;
+    };
+    // One arm's contact sheet gone, and its path taken by a folder: serve's render of the
+    // current generation fails, so participants wait and never see these cards.
+    let sheet = dir.join("arms/shared/generations/gen-001/render/sheet.gif");
+    std::fs::remove_file(&sheet).unwrap();
+    std::fs::create_dir_all(sheet.join("in-the-way")).unwrap();
+    let server = Server::start(&dir);
+    let admin = admin_token(&dir);
+    let status = server.wait_for(&format!("/api/admin/{admin}"), 60, |v| {
+        v["work"]["running"].is_null() && !v["work"]["error"].is_null()
+    });
+    assert!(
+        status["work"]["error"]
+            .as_str()
+            .unwrap()
+            .contains("sheet.gif"),
+        "{status}"
+    );
+    let state = server.get(&format!("/api/p/{}", tokens[0])).json();
+    assert_eq!(state["state"], "wait", "{state}");
+    let body = json!({"generation": 1, "collect": [1]}).to_string();
+    let r = server.post(&format!("/api/p/{}/submit", tokens[0]), &body);
+    assert_eq!(r.status, 409, "{}", r.text());
+    let error = error_of(&r);
+    assert!(
+        error.contains("generation 1 is not rendered yet"),
+        "{error}"
+    );
+    assert!(!dir.join("submissions/gen-001/ann.json").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -54,6 +54,9 @@ pub struct Work {
     pub progress: BTreeMap<String, (usize, usize)>,
     /// The last background job's error, if it failed.
     pub error: Option<String>,
+    /// Whether the running job is an advance (not a render of the current generation).
+    #[serde(skip)]
+    pub advancing: bool,
 }
 
 pub(crate) struct App {
@@ -106,6 +109,7 @@ impl App {
                 } else {
                     format!("advance to generation {}", g + 1)
                 }),
+                advancing: !render_only,
                 ..Work::default()
             };
         }
@@ -125,6 +129,7 @@ impl App {
             };
             let mut w = app.work.lock().expect("work lock");
             w.running = None;
+            w.advancing = false;
             w.error = result.err().map(|e| e.to_string());
         });
         true

@@ -201,6 +201,22 @@ fn waiting(app: &App) -> Result<bool, ApiError> {
     Ok(app.work().running.is_some() || app.study.advancing()? || !app.study.is_rendered()?)
 }
 
+/// Why a submit is refused while participants wait (409): an advance breeds g + 1; otherwise
+/// generation g's own render is running, or failed (a blind submit would count cards nobody
+/// was shown).
+fn not_open(app: &App, g: usize) -> Result<ApiError, ApiError> {
+    if app.study.advancing()? || app.work().advancing {
+        return Ok(StudyError::Advancing(g + 1).into());
+    }
+    Ok(ApiError(
+        StatusCode::CONFLICT,
+        format!(
+            "generation {g} is not rendered yet (its render is running, or failed: see the \
+             researcher page); submits open when its animations are ready"
+        ),
+    ))
+}
+
 async fn participant_state(
     State(app): AppState,
     Path(token): Path<String>,
@@ -253,8 +269,8 @@ async fn submit(
     let (sub, everyone) = blocking(move || {
         let app = app2;
         let g = app.study.generation()?;
-        if app.work().running.is_some() {
-            return Err(StudyError::Advancing(g + 1).into());
+        if waiting(&app)? {
+            return Err(not_open(&app, g)?);
         }
         if body.generation != g {
             return Err(StudyError::WrongGeneration {

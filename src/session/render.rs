@@ -34,7 +34,7 @@ impl Session {
             return Ok(false);
         };
         let ids = self.population_ids(g)?;
-        Ok(dir.join("sheet.gif").exists()
+        Ok(dir.join("sheet.gif").is_file()
             && ids.iter().all(|id| {
                 m.get(id)
                     .is_some_and(|e| crate::batch::outputs_present(&dir, &e.outputs))
