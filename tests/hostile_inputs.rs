@@ -215,6 +215,7 @@ fn bad_option_values_are_usage_errors_with_the_facevo_prefix() {
     // nothing written.
     let (dir, pop) = one_individual("usage");
     let out_dir = dir.join("out");
+    let zeros = vec!["0"; 134].join(",");
     for (args, expected) in [
         (vec!["random", "-n", "0"], "'--count <COUNT>'"),
         (
@@ -245,6 +246,23 @@ fn bad_option_values_are_usage_errors_with_the_facevo_prefix() {
             "shared",
         ),
         (vec!["render", "-o", s(&out_dir)], "nothing to render"),
+        // `--genes` and `--id` are option values too, checked after parsing.
+        (
+            vec!["render", "--genes", "1,2,3", "-o", s(&out_dir)],
+            "--genes: expected 134 gene values",
+        ),
+        (
+            vec![
+                "render",
+                "--genes",
+                &zeros,
+                "--id",
+                "../x",
+                "-o",
+                s(&out_dir),
+            ],
+            "--id: bad id \"../x\"",
+        ),
         (
             vec!["render", "--demo", "-o", s(&out_dir), "--fps", "29.97"],
             "expected a whole number of frames per second from 1 to 240",

@@ -64,10 +64,12 @@ pub struct RenderArgs {
     pub inject_failure: Vec<String>,
 }
 
-/// One chromosome from `--genes`, validated exactly like a population file line.
+/// One chromosome from `--genes`, validated exactly like a population file line. A bad
+/// `--genes` or `--id` is a bad option value: a usage error (exit code 2), as the parser's are.
 fn genes_job(text: &str, id: &str) -> anyhow::Result<Job> {
-    facevo::population::validate_id(id).map_err(|e| anyhow::anyhow!("--id: {e}"))?;
-    let chromosome = facevo::population::parse_genes(text, "--genes")?;
+    use super::common::usage_error;
+    facevo::population::validate_id(id).map_err(|e| usage_error(format!("--id: {e}")))?;
+    let chromosome = facevo::population::parse_genes(text, "--genes").map_err(usage_error)?;
     Ok(Job {
         source: PathBuf::from("--genes"),
         line: 0,
