@@ -30,6 +30,37 @@ fn check_default_prints_a_summary_and_draws_an_svg() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// The drawing's format comes from its name: any other name (`-` included) is a usage error,
+/// and a drawing that cannot be written is named, both before the rig is loaded or its
+/// summary printed (they printed the whole summary, then failed with exit code 1).
+#[test]
+fn check_refuses_a_drawing_it_cannot_make_before_any_work() {
+    let dir = fresh_dir("rig", "check-drawing");
+    let case = dir.join("Check.SVG");
+    ok(facevo(&["rig", "check", "default", "-o", s(&case)]));
+    assert!(std::fs::read_to_string(&case).unwrap().starts_with("<svg"));
+    for name in ["check.jpg", "check", "-"] {
+        let target = if name == "-" {
+            "-".into()
+        } else {
+            dir.join(name)
+        };
+        let out = facevo(&["rig", "check", "default", "-o", s(&target)]);
+        let e = fails(&out);
+        assert_eq!(out.status.code(), Some(2), "{name}: {e}");
+        assert!(
+            e.starts_with("facevo: -o ") && e.contains("must be a file named .svg"),
+            "{name}: {e}"
+        );
+        assert!(out.stdout.is_empty(), "{name}: printed the summary first");
+    }
+    let missing = dir.join("no-such-folder").join("check.png");
+    let out = facevo(&["rig", "check", "default", "-o", s(&missing)]);
+    let e = fails(&out);
+    assert!(e.contains("does not exist"), "{e}");
+    assert!(out.stdout.is_empty(), "printed the summary first");
+}
+
 #[test]
 fn check_png_renders_the_rest_pose_with_the_rig_over_it() {
     let dir = temp_dir("rig-check-png");
@@ -375,9 +406,12 @@ fn a_rig_split_from_an_obj_edited_since_is_refused() {
     assert_eq!(json["mesh"]["obj"], "head.eyes.obj");
     assert_eq!(json["mesh"]["split_from"]["obj"], "head.obj");
     ok(facevo(&["rig", "check", s(&rig)]));
-    // The source is one of the rig's inputs: not to be written over.
+    // The source is one of the rig's inputs: not to be written over (a drawing is named .png
+    // or .svg, so an OBJ is refused by its name before the rig is even loaded).
+    let before = std::fs::read(&obj).unwrap();
     let e = fails(&facevo(&["rig", "check", s(&rig), "-o", s(&obj)]));
-    assert!(e.contains("rig's source mesh"), "{e}");
+    assert!(e.contains("must be a file named .svg"), "{e}");
+    assert_eq!(std::fs::read(&obj).unwrap(), before);
 
     let text = std::fs::read_to_string(&obj).unwrap();
     let edited = text.replacen("v 0.0000 100.0000 0.0000", "v 0.0000 101.0000 0.0000", 1);

@@ -748,7 +748,14 @@ fn outputs_over_the_rigs_own_files_are_refused() {
             ],
         ] {
             let e = fails(&facevo(&args));
-            assert!(e.contains("which this command reads"), "{args:?}: {e}");
+            // `rig check` draws only a .png or .svg: other names are refused by their name.
+            let drawing = out.extension().is_some_and(|x| x == "png");
+            let expected = if args[0] == "rig" && !drawing {
+                "must be a file named .svg"
+            } else {
+                "which this command reads"
+            };
+            assert!(e.contains(expected), "{args:?}: {e}");
         }
     }
     let after: Vec<Vec<u8>> = files.iter().map(|f| std::fs::read(f).unwrap()).collect();

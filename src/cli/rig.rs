@@ -51,20 +51,51 @@ pub fn run(args: RigArgs) -> anyhow::Result<ExitCode> {
     }
 }
 
+/// The drawing `rig check -o` makes, chosen by the file's extension.
+#[derive(Clone, Copy)]
+enum Drawing {
+    Svg,
+    Png,
+}
+
+impl Drawing {
+    /// The drawing `path` names: `.svg` or `.png` (any case). Anything else, `-` included (the
+    /// format comes from the name, and the summary already goes to standard output), is a
+    /// usage error, found before the rig is loaded or anything printed.
+    fn of(path: &Path) -> anyhow::Result<Drawing> {
+        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if ext.eq_ignore_ascii_case("svg") {
+            Ok(Drawing::Svg)
+        } else if ext.eq_ignore_ascii_case("png") {
+            Ok(Drawing::Png)
+        } else {
+            Err(super::common::usage_error(format!(
+                "-o {}: the drawing must be a file named .svg (frontal projection) or .png \
+                 (rendered overlay)",
+                path.display()
+            )))
+        }
+    }
+}
+
 fn check(rig: &str, out: Option<&Path>) -> anyhow::Result<ExitCode> {
+    let drawing = out.map(Drawing::of).transpose()?;
+    if let Some(out) = out {
+        check_target(out)?;
+    }
     let (loaded, _, inputs) = Rig::load_or_default_with_inputs(Some(Path::new(rig)))?;
     out!("{}", facevo::rig::check::summary(&loaded));
     for warning in facevo::rig::check::warnings(&loaded) {
         eprintln!("warning: {warning}");
     }
-    if let Some(out) = out {
+    if let (Some(out), Some(drawing)) = (out, drawing) {
         super::common::refuse_overwriting_rig(out, &inputs, &[])?;
-        match out.extension().and_then(|e| e.to_str()) {
-            Some("svg") => {
+        match drawing {
+            Drawing::Svg => {
                 facevo::fsutil::write_output(out, facevo::rig::check::svg(&loaded).as_bytes())
                     .with_context(|| format!("cannot write {}", out.display()))?
             }
-            Some("png") => {
+            Drawing::Png => {
                 let image = facevo::rig::overlay::overlay(&loaded, 768)
                     .context("rendering the rig overlay")?;
                 let mut png = std::io::Cursor::new(Vec::new());
@@ -74,10 +105,6 @@ fn check(rig: &str, out: Option<&Path>) -> anyhow::Result<ExitCode> {
                 facevo::fsutil::write_output(out, png.get_ref())
                     .with_context(|| format!("cannot write {}", out.display()))?
             }
-            _ => anyhow::bail!(
-                "{}: the drawing must be .svg (frontal projection) or .png (rendered overlay)",
-                out.display()
-            ),
         }
         eprintln!("wrote {}", out.display());
     }
