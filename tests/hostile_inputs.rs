@@ -246,6 +246,15 @@ fn bad_option_values_are_usage_errors_with_the_facevo_prefix() {
             "shared",
         ),
         (vec!["render", "-o", s(&out_dir)], "nothing to render"),
+        // `users --from` makes one user per saved animation: a count or seed would be ignored.
+        (
+            vec!["users", "--from", s(&dir), "--count", "3"],
+            "cannot be used with '--count",
+        ),
+        (
+            vec!["users", "--from", s(&dir), "--seed", "3"],
+            "cannot be used with '--seed",
+        ),
         // `--genes` and `--id` are option values too, checked after parsing.
         (
             vec!["render", "--genes", "1,2,3", "-o", s(&out_dir)],

@@ -28,7 +28,8 @@ pub struct UsersArgs {
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     /// Turn a session's user libraries (every saved animation) into users instead.
-    #[arg(long, conflicts_with_all = ["archetypes"])]
+    // One user per saved animation: --count and --seed would be ignored, so they are refused.
+    #[arg(long, conflicts_with_all = ["archetypes", "count", "seed"])]
     pub from: Option<PathBuf>,
 }
 
