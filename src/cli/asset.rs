@@ -22,7 +22,7 @@ pub enum AssetCommand {
     /// Write the default head (head.obj, head.rig.json) into a folder.
     BuildHead {
         /// Output folder (created if missing).
-        #[arg(short, long = "output", alias = "out", default_value = "assets",
+        #[arg(short, long = "output", alias = "out", value_name = "OUTPUT", default_value = "assets",
               value_parser = super::common::parse_folder())]
         out: PathBuf,
         /// Replace a head.obj or head.rig.json that differs from the generator's (an edited

@@ -208,6 +208,13 @@ mod tests {
         );
         let short = |flag: &str| meanings_short(&by_flag, flag);
         assert_eq!(short("output"), "-Some('o')");
+        // Usage lines and error messages name it the same way everywhere.
+        for (path, arg) in &args {
+            if arg.get_long() == Some("output") {
+                let names = arg.get_value_names().map(|n| n.to_vec());
+                assert_eq!(names, Some(vec!["OUTPUT".into()]), "{path} --output");
+            }
+        }
         assert!(short("jobs").starts_with("-Some('j')"));
         assert!(short("quiet").starts_with("-Some('q')"));
         for (path, arg) in &args {

@@ -26,7 +26,7 @@ pub enum RigCommand {
         rig: String,
         /// Drawing to write: .png (rendered rest pose with the rig over it) or .svg (frontal
         /// projection).
-        #[arg(short, long = "output", alias = "out")]
+        #[arg(short, long = "output", alias = "out", value_name = "OUTPUT")]
         out: Option<PathBuf>,
     },
     /// Write a starting rig for an OBJ head.
@@ -36,7 +36,7 @@ pub enum RigCommand {
         /// once MESH is edited: run the template again).
         mesh: PathBuf,
         /// Rig file to write (default: MESH with extension .rig.json). Never the mesh itself.
-        #[arg(short, long = "output", alias = "out")]
+        #[arg(short, long = "output", alias = "out", value_name = "OUTPUT")]
         out: Option<PathBuf>,
         /// Replace the rig file if it exists (it may hold hand-tuned work).
         #[arg(long)]
