@@ -89,6 +89,38 @@ fn random_writes_json_lines_for_a_jsonl_name() {
     }
 }
 
+/// `users -o x.jsonl` writes JSON Lines too, as `random` does (it wrote the text format into a
+/// file named `.jsonl`); the same users as the text file.
+#[test]
+fn users_writes_json_lines_for_a_jsonl_name() {
+    let dir = tmpdir("users-jsonl");
+    let (jsonl, tsv) = (dir.join("users.jsonl"), dir.join("users.tsv"));
+    for path in [&jsonl, &tsv] {
+        let args = [
+            "users",
+            "-n",
+            "4",
+            "--seed",
+            "2",
+            "-o",
+            path.to_str().unwrap(),
+        ];
+        assert!(facevo(&args, None).status.success());
+    }
+    let text = std::fs::read_to_string(&jsonl).unwrap();
+    assert_eq!(text.lines().count(), 4, "{text}");
+    for line in text.lines() {
+        let v: serde_json::Value = serde_json::from_str(line).expect("each line is JSON");
+        assert_eq!(v["genes"].as_array().unwrap().len(), 134);
+    }
+    let read = |p: &std::path::Path| facevo::population::read_file(p).unwrap();
+    let (a, b) = (read(&jsonl), read(&tsv));
+    assert_eq!(a.len(), 4);
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!((&x.id, x.chromosome.genes()), (&y.id, y.chromosome.genes()));
+    }
+}
+
 /// A chromosome line with the given (gene number, value) settings, everything else 0.
 fn line(id: &str, set: &[(usize, f64)]) -> String {
     let mut g = vec![0.0; 134];

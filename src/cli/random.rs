@@ -1,8 +1,8 @@
 //! `facevo random`: a random population (SPEC §7 generation 1).
 
-use super::output::write_output;
+use super::output::write_population;
 use facevo::genome::Chromosome;
-use facevo::population::{write_jsonl, write_text, Individual};
+use facevo::population::Individual;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -28,15 +28,6 @@ pub fn run(args: RandomArgs) -> anyhow::Result<ExitCode> {
         .map(|i| Individual::new(format!("ind-{i:03}"), Chromosome::random(&mut rng)))
         .collect();
     let header = format!("facevo random -n {} --seed {}", args.count, args.seed);
-    let jsonl = (args.output.as_deref())
-        .and_then(|p| p.extension())
-        .is_some_and(|e| e.eq_ignore_ascii_case("jsonl"));
-    write_output(args.output.as_deref(), |mut out| {
-        if jsonl {
-            write_jsonl(&mut out, &inds)
-        } else {
-            write_text(&mut out, &inds, &header)
-        }
-    })?;
+    write_population(args.output.as_deref(), &inds, &header)?;
     Ok(ExitCode::SUCCESS)
 }

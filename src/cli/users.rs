@@ -1,9 +1,8 @@
 //! `facevo users`: simulated users drawn from the designed archetypes (SPEC §7 decision).
 
-use super::output::write_output;
+use super::output::write_population;
 use anyhow::Context;
 use facevo::iga::archetypes::ArchetypeSet;
-use facevo::population::write_text;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -24,7 +23,7 @@ pub struct UsersArgs {
     /// Archetype file (default: the built-in assets/archetypes.json).
     #[arg(long)]
     pub archetypes: Option<PathBuf>,
-    /// Output file (default: standard output).
+    /// Output file (default: standard output, text). A name ending in `.jsonl` gets JSON Lines.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     /// Turn a session's user libraries (every saved animation) into users instead.
@@ -62,9 +61,7 @@ pub fn run(args: UsersArgs) -> anyhow::Result<ExitCode> {
             "facevo users --from {}: one user per saved animation (id USER.SESSION-ID)",
             dir.display()
         );
-        write_output(args.output.as_deref(), |mut out| {
-            write_text(&mut out, &users, &header)
-        })?;
+        write_population(args.output.as_deref(), &users, &header)?;
         return Ok(ExitCode::SUCCESS);
     }
     let set = load_archetypes(args.archetypes.as_deref())?;
@@ -81,8 +78,6 @@ pub fn run(args: UsersArgs) -> anyhow::Result<ExitCode> {
          noise: intensity U[{}, {}] on expression genes, Gaussian sd {} (expression) / {} (timing), flags flip with p = {}",
         args.count, args.seed, n.intensity_min, n.intensity_max, n.expression_sd, n.timing_sd, n.flag_flip
     );
-    write_output(args.output.as_deref(), |mut out| {
-        write_text(&mut out, &users, &header)
-    })?;
+    write_population(args.output.as_deref(), &users, &header)?;
     Ok(ExitCode::SUCCESS)
 }
