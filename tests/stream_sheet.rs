@@ -137,3 +137,30 @@ fn a_stream_that_cannot_be_written_says_where_it_was_going() {
         );
     }
 }
+
+/// A sheet's `-o` that cannot be written (no such folder, a folder in its place) is named
+/// before anything renders: it rendered every individual first and failed at the end.
+#[test]
+fn a_sheet_that_cannot_be_written_is_refused_before_rendering() {
+    let pop = population("sheet-target");
+    let dir = pop.parent().unwrap();
+    let missing = dir.join("no-such-folder").join("sheet.gif");
+    for (target, expected) in [
+        (missing.as_path(), "the folder"),
+        (dir, "is a directory, expected a file"),
+    ] {
+        let out = facevo(&[
+            "sheet",
+            pop.to_str().unwrap(),
+            "-o",
+            target.to_str().unwrap(),
+            "--size",
+            "16",
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert!(err.contains(expected), "{err}");
+        assert!(!err.contains("[1/3]"), "rendered before failing: {err}");
+    }
+    assert!(!dir.join("no-such-folder").exists());
+}

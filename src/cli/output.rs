@@ -35,3 +35,32 @@ pub fn write_population(
         }
     })
 }
+
+/// Whether `path` can be written: its folder exists, and nothing is in its place that
+/// [`facevo::fsutil::write_output`] refuses (a folder, a link to nothing). Commands check it
+/// before their work (a render, a mesh analysis), so a mistyped `-o` costs none of it.
+pub fn check_target(path: &Path) -> anyhow::Result<()> {
+    if path.as_os_str() == "-" {
+        return Ok(());
+    }
+    let folder = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    match std::fs::metadata(folder) {
+        Ok(m) if m.is_dir() => {}
+        Ok(_) => anyhow::bail!(
+            "cannot write {}: {} is not a folder",
+            path.display(),
+            folder.display()
+        ),
+        Err(_) => anyhow::bail!(
+            "cannot write {}: the folder {} does not exist (create it first, or name an \
+             existing one with -o)",
+            path.display(),
+            folder.display()
+        ),
+    }
+    facevo::fsutil::output_target(path)?;
+    Ok(())
+}

@@ -81,7 +81,7 @@ impl Drawing {
 fn check(rig: &str, out: Option<&Path>) -> anyhow::Result<ExitCode> {
     let drawing = out.map(Drawing::of).transpose()?;
     if let Some(out) = out {
-        check_target(out)?;
+        super::output::check_target(out)?;
     }
     let (loaded, _, inputs) = Rig::load_or_default_with_inputs(Some(Path::new(rig)))?;
     out!("{}", facevo::rig::check::summary(&loaded));
@@ -111,34 +111,6 @@ fn check(rig: &str, out: Option<&Path>) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Whether `path` can be written: its folder exists, and nothing is in its place that
-/// [`facevo::fsutil::write_output`] refuses (a folder, a link to nothing).
-fn check_target(path: &Path) -> anyhow::Result<()> {
-    if path.as_os_str() == "-" {
-        return Ok(());
-    }
-    let folder = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    match std::fs::metadata(folder) {
-        Ok(m) if m.is_dir() => {}
-        Ok(_) => anyhow::bail!(
-            "cannot write {}: {} is not a folder",
-            path.display(),
-            folder.display()
-        ),
-        Err(_) => anyhow::bail!(
-            "cannot write {}: the folder {} does not exist (create it first, or name an \
-             existing one with -o)",
-            path.display(),
-            folder.display()
-        ),
-    }
-    facevo::fsutil::output_target(path)?;
-    Ok(())
-}
-
 fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Result<ExitCode> {
     let bytes = facevo::fsutil::read_limited(mesh_path, facevo::rig::MAX_OBJ_BYTES)
         .with_context(|| format!("cannot read {}", mesh_path.display()))?;
@@ -163,7 +135,7 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
         Some(file) => file,
     };
     let to_stdout = out.as_os_str() == "-";
-    check_target(&out)?;
+    super::output::check_target(&out)?;
     let input = [("input mesh", mesh_path)];
     facevo::fsutil::refuse_overwriting_inputs(&out, &input, &[])?;
     if !force && !to_stdout && std::fs::symlink_metadata(&out).is_ok() {
@@ -285,7 +257,7 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
     // that then cannot be is removed: a failed run leaves nothing to block the next.
     let mut split_is_new = false;
     if made.split_obj.is_some() {
-        check_target(&split_path)?;
+        super::output::check_target(&split_path)?;
         split_is_new = std::fs::symlink_metadata(&split_path).is_err();
         if !force && !split_is_new {
             anyhow::bail!(

@@ -36,6 +36,7 @@ pub struct SheetArgs {
 
 pub fn run(args: SheetArgs) -> anyhow::Result<ExitCode> {
     args.rendering.animation.fps.check_gif()?;
+    super::output::check_target(&args.output)?;
     let population = args.file.as_deref().filter(|f| f.as_os_str() != "-");
     let rig = args.rendering.rig.load()?;
     super::common::refuse_overwriting_rig(
