@@ -215,6 +215,7 @@ fn bad_option_values_are_usage_errors_with_the_facevo_prefix() {
     // nothing written.
     let (dir, pop) = one_individual("usage");
     let out_dir = dir.join("out");
+    let zeros = vec!["0"; 134].join(",");
     for (args, expected) in [
         (vec!["random", "-n", "0"], "'--count <COUNT>'"),
         (
@@ -254,6 +255,32 @@ fn bad_option_values_are_usage_errors_with_the_facevo_prefix() {
             "k = -1",
         ),
         (vec!["render", "-o", s(&out_dir)], "nothing to render"),
+        // `users --from` makes one user per saved animation: a count or seed would be ignored.
+        (
+            vec!["users", "--from", s(&dir), "--count", "3"],
+            "cannot be used with '--count",
+        ),
+        (
+            vec!["users", "--from", s(&dir), "--seed", "3"],
+            "cannot be used with '--seed",
+        ),
+        // `--genes` and `--id` are option values too, checked after parsing.
+        (
+            vec!["render", "--genes", "1,2,3", "-o", s(&out_dir)],
+            "--genes: expected 134 gene values",
+        ),
+        (
+            vec![
+                "render",
+                "--genes",
+                &zeros,
+                "--id",
+                "../x",
+                "-o",
+                s(&out_dir),
+            ],
+            "--id: bad id \"../x\"",
+        ),
         (
             vec!["render", "--demo", "-o", s(&out_dir), "--fps", "29.97"],
             "expected a whole number of frames per second from 1 to 240",

@@ -15,3 +15,52 @@ pub fn write_output(
     facevo::fsutil::write_output_with(path.unwrap_or(Path::new("-")), write)
         .map_err(|e| io::Error::new(e.kind(), format!("cannot write {e}")).into())
 }
+
+/// Writes a population to `path` (`None` or `-`: standard output) by [`write_output`]'s rules:
+/// JSON Lines for a name ending in `.jsonl` (so that the file is what its name says, for the
+/// tools that read it by extension), else the text format with `header` as its comment.
+pub fn write_population(
+    path: Option<&Path>,
+    inds: &[facevo::population::Individual],
+    header: &str,
+) -> anyhow::Result<()> {
+    let jsonl = path
+        .and_then(|p| p.extension())
+        .is_some_and(|e| e.eq_ignore_ascii_case("jsonl"));
+    write_output(path, |mut out| {
+        if jsonl {
+            facevo::population::write_jsonl(&mut out, inds)
+        } else {
+            facevo::population::write_text(&mut out, inds, header)
+        }
+    })
+}
+
+/// Whether `path` can be written: its folder exists, and nothing is in its place that
+/// [`facevo::fsutil::write_output`] refuses (a folder, a link to nothing). Commands check it
+/// before their work (a render, a mesh analysis), so a mistyped `-o` costs none of it.
+pub fn check_target(path: &Path) -> anyhow::Result<()> {
+    if path.as_os_str() == "-" {
+        return Ok(());
+    }
+    let folder = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    match std::fs::metadata(folder) {
+        Ok(m) if m.is_dir() => {}
+        Ok(_) => anyhow::bail!(
+            "cannot write {}: {} is not a folder",
+            path.display(),
+            folder.display()
+        ),
+        Err(_) => anyhow::bail!(
+            "cannot write {}: the folder {} does not exist (create it first, or name an \
+             existing one with -o)",
+            path.display(),
+            folder.display()
+        ),
+    }
+    facevo::fsutil::output_target(path)?;
+    Ok(())
+}

@@ -26,7 +26,7 @@ pub enum RigCommand {
         rig: String,
         /// Drawing to write: .png (rendered rest pose with the rig over it) or .svg (frontal
         /// projection).
-        #[arg(short, long = "output", alias = "out")]
+        #[arg(short, long = "output", alias = "out", value_name = "OUTPUT")]
         out: Option<PathBuf>,
     },
     /// Write a starting rig for an OBJ head.
@@ -36,7 +36,7 @@ pub enum RigCommand {
         /// once MESH is edited: run the template again).
         mesh: PathBuf,
         /// Rig file to write (default: MESH with extension .rig.json). Never the mesh itself.
-        #[arg(short, long = "output", alias = "out")]
+        #[arg(short, long = "output", alias = "out", value_name = "OUTPUT")]
         out: Option<PathBuf>,
         /// Replace the rig file if it exists (it may hold hand-tuned work).
         #[arg(long)]
@@ -51,20 +51,51 @@ pub fn run(args: RigArgs) -> anyhow::Result<ExitCode> {
     }
 }
 
+/// The drawing `rig check -o` makes, chosen by the file's extension.
+#[derive(Clone, Copy)]
+enum Drawing {
+    Svg,
+    Png,
+}
+
+impl Drawing {
+    /// The drawing `path` names: `.svg` or `.png` (any case). Anything else, `-` included (the
+    /// format comes from the name, and the summary already goes to standard output), is a
+    /// usage error, found before the rig is loaded or anything printed.
+    fn of(path: &Path) -> anyhow::Result<Drawing> {
+        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if ext.eq_ignore_ascii_case("svg") {
+            Ok(Drawing::Svg)
+        } else if ext.eq_ignore_ascii_case("png") {
+            Ok(Drawing::Png)
+        } else {
+            Err(super::common::usage_error(format!(
+                "-o {}: the drawing must be a file named .svg (frontal projection) or .png \
+                 (rendered overlay)",
+                path.display()
+            )))
+        }
+    }
+}
+
 fn check(rig: &str, out: Option<&Path>) -> anyhow::Result<ExitCode> {
+    let drawing = out.map(Drawing::of).transpose()?;
+    if let Some(out) = out {
+        super::output::check_target(out)?;
+    }
     let (loaded, _, inputs) = Rig::load_or_default_with_inputs(Some(Path::new(rig)))?;
     out!("{}", facevo::rig::check::summary(&loaded));
     for warning in facevo::rig::check::warnings(&loaded) {
         eprintln!("warning: {warning}");
     }
-    if let Some(out) = out {
+    if let (Some(out), Some(drawing)) = (out, drawing) {
         super::common::refuse_overwriting_rig(out, &inputs, &[])?;
-        match out.extension().and_then(|e| e.to_str()) {
-            Some("svg") => {
+        match drawing {
+            Drawing::Svg => {
                 facevo::fsutil::write_output(out, facevo::rig::check::svg(&loaded).as_bytes())
                     .with_context(|| format!("cannot write {}", out.display()))?
             }
-            Some("png") => {
+            Drawing::Png => {
                 let image = facevo::rig::overlay::overlay(&loaded, 768)
                     .context("rendering the rig overlay")?;
                 let mut png = std::io::Cursor::new(Vec::new());
@@ -74,42 +105,10 @@ fn check(rig: &str, out: Option<&Path>) -> anyhow::Result<ExitCode> {
                 facevo::fsutil::write_output(out, png.get_ref())
                     .with_context(|| format!("cannot write {}", out.display()))?
             }
-            _ => anyhow::bail!(
-                "{}: the drawing must be .svg (frontal projection) or .png (rendered overlay)",
-                out.display()
-            ),
         }
         eprintln!("wrote {}", out.display());
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// Whether `path` can be written: its folder exists, and nothing is in its place that
-/// [`facevo::fsutil::write_output`] refuses (a folder, a link to nothing).
-fn check_target(path: &Path) -> anyhow::Result<()> {
-    if path.as_os_str() == "-" {
-        return Ok(());
-    }
-    let folder = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    match std::fs::metadata(folder) {
-        Ok(m) if m.is_dir() => {}
-        Ok(_) => anyhow::bail!(
-            "cannot write {}: {} is not a folder",
-            path.display(),
-            folder.display()
-        ),
-        Err(_) => anyhow::bail!(
-            "cannot write {}: the folder {} does not exist (create it first, or name an \
-             existing one with -o)",
-            path.display(),
-            folder.display()
-        ),
-    }
-    facevo::fsutil::output_target(path)?;
-    Ok(())
 }
 
 fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Result<ExitCode> {
@@ -136,7 +135,7 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
         Some(file) => file,
     };
     let to_stdout = out.as_os_str() == "-";
-    check_target(&out)?;
+    super::output::check_target(&out)?;
     let input = [("input mesh", mesh_path)];
     facevo::fsutil::refuse_overwriting_inputs(&out, &input, &[])?;
     if !force && !to_stdout && std::fs::symlink_metadata(&out).is_ok() {
@@ -258,7 +257,7 @@ fn template(mesh_path: &Path, out: Option<PathBuf>, force: bool) -> anyhow::Resu
     // that then cannot be is removed: a failed run leaves nothing to block the next.
     let mut split_is_new = false;
     if made.split_obj.is_some() {
-        check_target(&split_path)?;
+        super::output::check_target(&split_path)?;
         split_is_new = std::fs::symlink_metadata(&split_path).is_err();
         if !force && !split_is_new {
             anyhow::bail!(
