@@ -624,6 +624,10 @@ fn two_renders_into_one_directory_share_one_manifest() {
     assert!(e.contains("manifest.json") && e.contains("fps"), "{e}");
     assert!(e.contains("--force"), "{e}");
     assert_eq!(std::fs::read(out.join("manifest.json")).unwrap(), before);
+    assert!(
+        !out.join("manifest.journal").exists(),
+        "a refused run leaves no journal"
+    );
 
     // Other settings for exactly the individuals a manifest lists replace it (nothing is
     // orphaned): the same population at another frame rate.
@@ -839,4 +843,51 @@ fn build_head_keeps_an_edited_head_unless_forced() {
     assert_eq!(obj, facevo::head::build().obj.as_bytes());
     // Its own output again is no edit.
     ok(facevo(&["asset", "build-head", "-o", s(&dir)]));
+}
+
+#[test]
+fn a_manifest_that_is_not_facevos_is_never_replaced_and_nothing_is_added_beside_it() {
+    let dir = std::env::temp_dir().join(format!("facevo-writes-foreign-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let pop = dir.join("pop.tsv");
+    std::fs::write(
+        &pop,
+        ok(facevo(&["random", "-n", "1", "--seed", "4"])).stdout,
+    )
+    .unwrap();
+    let real = dir.join("real");
+    let mut args = vec!["render", s(&pop), "-o", s(&real), "-q"];
+    args.extend(SMALL);
+    let o = facevo(&args);
+    if !gpu_available(&o) {
+        return;
+    }
+    ok(o);
+    let newer = std::fs::read_to_string(real.join("manifest.json"))
+        .unwrap()
+        .replacen("\"facevo_manifest\": 2", "\"facevo_manifest\": 99", 1);
+    assert!(newer.contains("\"facevo_manifest\": 99"), "{newer}");
+    for (text, what) in [
+        (&b"{\"name\": \"my web app\"}"[..], "not a facevo manifest"),
+        (&b"{bad"[..], "not a facevo manifest"),
+        (newer.as_bytes(), "manifest version 99"),
+    ] {
+        std::fs::write(out.join("manifest.json"), text).unwrap();
+        for force in [false, true] {
+            let mut args = vec!["render", s(&pop), "-o", s(&out), "-q"];
+            args.extend(SMALL);
+            if force {
+                args.push("--force");
+            }
+            let e = fails(&facevo(&args));
+            assert!(e.contains("manifest.json") && e.contains(what), "{e}");
+            assert!(e.contains("move that file away"), "{e}");
+            let left: Vec<_> = files(&out).into_keys().collect();
+            assert_eq!(left, ["manifest.json"], "force {force}");
+            assert_eq!(std::fs::read(out.join("manifest.json")).unwrap(), text);
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -126,9 +126,19 @@ impl Journal {
 
     /// Removes the journal (its entries are in the manifest now) and releases the lock.
     pub fn finish(self) -> Result<(), ManifestError> {
-        std::fs::remove_file(&self.path).map_err(io_err(&self.path))?;
-        drop(self.file);
-        Ok(())
+        std::fs::remove_file(&self.path).map_err(io_err(&self.path))
+    }
+}
+
+impl Drop for Journal {
+    /// A run that stops before [`Journal::start`] (a manifest it may not replace, an output it
+    /// may not write) leaves no empty journal behind. A waiting run finds the file gone and
+    /// opens a new one ([`Journal::open`]).
+    fn drop(&mut self) {
+        let empty = self.file.metadata().is_ok_and(|m| m.len() == 0);
+        if empty && same_inode(&self.file, &self.path) {
+            let _ = std::fs::remove_file(&self.path);
+        }
     }
 }
 

@@ -91,6 +91,25 @@ pub enum BatchError {
         others: usize,
         example: String,
     },
+    /// A manifest in the output directory that is not facevo's, or is from a newer facevo: it
+    /// is never replaced, not even by a forced run.
+    #[error(
+        "{0}; facevo replaces only manifests it can read: move that file away, or render into \
+         another directory"
+    )]
+    UnreadableManifest(super::ManifestError),
+}
+
+/// The run's manifest, if any: one that is not facevo's or too new is
+/// [`BatchError::UnreadableManifest`].
+fn read_manifest(path: &Path) -> Result<Option<Manifest>, BatchError> {
+    use super::ManifestError as E;
+    Manifest::read(path).map_err(|e| match e {
+        E::Parse { .. } | E::Version { .. } | E::Invalid { .. } => {
+            BatchError::UnreadableManifest(e)
+        }
+        e => e.into(),
+    })
 }
 
 fn io_error(path: &Path) -> impl Fn(std::io::Error) -> BatchError + '_ {
@@ -179,6 +198,10 @@ pub fn run_batch(
     let manifest_name = manifest_file_name(config.shard);
     // Every output path is checked before anything is written or rendered.
     check_outputs(jobs, formats, out, &manifest_name)?;
+    // A manifest this run may not replace stops it before anything (the directory, its lock, a
+    // journal) is made; it is read again under the lock below.
+    let manifest_path = out.join(&manifest_name);
+    read_manifest(&manifest_path)?;
     crate::fsutil::check_writable_dir(out).map_err(io_error(out))?;
     // The directory lock: shared by shards (each writes its own manifest and outputs no other
     // shard writes), exclusive for an unsharded run; then the journal's exclusive lock on this
@@ -188,12 +211,11 @@ pub fn run_batch(
         progress.waiting(&dir_lock_path)
     })
     .map_err(io_error(&dir_lock_path))?;
-    let manifest_path = out.join(&manifest_name);
     let (mut journal, recovered) =
         Journal::open(&journal_path(&manifest_path), &mut |p| progress.waiting(p))?;
     let start = Instant::now();
     // A run killed before it finished: its journal joins its manifest first.
-    let mut existing = Manifest::read(&manifest_path)?;
+    let mut existing = read_manifest(&manifest_path)?;
     if let Some(r) = recovered {
         let mut m = match existing.take() {
             Some(m) if m.settings == r.settings => m,
