@@ -3,7 +3,7 @@
 mod common;
 use common::cli::{facevo, gpu_available};
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 fn population(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("facevo-stream-{name}-{}", std::process::id()));
@@ -145,9 +145,13 @@ fn a_sheet_that_cannot_be_written_is_refused_before_rendering() {
     let pop = population("sheet-target");
     let dir = pop.parent().unwrap();
     let missing = dir.join("no-such-folder").join("sheet.gif");
-    for (target, expected) in [
-        (missing.as_path(), "the folder"),
-        (dir, "is a directory, expected a file"),
+    let slash = format!("{}/", dir.join("new-folder").display());
+    let png = dir.join("sheet.png");
+    for (target, expected, code) in [
+        (missing.as_path(), "the folder", 1),
+        (dir, "is a directory, expected a file", 1),
+        (Path::new(&slash), "a name ending in / is a folder", 1),
+        (png.as_path(), "a contact sheet is a GIF; name it .gif", 2),
     ] {
         let out = facevo(&[
             "sheet",
@@ -158,9 +162,10 @@ fn a_sheet_that_cannot_be_written_is_refused_before_rendering() {
             "16",
         ]);
         let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert_eq!(out.status.code(), Some(code), "{err}");
         assert!(err.contains(expected), "{err}");
         assert!(!err.contains("[1/3]"), "rendered before failing: {err}");
     }
     assert!(!dir.join("no-such-folder").exists());
+    assert!(!dir.join("new-folder").exists() && !png.exists());
 }

@@ -43,6 +43,12 @@ pub fn check_target(path: &Path) -> anyhow::Result<()> {
     if path.as_os_str() == "-" {
         return Ok(());
     }
+    if path.as_os_str().as_encoded_bytes().ends_with(b"/") {
+        anyhow::bail!(
+            "cannot write {}: a name ending in / is a folder; expected a file name",
+            path.display()
+        );
+    }
     let folder = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),

@@ -22,7 +22,7 @@ pub struct SheetArgs {
     /// The built-in demo population instead of a file.
     #[arg(long, conflicts_with = "file")]
     pub demo: bool,
-    /// The GIF to write.
+    /// The GIF to write (a name ending in .gif, or one without an extension).
     #[arg(short, long)]
     pub output: PathBuf,
     /// Cells per row.
@@ -32,6 +32,19 @@ pub struct SheetArgs {
     pub rendering: RenderOpts,
     #[command(flatten)]
     pub quiet: QuietOpt,
+}
+
+/// The sheet is a GIF: a name with another extension (`sheet.png`) would hold a file that is
+/// not what its name says, so it is a usage error. A name without one is taken as it is.
+fn check_gif_name(path: &std::path::Path) -> anyhow::Result<()> {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some(e) if !e.eq_ignore_ascii_case("gif") => Err(super::common::usage_error(format!(
+            "-o {}: a contact sheet is a GIF; name it .gif (for other formats render the \
+             population with `facevo render --format …`)",
+            path.display()
+        ))),
+        _ => Ok(()),
+    }
 }
 
 pub fn run(args: SheetArgs) -> anyhow::Result<ExitCode> {
@@ -47,6 +60,7 @@ pub fn run(args: SheetArgs) -> anyhow::Result<ExitCode> {
             .into_iter()
             .collect::<Vec<_>>(),
     )?;
+    check_gif_name(&args.output)?;
     let inds = match &args.file {
         Some(f) => read_file(f)?,
         None => demo_population(),
