@@ -218,6 +218,8 @@ fn bad_option_values_are_usage_errors_with_the_facevo_prefix() {
     let zeros = vec!["0"; 134].join(",");
     for (args, expected) in [
         (vec!["random", "-n", "0"], "'--count <COUNT>'"),
+        // No population: the error names both ways to give one.
+        (vec!["sheet", "-o", "x.gif"], "<FILE|--demo>"),
         (
             vec!["evolve", "--pm", "1.5", "-o", s(&out_dir)],
             "'--pm <PM>'",

@@ -13,11 +13,12 @@ use std::process::ExitCode;
 
 #[derive(clap::Args)]
 #[command(
-    after_help = "Examples:\n  facevo sheet pop.tsv -o sheet.gif --columns 5 --size 128\n  facevo sheet --demo -o demo-sheet.gif"
+    after_help = "Examples:\n  facevo sheet pop.tsv -o sheet.gif --columns 5 --size 128\n  facevo sheet --demo -o demo-sheet.gif",
+    // Without either, the error names both ways to give a population.
+    group(clap::ArgGroup::new("population").required(true).args(["file", "demo"]))
 )]
 pub struct SheetArgs {
     /// Population file (`-` for standard input).
-    #[arg(required_unless_present = "demo")]
     pub file: Option<PathBuf>,
     /// The built-in demo population instead of a file.
     #[arg(long, conflicts_with = "file")]
