@@ -260,4 +260,16 @@ fn an_unknown_adapter_is_named_with_the_flag_that_chooses_one() {
         std::fs::read_dir(&out).unwrap().next().is_none(),
         "nothing is written without a renderer"
     );
+    // A folder the run made is taken back, so no empty folder is left for the next try.
+    let new = out.join("new");
+    let run = facevo(
+        &["render", "--demo", "--adapter", "no-such-adapter-xyz", "-o"]
+            .into_iter()
+            .chain([new.to_str().unwrap()])
+            .collect::<Vec<_>>(),
+        None,
+    );
+    assert_eq!(run.status.code(), Some(1));
+    assert!(!new.exists(), "an empty folder was left behind");
+    let _ = std::fs::remove_dir_all(&out);
 }

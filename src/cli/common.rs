@@ -497,11 +497,19 @@ pub fn run_render(
         out,
         &facevo::batch::manifest_file_name(request.shard),
     )?;
+    let existed = out.exists();
     facevo::fsutil::check_writable_dir(out)
         .with_context(|| format!("cannot render into {}", out.display()))?;
     let mut renderers = request
         .open_renderers(&rig.rig, gpu_workers)
-        .with_context(|| format!("cannot set up rendering of rig {}", rig.label))?;
+        .with_context(|| format!("cannot set up rendering of rig {}", rig.label))
+        .inspect_err(|_| {
+            // No renderer (no such adapter, no Vulkan driver): a folder this run made is
+            // taken back while it is still empty, so the retry finds things as they were.
+            if !existed {
+                let _ = std::fs::remove_dir(out);
+            }
+        })?;
     let mut progress = BatchProgress::new(quiet);
     let summary = run_batch(jobs, &mut renderers, request, &mut progress)
         .map_err(|e| match e {
