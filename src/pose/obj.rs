@@ -97,7 +97,10 @@ pub fn write_obj(mesh: &Mesh, comment: &[String], out: &mut impl Write) -> io::R
     let with_colors = mesh.colors.len() == mesh.positions.len();
     for (i, p) in mesh.positions.iter().enumerate() {
         if with_colors {
-            let [r, g, b] = mesh.colors[i].map(crate::frame::linear_to_srgb);
+            // Six decimals, as many as an 8-bit colour's round trip through linear light
+            // needs, without the float noise of the conversion (0.121999994 for 0.122).
+            let [r, g, b] = mesh.colors[i]
+                .map(|c| crate::rig::check::fmt_decimals(crate::frame::linear_to_srgb(c), 6));
             writeln!(out, "v {} {} {} {r} {g} {b}", p.x, p.y, p.z)?;
         } else {
             writeln!(out, "v {} {} {}", p.x, p.y, p.z)?;
@@ -208,6 +211,25 @@ mod tests {
         write_obj(&m, &[], &mut text).unwrap();
         let text = String::from_utf8(text).unwrap();
         assert!(text.starts_with("v 0 0 0 0 0.735357 1\n"), "{text}");
+        // The default head's own colours come back as its OBJ writes them.
+        let head = crate::rig::Rig::default_head();
+        let mut head_text = Vec::new();
+        write_obj(&head.mesh, &[], &mut head_text).unwrap();
+        let first = String::from_utf8(head_text)
+            .unwrap()
+            .lines()
+            .next()
+            .unwrap()
+            .to_string();
+        let asset = std::str::from_utf8(crate::rig::DEFAULT_OBJ).unwrap();
+        let want = asset.lines().find(|l| l.starts_with("v ")).unwrap();
+        let colour = |l: &str| -> Vec<String> {
+            l.split(' ')
+                .skip(4)
+                .map(|c| c.trim_end_matches('0').to_string())
+                .collect()
+        };
+        assert_eq!(colour(&first), colour(want), "{first} / {want}");
         let (models, _) =
             tobj::load_obj_buf(&mut text.as_bytes(), &tobj::LoadOptions::default(), |_| {
                 Err(tobj::LoadError::OpenFileFailed)

@@ -167,7 +167,7 @@ fn decimals_for(magnitude: f32) -> usize {
     (3 - magnitude.log10().floor() as i32).clamp(0, 12) as usize
 }
 
-fn fmt_decimals(v: f32, decimals: usize) -> String {
+pub(crate) fn fmt_decimals(v: f32, decimals: usize) -> String {
     if !v.is_finite() {
         return format!("{v}");
     }
