@@ -111,7 +111,7 @@ pub struct LookOpts {
     pub msaa: u32,
     /// Mesh detail: `auto` (simplified for small outputs, from the head's size on screen),
     /// `preview` (a third of auto's triangles, 30 % of the default head at 256² and below: about
-    /// twice as fast, less colour detail),
+    /// 1.7× auto's frames per second, less colour detail),
     /// `full`, or a triangle count N (at least 500).
     #[arg(long, default_value_t = facevo::render::Lod::default())]
     pub lod: facevo::render::Lod,

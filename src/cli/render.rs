@@ -13,7 +13,7 @@ use std::process::ExitCode;
   facevo render pop.tsv -o out --format webp,apng  # true-colour animations
   facevo render runs/ -o out --jobs 2 --shard 3/8  # a directory of population files, shard 3 of 8
   facevo render pop.tsv -o out --gpu-workers 1     # one renderer (less memory)
-  facevo render pop.tsv -o out --lod preview       # a coarser head: ~1.9× faster at 256², less colour detail
+  facevo render pop.tsv -o out --lod preview       # a coarser head: ~1.7× the frames/s at 256², less colour detail
   facevo render --genes \"0.5,0,…(134 values)\" --id mine -o out
 Outputs: out/ID.gif|apng|webp, out/ID/frame_0000.png|exr, out/manifest.json (see README).
 With several input files outputs go to out/STEM/ID.*. A rerun skips up-to-date outputs (checked

@@ -20,7 +20,8 @@ pub enum Lod {
     #[default]
     Auto,
     /// The same rule with [`PREVIEW_PIXELS_PER_TRIANGLE`] and floor [`PREVIEW_MIN_SHARE`]: a
-    /// third of `auto`'s triangles at 256², about twice as fast, with less colour detail.
+    /// third of `auto`'s triangles at 256², about 1.7× `auto`'s frames per second, with less
+    /// colour detail.
     Preview,
     /// The mesh as loaded.
     Full,
@@ -70,7 +71,7 @@ pub const AUTO_PIXELS_PER_TRIANGLE: f32 = 2.0;
 pub const AUTO_MIN_SHARE: f32 = 0.89;
 
 /// Projected pixels per camera-facing triangle for `preview`: three times `auto`'s, about 8,000
-/// of the default head's triangles at 256² (mean FLIP 0.027 against the full mesh, about 2× the
+/// of the default head's triangles at 256² (mean FLIP 0.027 against the full mesh, about 1.7× `auto`'s
 /// frames per second; `docs/performance.md`), the full mesh from about 470² up.
 pub const PREVIEW_PIXELS_PER_TRIANGLE: f32 = 6.0;
 
