@@ -397,8 +397,14 @@ impl Session {
 
     /// Writes `rating` (of the current generation) and then the user's library; the library
     /// is computed first, from the user's own earlier files only, so a problem writes nothing.
-    /// `pops[t - 1]` is generation t.
+    /// `pops[t - 1]` is generation t. Two ratings of one user at once (two UIs) are written one
+    /// after the other, so the library always follows the rating that stays.
     fn write_rating(&self, rating: &Rating, pops: &[Vec<Individual>]) -> Result<(), SessionError> {
+        let lock = self
+            .dir
+            .join("users")
+            .join(format!(".{}.lock", rating.user));
+        let _mine = crate::fsutil::lock_file(&lock, true, || {}).map_err(io_err(&lock))?;
         let library = self.library_text(rating, pops)?;
         let path = self.rating_path(rating.generation, &rating.user);
         std::fs::create_dir_all(path.parent().unwrap()).map_err(io_err(&path))?;

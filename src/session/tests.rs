@@ -294,3 +294,31 @@ fn settings_ranges_are_the_command_lines() {
     })
     .is_ok());
 }
+
+/// Two ratings of one user at once (two UIs on one session): the library is always the one of
+/// the rating that stays (it could follow the other one).
+#[test]
+fn one_user_rated_twice_at_once_keeps_library_and_rating_together() {
+    let dir = tmp("twice");
+    let s = Session::create(&dir, settings(5)).unwrap();
+    let pop = s.population(1).unwrap();
+    let (a, b) = (pop[0].id.clone(), pop[1].id.clone());
+    let choices = [vec![a.clone()], vec![b.clone()]];
+    for round in 0..40 {
+        let barrier = std::sync::Barrier::new(2);
+        std::thread::scope(|t| {
+            for save in &choices {
+                let (s, barrier) = (&s, &barrier);
+                t.spawn(move || {
+                    barrier.wait();
+                    s.rate("ann", &[], save).unwrap();
+                });
+            }
+        });
+        let rating = &s.ratings(1).unwrap()[0];
+        let library = population::read_file(&s.library_path("ann")).unwrap();
+        let ids: Vec<&str> = library.iter().map(|i| i.id.as_str()).collect();
+        assert_eq!(ids, [rating.save[0].as_str()], "round {round}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
