@@ -299,7 +299,7 @@ fn settings_ranges_are_the_command_lines() {
 /// the rating that stays (it could follow the other one).
 #[test]
 fn one_user_rated_twice_at_once_keeps_library_and_rating_together() {
-    let dir = tmp("twice");
+    let dir = tmp("one-user-at-once");
     let s = Session::create(&dir, settings(5)).unwrap();
     let pop = s.population(1).unwrap();
     let (a, b) = (pop[0].id.clone(), pop[1].id.clone());
