@@ -61,8 +61,11 @@ fn export_writes_one_obj_per_frame_with_the_rig_groups() {
         .flat_map(|m| m.mesh.vertex_color.clone())
         .collect();
     assert_eq!(colours.len(), 3 * vertices);
+    // Written to six decimals.
     let first = rig.mesh.colors[0].map(facevo::frame::linear_to_srgb);
-    assert_eq!(colours[0..3], first);
+    for (read, want) in colours[0..3].iter().zip(first) {
+        assert!((read - want).abs() <= 5e-7, "{:?} / {first:?}", &colours[0..3]);
+    }
 
     // A frame past the end is a usage error (exit 2), found before anything is written.
     let before = std::fs::read_dir(&frames).unwrap().count();
