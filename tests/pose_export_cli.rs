@@ -64,7 +64,11 @@ fn export_writes_one_obj_per_frame_with_the_rig_groups() {
     // Written to six decimals.
     let first = rig.mesh.colors[0].map(facevo::frame::linear_to_srgb);
     for (read, want) in colours[0..3].iter().zip(first) {
-        assert!((read - want).abs() <= 5e-7, "{:?} / {first:?}", &colours[0..3]);
+        assert!(
+            (read - want).abs() <= 5e-7,
+            "{:?} / {first:?}",
+            &colours[0..3]
+        );
     }
 
     // A frame past the end is a usage error (exit 2), found before anything is written.

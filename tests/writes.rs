@@ -889,5 +889,16 @@ fn a_manifest_that_is_not_facevos_is_never_replaced_and_nothing_is_added_beside_
             assert_eq!(std::fs::read(out.join("manifest.json")).unwrap(), text);
         }
     }
+    // A shard's manifest beside the run's is read for what it records: the same refusal.
+    std::fs::remove_file(out.join("manifest.json")).unwrap();
+    let shard = out.join("manifest.shard-1-of-2.json");
+    std::fs::write(&shard, b"{bad").unwrap();
+    let mut args = vec!["render", s(&pop), "-o", s(&out), "-q"];
+    args.extend(SMALL);
+    let e = fails(&facevo(&args));
+    assert!(e.contains("manifest.shard-1-of-2.json"), "{e}");
+    assert!(e.contains("move that file away"), "{e}");
+    assert_eq!(std::fs::read(&shard).unwrap(), b"{bad");
+    assert!(!out.join("manifest.json").exists() && !out.join("manifest.journal").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -91,11 +91,11 @@ pub enum BatchError {
         others: usize,
         example: String,
     },
-    /// A manifest in the output directory that is not facevo's, or is from a newer facevo: it
-    /// is never replaced, not even by a forced run.
+    /// A manifest in the output directory (the run's or a shard's) that is not facevo's, or is
+    /// from a newer facevo: it is never replaced, not even by a forced run.
     #[error(
-        "{0}; facevo replaces only manifests it can read: move that file away, or render into \
-         another directory"
+        "{0}; facevo neither replaces nor reads past a manifest it cannot read: move that file \
+         away, or render into another directory"
     )]
     UnreadableManifest(super::ManifestError),
 }
@@ -103,13 +103,19 @@ pub enum BatchError {
 /// The run's manifest, if any: one that is not facevo's or too new is
 /// [`BatchError::UnreadableManifest`].
 fn read_manifest(path: &Path) -> Result<Option<Manifest>, BatchError> {
+    Manifest::read(path).map_err(unreadable)
+}
+
+/// A manifest's content problem (not facevo's, too new) as [`BatchError::UnreadableManifest`];
+/// a read error stays one.
+fn unreadable(e: super::ManifestError) -> BatchError {
     use super::ManifestError as E;
-    Manifest::read(path).map_err(|e| match e {
+    match e {
         E::Parse { .. } | E::Version { .. } | E::Invalid { .. } => {
             BatchError::UnreadableManifest(e)
         }
         e => e.into(),
-    })
+    }
 }
 
 fn io_error(path: &Path) -> impl Fn(std::io::Error) -> BatchError + '_ {
@@ -129,7 +135,7 @@ fn previous_entries(
 ) -> Result<(Manifest, HashMap<String, Vec<OutputRecord>>), BatchError> {
     let mut same = Manifest::new(settings.clone());
     let mut recorded: HashMap<String, Vec<OutputRecord>> = HashMap::new();
-    for (_, m) in read_manifests(dir, "manifest")? {
+    for (_, m) in read_manifests(dir, "manifest").map_err(unreadable)? {
         for e in &m.individuals {
             (recorded.entry(e.name.clone()).or_default()).extend(e.outputs.iter().cloned());
         }
