@@ -807,3 +807,16 @@ fn importing_many_users_takes_linear_time() {
     let took = start.elapsed();
     assert!(took < Duration::from_secs(20), "1500 users took {took:?}");
 }
+
+#[test]
+fn manifest_merge_names_what_is_wrong_with_its_folder() {
+    let (dir, pop) = one_individual("merge-folder");
+    for (folder, expected) in [
+        (dir.join("missing"), "No such file or directory"),
+        (pop.clone(), "not a directory"),
+    ] {
+        let e = fails(&facevo(&["manifest", "merge", s(&folder)]));
+        assert!(e.contains(expected), "{e}");
+        assert!(e.contains("the folder the shards rendered into"), "{e}");
+    }
+}

@@ -28,8 +28,16 @@ pub enum ManifestCommand {
 
 pub fn run(args: ManifestArgs) -> anyhow::Result<ExitCode> {
     let ManifestCommand::Merge { dir, allow_partial } = args.command;
-    if !dir.is_dir() {
-        anyhow::bail!("{}: not a directory", dir.display());
+    match std::fs::metadata(&dir) {
+        Ok(m) if m.is_dir() => {}
+        Ok(_) => anyhow::bail!(
+            "{}: not a directory (give the folder the shards rendered into)",
+            dir.display()
+        ),
+        Err(e) => anyhow::bail!(
+            "{}: {e} (give the folder the shards rendered into)",
+            dir.display()
+        ),
     }
     let merged = merge_shards(&dir, allow_partial).map_err(|e| match e {
         facevo::batch::ManifestError::IncompleteShards(m) => {
