@@ -218,6 +218,19 @@ fn bad_option_values_are_usage_errors_with_the_facevo_prefix() {
     let zeros = vec!["0"; 134].join(",");
     for (args, expected) in [
         (vec!["random", "-n", "0"], "'--count <COUNT>'"),
+        // A seed for the built-in users means nothing with a users file.
+        (
+            vec![
+                "evolve",
+                "--users",
+                s(&pop),
+                "--users-seed",
+                "3",
+                "-o",
+                s(&out_dir),
+            ],
+            "'--users <USERS>' cannot be used with '--users-seed <USERS_SEED>'",
+        ),
         // No population: the error names both ways to give one.
         (vec!["sheet", "-o", "x.gif"], "<FILE|--demo>"),
         (

@@ -457,8 +457,8 @@ pub struct UsersOptions {
     /// library). Default: 100 users drawn from the built-in archetypes with --users-seed.
     #[arg(long)]
     pub users: Option<PathBuf>,
-    /// Seed for the default users (ignored with --users).
-    #[arg(long, default_value_t = 1, value_parser = parse_seed)]
+    /// Seed for the default users (not with --users: it would be ignored).
+    #[arg(long, default_value_t = 1, value_parser = parse_seed, conflicts_with = "users")]
     pub users_seed: u64,
 }
 
