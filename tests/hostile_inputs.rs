@@ -218,6 +218,11 @@ fn bad_option_values_are_usage_errors_with_the_facevo_prefix() {
     let zeros = vec!["0"; 134].join(",");
     for (args, expected) in [
         (vec!["random", "-n", "0"], "'--count <COUNT>'"),
+        // --id names the one chromosome of --genes; the demo's ids are its own.
+        (
+            vec!["render", "--demo", "--id", "mine", "-o", s(&out_dir)],
+            "'--demo' cannot be used with '--id <ID>'",
+        ),
         // A seed for the built-in users means nothing with a users file.
         (
             vec![

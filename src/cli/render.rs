@@ -30,9 +30,12 @@ pub struct RenderArgs {
     /// `--genes -0.5,0,…`).
     #[arg(long, conflicts_with_all = ["inputs", "demo"], allow_hyphen_values = true)]
     pub genes: Option<String>,
-    /// Id (output name) for --genes.
-    #[arg(long, default_value = "genes", requires = "genes")]
-    pub id: String,
+    /// Id (output name) for --genes [default: genes]. Only with --genes: population files
+    /// and --demo carry their own ids.
+    // clap drops a requirement that conflicts with a given argument, so --id names its
+    // conflicts itself.
+    #[arg(long, requires = "genes", conflicts_with_all = ["inputs", "demo"])]
+    pub id: Option<String>,
     /// Render the built-in demo population (one archetype expression each).
     #[arg(long, conflicts_with = "inputs")]
     pub demo: bool,
@@ -85,7 +88,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         args.rendering.animation.fps.check_gif()?;
     }
     let jobs = if let Some(g) = &args.genes {
-        vec![genes_job(g, &args.id)?]
+        vec![genes_job(g, args.id.as_deref().unwrap_or("genes"))?]
     } else if args.demo {
         demo_population()
             .into_iter()
