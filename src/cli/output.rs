@@ -24,9 +24,7 @@ pub fn write_population(
     inds: &[facevo::population::Individual],
     header: &str,
 ) -> anyhow::Result<()> {
-    let jsonl = path
-        .and_then(|p| p.extension())
-        .is_some_and(|e| e.eq_ignore_ascii_case("jsonl"));
+    let jsonl = path.is_some_and(|p| has_extension(p, "jsonl"));
     write_output(path, |mut out| {
         if jsonl {
             facevo::population::write_jsonl(&mut out, inds)
@@ -34,6 +32,11 @@ pub fn write_population(
             facevo::population::write_text(&mut out, inds, header)
         }
     })
+}
+
+/// Whether `path`'s name ends in `.EXT`, in any case: how commands choose a format by name.
+pub fn has_extension(path: &Path, ext: &str) -> bool {
+    (path.extension().and_then(|e| e.to_str())).is_some_and(|e| e.eq_ignore_ascii_case(ext))
 }
 
 /// Whether `path` can be written: its folder exists, and nothing is in its place that

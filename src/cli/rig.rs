@@ -63,10 +63,10 @@ impl Drawing {
     /// format comes from the name, and the summary already goes to standard output), is a
     /// usage error, found before the rig is loaded or anything printed.
     fn of(path: &Path) -> anyhow::Result<Drawing> {
-        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
-        if ext.eq_ignore_ascii_case("svg") {
+        use super::output::has_extension;
+        if has_extension(path, "svg") {
             Ok(Drawing::Svg)
-        } else if ext.eq_ignore_ascii_case("png") {
+        } else if has_extension(path, "png") {
             Ok(Drawing::Png)
         } else {
             Err(super::common::usage_error(format!(

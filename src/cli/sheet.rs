@@ -39,11 +39,13 @@ pub struct SheetArgs {
 /// not what its name says, so it is a usage error. A name without one is taken as it is.
 fn check_gif_name(path: &std::path::Path) -> anyhow::Result<()> {
     match path.extension().and_then(|e| e.to_str()) {
-        Some(e) if !e.eq_ignore_ascii_case("gif") => Err(super::common::usage_error(format!(
-            "-o {}: a contact sheet is a GIF; name it .gif (for other formats render the \
+        Some(_) if !super::output::has_extension(path, "gif") => {
+            Err(super::common::usage_error(format!(
+                "-o {}: a contact sheet is a GIF; name it .gif (for other formats render the \
              population with `facevo render --format …`)",
-            path.display()
-        ))),
+                path.display()
+            )))
+        }
         _ => Ok(()),
     }
 }

@@ -48,15 +48,36 @@ pub struct ServeOptions {
 /// What the background worker is doing, for the researcher's page.
 #[derive(Clone, Debug, Default, serde::Serialize)]
 pub struct Work {
-    /// "advance to generation N" or "render generation N" while running.
-    pub running: Option<String>,
+    /// The running job, shown as "advance to generation N" or "render generation N".
+    pub running: Option<Job>,
     /// Per arm: (done, total) animations of the running render.
     pub progress: BTreeMap<String, (usize, usize)>,
     /// The last background job's error, if it failed.
     pub error: Option<String>,
-    /// Whether the running job is an advance (not a render of the current generation).
-    #[serde(skip)]
-    pub advancing: bool,
+}
+
+/// A background job of the server.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Job {
+    /// Breeding and rendering generation N (the current one's successor).
+    Advance(usize),
+    /// Rendering generation N, the current one (left unrendered by a stopped server).
+    Render(usize),
+}
+
+impl std::fmt::Display for Job {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        match self {
+            Job::Advance(g) => write!(f, "advance to generation {g}"),
+            Job::Render(g) => write!(f, "render generation {g}"),
+        }
+    }
+}
+
+impl serde::Serialize for Job {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
 }
 
 pub(crate) struct App {
@@ -105,11 +126,10 @@ impl App {
             }
             *w = Work {
                 running: Some(if render_only {
-                    format!("render generation {g}")
+                    Job::Render(g)
                 } else {
-                    format!("advance to generation {}", g + 1)
+                    Job::Advance(g + 1)
                 }),
-                advancing: !render_only,
                 ..Work::default()
             };
         }
@@ -129,7 +149,6 @@ impl App {
             };
             let mut w = app.work.lock().expect("work lock");
             w.running = None;
-            w.advancing = false;
             w.error = result.err().map(|e| e.to_string());
         });
         true

@@ -2,7 +2,7 @@
 //! animations, charts and exports. Every handler checks its token first; every error is a
 //! JSON `{"error": "..."}` with a 4xx status (5xx only for the server's own file problems).
 
-use super::{assets, App, MAX_BODY_BYTES};
+use super::{assets, App, Job, MAX_BODY_BYTES};
 use crate::study::{chart_svg, export_csv, Metric, StudyError};
 use axum::extract::rejection::JsonRejection;
 use axum::extract::{DefaultBodyLimit, Path, State};
@@ -196,25 +196,26 @@ async fn participant_page(State(app): AppState, Path(token): Path<String>) -> Re
     }
 }
 
-/// Whether participants must wait: an advance or a render is running or unfinished.
-fn waiting(app: &App) -> Result<bool, ApiError> {
-    Ok(app.work().running.is_some() || app.study.advancing()? || !app.study.is_rendered()?)
+/// Why participants must wait, if they must.
+enum Wait {
+    /// An advance is running or unfinished: generation g + 1 is being bred.
+    Advance,
+    /// Generation g's own render is running, or failed.
+    Render,
 }
 
-/// Why a submit is refused while participants wait (409): an advance breeds g + 1; otherwise
-/// generation g's own render is running, or failed (a blind submit would count cards nobody
-/// was shown).
-fn not_open(app: &App, g: usize) -> Result<ApiError, ApiError> {
-    if app.study.advancing()? || app.work().advancing {
-        return Ok(StudyError::Advancing(g + 1).into());
-    }
-    Ok(ApiError(
-        StatusCode::CONFLICT,
-        format!(
-            "generation {g} is not rendered yet (its render is running, or failed: see the \
-             researcher page); submits open when its animations are ready"
-        ),
-    ))
+/// Whether participants must wait: an advance or a render is running or unfinished.
+fn waiting(app: &App) -> Result<Option<Wait>, ApiError> {
+    let running = app.work().running;
+    Ok(
+        if matches!(running, Some(Job::Advance(_))) || app.study.advancing()? {
+            Some(Wait::Advance)
+        } else if running.is_some() || !app.study.is_rendered()? {
+            Some(Wait::Render)
+        } else {
+            None
+        },
+    )
 }
 
 async fn participant_state(
@@ -224,7 +225,7 @@ async fn participant_state(
     let name = who(&app, token.clone()).await?;
     blocking(move || {
         let g = app.study.generation()?;
-        if waiting(&app)? {
+        if waiting(&app)?.is_some() {
             return Ok(Json(json!({"generation": g, "state": "wait"})).into_response());
         }
         let view = app.study.card_view(&name, g)?;
@@ -269,8 +270,19 @@ async fn submit(
     let (sub, everyone) = blocking(move || {
         let app = app2;
         let g = app.study.generation()?;
-        if waiting(&app)? {
-            return Err(not_open(&app, g)?);
+        // 409 while participants wait: a blind submit would count cards nobody was shown.
+        match waiting(&app)? {
+            Some(Wait::Advance) => return Err(StudyError::Advancing(g + 1).into()),
+            Some(Wait::Render) => {
+                return Err(ApiError(
+                    StatusCode::CONFLICT,
+                    format!(
+                        "generation {g} is not rendered yet (its render is running, or failed: \
+                         see the researcher page); submits open when its animations are ready"
+                    ),
+                ))
+            }
+            None => {}
         }
         if body.generation != g {
             return Err(StudyError::WrongGeneration {
@@ -314,7 +326,7 @@ async fn card_gif(
 ) -> Result<Response, ApiError> {
     let name = who(&app, token).await?;
     blocking(move || {
-        if g != app.study.generation()? || waiting(&app)? {
+        if g != app.study.generation()? || waiting(&app)?.is_some() {
             return Err(not_found());
         }
         let view = app.study.card_view(&name, g)?;
