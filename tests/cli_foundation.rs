@@ -59,65 +59,38 @@ fn random_writes_a_file_with_output() {
     assert_eq!(facevo::population::read_file(&path).unwrap().len(), 2);
 }
 
+/// `random -o x.jsonl` and `users -o x.jsonl` write JSON Lines (`users` wrote the text format
+/// into a file named `.jsonl`): the same individuals as the text file.
 #[test]
-fn random_writes_json_lines_for_a_jsonl_name() {
-    let dir = tmpdir("random-jsonl");
-    let (jsonl, tsv) = (dir.join("pop.jsonl"), dir.join("pop.tsv"));
-    for path in [&jsonl, &tsv] {
-        let args = [
-            "random",
-            "-n",
-            "3",
-            "--seed",
-            "4",
-            "-o",
-            path.to_str().unwrap(),
-        ];
-        assert!(facevo(&args, None).status.success());
-    }
-    let text = std::fs::read_to_string(&jsonl).unwrap();
-    assert_eq!(text.lines().count(), 3);
-    for line in text.lines() {
-        let v: serde_json::Value = serde_json::from_str(line).expect("each line is JSON");
-        assert_eq!(v["genes"].as_array().unwrap().len(), 134);
-    }
-    let read = |p: &std::path::Path| facevo::population::read_file(p).unwrap();
-    let (a, b) = (read(&jsonl), read(&tsv));
-    assert_eq!(a.len(), 3);
-    for (x, y) in a.iter().zip(&b) {
-        assert_eq!((&x.id, x.chromosome.genes()), (&y.id, y.chromosome.genes()));
-    }
-}
-
-/// `users -o x.jsonl` writes JSON Lines too, as `random` does (it wrote the text format into a
-/// file named `.jsonl`); the same users as the text file.
-#[test]
-fn users_writes_json_lines_for_a_jsonl_name() {
-    let dir = tmpdir("users-jsonl");
-    let (jsonl, tsv) = (dir.join("users.jsonl"), dir.join("users.tsv"));
-    for path in [&jsonl, &tsv] {
-        let args = [
-            "users",
-            "-n",
-            "4",
-            "--seed",
-            "2",
-            "-o",
-            path.to_str().unwrap(),
-        ];
-        assert!(facevo(&args, None).status.success());
-    }
-    let text = std::fs::read_to_string(&jsonl).unwrap();
-    assert_eq!(text.lines().count(), 4, "{text}");
-    for line in text.lines() {
-        let v: serde_json::Value = serde_json::from_str(line).expect("each line is JSON");
-        assert_eq!(v["genes"].as_array().unwrap().len(), 134);
-    }
-    let read = |p: &std::path::Path| facevo::population::read_file(p).unwrap();
-    let (a, b) = (read(&jsonl), read(&tsv));
-    assert_eq!(a.len(), 4);
-    for (x, y) in a.iter().zip(&b) {
-        assert_eq!((&x.id, x.chromosome.genes()), (&y.id, y.chromosome.genes()));
+fn random_and_users_write_json_lines_for_a_jsonl_name() {
+    for (command, count, seed) in [("random", 3, "4"), ("users", 4, "2")] {
+        let dir = tmpdir(&format!("{command}-jsonl"));
+        let (jsonl, tsv) = (dir.join("pop.jsonl"), dir.join("pop.tsv"));
+        for path in [&jsonl, &tsv] {
+            let n = count.to_string();
+            let args = [
+                command,
+                "-n",
+                &n,
+                "--seed",
+                seed,
+                "-o",
+                path.to_str().unwrap(),
+            ];
+            assert!(facevo(&args, None).status.success(), "{command}");
+        }
+        let text = std::fs::read_to_string(&jsonl).unwrap();
+        assert_eq!(text.lines().count(), count, "{command}: {text}");
+        for line in text.lines() {
+            let v: serde_json::Value = serde_json::from_str(line).expect("each line is JSON");
+            assert_eq!(v["genes"].as_array().unwrap().len(), 134);
+        }
+        let read = |p: &std::path::Path| facevo::population::read_file(p).unwrap();
+        let (a, b) = (read(&jsonl), read(&tsv));
+        assert_eq!(a.len(), count);
+        for (x, y) in a.iter().zip(&b) {
+            assert_eq!((&x.id, x.chromosome.genes()), (&y.id, y.chromosome.genes()));
+        }
     }
 }
 
