@@ -36,6 +36,11 @@ pub const LOWER_LID_DEPTH: f32 = 4.7;
 pub const MOUTH_HALF_WIDTH: f32 = 24.0;
 pub const MOUTH_SLIT_Y: f32 = -62.5;
 pub const MOUTH_SLIT_HALF_GAP: f32 = 1.1;
+/// The slit narrows over its last this many mm to [`MOUTH_SLIT_CORNER_SHARE`] of its gap, so
+/// that the lips meet in a point at the corners: a full-height rounded end showed as a dark
+/// notch (the lips' shaded inner walls) wherever the lips parted.
+const MOUTH_SLIT_TAPER: f32 = 8.0;
+const MOUTH_SLIT_CORNER_SHARE: f32 = 0.2;
 /// Back of the slit: it cuts through the lips into the mouth cavity behind.
 pub const MOUTH_SLIT_BACK_Z: f32 = 63.0;
 /// Mouth cavity inside the lips (an ellipsoid carved from the head). It reaches from just
@@ -497,15 +502,20 @@ fn lips(q: Vec3) -> f32 {
     smin(smin(upper, lower, 1.5), philtrum, 2.5)
 }
 
+/// Half the slit's height at horizontal offset `x` (full, then narrowing toward the corner).
+fn mouth_slit_half_gap(x: f32) -> f32 {
+    let narrowing = smoothstep(MOUTH_HALF_WIDTH - MOUTH_SLIT_TAPER, MOUTH_HALF_WIDTH, x);
+    MOUTH_SLIT_HALF_GAP * (1.0 - (1.0 - MOUTH_SLIT_CORNER_SHARE) * narrowing)
+}
+
 fn mouth_slit(q: Vec3) -> f32 {
-    let band = (q.y - mouth_slit_y(q.x)).abs() - MOUTH_SLIT_HALF_GAP;
+    // The gap changes by at most 0.17 mm per mm, so this stays a distance bound.
+    let end_gap = mouth_slit_half_gap(MOUTH_HALF_WIDTH);
+    let band = (q.y - mouth_slit_y(q.x)).abs() - mouth_slit_half_gap(q.x);
     // Round the slit's ends so the lips join smoothly at the corners.
-    let end = Vec2::new(
-        q.x - (MOUTH_HALF_WIDTH - MOUTH_SLIT_HALF_GAP),
-        band.max(0.0),
-    );
-    let ends = if q.x > MOUTH_HALF_WIDTH - MOUTH_SLIT_HALF_GAP {
-        end.length() - MOUTH_SLIT_HALF_GAP
+    let end = Vec2::new(q.x - (MOUTH_HALF_WIDTH - end_gap), band.max(0.0));
+    let ends = if q.x > MOUTH_HALF_WIDTH - end_gap {
+        end.length() - end_gap
     } else {
         band
     };
