@@ -17,6 +17,11 @@ CI = os.environ.get("CI") == "true"
 os.environ.setdefault("XDG_RUNTIME_DIR", tempfile.mkdtemp())
 
 
+class Interrupted(Exception):
+    """What the interrupt tests' SIGINT handlers raise (a KeyboardInterrupt would end the
+    pytest run)."""
+
+
 def need(condition: bool, why: str) -> None:
     """Skip when `condition` fails, except in CI where it is an error."""
     if not condition:

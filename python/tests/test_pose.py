@@ -1,9 +1,15 @@
 """Posing from Python, and the CLI's glTF export read by an independent reader."""
 
+import _thread
+import signal
+import threading
+import time
+
 import numpy as np
 import pytest
 
 import facevo
+from conftest import Interrupted
 
 
 def test_pose_gives_vertices_per_frame_and_faces():
@@ -18,6 +24,41 @@ def test_pose_gives_vertices_per_frame_and_faces():
     # Frame 0 is the neutral face (SPEC §3); the animation moves it later.
     assert np.allclose(verts[0], p.rest_vertices, atol=1e-6)
     assert not np.allclose(verts[len(verts) // 2], p.rest_vertices, atol=1e-4)
+
+
+def test_ctrl_c_stops_a_long_pose():
+    """An interrupt a quarter into a pose of about 1,700 frames ends the call with the handler's
+    exception within a few frames: well within half the pose's duration (measured just
+    before), where a pose that did not look would only end after the remaining three
+    quarters. Relative to that duration, so a slow machine does not change it."""
+    p = facevo.Poser()
+    c = facevo.Chromosome.random(7)
+    assert p.frame_count(c, frame_cap=300) > 1500
+    start = time.monotonic()
+    p.pose(c, frame_cap=300)
+    whole = time.monotonic() - start
+    times = {}
+
+    def stop(signum, frame):
+        times["handled"] = time.monotonic()
+        raise Interrupted()
+
+    def interrupt():
+        times["sent"] = time.monotonic()
+        _thread.interrupt_main()
+
+    before = signal.signal(signal.SIGINT, stop)
+    timer = threading.Timer(whole / 4, interrupt)
+    try:
+        timer.start()
+        with pytest.raises(Interrupted):
+            p.pose(c, frame_cap=300)
+    finally:
+        timer.cancel()
+        signal.signal(signal.SIGINT, before)
+    waited = times["handled"] - times["sent"]
+    assert waited < whole / 2, f"interrupt handled {waited:.2f} s after it came; pose {whole:.2f} s"
+    assert p.pose(facevo.Chromosome.neutral()).shape[0] == 1
 
 
 def test_the_neutral_chromosome_is_one_rest_frame():

@@ -11,6 +11,7 @@ import pytest
 from PIL import Image, ImageSequence
 
 import facevo
+from conftest import Interrupted
 
 SIZE = 48
 
@@ -87,10 +88,6 @@ def test_rendering_releases_the_gil(chromosome):
         ticks += 1
     t.join()
     assert ticks > 1000
-
-
-class Interrupted(Exception):
-    """What this test's SIGINT handler raises (a KeyboardInterrupt would end the pytest run)."""
 
 
 def test_ctrl_c_stops_a_long_render_and_the_renderer_goes_on(chromosome):
