@@ -761,7 +761,9 @@ fn check_sim_i(sim_i: f64) -> PyResult<()> {
     if (0.0..=1.0).contains(&sim_i) {
         Ok(())
     } else {
-        Err(err(format!("sim_i = {sim_i}: expected a number in [0, 1] (eq 5)")))
+        Err(err(format!(
+            "sim_i = {sim_i}: expected a number in [0, 1] (eq 5)"
+        )))
     }
 }
 
@@ -770,7 +772,11 @@ fn check_fitness(fitness: &[f64]) -> PyResult<()> {
     if fitness.is_empty() {
         return Err(err("fitness: empty, expected one value per individual"));
     }
-    match fitness.iter().enumerate().find(|(_, v)| !v.is_finite() || **v < 0.0) {
+    match fitness
+        .iter()
+        .enumerate()
+        .find(|(_, v)| !v.is_finite() || **v < 0.0)
+    {
         Some((i, v)) => Err(err(format!(
             "fitness[{i}] = {v}: expected a finite number ≥ 0 (eq 10 counts votes)"
         ))),
