@@ -3,9 +3,13 @@
 Under CI=true nothing skips: a missing binary or reader is a failure.
 """
 
+import _thread
 import os
+import signal
 import subprocess
 import tempfile
+import threading
+import time
 from pathlib import Path
 
 import pytest
@@ -18,8 +22,33 @@ os.environ.setdefault("XDG_RUNTIME_DIR", tempfile.mkdtemp())
 
 
 class Interrupted(Exception):
-    """What the interrupt tests' SIGINT handlers raise (a KeyboardInterrupt would end the
+    """What `seconds_to_interrupt`'s SIGINT handler raises (a KeyboardInterrupt would end the
     pytest run)."""
+
+
+def seconds_to_interrupt(call, after: float) -> float:
+    """Runs `call` with Ctrl-C (SIGINT) sent `after` seconds in, asserts that it ends with the
+    handler's exception, and returns how long after the signal the handler ran."""
+    times = {}
+
+    def stop(signum, frame):
+        times["handled"] = time.monotonic()
+        raise Interrupted()
+
+    def interrupt():
+        times["sent"] = time.monotonic()
+        _thread.interrupt_main()
+
+    before = signal.signal(signal.SIGINT, stop)
+    timer = threading.Timer(after, interrupt)
+    try:
+        timer.start()
+        with pytest.raises(Interrupted):
+            call()
+    finally:
+        timer.cancel()
+        signal.signal(signal.SIGINT, before)
+    return times["handled"] - times["sent"]
 
 
 def need(condition: bool, why: str) -> None:

@@ -1,15 +1,11 @@
 """Posing from Python, and the CLI's glTF export read by an independent reader."""
 
-import _thread
-import signal
-import threading
 import time
 
 import numpy as np
-import pytest
 
 import facevo
-from conftest import Interrupted
+from conftest import seconds_to_interrupt
 
 
 def test_pose_gives_vertices_per_frame_and_faces():
@@ -37,26 +33,7 @@ def test_ctrl_c_stops_a_long_pose():
     start = time.monotonic()
     p.pose(c, frame_cap=300)
     whole = time.monotonic() - start
-    times = {}
-
-    def stop(signum, frame):
-        times["handled"] = time.monotonic()
-        raise Interrupted()
-
-    def interrupt():
-        times["sent"] = time.monotonic()
-        _thread.interrupt_main()
-
-    before = signal.signal(signal.SIGINT, stop)
-    timer = threading.Timer(whole / 4, interrupt)
-    try:
-        timer.start()
-        with pytest.raises(Interrupted):
-            p.pose(c, frame_cap=300)
-    finally:
-        timer.cancel()
-        signal.signal(signal.SIGINT, before)
-    waited = times["handled"] - times["sent"]
+    waited = seconds_to_interrupt(lambda: p.pose(c, frame_cap=300), whole / 4)
     assert waited < whole / 2, f"interrupt handled {waited:.2f} s after it came; pose {whole:.2f} s"
     assert p.pose(facevo.Chromosome.neutral()).shape[0] == 1
 

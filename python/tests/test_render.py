@@ -11,7 +11,7 @@ import pytest
 from PIL import Image, ImageSequence
 
 import facevo
-from conftest import Interrupted
+from conftest import seconds_to_interrupt
 
 SIZE = 48
 
@@ -102,26 +102,7 @@ def test_ctrl_c_stops_a_long_render_and_the_renderer_goes_on(chromosome):
     start = time.monotonic()
     r.render(chromosome, frame_cap=30)
     whole = time.monotonic() - start
-    times = {}
-
-    def stop(signum, frame):
-        times["handled"] = time.monotonic()
-        raise Interrupted()
-
-    def interrupt():
-        times["sent"] = time.monotonic()
-        _thread.interrupt_main()
-
-    before = signal.signal(signal.SIGINT, stop)
-    timer = threading.Timer(whole / 4, interrupt)
-    try:
-        timer.start()
-        with pytest.raises(Interrupted):
-            r.render(chromosome, frame_cap=30)
-    finally:
-        timer.cancel()
-        signal.signal(signal.SIGINT, before)
-    waited = times["handled"] - times["sent"]
+    waited = seconds_to_interrupt(lambda: r.render(chromosome, frame_cap=30), whole / 4)
     assert waited < whole / 4, f"interrupt handled {waited:.2f} s after it came; render {whole:.2f} s"
     assert r.render(facevo.Chromosome.neutral()).shape == (1, 256, 256, 4)
 
