@@ -36,11 +36,16 @@ pub const LOWER_LID_DEPTH: f32 = 4.7;
 pub const MOUTH_HALF_WIDTH: f32 = 24.0;
 pub const MOUTH_SLIT_Y: f32 = -62.5;
 pub const MOUTH_SLIT_HALF_GAP: f32 = 1.1;
-/// The slit narrows over its last this many mm to [`MOUTH_SLIT_CORNER_SHARE`] of its gap, so
-/// that the lips meet in a point at the corners: a full-height rounded end showed as a dark
+/// Length (mm) over which the slit narrows toward each corner, to [`MOUTH_SLIT_CORNER_SHARE`]
+/// of its gap, so that the lips meet in a point: a full-height rounded end showed as a dark
 /// notch (the lips' shaded inner walls) wherever the lips parted.
 const MOUTH_SLIT_TAPER: f32 = 8.0;
+/// The slit's height at the corners, as a share of its full height.
 const MOUTH_SLIT_CORNER_SHARE: f32 = 0.2;
+/// Half the slit's height at the corner, which its rounded end takes as radius: what
+/// [`mouth_slit_half_gap`] gives there, written with the same operations (the narrowing is
+/// exactly 1 at the corner) so that the generated head keeps its bytes.
+const MOUTH_SLIT_END_HALF_GAP: f32 = MOUTH_SLIT_HALF_GAP * (1.0 - (1.0 - MOUTH_SLIT_CORNER_SHARE));
 /// Back of the slit: it cuts through the lips into the mouth cavity behind.
 pub const MOUTH_SLIT_BACK_Z: f32 = 63.0;
 /// Mouth cavity inside the lips (an ellipsoid carved from the head). It reaches from just
@@ -510,12 +515,14 @@ fn mouth_slit_half_gap(x: f32) -> f32 {
 
 fn mouth_slit(q: Vec3) -> f32 {
     // The gap changes by at most 0.17 mm per mm, so this stays a distance bound.
-    let end_gap = mouth_slit_half_gap(MOUTH_HALF_WIDTH);
     let band = (q.y - mouth_slit_y(q.x)).abs() - mouth_slit_half_gap(q.x);
     // Round the slit's ends so the lips join smoothly at the corners.
-    let end = Vec2::new(q.x - (MOUTH_HALF_WIDTH - end_gap), band.max(0.0));
-    let ends = if q.x > MOUTH_HALF_WIDTH - end_gap {
-        end.length() - end_gap
+    let end = Vec2::new(
+        q.x - (MOUTH_HALF_WIDTH - MOUTH_SLIT_END_HALF_GAP),
+        band.max(0.0),
+    );
+    let ends = if q.x > MOUTH_HALF_WIDTH - MOUTH_SLIT_END_HALF_GAP {
+        end.length() - MOUTH_SLIT_END_HALF_GAP
     } else {
         band
     };
@@ -549,4 +556,22 @@ fn polyline(q: Vec3, points: &[Vec3], radii: &[f32]) -> f32 {
         .zip(radii.windows(2))
         .map(|(p, r)| tapered_capsule(q, p[0], p[1], r[0], r[1]))
         .fold(f32::INFINITY, f32::min)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_slit_narrows_to_its_end_radius_at_the_corner() {
+        assert_eq!(mouth_slit_half_gap(0.0), MOUTH_SLIT_HALF_GAP);
+        assert_eq!(
+            mouth_slit_half_gap(MOUTH_HALF_WIDTH),
+            MOUTH_SLIT_END_HALF_GAP
+        );
+        let xs = (0..=48).map(|i| i as f32 * 0.5);
+        let gaps: Vec<f32> = xs.map(mouth_slit_half_gap).collect();
+        assert!(gaps.windows(2).all(|w| w[1] <= w[0]), "{gaps:?}");
+        assert!((MOUTH_SLIT_END_HALF_GAP - 0.2 * MOUTH_SLIT_HALF_GAP).abs() < 1e-6);
+    }
 }
