@@ -265,6 +265,63 @@ fn evolve_never_writes_over_its_users_file() {
     assert!(!dir.join("gen-001.tsv").exists(), "nothing written");
 }
 
+#[test]
+fn evolve_replaces_only_its_own_files_and_refuses_render_options_without_render() {
+    let dir = tmpdir("evolve-foreign");
+    let run = || {
+        facevo(&[
+            "evolve",
+            "-N",
+            "3",
+            "-G",
+            "2",
+            "-q",
+            "-o",
+            dir.to_str().unwrap(),
+        ])
+    };
+    ok(&run());
+    ok(&run());
+    for name in ["metrics.csv", "gen-002.tsv"] {
+        let path = dir.join(name);
+        let before = std::fs::read(dir.join("gen-001.tsv")).unwrap();
+        let saved = std::fs::read(&path).unwrap();
+        std::fs::write(&path, "a file of mine\n").unwrap();
+        let o = run();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{e}");
+        assert!(
+            e.contains(name) && e.contains("was not written by facevo evolve"),
+            "{e}"
+        );
+        assert_eq!(std::fs::read(&path).unwrap(), b"a file of mine\n");
+        assert_eq!(std::fs::read(dir.join("gen-001.tsv")).unwrap(), before);
+        std::fs::write(&path, saved).unwrap();
+    }
+    // Render options act only with --render: alone they are a usage error, not ignored.
+    for option in [["--size", "16"], ["--msaa", "1"], ["--frame-cap", "2"]] {
+        let o = facevo(
+            &[
+                &[
+                    "evolve",
+                    "-N",
+                    "3",
+                    "-G",
+                    "2",
+                    "-q",
+                    "-o",
+                    dir.to_str().unwrap(),
+                ][..],
+                &option,
+            ]
+            .concat(),
+        );
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{option:?}: {e}");
+        assert!(e.contains("--render"), "{e}");
+    }
+}
+
 /// An experiment into a folder of results made with other settings is refused; with the same
 /// settings the folder's other experiments' rows stay in `runs_above.csv`.
 #[test]

@@ -149,3 +149,38 @@ fn export_glb_writes_one_file_per_individual() {
     assert!(String::from_utf8_lossy(&r.stderr).contains("\"nobody\""));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn export_replaces_its_own_files_but_not_others_without_force() {
+    let dir = common::cli::fresh_dir("export", "foreign");
+    let pop = dir.join("pop.tsv");
+    let p = pop.to_str().unwrap();
+    common::cli::ok(facevo(&["random", "-n", "2", "--seed", "2", "-o", p]));
+    let out = dir.join("out");
+    let o = out.to_str().unwrap();
+    let export = |more: &[&str]| {
+        facevo(&[&["export", p, "-o", o, "--frame-cap", "1", "-q"][..], more].concat())
+    };
+    for (format, mine) in [("obj", "ind-002_0001.obj"), ("glb", "ind-002.glb")] {
+        // Twice: the second run replaces the first's files.
+        common::cli::ok(export(&["--format", format]));
+        common::cli::ok(export(&["--format", format]));
+        let theirs = out.join(mine);
+        let exported = std::fs::read(&theirs).unwrap();
+        std::fs::write(&theirs, "a file of mine\n").unwrap();
+        let others = common::cli::files(&out);
+        let r = export(&["--format", format]);
+        let e = common::cli::fails(&r);
+        assert!(
+            e.contains(mine) && e.contains("not a file facevo exported") && e.contains("--force"),
+            "{e}"
+        );
+        assert_eq!(
+            common::cli::files(&out),
+            others,
+            "{format}: nothing was written"
+        );
+        common::cli::ok(export(&["--format", format, "--force"]));
+        assert_eq!(std::fs::read(&theirs).unwrap(), exported);
+    }
+}

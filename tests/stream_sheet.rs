@@ -168,4 +168,30 @@ fn a_sheet_that_cannot_be_written_is_refused_before_rendering() {
     }
     assert!(!dir.join("no-such-folder").exists());
     assert!(!dir.join("new-folder").exists() && !png.exists());
+    // A sheet beyond a GIF's 65535 pixels a side: refused from its layout, before rendering.
+    let tall = dir.join("tall.gif");
+    let sixteen = dir.join("pop16.tsv");
+    assert!(
+        facevo(&["random", "-n", "16", "-o", sixteen.to_str().unwrap()])
+            .status
+            .success()
+    );
+    let out = facevo(&[
+        "sheet",
+        sixteen.to_str().unwrap(),
+        "-o",
+        tall.to_str().unwrap(),
+        "--size",
+        "16x4096",
+        "--columns",
+        "1",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("16x65728 sheet") && err.contains("--columns") && err.contains("--size"),
+        "{err}"
+    );
+    assert!(!err.contains("[1/16]"), "rendered before failing: {err}");
+    assert!(!tall.exists());
 }

@@ -575,6 +575,84 @@ fn outputs_are_checked_by_content_and_foreign_files_are_kept() {
 }
 
 #[test]
+fn files_facevo_did_not_write_are_replaced_only_with_force() {
+    let dir = fresh_dir("writes", "not-ours");
+    let pop = population(&dir, "pop.tsv", 3, "11", "ind");
+    let out = dir.join("out");
+    std::fs::create_dir_all(out.join("ind-002")).unwrap();
+    let mine = b"a file of mine\n";
+    let (gif, frame) = (out.join("ind-001.gif"), out.join("ind-002/frame_0001.png"));
+    std::fs::write(&gif, mine).unwrap();
+    std::fs::write(&frame, mine).unwrap();
+    let o = render(&[&pop], &out, &["--format", "gif,png"]);
+    if !gpu_available(&o) {
+        return;
+    }
+    // Those two individuals fail, naming the file; the third renders; nothing of the user's
+    // is replaced.
+    let e = fails(&o);
+    for path in [&gif, &frame] {
+        assert!(e.contains(s(path)), "{e}");
+    }
+    assert!(
+        e.contains("is not facevo's output") && e.contains("--force"),
+        "{e}"
+    );
+    assert_eq!(std::fs::read(&gif).unwrap(), mine);
+    assert_eq!(std::fs::read(&frame).unwrap(), mine);
+    assert!(
+        !out.join("ind-002/frame_0000.png").exists(),
+        "no frame renamed in"
+    );
+    assert!(out.join("ind-003.gif").exists());
+    assert_eq!(names(&manifest(&out)), ["ind-003"]);
+    ok(render(&[&pop], &out, &["--format", "gif,png", "--force"]));
+    assert_ne!(std::fs::read(&gif).unwrap(), mine);
+    assert_ne!(std::fs::read(&frame).unwrap(), mine);
+
+    // facevo's own outputs that no manifest records (a run killed between writing and
+    // recording them) hold the same bytes: replaced without force.
+    let before = files(&out);
+    std::fs::remove_file(out.join("manifest.json")).unwrap();
+    ok(render(&[&pop], &out, &["--format", "gif,png"]));
+    assert_eq!(files(&out), before);
+
+    // A population file at an output path is refused before anything renders.
+    let io = dir.join("io");
+    std::fs::create_dir_all(&io).unwrap();
+    let input = io.join("ind-001.gif");
+    std::fs::copy(&pop, &input).unwrap();
+    let e = fails(&render(&[&input], &io, &[]));
+    assert!(
+        e.contains("which this run reads") && e.contains("nothing was rendered"),
+        "{e}"
+    );
+    assert_eq!(std::fs::read(&input).unwrap(), std::fs::read(&pop).unwrap());
+
+    // Another population file with the same ids: refused, naming both, until forced.
+    let other = population(&dir, "other.tsv", 3, "12", "ind");
+    let before = files(&out);
+    let e = fails(&render(&[&other], &out, &["--format", "gif,png"]));
+    assert!(
+        e.contains("pop.tsv") && e.contains("other.tsv") && e.contains("--force"),
+        "{e}"
+    );
+    assert_eq!(files(&out), before);
+    ok(render(&[&other], &out, &["--format", "gif,png", "--force"]));
+    assert_ne!(files(&out), before);
+    // The same file name in a moved folder is the same population: no refusal.
+    let moved = dir.join("moved");
+    std::fs::create_dir_all(&moved).unwrap();
+    std::fs::rename(&other, moved.join("other.tsv")).unwrap();
+    let o = ok(render(
+        &[&moved.join("other.tsv")],
+        &out,
+        &["--format", "gif,png", "--json"],
+    ));
+    assert_eq!(summary(&o), (0, 3), "up to date");
+}
+
+#[test]
 fn two_renders_into_one_directory_share_one_manifest() {
     let dir = fresh_dir("writes", "two-runs");
     let a = population(&dir, "a.tsv", 3, "7", "a");

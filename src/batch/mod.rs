@@ -21,11 +21,13 @@ pub use manifest::{
     OutputRecord, RenderSettingsRecord, MANIFEST_OLDEST_VERSION, MANIFEST_VERSION,
 };
 pub use merge::{merge_shards, MergeReport};
-pub use outputs::{outputs_present, write_outputs, Encoding, Formats};
+pub use outputs::{outputs_present, write_outputs, Encoding, Existing, Formats};
 pub use plan::{
     check_outputs, find_inputs, is_reserved_name, plan, Job, PlanError, Shard,
     POPULATION_EXTENSIONS,
 };
 pub use request::BatchRequest;
-pub use run::{default_gpu_workers, run_batch, BatchError, Outcome, Progress, Silent, Summary};
-pub use sheet::{contact_sheet, LABEL_HEIGHT};
+pub use run::{
+    default_gpu_workers, run_batch, BatchError, Outcome, Progress, Silent, Summary, TakenOutputs,
+};
+pub use sheet::{contact_sheet, sheet_size, LABEL_HEIGHT};

@@ -102,17 +102,77 @@ pub struct Encoding {
     pub matte: [u8; 4],
 }
 
+/// What an individual's render may replace: the outputs the manifests recorded for its name
+/// before (under any settings), and with `force` any regular file at its output paths.
+#[derive(Clone, Copy, Debug)]
+pub struct Existing<'a> {
+    pub recorded: &'a [OutputRecord],
+    pub force: bool,
+}
+
+impl Existing<'_> {
+    /// Frames of format `ext` recorded in folder `name/`.
+    fn recorded_frames(&self, name: &str, ext: &str) -> usize {
+        let folder = format!("{name}/");
+        self.recorded
+            .iter()
+            .filter(|r| r.path == folder && r.format == ext)
+            .map(|r| r.frames as usize)
+            .max()
+            .unwrap_or(0)
+    }
+
+    fn records_file(&self, file: &str, ext: &str) -> bool {
+        self.recorded
+            .iter()
+            .any(|r| r.path == file && r.format == ext)
+    }
+}
+
+/// Refuses to replace a regular file at `dest` that no manifest records as facevo's output
+/// (a user's file at an output path), unless it holds exactly the bytes of `new` (`new_path`'s
+/// content when `new` is `None`): facevo's own output from a run killed between writing it and
+/// recording it, whose replacement loses nothing.
+fn refuse_unrecorded(dest: &Path, new: Option<&[u8]>, new_path: &Path) -> io::Result<()> {
+    let Ok(meta) = std::fs::symlink_metadata(dest) else {
+        return Ok(());
+    };
+    if !meta.is_file() {
+        // Not a regular file: `check_replaceable` names it.
+        return Ok(());
+    }
+    let same = match new {
+        Some(b) => meta.len() == b.len() as u64 && std::fs::read(dest).ok().as_deref() == Some(b),
+        None => {
+            std::fs::metadata(new_path).is_ok_and(|m| m.len() == meta.len())
+                && std::fs::read(dest).ok() == std::fs::read(new_path).ok()
+        }
+    };
+    if same {
+        return Ok(());
+    }
+    Err(io::Error::new(
+        io::ErrorKind::AlreadyExists,
+        format!(
+            "{} is not facevo's output (no manifest in its folder records it) and differs from what \
+             this render writes there; facevo does not replace it: move it away, or force the \
+             render (--force)",
+            dest.display()
+        ),
+    ))
+}
+
 /// Writes `frames` under `out_dir` as `name` in every chosen format; returns one record per
-/// format. `previous` are the outputs the manifests recorded for `name` before (under any
-/// settings): frames of a sequence they list beyond the new frame count are removed; nothing
-/// else in a frame folder is ever touched. `inject_failure` makes the write fail half-way (tests of
-/// crash safety). Errors name the file.
+/// format. Of what is at the output paths, only `existing` may be replaced: frames of a
+/// sequence it records beyond the new frame count are removed; nothing else in a frame folder
+/// is ever touched. `inject_failure` makes the write fail half-way (tests of crash safety).
+/// Errors name the file.
 pub fn write_outputs(
     out_dir: &Path,
     name: &str,
     frames: &[Frame],
     encoding: Encoding,
-    previous: &[OutputRecord],
+    existing: Existing,
     inject_failure: bool,
 ) -> io::Result<Vec<OutputRecord>> {
     let Encoding {
@@ -153,6 +213,9 @@ pub fn write_outputs(
         .map_err(io::Error::other)?;
         let file = format!("{name}.{format}");
         let path = out_dir.join(&file);
+        if !existing.force && !existing.records_file(&file, format) {
+            refuse_unrecorded(&path, Some(&bytes), &path)?;
+        }
         crate::fsutil::write_atomic_with(&path, |f| {
             if inject_failure {
                 f.write_all(&bytes[..bytes.len() / 2])?;
@@ -170,13 +233,24 @@ pub fn write_outputs(
     }
     let exts = formats.sequences();
     if !exts.is_empty() {
-        let hashes = write_sequence(&target, frames, &exts, inject_failure)?;
+        // Per format, the frames facevo may replace without comparing them.
+        let replaceable: Vec<usize> = exts
+            .iter()
+            .map(|ext| {
+                if existing.force {
+                    usize::MAX
+                } else {
+                    existing.recorded_frames(name, ext)
+                }
+            })
+            .collect();
+        let hashes = write_sequence(&target, frames, &exts, &replaceable, inject_failure)?;
         for (ext, (bytes, sha)) in exts.iter().zip(hashes) {
             records.push(record(ext, format!("{name}/"), bytes, sha));
         }
         // Frames this name had before, of a format written now, beyond the new count: they
         // were facevo's and recorded, and are stale now.
-        for old in previous.iter().filter(|r| r.path.ends_with('/')) {
+        for old in existing.recorded.iter().filter(|r| r.path.ends_with('/')) {
             if !exts.contains(&old.format.as_str()) {
                 continue;
             }
@@ -193,12 +267,15 @@ pub fn write_outputs(
 
 /// Writes a frame sequence into folder `target` (created if missing): all frames go to a
 /// temporary folder beside it first, then each file is renamed into `target`, replacing only
-/// the frame files of the same names. Other files in `target` are kept. Returns per extension
-/// (bytes, SHA-256 of the frames concatenated).
+/// the frame files of the same names: per extension the first `replaceable[k]` frames, and
+/// others only where they hold the same bytes ([`refuse_unrecorded`], checked for every frame
+/// before any is renamed). Other files in `target` are kept. Returns per extension (bytes,
+/// SHA-256 of the frames concatenated).
 fn write_sequence(
     target: &Path,
     frames: &[Frame],
     exts: &[&str],
+    replaceable: &[usize],
     inject_failure: bool,
 ) -> io::Result<Vec<(u64, String)>> {
     use sha2::{Digest, Sha256};
@@ -235,6 +312,9 @@ fn write_sequence(
                 f.sync_data().map_err(|e| named(&p, e))?;
                 sums[k].0 += b.len() as u64;
                 sums[k].1.update(&b);
+                if i >= replaceable[k] {
+                    refuse_unrecorded(&target.join(&file), None, &p)?;
+                }
                 files.push(file);
             }
             if inject_failure {

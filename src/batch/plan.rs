@@ -171,7 +171,7 @@ pub fn is_reserved_name(name: &str) -> bool {
 /// of `a` and `a.gif/` the frame folder of id `a.gif`), and what already exists at an output
 /// path must be what facevo writes there (a regular file for an animation file, a real folder
 /// for frames, a regular file for the manifest and journal): a symlink, device or FIFO is not
-/// replaced.
+/// replaced, nor one of the population files read.
 /// Every problem is listed (up to 50).
 pub fn check_outputs(
     jobs: &[Job],
@@ -182,6 +182,8 @@ pub fn check_outputs(
     use std::collections::HashMap;
     let mut problems = Vec::new();
     let mut taken: HashMap<String, String> = HashMap::new();
+    let mut sources: Vec<&Path> = jobs.iter().map(|j| j.source.as_path()).collect();
+    sources.dedup();
     let describe = |path: &str, is_file: bool, job: &Job| -> String {
         if is_file {
             let ext = path.rsplit('.').next().unwrap_or_default();
@@ -242,6 +244,17 @@ pub fn check_outputs(
             }
             let on_disk = out_dir.join(&path);
             if let Ok(m) = std::fs::symlink_metadata(&on_disk) {
+                if let Some(input) = sources
+                    .iter()
+                    .find(|s| crate::fsutil::same_file(&on_disk, s))
+                {
+                    problems.push(format!(
+                        "{what}: that is the population file {}, which this run reads; facevo \
+                         does not write over its input (move the file, or render elsewhere)",
+                        input.display()
+                    ));
+                    continue;
+                }
                 let fine = if is_file { m.is_file() } else { m.is_dir() };
                 if !fine {
                     problems.push(format!(

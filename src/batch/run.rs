@@ -3,7 +3,7 @@
 
 use super::journal::{journal_path, Journal};
 use super::manifest::settings_diff;
-use super::outputs::{outputs_present, write_outputs, Encoding};
+use super::outputs::{outputs_present, write_outputs, Encoding, Existing};
 use super::plan::check_outputs;
 use super::request::BatchRequest;
 use super::{
@@ -91,6 +91,10 @@ pub enum BatchError {
         others: usize,
         example: String,
     },
+    /// Outputs recorded for an individual of another population file (the same ids): a run
+    /// does not replace them without force.
+    #[error(transparent)]
+    Taken(Box<TakenOutputs>),
     /// A manifest in the output directory (the run's or a shard's) that is not facevo's, or is
     /// from a newer facevo: it is never replaced, not even by a forced run.
     #[error(
@@ -98,6 +102,32 @@ pub enum BatchError {
          away, or render into another directory"
     )]
     UnreadableManifest(super::ManifestError),
+}
+
+/// [`BatchError::Taken`]: the first output of another population's individual this run would
+/// replace, and how many there are.
+#[derive(Debug, thiserror::Error)]
+#[error(
+    "{dir}/{name}: the output of {id:?} from {file} (line {line}) would be replaced by \
+     {new_id:?} from {new_file} (line {new_line}){}; facevo does not replace another \
+     population's outputs: give the individuals other ids, render into another directory, or \
+     force the render",
+    match count - 1 {
+        0 => String::new(),
+        1 => ", and 1 more output of another population".into(),
+        n => format!(", and {n} more outputs of other populations"),
+    }
+)]
+pub struct TakenOutputs {
+    pub dir: String,
+    pub name: String,
+    pub id: String,
+    pub file: String,
+    pub line: usize,
+    pub new_id: String,
+    pub new_file: String,
+    pub new_line: usize,
+    pub count: usize,
 }
 
 /// The run's manifest, if any: one that is not facevo's or too new is
@@ -125,25 +155,47 @@ fn io_error(path: &Path) -> impl Fn(std::io::Error) -> BatchError + '_ {
     }
 }
 
-/// What the manifests in `dir` (whole and shard manifests) recorded: the entries rendered with
-/// `settings` (a rerun may skip them), and per output name every output recorded under any
-/// settings (the frames of a sequence beyond a re-render's count are stale, whichever settings
-/// made them).
-fn previous_entries(
-    dir: &Path,
-    settings: &RenderSettingsRecord,
-) -> Result<(Manifest, HashMap<String, Vec<OutputRecord>>), BatchError> {
-    let mut same = Manifest::new(settings.clone());
-    let mut recorded: HashMap<String, Vec<OutputRecord>> = HashMap::new();
+/// What the manifests in `dir` (whole and shard manifests) recorded.
+struct Previous {
+    /// The entries rendered with this run's settings (a rerun may skip them).
+    same: Manifest,
+    /// Per output name, every output recorded under any settings (the frames of a sequence
+    /// beyond a re-render's count are stale, whichever settings made them).
+    recorded: HashMap<String, Vec<OutputRecord>>,
+    /// Per output name, the individual it was rendered from: (id, population file, line).
+    sources: HashMap<String, (String, String, usize)>,
+}
+
+fn previous_entries(dir: &Path, settings: &RenderSettingsRecord) -> Result<Previous, BatchError> {
+    let mut previous = Previous {
+        same: Manifest::new(settings.clone()),
+        recorded: HashMap::new(),
+        sources: HashMap::new(),
+    };
     for (_, m) in read_manifests(dir, "manifest").map_err(unreadable)? {
         for e in &m.individuals {
-            (recorded.entry(e.name.clone()).or_default()).extend(e.outputs.iter().cloned());
+            (previous.recorded.entry(e.name.clone()).or_default())
+                .extend(e.outputs.iter().cloned());
+            previous
+                .sources
+                .entry(e.name.clone())
+                .or_insert_with(|| (e.id.clone(), e.source.clone(), e.line));
         }
         if &m.settings == settings {
-            same.upsert(m.individuals);
+            previous.same.upsert(m.individuals);
         }
     }
-    Ok((same, recorded))
+    Ok(previous)
+}
+
+/// Whether population file `recorded` (as a manifest names it) is `now`'s: the same path, or
+/// the same file name where the two cannot be told apart as different existing files (a
+/// session or output folder moved, or copied to another machine, keeps its file names).
+fn same_source(recorded: &str, now: &Path) -> bool {
+    let old = Path::new(recorded);
+    old == now
+        || (old.file_name() == now.file_name()
+            && (!old.exists() || !now.exists() || crate::fsutil::same_file(old, now)))
 }
 
 /// GPU workers when the user names none: one per core, at most 4. On two cores two workers
@@ -263,7 +315,33 @@ pub fn run_batch(
         _ => Manifest::new(settings.clone()),
     };
     remove_stale_temporaries(out, &mine, &manifest_name)?;
-    let (previous, mut recorded) = previous_entries(out, settings)?;
+    let Previous {
+        same: previous,
+        mut recorded,
+        sources,
+    } = previous_entries(out, settings)?;
+    // Outputs of another population's individual (two files with the same ids) are not
+    // replaced without force.
+    if !config.force {
+        let taken: Vec<(&Job, &(String, String, usize))> = mine
+            .iter()
+            .filter_map(|j| Some((*j, sources.get(&j.name)?)))
+            .filter(|(j, (_, source, _))| !same_source(source, &j.source))
+            .collect();
+        if let Some(&(job, (id, source, line))) = taken.first() {
+            return Err(BatchError::Taken(Box::new(TakenOutputs {
+                dir: out.display().to_string(),
+                name: job.name.clone(),
+                id: id.clone(),
+                file: source.clone(),
+                line: *line,
+                new_id: job.id.clone(),
+                new_file: job.source.display().to_string(),
+                new_line: job.line,
+                count: taken.len(),
+            })));
+        }
+    }
     journal.start(settings)?;
     let mut summary = Summary {
         manifest: manifest_path.clone(),
@@ -368,7 +446,10 @@ pub fn run_batch(
                                     fps: animation.fps,
                                     matte,
                                 },
-                                previous,
+                                Existing {
+                                    recorded: previous,
+                                    force: config.force,
+                                },
                                 inject,
                             )
                             .map(|outputs| {

@@ -7,6 +7,17 @@ use font8x8::UnicodeFonts;
 /// Height in pixels of the label strip under each cell (8-pixel glyphs, padded).
 pub const LABEL_HEIGHT: u32 = 12;
 
+/// The size (width, height) of the sheet [`contact_sheet`] makes of `cells` animations of
+/// `cell_width`×`cell_height` in `columns`, known before anything is rendered.
+pub fn sheet_size(cells: usize, columns: u32, cell_width: u32, cell_height: u32) -> (u64, u64) {
+    let columns = u64::from(columns.clamp(1, cells.max(1).min(u32::MAX as usize) as u32));
+    let rows = (cells as u64).div_ceil(columns);
+    (
+        columns * u64::from(cell_width),
+        rows * (u64::from(cell_height) + u64::from(LABEL_HEIGHT)),
+    )
+}
+
 /// Lays out `cells` (each an animation: frames of one size, with its label) in a grid of
 /// `columns`. The sheet lasts as long as the longest animation; shorter ones hold their last
 /// frame. Labels are drawn in dark grey on `background`, clipped to the cell width.
@@ -20,8 +31,8 @@ pub fn contact_sheet(
     };
     let (cw, ch) = (first.width, first.height);
     let columns = columns.clamp(1, cells.len().max(1) as u32);
-    let rows = (cells.len() as u32).div_ceil(columns);
-    let (w, h) = (columns * cw, rows * (ch + LABEL_HEIGHT));
+    let (w, h) = sheet_size(cells.len(), columns, cw, ch);
+    let (w, h) = (w as u32, h as u32);
     let length = cells.iter().map(|(_, f)| f.len()).max().unwrap_or(0);
     let mut blank = vec![0u8; (4 * w * h) as usize];
     for px in blank.chunks_exact_mut(4) {

@@ -513,7 +513,9 @@ pub fn run_render(
     let mut progress = BatchProgress::new(quiet);
     let summary = run_batch(jobs, &mut renderers, request, &mut progress)
         .map_err(|e| match e {
-            BatchError::Conflict { .. } => anyhow::anyhow!("{e} (--force)"),
+            BatchError::Conflict { .. } | BatchError::Taken(_) => {
+                anyhow::anyhow!("{e} (--force)")
+            }
             e => e.into(),
         })
         .with_context(|| format!("rendering into {}", out.display()))?;

@@ -73,6 +73,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
         facevo::fsutil::check_replaceable(path)
             .and_then(|()| facevo::fsutil::refuse_overwriting_inputs(path, &inputs, &[]))
             .with_context(|| format!("cannot write {} (nothing was written)", path.display()))?;
+        refuse_foreign(path)?;
     }
     let rig = if args.render {
         // The render folder too: something else in its place would stop the run after the
@@ -104,8 +105,9 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
             .map(|(i, c)| Individual::new(format!("g{t:03}-{:02}", i + 1), c.clone()))
             .collect();
         let mut header = format!(
-            "facevo evolve --operator {} --seed {}: generation {t} of {g_total}, users: {source}\n\
+            "{}--operator {} --seed {}: generation {t} of {g_total}, users: {source}\n\
              simI {:.4}, div {:.4}, thresholds thc {:.4} thv {:.4}",
+            &GENERATION_HEADER[2..],
             op.name(),
             args.seed,
             g.metrics.sim_i,
@@ -130,7 +132,7 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
     if let Some(e) = failure {
         return Err(e);
     }
-    let mut csv = String::from("generation,mean_f,max_f,sim_i,div,total_saves,total_collects\n");
+    let mut csv = format!("{METRICS_HEADER}\n");
     for m in &metrics {
         let _ = writeln!(
             csv,
@@ -165,6 +167,35 @@ pub fn run(args: EvolveArgs) -> anyhow::Result<ExitCode> {
         return run_render(&jobs, &request, &rig, workers, args.quiet.quiet, false);
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The first line of `metrics.csv`.
+const METRICS_HEADER: &str = "generation,mean_f,max_f,sim_i,div,total_saves,total_collects";
+
+/// How every generation file `evolve` writes begins.
+const GENERATION_HEADER: &str = "# facevo evolve ";
+
+/// Refuses to replace a file at `path` that an earlier `evolve` did not write (its generation
+/// files and metrics begin with their own header lines): a user's file of the same name.
+fn refuse_foreign(path: &std::path::Path) -> anyhow::Result<()> {
+    use std::io::Read;
+    let Ok(mut file) = std::fs::File::open(path) else {
+        return Ok(());
+    };
+    let want = if path.extension().is_some_and(|e| e == "csv") {
+        METRICS_HEADER
+    } else {
+        GENERATION_HEADER
+    };
+    let mut head = vec![0u8; want.len()];
+    if file.read_exact(&mut head).is_ok() && head == want.as_bytes() {
+        return Ok(());
+    }
+    anyhow::bail!(
+        "{} was not written by facevo evolve (it does not begin with {want:?}); facevo does not \
+         replace it (nothing was written): move it away, or write elsewhere with -o",
+        path.display()
+    )
 }
 
 /// An earlier run into `dir` with more generations left `gen-NNN.tsv` (and `render/gen-NNN/`)

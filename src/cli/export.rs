@@ -3,7 +3,10 @@
 
 use super::common::{find_individual, AnimationOpts, QuietOpt, RigOpt};
 use anyhow::Context;
-use facevo::pose::{export_frames, export_glb, Poser};
+use facevo::pose::{
+    export_frames, export_glb, frame_file_name, glb_file_name, is_exported_glb, is_exported_obj,
+    Poser,
+};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -54,6 +57,10 @@ pub struct ExportArgs {
     /// Only this frame (0 = the neutral face); default: every frame. OBJ only.
     #[arg(long)]
     pub frame: Option<u32>,
+    /// Replace files at the output paths that facevo did not export (its own exports are
+    /// replaced anyway).
+    #[arg(long)]
+    pub force: bool,
     #[command(flatten)]
     pub rig: RigOpt,
     #[command(flatten)]
@@ -89,6 +96,39 @@ pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
                     ind.id, timing.frame_cap
                 ))
             })?;
+        }
+    }
+    // What is at the output paths must be facevo's own export, checked before the first file
+    // is written.
+    if !args.force {
+        let mut foreign = Vec::new();
+        for (ind, anim) in chosen.iter().zip(&anims) {
+            let paths: Vec<PathBuf> = match args.format {
+                ExportFormat::Glb => vec![args.output.join(glb_file_name(&ind.id))],
+                ExportFormat::Obj => args
+                    .frame
+                    .map_or(0..=anim.frame_count() - 1, |f| f..=f)
+                    .map(|f| args.output.join(frame_file_name(&ind.id, f)))
+                    .collect(),
+            };
+            foreign.extend(paths.into_iter().filter(|p| {
+                p.exists()
+                    && !match args.format {
+                        ExportFormat::Glb => is_exported_glb(p),
+                        ExportFormat::Obj => is_exported_obj(p),
+                    }
+            }));
+        }
+        if let Some(first) = foreign.first() {
+            anyhow::bail!(
+                "{} is not a file facevo exported{}; facevo does not replace it (nothing was \
+                 written): move it away, export elsewhere with -o, or replace it with --force",
+                first.display(),
+                match foreign.len() {
+                    1 => String::new(),
+                    n => format!(" (nor are {} more at this export's paths)", n - 1),
+                }
+            );
         }
     }
     super::common::create_dir(&args.output)?;

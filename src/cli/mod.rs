@@ -73,7 +73,18 @@ impl Cli {
             })
             .mut_subcommands(negative_values)
         }
-        let mut cmd = negative_values(Cli::command());
+        // `evolve`'s render options act only with --render: given without it they are a
+        // usage error, not silently ignored.
+        let render_options: Vec<clap::Id> =
+            <common::RenderOpts as clap::Args>::augment_args(clap::Command::new("render"))
+                .get_arguments()
+                .map(|a| a.get_id().clone())
+                .collect();
+        let mut cmd = negative_values(Cli::command()).mut_subcommand("evolve", |evolve| {
+            render_options
+                .iter()
+                .fold(evolve, |c, id| c.mut_arg(id, |a| a.requires("render")))
+        });
         let mut matches = cmd.try_get_matches_from_mut(argv)?;
         Cli::from_arg_matches_mut(&mut matches).map_err(|e| e.format(&mut cmd))
     }

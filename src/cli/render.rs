@@ -50,9 +50,10 @@ pub struct RenderArgs {
     /// GPU workers, each with its own renderer (default: one per core, at most 4).
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..=64))]
     pub gpu_workers: Option<u16>,
-    /// Re-render outputs that are already up to date, and replace a manifest made with other
+    /// Re-render outputs that are already up to date; replace a manifest made with other
     /// settings even when it lists outputs this run does not render (they stay on disk, no
-    /// longer recorded).
+    /// longer recorded), files at output paths that facevo did not write, and the outputs of
+    /// another population file's individuals of the same ids.
     #[arg(long)]
     pub force: bool,
     /// Render only shard I of N (by id hash); shards never overlap and together make the whole.

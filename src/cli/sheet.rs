@@ -4,9 +4,9 @@ use super::common::{demo_population, QuietOpt, RenderOpts};
 use super::output::write_output;
 use super::progress::BatchProgress;
 use anyhow::Context;
-use facevo::batch::contact_sheet;
+use facevo::batch::{contact_sheet, sheet_size};
 use facevo::batch::{Outcome, Progress};
-use facevo::encode::{gif_bytes, GifOptions};
+use facevo::encode::{gif_bytes, GifOptions, GIF_MAX_SIDE};
 use facevo::population::read_file;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -68,6 +68,21 @@ pub fn run(args: SheetArgs) -> anyhow::Result<ExitCode> {
         Some(f) => read_file(f)?,
         None => demo_population(),
     };
+    // The sheet's size is known before anything renders: a GIF too large for its 16-bit sizes
+    // is refused now, not after every cell.
+    let look = args.rendering.look.settings();
+    let (w, h) = sheet_size(inds.len(), args.columns, look.width, look.height);
+    if w > u64::from(GIF_MAX_SIDE) || h > u64::from(GIF_MAX_SIDE) {
+        return Err(super::common::usage_error(format!(
+            "{}: {} cells in rows of {} (--columns) at {}x{} make a {w}x{h} sheet, beyond a \
+             GIF's {GIF_MAX_SIDE} pixels a side: choose other --columns or a smaller --size",
+            args.output.display(),
+            inds.len(),
+            args.columns.min(inds.len().max(1) as u32),
+            look.width,
+            look.height
+        )));
+    }
     let mut renderer = args.rendering.renderer_for(&rig)?;
     let animation = args.rendering.animation.settings();
     let mut progress = BatchProgress::new(args.quiet.quiet);

@@ -41,6 +41,9 @@ impl GifOptions {
     }
 }
 
+/// The widest and tallest GIF: its sizes are 16-bit.
+pub const GIF_MAX_SIDE: u32 = u16::MAX as u32;
+
 /// Delay of frame `k` in centiseconds.
 fn delay_cs(k: usize, fps: f32) -> u16 {
     frame_ticks(k, fps, 100).min(u16::MAX as u32) as u16
@@ -54,10 +57,10 @@ pub fn encode_gif<W: Write>(
 ) -> Result<(), EncodeError> {
     let (w, h) = check_frames("GIF", frames)?;
     check_fps("GIF", options.fps, 50.0)?;
-    if w > u16::MAX as u32 || h > u16::MAX as u32 {
+    if w > GIF_MAX_SIDE || h > GIF_MAX_SIDE {
         return Err(EncodeError::Input {
             format: "GIF",
-            problem: format!("{w}x{h} exceeds GIF's 65535 pixels a side"),
+            problem: format!("{w}x{h} exceeds GIF's {GIF_MAX_SIDE} pixels a side"),
         });
     }
     let flat: Vec<Frame>;

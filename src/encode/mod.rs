@@ -16,7 +16,7 @@ mod y4m;
 
 pub use self::apng::{apng_bytes, encode_apng, APNG_MAX_FPS};
 pub use self::exr::{encode_exr, exr_bytes};
-pub use self::gif::{encode_gif, gif_bytes, GifOptions};
+pub use self::gif::{encode_gif, gif_bytes, GifOptions, GIF_MAX_SIDE};
 pub use self::gif_decode::{decode_gif, DecodedGif};
 pub use self::png::{encode_png, png_bytes, png_sequence_name};
 pub use self::webp::{encode_webp, webp_bytes, WEBP_MAX_FPS};

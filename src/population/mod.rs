@@ -90,8 +90,9 @@ fn format_problems(file: &str, problems: &[Problem], more: usize) -> String {
 ///
 /// Read line by line, so that endless input ends in an error instead of filling memory: a
 /// line longer than [`MAX_READ_LINE_BYTES`] (`/dev/zero`) stops the reading there, and so do
-/// [`parse::STOP_AFTER_PROBLEMS`] problems (`yes |`) and more than [`MAX_INDIVIDUALS`]
-/// individuals.
+/// [`parse::STOP_AFTER_PROBLEMS`] problems (`yes |`), more than [`MAX_INDIVIDUALS`]
+/// individuals and more than [`LINES_PER_INDIVIDUAL`] lines per individual allowed (an endless
+/// stream of comments).
 pub fn read_file(path: &Path) -> Result<Vec<Individual>, PopulationError> {
     let name = path.display().to_string();
     let io_err = |source| PopulationError::Io {
@@ -110,6 +111,10 @@ pub fn read_file(path: &Path) -> Result<Vec<Individual>, PopulationError> {
 /// The most individuals [`read_file`] reads from one file (about 1 GB in memory), so an
 /// endless stream of valid lines ends too.
 pub const MAX_INDIVIDUALS: usize = 1_000_000;
+
+/// Lines [`read_file`] reads per individual it allows, comments and blank lines included
+/// (4 000 000 in all), so an endless stream of comments ends too.
+pub const LINES_PER_INDIVIDUAL: usize = 4;
 
 /// The longest line [`read_file`] reads, comment included: four times [`MAX_LINE_BYTES`],
 /// room for long comments.
@@ -152,6 +157,17 @@ fn read_lines(
                 n,
                 format!("not UTF-8 text (byte {} of the line)", e.valid_up_to() + 1),
             ),
+        }
+        if n > max_individuals * LINES_PER_INDIVIDUAL {
+            parser.stopped(
+                n,
+                format!(
+                    "more than {} lines (comments and blank lines included): expected at most \
+                     that many in one file; stopped reading here",
+                    max_individuals * LINES_PER_INDIVIDUAL
+                ),
+            );
+            break;
         }
         if parser.individual_count() > max_individuals {
             parser.stopped(
@@ -302,6 +318,20 @@ mod tests {
             e.contains("dup:line 1001: stopped reading here after 1000 problems"),
             "{e}"
         );
+        // Endless blank lines or comments (no individual, no problem) stop at the line limit.
+        for (reader, name) in [
+            (Box::new(io::repeat(b'\n')) as Box<dyn io::Read>, "blank"),
+            (
+                Box::new(io::Cursor::new(b"# a comment\n".repeat(1000))),
+                "comments",
+            ),
+        ] {
+            let e = text(read_lines(io::BufReader::new(reader), name, 10).unwrap());
+            assert!(
+                e.contains(&format!("{name}:line 41: more than 40 lines")) && e.contains("stopped"),
+                "{e}"
+            );
+        }
     }
 
     fn sample(n: usize) -> Vec<Individual> {

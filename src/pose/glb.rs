@@ -45,6 +45,36 @@ pub fn glb_file_name(id: &str) -> String {
     format!("{id}.glb")
 }
 
+/// The generator a glTF facevo writes names (`facevo VERSION`).
+fn generator() -> String {
+    format!("facevo {}", env!("CARGO_PKG_VERSION"))
+}
+
+/// Whether the file at `path` is a glTF binary facevo wrote (its asset's generator is
+/// facevo, of any version): what a later export may replace.
+pub fn is_exported_glb(path: &Path) -> bool {
+    use std::io::Read;
+    let Ok(mut file) = std::fs::File::open(path) else {
+        return false;
+    };
+    let mut header = [0u8; 20];
+    if file.read_exact(&mut header).is_err() || &header[..4] != b"glTF" || &header[16..] != b"JSON"
+    {
+        return false;
+    }
+    let length = u32::from_le_bytes([header[12], header[13], header[14], header[15]]);
+    let mut json = Vec::new();
+    if file
+        .take(u64::from(length).min(64 << 20))
+        .read_to_end(&mut json)
+        .is_err()
+    {
+        return false;
+    }
+    let needle = b"\"generator\":\"facevo ";
+    json.windows(needle.len()).any(|w| w == needle)
+}
+
 /// Writes [`glb_bytes`] to `dir/{id}.glb` atomically; returns the path. `dir` must exist.
 pub fn export_glb(
     anim: &Animation<'_>,
@@ -383,7 +413,7 @@ pub fn glb_bytes(anim: &Animation<'_>, id: &str, fps: f32) -> Result<Vec<u8>, Ex
     let mut b = Builder {
         root: json::Root {
             asset: json::Asset {
-                generator: Some(format!("facevo {}", env!("CARGO_PKG_VERSION"))),
+                generator: Some(generator()),
                 ..Default::default()
             },
             ..Default::default()

@@ -14,8 +14,10 @@ mod rotation;
 mod targets;
 
 pub use animation::{frame_targets, Animation};
-pub use glb::{export_glb, glb_bytes, glb_file_name};
-pub use obj::{check_frame, export_frames, write_obj, ExportError};
+pub use glb::{export_glb, glb_bytes, glb_file_name, is_exported_glb};
+pub use obj::{
+    check_frame, export_frames, frame_file_name, is_exported_obj, write_obj, ExportError,
+};
 pub use poser::{PoseError, Poser};
 pub use rotation::{gaze_rotation, head_rotation, lid_rotation_deg};
 pub use targets::{key_points_of, PoseTargets};

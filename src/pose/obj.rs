@@ -44,6 +44,20 @@ pub fn frame_file_name(id: &str, frame: u32) -> String {
     format!("{id}_{frame:04}.obj")
 }
 
+/// Whether the file at `path` is an OBJ frame [`export_frames`] wrote (its first line is the
+/// comment it writes): what a later export may replace.
+pub fn is_exported_obj(path: &Path) -> bool {
+    use std::io::Read;
+    let mut head = [0u8; EXPORT_COMMENT.len()];
+    std::fs::File::open(path)
+        .and_then(|mut f| f.read_exact(&mut head))
+        .is_ok()
+        && head == EXPORT_COMMENT.as_bytes()
+}
+
+/// How [`export_frames`] begins each file (after `# `).
+const EXPORT_COMMENT: &str = "# facevo: individual ";
+
 /// Whether `anim` has frame `frame` (0 is the neutral face).
 pub fn check_frame(anim: &Animation<'_>, frame: u32) -> Result<(), ExportError> {
     let last = anim.frame_count() - 1;
@@ -76,7 +90,10 @@ pub fn export_frames(
     for f in frames {
         anim.pose_into(f, &mut mesh);
         text.clear();
-        let comment = [format!("facevo: individual {id}, frame {f} of 0..={last}")];
+        let comment = [format!(
+            "{}{id}, frame {f} of 0..={last}",
+            &EXPORT_COMMENT[2..]
+        )];
         write_obj(&mesh, &comment, &mut text).expect("writing to memory");
         let path = dir.join(frame_file_name(id, f));
         crate::fsutil::write_atomic(&path, &text).map_err(|source| ExportError::Io {
