@@ -3,7 +3,7 @@
 //! a panic, a silent misreading or a partial write. No GPU needed.
 
 mod common;
-use common::cli::{arg as s, corpus_file, facevo, fails, fresh_dir, ok, stderr};
+use common::cli::{arg as s, corpus_file, facevo, fails, fresh_dir, gpu_available, ok, stderr};
 use facevo::timeline::AnimationSettings;
 
 use std::path::{Path, PathBuf};
@@ -614,7 +614,9 @@ fn rig_template_of_a_head_without_eyeballs_writes_a_rig_without_eyes_that_poses(
 
 use facevo::session::{OperatorSettings, Session, SessionRender, SessionSettings};
 
-fn session(name: &str) -> (Session, PathBuf) {
+/// A session of 6 individuals at 32² with its first generation rendered (ratings need the
+/// animations people saw), or `None` without a Vulkan adapter (a failure under `CI=true`).
+fn session(name: &str) -> Option<(Session, PathBuf)> {
     let dir = std::env::temp_dir().join(format!(
         "facevo-hostile-session-{name}-{}",
         std::process::id()
@@ -626,7 +628,19 @@ fn session(name: &str) -> (Session, PathBuf) {
         OperatorSettings::paper("exclusion"),
         SessionRender::new(32, 32, 2),
     );
-    (Session::create(&dir, settings).unwrap(), dir)
+    let session = Session::create(&dir, settings).unwrap();
+    render_current(&dir).then_some((session, dir))
+}
+
+/// Renders the session's current generation (`session next` finishes an unrendered one
+/// without evolving); false without a Vulkan adapter.
+fn render_current(dir: &Path) -> bool {
+    let out = facevo(&["session", "next", s(dir), "-q"]);
+    if !gpu_available(&out) {
+        return false;
+    }
+    ok(out);
+    true
 }
 
 fn ratings_dir(dir: &Path) -> PathBuf {
@@ -636,8 +650,54 @@ fn ratings_dir(dir: &Path) -> PathBuf {
 }
 
 #[test]
+fn an_unrendered_generation_is_named_and_cannot_be_rated() {
+    // What an interrupted `session new` leaves: the session and its generation 1, unrendered.
+    let dir = fresh_dir("hostile", "unrendered").join("s");
+    let settings = SessionSettings::new(
+        5,
+        6,
+        OperatorSettings::paper("exclusion"),
+        SessionRender::new(32, 32, 2),
+    );
+    Session::create(&dir, settings).unwrap();
+    let e = fails(&facevo(&[
+        "session",
+        "rate",
+        s(&dir),
+        "--user",
+        "ann",
+        "--collect",
+        "g001-01",
+    ]));
+    assert!(
+        e.contains("generation 1 is not rendered") && e.contains("session next"),
+        "{e}"
+    );
+    assert!(!dir.join("generations/gen-001/ratings/ann.json").exists());
+    let text = stdout(&ok(facevo(&["session", "status", s(&dir)])));
+    assert!(text.contains("not rendered"), "{text}");
+    let json = stdout(&ok(facevo(&["session", "status", s(&dir), "--json"])));
+    assert!(json.contains("\"rendered\":false"), "{json}");
+    let e = fails(&facevo(&[
+        "session",
+        "new",
+        s(&dir),
+        "-N",
+        "6",
+        "--seed",
+        "5",
+    ]));
+    assert!(
+        e.contains("already holds a session") && e.contains("session next"),
+        "{e}"
+    );
+}
+
+#[test]
 fn a_corrupt_rating_of_another_user_blocks_nobody_and_is_named() {
-    let (_, dir) = session("corrupt");
+    let Some((_, dir)) = session("corrupt") else {
+        return;
+    };
     let ratings = ratings_dir(&dir);
     std::fs::copy(corpus("rating-corrupt.json"), ratings.join("eve.json")).unwrap();
     let out = ok(facevo(&[
@@ -670,7 +730,9 @@ fn a_corrupt_rating_of_another_user_blocks_nobody_and_is_named() {
 
 #[test]
 fn a_rate_that_fails_writes_nothing() {
-    let (session, dir) = session("atomic");
+    let Some((session, dir)) = session("atomic") else {
+        return;
+    };
     ok(facevo(&[
         "session",
         "rate",
@@ -681,6 +743,7 @@ fn a_rate_that_fails_writes_nothing() {
         "g001-01",
     ]));
     assert_eq!(session.next(false).unwrap(), 2);
+    assert!(render_current(&dir));
     // ann's own generation-1 file goes bad: her library cannot be rebuilt, so rating
     // generation 2 fails, names the file, and writes no generation-2 rating.
     let own = dir.join("generations/gen-001/ratings/ann.json");
@@ -700,7 +763,9 @@ fn a_rate_that_fails_writes_nothing() {
 
 #[test]
 fn rating_files_of_other_uis_are_validated_before_evolving() {
-    let (session, dir) = session("ui-files");
+    let Some((session, dir)) = session("ui-files") else {
+        return;
+    };
     let ratings = ratings_dir(&dir);
     ok(facevo(&[
         "session",
@@ -738,7 +803,9 @@ fn rating_files_of_other_uis_are_validated_before_evolving() {
 
 #[test]
 fn an_empty_rating_needs_none_and_none_is_recorded() {
-    let (session, dir) = session("none");
+    let Some((session, dir)) = session("none") else {
+        return;
+    };
     let e = fails(&facevo(&["session", "rate", s(&dir), "--user", "x"]));
     assert!(e.contains("--none"), "{e}");
     assert!(!dir.join("generations/gen-001/ratings/x.json").exists());
@@ -769,7 +836,9 @@ fn an_empty_rating_needs_none_and_none_is_recorded() {
 
 #[test]
 fn import_reads_quoted_fields_and_a_bom_and_names_bad_lines() {
-    let (_, dir) = session("import");
+    let Some((_, dir)) = session("import") else {
+        return;
+    };
     let ratings = dir.join("generations/gen-001/ratings");
     let out = ok(facevo(&[
         "session",
@@ -811,7 +880,9 @@ fn import_reads_quoted_fields_and_a_bom_and_names_bad_lines() {
 
 #[test]
 fn importing_many_users_takes_linear_time() {
-    let (_, dir) = session("import-many");
+    let Some((_, dir)) = session("import-many") else {
+        return;
+    };
     let csv = dir.join("many.csv");
     let text: String = (0..1500)
         .map(|u| format!("user{u},g001-0{},collect\n", u % 6 + 1))

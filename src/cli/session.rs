@@ -145,6 +145,17 @@ fn new(a: NewArgs) -> anyhow::Result<ExitCode> {
 
 fn rate(a: RateArgs) -> anyhow::Result<ExitCode> {
     let session = Session::open(&a.dir)?;
+    // Nobody has seen a generation whose animations are not rendered (an interrupted `session
+    // new` or `next`): its ratings would be blind, as the study server refuses them too.
+    let g = session.generation();
+    if !session.is_rendered(g)? {
+        anyhow::bail!(
+            "{}: generation {g} is not rendered yet (a `session new` or `next` was interrupted): \
+             `facevo session next {}` finishes rendering it; rate it once its animations exist",
+            a.dir.display(),
+            a.dir.display()
+        );
+    }
     let ratings = match (&a.import, &a.user) {
         (Some(csv), _) => session.import_ratings(csv)?,
         (None, Some(user)) if a.none => vec![session.rate_none(user)?],
@@ -248,7 +259,11 @@ fn status(a: StatusArgs) -> anyhow::Result<ExitCode> {
             .collect();
         outln!(
             "{}",
-            serde_json::json!({"generation": session.generation(), "generations": list})
+            serde_json::json!({
+                "generation": session.generation(),
+                "rendered": session.is_rendered(session.generation())?,
+                "generations": list
+            })
         );
         return Ok(ExitCode::SUCCESS);
     }
@@ -261,6 +276,8 @@ fn status(a: StatusArgs) -> anyhow::Result<ExitCode> {
         s.operator.kind,
         s.seed
     );
+    let current = session.generation();
+    let unrendered = !session.is_rendered(current)?;
     for g in &gens {
         let who: Vec<String> = g
             .ratings
@@ -283,7 +300,12 @@ fn status(a: StatusArgs) -> anyhow::Result<ExitCode> {
             "  gen {:>3}  simI {:.3}{fitness}  {}",
             g.generation,
             g.sim_i,
-            if who.is_empty() {
+            if g.generation == current && unrendered {
+                format!(
+                    "not rendered: `facevo session next {}` finishes it",
+                    a.dir.display()
+                )
+            } else if who.is_empty() {
                 "not rated".to_string()
             } else {
                 who.join(", ")

@@ -48,6 +48,14 @@ pub enum SessionError {
     BadSettings(String),
     #[error("{0}: already exists and is not empty; choose a new session directory")]
     Exists(String),
+    /// [`Session::create`] into a session's directory (perhaps one whose creation was
+    /// interrupted before its first generation was rendered).
+    #[error(
+        "{0}: already holds a session; `facevo session next {0}` finishes rendering a generation \
+         an interrupted command left unrendered, `facevo session status {0}` shows where it \
+         stands; choose a new directory for a new session"
+    )]
+    IsSession(String),
     #[error("{0}: not a facevo session (no session.json)")]
     NotASession(String),
     #[error("user name: {0}")]
@@ -140,6 +148,9 @@ impl Session {
     pub fn create(dir: &Path, settings: SessionSettings) -> Result<Self, SessionError> {
         settings.validate().map_err(SessionError::BadSettings)?;
         if crate::fsutil::is_nonempty_dir(dir).map_err(io_err(dir))? {
+            if dir.join("session.json").exists() {
+                return Err(SessionError::IsSession(dir.display().to_string()));
+            }
             return Err(SessionError::Exists(dir.display().to_string()));
         }
         std::fs::create_dir_all(dir.join("users")).map_err(io_err(dir))?;
