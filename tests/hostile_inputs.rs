@@ -450,12 +450,15 @@ fn bad_render_flags_are_usage_errors() {
     let e = fails(&out);
     assert_eq!(out.status.code(), Some(2), "{e}");
     assert!(e.contains("GIFs play at most 50"), "{e}");
-    // … streams do not: this one gets past the options to the missing id.
+    // … streams do not: this one gets past --fps to the missing id, a bad value of --id.
     let pop = random_population(&dir);
     let out = facevo(&["stream", s(&pop), "--id", "nobody", "--fps", "60"]);
     let e = fails(&out);
-    assert_eq!(out.status.code(), Some(1), "{e}");
-    assert!(e.contains("no individual \"nobody\""), "{e}");
+    assert_eq!(out.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("--id \"nobody\"") && e.contains("no such individual"),
+        "{e}"
+    );
 }
 
 #[test]

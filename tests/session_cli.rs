@@ -188,10 +188,15 @@ fn bad_ratings_change_nothing() {
         vec!["--user", "ann", "--save", "g002-01"],
     ] {
         let mut full = vec!["session", "rate", s(&dir)];
-        full.extend(args);
+        full.extend(&args);
         let out = facevo(&full);
-        assert!(!out.status.success());
-        assert!(!String::from_utf8_lossy(&out.stderr).is_empty());
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "a bad option value: {args:?}: {e}"
+        );
+        assert!(!e.is_empty());
     }
     assert_eq!(
         std::fs::read_dir(dir.join("generations/gen-001"))
@@ -201,7 +206,7 @@ fn bad_ratings_change_nothing() {
     );
     assert!(!dir.join("users/ann.tsv").exists());
     let out = facevo(&["session", "new", s(&dir), "--seed", "1"]);
-    assert!(String::from_utf8_lossy(&out.stderr).contains("already exists"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("already holds a session"));
 }
 
 /// A committed generation edited by hand is refused, naming the file and the individual: an

@@ -49,8 +49,12 @@ fn stream_rgba_and_y4m_have_the_documented_sizes() {
     assert!(y4m.stdout.starts_with(head));
     assert_eq!(y4m.stdout.len(), head.len() + n * (6 + 3 * 40 * 32));
     let missing = facevo(&["stream", p, "--id", "nope"]);
-    assert!(!missing.status.success());
-    assert!(String::from_utf8_lossy(&missing.stderr).contains("no individual \"nope\""));
+    let e = String::from_utf8_lossy(&missing.stderr);
+    assert_eq!(missing.status.code(), Some(2), "a bad --id value: {e}");
+    assert!(
+        e.contains("--id \"nope\"") && e.contains("no such individual"),
+        "{e}"
+    );
 }
 
 #[test]

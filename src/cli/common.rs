@@ -559,19 +559,21 @@ pub fn run_render(
 }
 
 /// The individual `id` of `file`'s population, or an error listing the ids there are.
+/// The individual `--id` names in `file`; an id the file lacks is a bad option value (a
+/// usage error, exit 2), as `--frame` past the last frame is.
 pub fn find_individual<'a>(
     inds: &'a [Individual],
     id: &str,
     file: &Path,
 ) -> anyhow::Result<&'a Individual> {
-    inds.iter().find(|i| i.id == id).with_context(|| {
+    inds.iter().find(|i| i.id == id).ok_or_else(|| {
         let ids: Vec<&str> = inds.iter().take(20).map(|i| i.id.as_str()).collect();
-        format!(
-            "{}: no individual {id:?} (ids: {}{})",
+        usage_error(format!(
+            "--id {id:?}: {} has no such individual (ids: {}{})",
             file.display(),
             ids.join(", "),
             if inds.len() > 20 { ", …" } else { "" }
-        )
+        ))
     })
 }
 

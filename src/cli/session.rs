@@ -145,6 +145,10 @@ fn new(a: NewArgs) -> anyhow::Result<ExitCode> {
 
 fn rate(a: RateArgs) -> anyhow::Result<ExitCode> {
     let session = Session::open(&a.dir)?;
+    if let Some(user) = &a.user {
+        facevo::population::validate_id(user)
+            .map_err(|e| usage_error(format!("--user {user:?}: {e}")))?;
+    }
     // Nobody has seen a generation whose animations are not rendered (an interrupted `session
     // new` or `next`): its ratings would be blind, as the study server refuses them too.
     let g = session.generation();
@@ -158,13 +162,16 @@ fn rate(a: RateArgs) -> anyhow::Result<ExitCode> {
     }
     let ratings = match (&a.import, &a.user) {
         (Some(csv), _) => session.import_ratings(csv)?,
-        (None, Some(user)) if a.none => vec![session.rate_none(user)?],
+        (None, Some(user)) if a.none => vec![session.rate_none(user).map_err(option_error)?],
         (None, Some(user)) if a.collect.is_empty() && a.save.is_empty() => {
             return Err(usage_error(format!(
                 "user {user:?} chose nothing: give --collect and/or --save ids, or --none if they saw the generation and liked none"
             )))
         }
-        (None, Some(user)) => vec![session.rate(user, &a.collect, &a.save)?],
+        // A bad --user, or an id the generation lacks, is a bad option value (exit 2).
+        (None, Some(user)) => vec![session
+            .rate(user, &a.collect, &a.save)
+            .map_err(option_error)?],
         (None, None) => return Err(usage_error("give --user NAME or --import FILE")),
     };
     if a.json.json {
@@ -184,6 +191,16 @@ fn rate(a: RateArgs) -> anyhow::Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// A rating's problem with the command line's own values (`--user`, `--collect`, `--save`) as
+/// a usage error; others (files) stay errors.
+fn option_error(e: facevo::session::SessionError) -> anyhow::Error {
+    use facevo::session::SessionError as E;
+    match e {
+        E::BadUser(_) | E::BadIds(_) => usage_error(e),
+        e => e.into(),
+    }
 }
 
 fn next(a: NextArgs) -> anyhow::Result<ExitCode> {

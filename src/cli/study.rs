@@ -143,6 +143,11 @@ fn new(a: NewArgs) -> anyhow::Result<ExitCode> {
 
 fn invite(a: InviteArgs) -> anyhow::Result<ExitCode> {
     let study = Study::open(&a.dir)?;
+    // Names on the command line are option values: a bad one is a usage error (exit 2).
+    for name in &a.names {
+        facevo::population::validate_id(name)
+            .map_err(|e| super::common::usage_error(format!("participant name {name:?}: {e}")))?;
+    }
     let mut names = a.names.clone();
     if let Some(file) = &a.participants {
         let mut seen: std::collections::HashSet<String> = names.iter().cloned().collect();
@@ -167,7 +172,9 @@ fn invite(a: InviteArgs) -> anyhow::Result<ExitCode> {
         }
     }
     if names.is_empty() {
-        anyhow::bail!("no participants: give NAME… or --participants FILE");
+        return Err(super::common::usage_error(
+            "no participants: give NAME… or --participants FILE",
+        ));
     }
     let base = invite_base(&study, a.base_url.as_deref())?;
     for p in study.invite(&names)? {
