@@ -340,7 +340,10 @@ fn a_round_through_the_api_with_bad_requests_refused() {
     assert_eq!(out.status.code(), Some(2), "{e}");
     assert!(e.contains("participant name \"../x\""), "{e}");
     let secrets = std::fs::read_to_string(dir.join("secrets.json")).unwrap();
-    assert!(secrets.contains("\"eve\"") && !secrets.contains("fay"), "{secrets}");
+    assert!(
+        secrets.contains("\"eve\"") && !secrets.contains("fay"),
+        "{secrets}"
+    );
     let out = ok(facevo(&["study", "status", d, "--json"]));
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["generation"], 2);

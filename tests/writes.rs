@@ -978,5 +978,16 @@ fn a_manifest_that_is_not_facevos_is_never_replaced_and_nothing_is_added_beside_
     assert!(e.contains("move that file away"), "{e}");
     assert_eq!(std::fs::read(&shard).unwrap(), b"{bad");
     assert!(!out.join("manifest.json").exists() && !out.join("manifest.journal").exists());
+    // So is a journal that is not facevo's: nothing (not even the lock) is added beside it.
+    std::fs::remove_file(&shard).unwrap();
+    let _ = std::fs::remove_file(out.join(".facevo.lock"));
+    std::fs::write(out.join("manifest.journal"), b"notes\n").unwrap();
+    let e = fails(&facevo(&args));
+    assert!(
+        e.contains("manifest.journal:line 1") && e.contains("move that file away"),
+        "{e}"
+    );
+    let left: Vec<_> = files(&out).into_keys().collect();
+    assert_eq!(left, ["manifest.journal"]);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -142,6 +142,17 @@ impl Drop for Journal {
     }
 }
 
+/// Checks the journal at `path`, if there is one, before a run takes any lock or makes any
+/// file: one that is not facevo's stops the run with nothing added beside it. (A journal being
+/// written is still readable: its torn last line is ignored.)
+pub fn check(path: &Path) -> Result<(), ManifestError> {
+    match std::fs::read(path) {
+        Ok(bytes) => parse(path, &String::from_utf8_lossy(&bytes)).map(drop),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(io_err(path)(e)),
+    }
+}
+
 /// The recovered content of journal text; the last line may be torn (no newline) and is then
 /// ignored. Every other bad line is an error naming its line.
 fn parse(path: &Path, text: &str) -> Result<Option<Recovered>, ManifestError> {

@@ -95,11 +95,11 @@ pub enum BatchError {
     /// does not replace them without force.
     #[error(transparent)]
     Taken(Box<TakenOutputs>),
-    /// A manifest in the output directory (the run's or a shard's) that is not facevo's, or is
-    /// from a newer facevo: it is never replaced, not even by a forced run.
+    /// A manifest or journal in the output directory (the run's or a shard's) that is not
+    /// facevo's, or is from a newer facevo: it is never replaced, not even by a forced run.
     #[error(
-        "{0}; facevo neither replaces nor reads past a manifest it cannot read: move that file \
-         away, or render into another directory"
+        "{0}; facevo neither replaces nor reads past a manifest or journal it cannot read: move \
+         that file away, or render into another directory"
     )]
     UnreadableManifest(super::ManifestError),
 }
@@ -141,7 +141,7 @@ fn read_manifest(path: &Path) -> Result<Option<Manifest>, BatchError> {
 fn unreadable(e: super::ManifestError) -> BatchError {
     use super::ManifestError as E;
     match e {
-        E::Parse { .. } | E::Version { .. } | E::Invalid { .. } => {
+        E::Parse { .. } | E::Version { .. } | E::Invalid { .. } | E::Journal { .. } => {
             BatchError::UnreadableManifest(e)
         }
         e => e.into(),
@@ -260,6 +260,7 @@ pub fn run_batch(
     // journal) is made; it is read again under the lock below.
     let manifest_path = out.join(&manifest_name);
     read_manifest(&manifest_path)?;
+    super::journal::check(&journal_path(&manifest_path)).map_err(unreadable)?;
     crate::fsutil::check_writable_dir(out).map_err(io_error(out))?;
     // The directory lock: shared by shards (each writes its own manifest and outputs no other
     // shard writes), exclusive for an unsharded run; then the journal's exclusive lock on this
