@@ -238,6 +238,23 @@ fn bad_option_values_are_usage_errors_with_the_facevo_prefix() {
         ),
         // No population: the error names both ways to give one.
         (vec!["sheet", "-o", "x.gif"], "<FILE|--demo>"),
+        // Whole numbers name their range, whatever is wrong with them.
+        (
+            vec!["render", "--demo", "-o", s(&out_dir), "--frame-cap", "1.5"],
+            "\"1.5\": expected a whole number from 1 to 1000",
+        ),
+        (
+            vec!["render", "--demo", "-o", s(&out_dir), "--jobs", ""],
+            "\"\": expected a whole number from 1 to 256",
+        ),
+        (
+            vec!["sheet", "--demo", "-o", "x.gif", "--columns", "abc"],
+            "\"abc\": expected a whole number from 1 to 100",
+        ),
+        (
+            vec!["serve", s(&dir), "--bind", "localhost:8080"],
+            "expected an IP address and port, such as 127.0.0.1:8080",
+        ),
         (
             vec!["evolve", "--pm", "1.5", "-o", s(&out_dir)],
             "'--pm <PM>'",

@@ -97,6 +97,41 @@ fn missing_field_is_named() {
 }
 
 #[test]
+fn a_value_of_the_wrong_type_is_named_by_its_path() {
+    // A rig file is one long line: the field's path says where, not only the column.
+    let mut rig = tiny_rig();
+    rig["mask"][7] = json!({"a": 1});
+    assert_names(
+        &error(&rig, &tiny_obj()),
+        &[
+            "tiny.rig.json:1:",
+            "mask[7]: invalid type: map, expected f64",
+        ],
+    );
+    let mut rig = tiny_rig();
+    rig["key_points"][3]["limits"] = json!("big");
+    let e = error(&rig, &tiny_obj());
+    assert_names(&e, &["key_points[3].limits: invalid type: string \"big\""]);
+    assert!(!e.contains(" at line "), "the position once: {e}");
+}
+
+#[test]
+fn json_that_is_not_an_object_is_not_a_rig() {
+    for text in ["[1, 2]", "\n  42", "xyz"] {
+        let e = Rig::from_sources(text, tiny_obj().as_bytes(), "tiny.rig.json", "tiny.obj")
+            .expect_err("loaded")
+            .to_string();
+        assert_names(
+            &e,
+            &[
+                "tiny.rig.json:",
+                "expected a JSON object, a facevo rig file",
+            ],
+        );
+    }
+}
+
+#[test]
 fn unknown_field_is_named() {
     let mut rig = tiny_rig();
     rig["eyes"][1]["colour"] = json!("blue");
@@ -267,7 +302,15 @@ fn missing_obj_file_names_its_path() {
     let e = Rig::load(&path)
         .expect_err("loaded without its OBJ")
         .to_string();
-    assert_names(&e, &["tiny.obj", "cannot read"]);
+    assert_names(
+        &e,
+        &[
+            "tiny.rig.json",
+            "mesh.obj \"tiny.obj\"",
+            "tiny.obj",
+            "cannot read",
+        ],
+    );
     std::fs::write(dir.join("tiny.obj"), tiny_obj()).unwrap();
     assert!(Rig::load(&path).is_ok());
     std::fs::remove_dir_all(&dir).unwrap();

@@ -140,6 +140,25 @@ fn a_stream_that_cannot_be_written_says_where_it_was_going() {
             "{format}: {err}"
         );
     }
+    // Text output too: `inspect`, with and without --json.
+    for json in [false, true] {
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .expect("/dev/full");
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_facevo"))
+            .args(["inspect", pop.to_str().unwrap()])
+            .args(json.then_some("--json"))
+            .stdout(full)
+            .output()
+            .expect("run facevo");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert!(
+            err.contains("cannot write standard output: No space left on device"),
+            "{err}"
+        );
+    }
 }
 
 /// A sheet's `-o` that cannot be written (no such folder, a folder in its place) is named

@@ -21,7 +21,7 @@ use std::process::ExitCode;
 pub struct FrameCapOpt {
     /// Frames per process F (SPEC §3): a timing gene x lasts round(x·F) steps; 1 to 1000.
     #[arg(long, default_value_t = AnimationSettings::default().frame_cap,
-          value_parser = clap::value_parser!(u32).range(*AnimationSettings::FRAME_CAP.start() as i64..=*AnimationSettings::FRAME_CAP.end() as i64))]
+          value_parser = parse_frame_cap)]
     pub frame_cap: u32,
 }
 
@@ -258,7 +258,7 @@ pub fn refuse_overwriting_rig(
 #[derive(clap::Args, Clone, Debug)]
 pub struct JobsOpt {
     /// Worker threads, 1 to 256 (default: all cores); results never depend on it.
-    #[arg(short, long, alias = "threads", value_parser = clap::value_parser!(u16).range(1..=256))]
+    #[arg(short, long, alias = "threads", value_parser = parse_jobs)]
     pub jobs: Option<u16>,
 }
 
@@ -605,6 +605,27 @@ fn whole_number(s: &str, lo: u64, hi: u64, of: &str) -> Result<u64, String> {
             "{s:?}: expected a whole number{of} from {lo} to {hi}"
         )),
     }
+}
+
+/// `--frame-cap`: a whole number in [`AnimationSettings::FRAME_CAP`].
+fn parse_frame_cap(s: &str) -> Result<u32, String> {
+    let range = AnimationSettings::FRAME_CAP;
+    whole_number(s, (*range.start()).into(), (*range.end()).into(), "").map(|n| n as u32)
+}
+
+/// `-j/--jobs`: 1 to 256 threads.
+fn parse_jobs(s: &str) -> Result<u16, String> {
+    whole_number(s, 1, 256, "").map(|n| n as u16)
+}
+
+/// `--gpu-workers`: 1 to 64 renderers.
+pub fn parse_gpu_workers(s: &str) -> Result<u16, String> {
+    whole_number(s, 1, 64, "").map(|n| n as u16)
+}
+
+/// `sheet --columns`: 1 to 100 cells a row.
+pub fn parse_columns(s: &str) -> Result<u32, String> {
+    whole_number(s, 1, 100, "").map(|n| n as u32)
 }
 
 /// A seed: any whole number a `u64` holds.

@@ -25,18 +25,21 @@ pub struct InspectArgs {
 pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
     let inds = read_file(&args.file)?;
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-    for ind in &inds {
-        let timeline = Timeline::new(
-            &ind.chromosome.decode(),
-            &AnimationSettings::timing(args.frame_cap.frame_cap, Easing::default()),
-        );
-        if args.json.json {
-            writeln!(out, "{}", to_json(ind, &timeline))?;
-        } else {
-            write_text(&mut out, ind, &timeline)?;
+    let mut write = || -> std::io::Result<()> {
+        for ind in &inds {
+            let timeline = Timeline::new(
+                &ind.chromosome.decode(),
+                &AnimationSettings::timing(args.frame_cap.frame_cap, Easing::default()),
+            );
+            if args.json.json {
+                writeln!(out, "{}", to_json(ind, &timeline))?;
+            } else {
+                write_text(&mut out, ind, &timeline)?;
+            }
         }
-    }
-    out.flush()?;
+        out.flush()
+    };
+    write().map_err(super::stdout_error)?;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -3,12 +3,13 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
-/// `println!` that hands a failed write of standard output (a reader that closed the pipe)
-/// back to the command as an error, which `main` ends on quietly, instead of panicking.
+/// `println!` that hands a failed write of standard output back to the command as an error
+/// naming standard output (a full disk), instead of panicking; a reader that closed the pipe
+/// keeps its kind, which `main` ends on quietly.
 macro_rules! outln {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
-        writeln!(std::io::stdout(), $($arg)*)?
+        writeln!(std::io::stdout(), $($arg)*).map_err($crate::cli::stdout_error)?
     }};
 }
 
@@ -16,8 +17,13 @@ macro_rules! outln {
 macro_rules! out {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
-        write!(std::io::stdout(), $($arg)*)?
+        write!(std::io::stdout(), $($arg)*).map_err($crate::cli::stdout_error)?
     }};
+}
+
+/// A failed write of standard output, saying so (its kind kept).
+pub fn stdout_error(e: std::io::Error) -> std::io::Error {
+    std::io::Error::new(e.kind(), format!("cannot write standard output: {e}"))
 }
 
 /// A bad option value or combination found after parsing: reported as `facevo: …` with exit

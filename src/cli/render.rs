@@ -48,7 +48,7 @@ pub struct RenderArgs {
     #[command(flatten)]
     pub jobs: JobsOpt,
     /// GPU workers, each with its own renderer (default: one per core, at most 4).
-    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=64))]
+    #[arg(long, value_parser = super::common::parse_gpu_workers)]
     pub gpu_workers: Option<u16>,
     /// Re-render outputs that are already up to date; replace a manifest made with other
     /// settings even when it lists outputs this run does not render (they stay on disk, no

@@ -20,7 +20,7 @@ pub struct ServeArgs {
     /// The study directory (`facevo study new`).
     pub dir: PathBuf,
     /// Address and port to listen on (port 0: any free port).
-    #[arg(long, default_value = "127.0.0.1:8080")]
+    #[arg(long, default_value = "127.0.0.1:8080", value_parser = parse_bind)]
     pub bind: SocketAddr,
     #[command(flatten)]
     pub adapter: AdapterOpt,
@@ -61,4 +61,15 @@ pub fn run(a: ServeArgs) -> anyhow::Result<ExitCode> {
     }
     server.run()?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// `--bind`: an IP address and a port. A host name (`localhost:8080`) is refused with what is
+/// expected, rather than the standard library's bare "invalid socket address syntax".
+fn parse_bind(s: &str) -> Result<SocketAddr, String> {
+    s.parse().map_err(|_| {
+        format!(
+            "{s:?}: expected an IP address and port, such as 127.0.0.1:8080, 0.0.0.0:8080 or \
+             [::1]:8080 (no host names)"
+        )
+    })
 }

@@ -27,7 +27,7 @@ pub struct SheetArgs {
     #[arg(short, long)]
     pub output: PathBuf,
     /// Cells per row.
-    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=100))]
+    #[arg(long, default_value_t = 5, value_parser = super::common::parse_columns)]
     pub columns: u32,
     #[command(flatten)]
     pub rendering: RenderOpts,

@@ -49,6 +49,14 @@ pub enum RigError {
         path: PathBuf,
         source: std::io::Error,
     },
+    /// The OBJ a rig file's `mesh.obj` names cannot be read.
+    #[error("{rig}: mesh.obj {obj:?}: {}: cannot read: {source}", path.display())]
+    Mesh {
+        rig: String,
+        obj: String,
+        path: PathBuf,
+        source: std::io::Error,
+    },
     /// Malformed JSON, a missing or unknown field, or a value of the wrong type (serde's
     /// message names the field).
     #[error("{file}:{line}:{column}: {message}")]

@@ -225,7 +225,14 @@ impl Rig {
         let file = parse_file(&json, &rig_name)?;
         let folder = path.parent().unwrap_or(std::path::Path::new(""));
         let obj_path = folder.join(&file.mesh.obj);
-        let obj = read(&obj_path, MAX_OBJ_BYTES)?;
+        let obj = crate::fsutil::read_limited(&obj_path, MAX_OBJ_BYTES).map_err(|source| {
+            RigError::Mesh {
+                rig: rig_name.clone(),
+                obj: file.mesh.obj.clone(),
+                path: obj_path.clone(),
+                source,
+            }
+        })?;
         // A source that is gone or unreadable (the rig and its split OBJ moved elsewhere) is
         // not checked.
         let source = (file.mesh.split_from.as_ref()).map(|s| (s, folder.join(&s.obj)));
@@ -317,15 +324,47 @@ impl Rig {
     }
 }
 
-/// Parses rig JSON, mapping serde's error (which names missing or unknown fields) to a
-/// [`RigError::Json`] with line and column.
+/// Parses rig JSON, mapping serde's error to a [`RigError::Json`] with line, column and the
+/// path of the field it concerns (`mesh.wrinkles[12]`): a rig file is one long line, where a
+/// column alone does not say what is wrong.
 pub fn parse_file(json: &str, rig_name: &str) -> Result<file::RigFile, RigError> {
-    serde_json::from_str(json).map_err(|e| RigError::Json {
-        file: rig_name.to_string(),
-        line: e.line(),
-        column: e.column(),
-        message: e.to_string(),
-    })
+    let error = |e: serde_json::Error, path: String| {
+        // serde's message ends with its own position, given separately here.
+        let message = e.to_string();
+        let message = message
+            .rsplit_once(" at line ")
+            .map_or(message.as_str(), |(m, _)| m);
+        RigError::Json {
+            file: rig_name.to_string(),
+            line: e.line(),
+            column: e.column(),
+            message: if path.is_empty() || path == "." {
+                message.to_string()
+            } else {
+                format!("{path}: {message}")
+            },
+        }
+    };
+    // Any other JSON value would be read as a struct's fields in order (`[1, 2]`): say what a
+    // rig file is instead.
+    let start = json.trim_start();
+    if !start.is_empty() && !start.starts_with('{') {
+        let skipped = &json[..json.len() - start.len()];
+        return Err(RigError::Json {
+            file: rig_name.to_string(),
+            line: skipped.matches('\n').count() + 1,
+            column: skipped.len() - skipped.rfind('\n').map_or(0, |i| i + 1) + 1,
+            message: "expected a JSON object, a facevo rig file ({\"format\": …, \"mesh\": …})"
+                .into(),
+        });
+    }
+    let mut de = serde_json::Deserializer::from_str(json);
+    let file = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        error(e.into_inner(), path)
+    })?;
+    de.end().map_err(|e| error(e, String::new()))?;
+    Ok(file)
 }
 
 fn from_file(
