@@ -104,6 +104,11 @@ fn bad_input_changes_nothing() {
     assert_eq!(s.generation(), 1);
     assert!(matches!(
         Session::create(&dir, settings(1)),
+        Err(SessionError::IsSession(_))
+    ));
+    // Any other folder with files in it is only "not empty".
+    assert!(matches!(
+        Session::create(&s.generation_dir(1), settings(1)),
         Err(SessionError::Exists(_))
     ));
     let csv = dir.join("r.csv");
