@@ -130,33 +130,24 @@ impl Existing<'_> {
 }
 
 /// Refuses to replace a regular file at `dest` that no manifest records as facevo's output
-/// (a user's file at an output path), unless it holds exactly the bytes of `new` (`new_path`'s
-/// content when `new` is `None`): facevo's own output from a run killed between writing it and
-/// recording it, whose replacement loses nothing.
-fn refuse_unrecorded(dest: &Path, new: Option<&[u8]>, new_path: &Path) -> io::Result<()> {
+/// (a user's file at an output path), unless it holds exactly `new`: facevo's own output from
+/// a run killed between writing it and recording it, whose replacement loses nothing.
+fn refuse_unrecorded(dest: &Path, new: &[u8]) -> io::Result<()> {
     let Ok(meta) = std::fs::symlink_metadata(dest) else {
         return Ok(());
     };
-    if !meta.is_file() {
-        // Not a regular file: `check_replaceable` names it.
-        return Ok(());
-    }
-    let same = match new {
-        Some(b) => meta.len() == b.len() as u64 && std::fs::read(dest).ok().as_deref() == Some(b),
-        None => {
-            std::fs::metadata(new_path).is_ok_and(|m| m.len() == meta.len())
-                && std::fs::read(dest).ok() == std::fs::read(new_path).ok()
-        }
-    };
-    if same {
+    // Not a regular file: `check_replaceable` names it.
+    if !meta.is_file()
+        || (meta.len() == new.len() as u64 && std::fs::read(dest).ok().as_deref() == Some(new))
+    {
         return Ok(());
     }
     Err(io::Error::new(
         io::ErrorKind::AlreadyExists,
         format!(
-            "{} is not facevo's output (no manifest in its folder records it) and differs from what \
-             this render writes there; facevo does not replace it: move it away, or force the \
-             render (--force)",
+            "{} is not facevo's output (no manifest of the output directory records it) and \
+             differs from what this render writes there; facevo does not replace it: move it \
+             away, or force the render (--force)",
             dest.display()
         ),
     ))
@@ -214,7 +205,7 @@ pub fn write_outputs(
         let file = format!("{name}.{format}");
         let path = out_dir.join(&file);
         if !existing.force && !existing.records_file(&file, format) {
-            refuse_unrecorded(&path, Some(&bytes), &path)?;
+            refuse_unrecorded(&path, &bytes)?;
         }
         crate::fsutil::write_atomic_with(&path, |f| {
             if inject_failure {
@@ -306,15 +297,15 @@ fn write_sequence(
                     _ => exr_bytes(frame).map_err(io::Error::other)?,
                 };
                 let file = frame_file(i, ext);
+                if i >= replaceable[k] {
+                    refuse_unrecorded(&target.join(&file), &b)?;
+                }
                 let p = tmp.join(&file);
                 let mut f = std::fs::File::create(&p).map_err(|e| named(&p, e))?;
                 f.write_all(&b).map_err(|e| named(&p, e))?;
                 f.sync_data().map_err(|e| named(&p, e))?;
                 sums[k].0 += b.len() as u64;
                 sums[k].1.update(&b);
-                if i >= replaceable[k] {
-                    refuse_unrecorded(&target.join(&file), None, &p)?;
-                }
                 files.push(file);
             }
             if inject_failure {
