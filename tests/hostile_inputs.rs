@@ -642,14 +642,18 @@ fn session(name: &str) -> Option<(Session, PathBuf)> {
         std::process::id()
     ));
     let _ = std::fs::remove_dir_all(&dir);
-    let settings = SessionSettings::new(
+    let session = Session::create(&dir, tiny_settings()).unwrap();
+    render_current(&dir).then_some((session, dir))
+}
+
+/// 6 individuals at 32², 2 frames per process.
+fn tiny_settings() -> SessionSettings {
+    SessionSettings::new(
         5,
         6,
         OperatorSettings::paper("exclusion"),
         SessionRender::new(32, 32, 2),
-    );
-    let session = Session::create(&dir, settings).unwrap();
-    render_current(&dir).then_some((session, dir))
+    )
 }
 
 /// Renders the session's current generation (`session next` finishes an unrendered one
@@ -663,6 +667,11 @@ fn render_current(dir: &Path) -> bool {
     true
 }
 
+/// `facevo session rate DIR ARGS…`.
+fn rate(dir: &Path, args: &[&str]) -> Output {
+    facevo(&[&["session", "rate", s(dir)][..], args].concat())
+}
+
 fn ratings_dir(dir: &Path) -> PathBuf {
     let d = dir.join("generations/gen-001/ratings");
     std::fs::create_dir_all(&d).unwrap();
@@ -673,22 +682,8 @@ fn ratings_dir(dir: &Path) -> PathBuf {
 fn an_unrendered_generation_is_named_and_cannot_be_rated() {
     // What an interrupted `session new` leaves: the session and its generation 1, unrendered.
     let dir = fresh_dir("hostile", "unrendered").join("s");
-    let settings = SessionSettings::new(
-        5,
-        6,
-        OperatorSettings::paper("exclusion"),
-        SessionRender::new(32, 32, 2),
-    );
-    Session::create(&dir, settings).unwrap();
-    let e = fails(&facevo(&[
-        "session",
-        "rate",
-        s(&dir),
-        "--user",
-        "ann",
-        "--collect",
-        "g001-01",
-    ]));
+    Session::create(&dir, tiny_settings()).unwrap();
+    let e = fails(&rate(&dir, &["--user", "ann", "--collect", "g001-01"]));
     assert!(
         e.contains("generation 1 is not rendered") && e.contains("session next"),
         "{e}"
@@ -720,17 +715,10 @@ fn a_corrupt_rating_of_another_user_blocks_nobody_and_is_named() {
     };
     let ratings = ratings_dir(&dir);
     std::fs::copy(corpus("rating-corrupt.json"), ratings.join("eve.json")).unwrap();
-    let out = ok(facevo(&[
-        "session",
-        "rate",
-        s(&dir),
-        "--user",
-        "ann",
-        "--collect",
-        "g001-01",
-        "--save",
-        "g001-02",
-    ]));
+    let out = ok(rate(
+        &dir,
+        &["--user", "ann", "--collect", "g001-01", "--save", "g001-02"],
+    ));
     drop(out);
     assert!(ratings.join("ann.json").exists());
     let library = std::fs::read_to_string(dir.join("users/ann.tsv")).unwrap();
@@ -753,30 +741,14 @@ fn a_rate_that_fails_writes_nothing() {
     let Some((session, dir)) = session("atomic") else {
         return;
     };
-    ok(facevo(&[
-        "session",
-        "rate",
-        s(&dir),
-        "--user",
-        "ann",
-        "--collect",
-        "g001-01",
-    ]));
+    ok(rate(&dir, &["--user", "ann", "--collect", "g001-01"]));
     assert_eq!(session.next(false).unwrap(), 2);
     assert!(render_current(&dir));
     // ann's own generation-1 file goes bad: her library cannot be rebuilt, so rating
     // generation 2 fails, names the file, and writes no generation-2 rating.
     let own = dir.join("generations/gen-001/ratings/ann.json");
     std::fs::copy(corpus("rating-corrupt.json"), &own).unwrap();
-    let e = fails(&facevo(&[
-        "session",
-        "rate",
-        s(&dir),
-        "--user",
-        "ann",
-        "--collect",
-        "g002-01",
-    ]));
+    let e = fails(&rate(&dir, &["--user", "ann", "--collect", "g002-01"]));
     assert!(e.contains("gen-001/ratings/ann.json"), "{e}");
     assert!(!dir.join("generations/gen-002/ratings/ann.json").exists());
 }
@@ -787,15 +759,7 @@ fn rating_files_of_other_uis_are_validated_before_evolving() {
         return;
     };
     let ratings = ratings_dir(&dir);
-    ok(facevo(&[
-        "session",
-        "rate",
-        s(&dir),
-        "--user",
-        "ann",
-        "--collect",
-        "g001-01",
-    ]));
+    ok(rate(&dir, &["--user", "ann", "--collect", "g001-01"]));
     std::fs::copy(corpus("rating-unknown-id.json"), ratings.join("ui1.json")).unwrap();
     std::fs::copy(
         corpus("rating-wrong-generation.json"),
@@ -826,30 +790,17 @@ fn an_empty_rating_needs_none_and_none_is_recorded() {
     let Some((session, dir)) = session("none") else {
         return;
     };
-    let e = fails(&facevo(&["session", "rate", s(&dir), "--user", "x"]));
+    let e = fails(&rate(&dir, &["--user", "x"]));
     assert!(e.contains("--none"), "{e}");
     assert!(!dir.join("generations/gen-001/ratings/x.json").exists());
     assert!(session.next(false).is_err(), "still unrated");
-    ok(facevo(&[
-        "session",
-        "rate",
-        s(&dir),
-        "--user",
-        "x",
-        "--none",
-    ]));
+    ok(rate(&dir, &["--user", "x", "--none"]));
     let json = std::fs::read_to_string(dir.join("generations/gen-001/ratings/x.json")).unwrap();
     assert!(json.contains("\"none\": true"), "{json}");
-    let e = fails(&facevo(&[
-        "session",
-        "rate",
-        s(&dir),
-        "--user",
-        "x",
-        "--none",
-        "--collect",
-        "g001-01",
-    ]));
+    let e = fails(&rate(
+        &dir,
+        &["--user", "x", "--none", "--collect", "g001-01"],
+    ));
     assert!(e.contains("--none"), "{e}");
     assert_eq!(session.next(false).unwrap(), 2);
 }
@@ -860,13 +811,10 @@ fn import_reads_quoted_fields_and_a_bom_and_names_bad_lines() {
         return;
     };
     let ratings = dir.join("generations/gen-001/ratings");
-    let out = ok(facevo(&[
-        "session",
-        "rate",
-        s(&dir),
-        "--import",
-        s(&corpus("ratings-quoted-bom.csv")),
-    ]));
+    let out = ok(rate(
+        &dir,
+        &["--import", s(&corpus("ratings-quoted-bom.csv"))],
+    ));
     drop(out);
     let ann = std::fs::read_to_string(ratings.join("ann.json")).unwrap();
     assert!(ann.contains("g001-01"), "{ann}");
@@ -875,22 +823,13 @@ fn import_reads_quoted_fields_and_a_bom_and_names_bad_lines() {
     let cat = std::fs::read_to_string(ratings.join("cat.json")).unwrap();
     assert!(cat.contains("\"none\": true"), "{cat}");
     for file in ["ratings-empty.csv", "ratings-header-only.csv"] {
-        let e = fails(&facevo(&[
-            "session",
-            "rate",
-            s(&dir),
-            "--import",
-            s(&corpus(file)),
-        ]));
+        let e = fails(&rate(&dir, &["--import", s(&corpus(file))]));
         assert!(e.contains("no ratings"), "{file}: {e}");
     }
-    let e = fails(&facevo(&[
-        "session",
-        "rate",
-        s(&dir),
-        "--import",
-        s(&corpus("ratings-unknown-ids.csv")),
-    ]));
+    let e = fails(&rate(
+        &dir,
+        &["--import", s(&corpus("ratings-unknown-ids.csv"))],
+    ));
     assert!(e.contains("line 3: id \"g001-99\""), "{e}");
     assert!(
         e.contains("line 4: id \"g002-01\" belongs to generation 2"),

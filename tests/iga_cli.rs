@@ -268,8 +268,8 @@ fn evolve_never_writes_over_its_users_file() {
 #[test]
 fn evolve_replaces_only_its_own_files_and_refuses_render_options_without_render() {
     let dir = tmpdir("evolve-foreign");
-    let run = || {
-        facevo(&[
+    let evolve = |more: &[&str]| {
+        let args = [
             "evolve",
             "-N",
             "3",
@@ -278,8 +278,10 @@ fn evolve_replaces_only_its_own_files_and_refuses_render_options_without_render(
             "-q",
             "-o",
             dir.to_str().unwrap(),
-        ])
+        ];
+        facevo(&[&args[..], more].concat())
     };
+    let run = || evolve(&[]);
     ok(&run());
     ok(&run());
     for name in ["metrics.csv", "gen-002.tsv"] {
@@ -300,22 +302,7 @@ fn evolve_replaces_only_its_own_files_and_refuses_render_options_without_render(
     }
     // Render options act only with --render: alone they are a usage error, not ignored.
     for option in [["--size", "16"], ["--msaa", "1"], ["--frame-cap", "2"]] {
-        let o = facevo(
-            &[
-                &[
-                    "evolve",
-                    "-N",
-                    "3",
-                    "-G",
-                    "2",
-                    "-q",
-                    "-o",
-                    dir.to_str().unwrap(),
-                ][..],
-                &option,
-            ]
-            .concat(),
-        );
+        let o = evolve(&option);
         let e = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{option:?}: {e}");
         assert!(e.contains("--render"), "{e}");
