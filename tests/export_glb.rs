@@ -286,3 +286,31 @@ fn a_neutral_animation_has_no_morph_targets_and_bad_fps_is_refused() {
     let e = glb_bytes(&anim, "still", 0.0).unwrap_err().to_string();
     assert!(e.contains("fps 0"), "{e}");
 }
+
+#[test]
+fn only_facevos_own_gltf_counts_as_its_export() {
+    let rig = Rig::default_head();
+    let poser = Poser::new(&rig).unwrap();
+    let anim = poser.animate(
+        &Chromosome::neutral().decode(),
+        &AnimationSettings::timing(1, Easing::Smoothstep),
+    );
+    let bytes = glb_bytes(&anim, "still", 20.0).unwrap();
+    let dir = std::env::temp_dir().join(format!("facevo-glb-own-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("still.glb");
+    std::fs::write(&path, &bytes).unwrap();
+    assert!(facevo::pose::is_exported_glb(&path));
+    // The same file from another generator (a name of the same length keeps the chunk's).
+    let needle = b"\"generator\":\"facevo ";
+    let at = (bytes.windows(needle.len()).position(|w| w == needle))
+        .expect("facevo's generator in the JSON chunk");
+    let mut other = bytes.clone();
+    other[at + 13..at + 19].copy_from_slice(b"Blendr");
+    std::fs::write(&path, &other).unwrap();
+    assert!(gltf::Gltf::from_slice(&other).is_ok());
+    assert!(!facevo::pose::is_exported_glb(&path));
+    std::fs::write(&path, b"glTF but not really").unwrap();
+    assert!(!facevo::pose::is_exported_glb(&path));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -45,9 +45,12 @@ pub fn glb_file_name(id: &str) -> String {
     format!("{id}.glb")
 }
 
+/// How the generator every glTF facevo writes names begins (then the version).
+const GENERATOR: &str = "facevo ";
+
 /// The generator a glTF facevo writes names (`facevo VERSION`).
 fn generator() -> String {
-    format!("facevo {}", env!("CARGO_PKG_VERSION"))
+    format!("{GENERATOR}{}", env!("CARGO_PKG_VERSION"))
 }
 
 /// Whether the file at `path` is a glTF binary facevo wrote (its asset's generator is
@@ -71,8 +74,8 @@ pub fn is_exported_glb(path: &Path) -> bool {
     {
         return false;
     }
-    let needle = b"\"generator\":\"facevo ";
-    json.windows(needle.len()).any(|w| w == needle)
+    let needle = format!("\"generator\":\"{GENERATOR}");
+    json.windows(needle.len()).any(|w| w == needle.as_bytes())
 }
 
 /// Writes [`glb_bytes`] to `dir/{id}.glb` atomically; returns the path. `dir` must exist.

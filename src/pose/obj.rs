@@ -55,7 +55,8 @@ pub fn is_exported_obj(path: &Path) -> bool {
         && head == EXPORT_COMMENT.as_bytes()
 }
 
-/// How [`export_frames`] begins each file (after `# `).
+/// How every file [`export_frames`] writes begins: the comment marker [`write_obj`] puts
+/// before its first comment line, then that line's first words.
 const EXPORT_COMMENT: &str = "# facevo: individual ";
 
 /// Whether `anim` has frame `frame` (0 is the neutral face).
