@@ -269,33 +269,32 @@ fn glb_parses_is_in_bounds_and_plays_the_posed_frames() {
     );
 }
 
-#[test]
-fn a_neutral_animation_has_no_morph_targets_and_bad_fps_is_refused() {
+/// The glTF of the neutral face on the default head, `frame_cap` frames a process, at `fps`.
+fn neutral_glb(frame_cap: u32, fps: f32) -> Result<Vec<u8>, facevo::pose::ExportError> {
     let rig = Rig::default_head();
     let poser = Poser::new(&rig).unwrap();
     let anim = poser.animate(
         &Chromosome::neutral().decode(),
-        &AnimationSettings::timing(3, Easing::Smoothstep),
+        &AnimationSettings::timing(frame_cap, Easing::Smoothstep),
     );
-    let bytes = glb_bytes(&anim, "still", 20.0).unwrap();
+    glb_bytes(&anim, "still", fps)
+}
+
+#[test]
+fn a_neutral_animation_has_no_morph_targets_and_bad_fps_is_refused() {
+    let bytes = neutral_glb(3, 20.0).unwrap();
     let g = gltf::Gltf::from_slice(&bytes).unwrap();
     assert!(g
         .document
         .meshes()
         .all(|m| m.primitives().all(|p| p.morph_targets().count() == 0)));
-    let e = glb_bytes(&anim, "still", 0.0).unwrap_err().to_string();
+    let e = neutral_glb(3, 0.0).unwrap_err().to_string();
     assert!(e.contains("fps 0"), "{e}");
 }
 
 #[test]
 fn only_facevos_own_gltf_counts_as_its_export() {
-    let rig = Rig::default_head();
-    let poser = Poser::new(&rig).unwrap();
-    let anim = poser.animate(
-        &Chromosome::neutral().decode(),
-        &AnimationSettings::timing(1, Easing::Smoothstep),
-    );
-    let bytes = glb_bytes(&anim, "still", 20.0).unwrap();
+    let bytes = neutral_glb(1, 20.0).unwrap();
     let dir = std::env::temp_dir().join(format!("facevo-glb-own-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("still.glb");

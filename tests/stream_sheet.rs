@@ -119,14 +119,36 @@ fn sheet_is_one_gif_with_a_cell_per_individual() {
 #[test]
 fn a_stream_that_cannot_be_written_says_where_it_was_going() {
     let pop = population("full");
-    for format in ["rgba", "y4m"] {
+    let p = pop.to_str().unwrap();
+    let stream = [
+        "stream",
+        p,
+        "--id",
+        "ind-001",
+        "--size",
+        "16",
+        "--frame-cap",
+        "1",
+    ];
+    // Frames (`stream`, which needs a renderer) and text (`inspect`, with and without --json).
+    for (args, expected) in [
+        (
+            [&stream[..], &["--format", "rgba"]].concat(),
+            "to standard output",
+        ),
+        (
+            [&stream[..], &["--format", "y4m"]].concat(),
+            "to standard output",
+        ),
+        (vec!["inspect", p], "cannot write standard output"),
+        (vec!["inspect", p, "--json"], "cannot write standard output"),
+    ] {
         let full = std::fs::OpenOptions::new()
             .write(true)
             .open("/dev/full")
             .expect("/dev/full");
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_facevo"))
-            .args(["stream", pop.to_str().unwrap(), "--id", "ind-001"])
-            .args(["--size", "16", "--frame-cap", "1", "--format", format])
+            .args(&args)
             .stdout(full)
             .output()
             .expect("run facevo");
@@ -134,29 +156,10 @@ fn a_stream_that_cannot_be_written_says_where_it_was_going() {
             return;
         }
         let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(1), "{format}: {err}");
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
         assert!(
-            err.contains("to standard output") && err.contains("No space left on device"),
-            "{format}: {err}"
-        );
-    }
-    // Text output too: `inspect`, with and without --json.
-    for json in [false, true] {
-        let full = std::fs::OpenOptions::new()
-            .write(true)
-            .open("/dev/full")
-            .expect("/dev/full");
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_facevo"))
-            .args(["inspect", pop.to_str().unwrap()])
-            .args(json.then_some("--json"))
-            .stdout(full)
-            .output()
-            .expect("run facevo");
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(1), "{err}");
-        assert!(
-            err.contains("cannot write standard output: No space left on device"),
-            "{err}"
+            err.contains(expected) && err.contains("No space left on device"),
+            "{args:?}: {err}"
         );
     }
 }

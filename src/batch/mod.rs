@@ -30,4 +30,4 @@ pub use request::BatchRequest;
 pub use run::{
     default_gpu_workers, run_batch, BatchError, Outcome, Progress, Silent, Summary, TakenOutputs,
 };
-pub use sheet::{contact_sheet, sheet_size, LABEL_HEIGHT};
+pub use sheet::{contact_sheet, sheet_columns, sheet_size, LABEL_HEIGHT};

@@ -7,10 +7,16 @@ use font8x8::UnicodeFonts;
 /// Height in pixels of the label strip under each cell (8-pixel glyphs, padded).
 pub const LABEL_HEIGHT: u32 = 12;
 
+/// The columns a sheet of `cells` cells asked for `columns` has: at least one, at most one a
+/// cell.
+pub fn sheet_columns(cells: usize, columns: u32) -> u32 {
+    columns.clamp(1, cells.clamp(1, u32::MAX as usize) as u32)
+}
+
 /// The size (width, height) of the sheet [`contact_sheet`] makes of `cells` animations of
 /// `cell_width`×`cell_height` in `columns`, known before anything is rendered.
 pub fn sheet_size(cells: usize, columns: u32, cell_width: u32, cell_height: u32) -> (u64, u64) {
-    let columns = u64::from(columns.clamp(1, cells.max(1).min(u32::MAX as usize) as u32));
+    let columns = u64::from(sheet_columns(cells, columns));
     let rows = (cells as u64).div_ceil(columns);
     (
         columns * u64::from(cell_width),
@@ -30,7 +36,7 @@ pub fn contact_sheet(
         return Vec::new();
     };
     let (cw, ch) = (first.width, first.height);
-    let columns = columns.clamp(1, cells.len().max(1) as u32);
+    let columns = sheet_columns(cells.len(), columns);
     let (w, h) = sheet_size(cells.len(), columns, cw, ch);
     let (w, h) = (w as u32, h as u32);
     let length = cells.iter().map(|(_, f)| f.len()).max().unwrap_or(0);

@@ -247,6 +247,9 @@ fn next(a: NextArgs) -> anyhow::Result<ExitCode> {
 fn status(a: StatusArgs) -> anyhow::Result<ExitCode> {
     let session = Session::open(&a.dir)?;
     let gens = session.status()?;
+    let current = session.generation();
+    // An interrupted `new` or `next` leaves the current generation unrendered.
+    let rendered = session.is_rendered(current)?;
     if a.json.json {
         let list: Vec<_> = gens
             .iter()
@@ -277,8 +280,8 @@ fn status(a: StatusArgs) -> anyhow::Result<ExitCode> {
         outln!(
             "{}",
             serde_json::json!({
-                "generation": session.generation(),
-                "rendered": session.is_rendered(session.generation())?,
+                "generation": current,
+                "rendered": rendered,
                 "generations": list
             })
         );
@@ -293,8 +296,6 @@ fn status(a: StatusArgs) -> anyhow::Result<ExitCode> {
         s.operator.kind,
         s.seed
     );
-    let current = session.generation();
-    let unrendered = !session.is_rendered(current)?;
     for g in &gens {
         let who: Vec<String> = g
             .ratings
@@ -317,7 +318,7 @@ fn status(a: StatusArgs) -> anyhow::Result<ExitCode> {
             "  gen {:>3}  simI {:.3}{fitness}  {}",
             g.generation,
             g.sim_i,
-            if g.generation == current && unrendered {
+            if g.generation == current && !rendered {
                 format!(
                     "not rendered: `facevo session next {}` finishes it",
                     a.dir.display()

@@ -4,7 +4,7 @@ use super::common::{demo_population, QuietOpt, RenderOpts};
 use super::output::write_output;
 use super::progress::BatchProgress;
 use anyhow::Context;
-use facevo::batch::{contact_sheet, sheet_size};
+use facevo::batch::{contact_sheet, sheet_columns, sheet_size};
 use facevo::batch::{Outcome, Progress};
 use facevo::encode::{gif_bytes, GifOptions, GIF_MAX_SIDE};
 use facevo::population::read_file;
@@ -78,7 +78,7 @@ pub fn run(args: SheetArgs) -> anyhow::Result<ExitCode> {
              GIF's {GIF_MAX_SIDE} pixels a side: choose other --columns or a smaller --size",
             args.output.display(),
             inds.len(),
-            args.columns.min(inds.len().max(1) as u32),
+            sheet_columns(inds.len(), args.columns),
             look.width,
             look.height
         )));
